@@ -1,0 +1,159 @@
+"""The aircraft-model interface that trim, control and guidance use, and its first implementation.
+
+Everything here is SI: speeds m/s, angles and deflections rad, rates rad/s, forces N,
+moments N m, body axes (x forward, y right, z down), moments about the CG.
+Nothing outside ``ae2ctl.airframe`` names a particular airplane: it asks for an
+:class:`AircraftModel` (see :func:`load_model`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple, Protocol, runtime_checkable
+
+import numpy as np
+
+from .data import AircraftData, data_file, load_aircraft_data
+from .polynomials import REQUIRED_COEFFICIENTS, compile_coefficients
+
+ArrayLike = float | np.ndarray
+_R2D = 180.0 / math.pi
+
+
+class Aero(NamedTuple):
+    """Aerodynamic forces and moments at one state (or arrays of states), SI body axes.
+
+    ``L0, M0, N0`` are the moments with every deflection's moment term removed, and
+    ``dL[i], dM[i], dN[i]`` the moments per radian of deflection i (elevator, aileron,
+    rudder), so that ``L = L0 + dL . delta`` exactly (eq. 3.24's f_r and g_r).
+    """
+
+    X: ArrayLike
+    Y: ArrayLike
+    Z: ArrayLike
+    L: ArrayLike
+    M: ArrayLike
+    N: ArrayLike
+    L0: ArrayLike
+    M0: ArrayLike
+    N0: ArrayLike
+    dL: tuple[ArrayLike, ArrayLike, ArrayLike]
+    dM: tuple[ArrayLike, ArrayLike, ArrayLike]
+    dN: tuple[ArrayLike, ArrayLike, ArrayLike]
+
+
+@dataclass(frozen=True)
+class Inertia:
+    """Mass properties about the CG, body axes: kg and kg m^2; Ixz = integral of x z dm."""
+
+    mass_kg: float
+    Ixx: float
+    Iyy: float
+    Izz: float
+    Ixz: float
+
+    @property
+    def c(self) -> tuple[float, ...]:
+        """The inertia combinations c1..c9 of section 2.1 (index 0 unused)."""
+        Ixx, Iyy, Izz, Ixz = self.Ixx, self.Iyy, self.Izz, self.Ixz
+        gamma = Ixx * Izz - Ixz * Ixz
+        return (
+            0.0,
+            ((Iyy - Izz) * Izz - Ixz * Ixz) / gamma,
+            (Ixx - Iyy + Izz) * Ixz / gamma,
+            Izz / gamma,
+            Ixz / gamma,
+            (Izz - Ixx) / Iyy,
+            Ixz / Iyy,
+            1.0 / Iyy,
+            (Ixx * (Ixx - Iyy) + Ixz * Ixz) / gamma,
+            Ixx / gamma,
+        )
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Control limits: deflections rad (min, max) for elevator, aileron, rudder; throttle 0..1."""
+
+    elevator_rad: tuple[float, float]
+    aileron_rad: tuple[float, float]
+    rudder_rad: tuple[float, float]
+    throttle: tuple[float, float] = (0.0, 1.0)
+
+
+@runtime_checkable
+class AircraftModel(Protocol):
+    """What trim, control and guidance may know about an airplane."""
+
+    name: str
+    inertia: Inertia
+    span_m: float
+    chord_m: float
+    wing_area_m2: float
+    max_thrust_N: float
+    thrust_offset_above_cg_m: float
+    limits: Limits
+    alpha_range_rad: tuple[float, float]
+
+    def aero(self, Vt: ArrayLike, alpha: ArrayLike, beta: ArrayLike, p: ArrayLike, q: ArrayLike,
+             r: ArrayLike, de: ArrayLike, da: ArrayLike, dr: ArrayLike, rho: ArrayLike) -> Aero:
+        """Aerodynamic forces and moments (see :class:`Aero`); floats or numpy arrays."""
+        ...
+
+    def thrust(self, throttle: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
+        """Steady thrust force along body x (N) and its pitching moment about the CG (N m)."""
+        ...
+
+
+class PolynomialAircraft:
+    """The polynomial aerodynamic model of an aircraft data file (thesis eqs. 2.13-2.45)."""
+
+    def __init__(self, data: AircraftData) -> None:
+        self.data = data
+        self.name = data.name
+        self.inertia = Inertia(data.mass_kg, data.Ixx_kgm2, data.Iyy_kgm2, data.Izz_kgm2, data.Ixz_kgm2)
+        self.span_m, self.chord_m, self.wing_area_m2 = data.span_m, data.chord_m, data.wing_area_m2
+        self.max_thrust_N = data.max_thrust_N
+        self.thrust_offset_above_cg_m = data.thrust_offset_above_cg_m
+        s = data.surfaces
+        self.limits = Limits(
+            tuple(math.radians(v) for v in (s["elevator"].min_deg, s["elevator"].max_deg)),  # type: ignore[arg-type]
+            tuple(math.radians(v) for v in (s["aileron"].min_deg, s["aileron"].max_deg)),  # type: ignore[arg-type]
+            tuple(math.radians(v) for v in (s["rudder"].min_deg, s["rudder"].max_deg)),  # type: ignore[arg-type]
+        )
+        self.alpha_range_rad = (math.radians(data.alpha_min_deg), math.radians(data.alpha_max_deg))
+        self._coefficients = compile_coefficients(dict(data.coefficients))
+
+    def aero(self, Vt, alpha, beta, p, q, r, de, da, dr, rho) -> Aero:  # noqa: D102 - see protocol
+        scalar = isinstance(alpha, float) or np.ndim(alpha) == 0
+        a = alpha * _R2D
+        a10 = max(0.0, a - 10.0) if scalar else np.maximum(0.0, a - 10.0)
+        half_b_v = self.span_m / (2.0 * Vt)
+        (CX, CY, CZ, Cl0, Cl_de, Cl_da, Cl_dr, Cm0, Cm_de, Cm_da, Cm_dr, Cn0, Cn_de, Cn_da, Cn_dr) = \
+            self._coefficients(a, a10, -beta * _R2D, de * _R2D, da * _R2D, dr * _R2D,
+                               half_b_v * p, self.chord_m / (2.0 * Vt) * q, half_b_v * r)
+        qS = 0.5 * rho * Vt * Vt * self.wing_area_m2
+        qSb, qSc = qS * self.span_m, qS * self.chord_m
+        dL = (qSb * _R2D * Cl_de, qSb * _R2D * Cl_da, qSb * _R2D * Cl_dr)
+        dM = (qSc * _R2D * Cm_de, qSc * _R2D * Cm_da, qSc * _R2D * Cm_dr)
+        dN = (qSb * _R2D * Cn_de, qSb * _R2D * Cn_da, qSb * _R2D * Cn_dr)
+        L0, M0, N0 = qSb * Cl0, qSc * Cm0, qSb * Cn0
+        # DATASHEET section 2: CX is positive aft and CZ positive up (wind-tunnel axial/normal).
+        return Aero(
+            -qS * CX, qS * CY, -qS * CZ,
+            L0 + dL[0] * de + dL[1] * da + dL[2] * dr,
+            M0 + dM[0] * de + dM[1] * da + dM[2] * dr,
+            N0 + dN[0] * de + dN[1] * da + dN[2] * dr,
+            L0, M0, N0, dL, dM, dN,
+        )
+
+    def thrust(self, throttle):  # noqa: D102 - see protocol
+        T = self.max_thrust_N * throttle  # (2.44)
+        return T, -self.thrust_offset_above_cg_m * T  # (2.45)
+
+
+def load_model(name: str = "ae2", root: Path | None = None) -> PolynomialAircraft:
+    """The aerodynamic model of aircraft ``name`` from its data file under the JSBSim root."""
+    return PolynomialAircraft(load_aircraft_data(data_file(name, root), REQUIRED_COEFFICIENTS))

@@ -1,0 +1,12 @@
+"""Errors that reach the user as one line, never as a traceback."""
+
+
+class UserError(Exception):
+    """Bad input (a file, a flag, a scenario): the message names the problem and the fix.
+
+    The CLI prints ``ae2ctl: error: <message>`` and exits with status 2.
+    """
+
+
+class NoTrimError(UserError):
+    """No trimmed level flight exists for the requested condition."""

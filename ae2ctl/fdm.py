@@ -1,0 +1,234 @@
+"""JSBSim from Python: load an aircraft, set its initial state, read its true state, write its inputs.
+
+All values crossing this module are SI and in the runway frame (:mod:`ae2ctl.runway`);
+JSBSim's English-unit properties stay inside. Property nodes are looked up once and cached
+(~70 ns per access instead of ~130-900 ns through ``fdm[name]``).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import jsbsim
+
+from .errors import UserError
+from .paths import aircraft_dir, jsbsim_root
+from .runway import Runway
+from .units import DEG, FT_TO_M, LBF_TO_N, LBFFT_TO_NM, M_TO_FT, SLUGFT3_TO_KGM3
+
+DEFAULT_DT_S = 1.0 / 120.0
+
+
+@dataclass
+class State:
+    """The airplane's true state, SI, runway frame (x along, y right, h up), body axes.
+
+    Angles rad, rates rad/s, speeds m/s; ``psi`` is relative to the runway heading.
+    ``u, v, w`` are body velocities over the ground; ``Vt, alpha, beta`` are relative to the air.
+    """
+
+    t: float = 0.0
+    x: float = 0.0
+    y: float = 0.0
+    h: float = 0.0
+    u: float = 0.0
+    v: float = 0.0
+    w: float = 0.0
+    p: float = 0.0
+    q: float = 0.0
+    r: float = 0.0
+    phi: float = 0.0
+    theta: float = 0.0
+    psi: float = 0.0
+    Vt: float = 0.0
+    alpha: float = 0.0
+    beta: float = 0.0
+    elevator: float = 0.0
+    aileron: float = 0.0
+    rudder: float = 0.0
+    thrust_N: float = 0.0
+    rho: float = 1.225
+    h_dot: float = 0.0
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Where and how a run starts, SI, runway frame: airspeed, alpha, beta give u, v, w (calm air)."""
+
+    x: float = -1200.0
+    y: float = 0.0
+    h: float = 100.0
+    Vt: float = 20.0
+    alpha: float = 0.0
+    beta: float = 0.0
+    phi: float = 0.0
+    theta: float = 0.0
+    psi: float = 0.0
+    p: float = 0.0
+    q: float = 0.0
+    r: float = 0.0
+
+
+@dataclass
+class Inputs:
+    """JSBSim inputs: throttle command 0..1 and servo PWM commands (eq. 2.46 units)."""
+
+    throttle: float = 0.0
+    elevator_pwm: float = 0.0
+    aileron_pwm: float = 0.0
+    rudder_pwm: float = 0.0
+
+
+_STATE_PROPERTIES = {
+    "t": "simulation/sim-time-sec",
+    "lat": "position/lat-geod-rad", "lon": "position/long-gc-rad", "h_agl": "position/h-agl-ft",
+    "u": "velocities/u-fps", "v": "velocities/v-fps", "w": "velocities/w-fps",
+    "p": "velocities/p-rad_sec", "q": "velocities/q-rad_sec", "r": "velocities/r-rad_sec",
+    "phi": "attitude/phi-rad", "theta": "attitude/theta-rad", "psi": "attitude/psi-rad",
+    "Vt": "velocities/vt-fps", "alpha": "aero/alpha-rad", "beta": "aero/beta-rad",
+    "de": "fcs/elevator-pos-deg", "da": "fcs/aileron-pos-deg", "dr": "fcs/rudder-pos-deg",
+    "thrust": "propulsion/thrust-N", "rho": "atmosphere/rho-slugs_ft3", "h_dot": "velocities/h-dot-fps",
+}
+_INPUT_PROPERTIES = ("fcs/throttle-cmd-norm", "fcs/elevator-pwm-cmd", "fcs/aileron-pwm-cmd",
+                     "fcs/rudder-pwm-cmd")
+
+
+@dataclass
+class Contacts:
+    """Ground contact at this step: wheels carrying weight, structure points touching."""
+
+    wheels_on_ground: bool = False
+    struck: tuple[str, ...] = field(default_factory=tuple)
+
+
+def _contact_list(root: Path, aircraft: str) -> list[tuple[str, str]]:
+    """(type, name) of each ground contact in the aircraft XML, in JSBSim's unit order."""
+    tree = ET.parse(root / "aircraft" / aircraft / f"{aircraft}.xml")
+    return [(c.get("type", "BOGEY").upper(), c.get("name", f"unit{i}"))
+            for i, c in enumerate(tree.getroot().iter("contact"))]
+
+
+class Fdm:
+    """One JSBSim FDM flying one aircraft of the JSBSim root, reusable across runs."""
+
+    def __init__(self, aircraft: str = "ae2", dt_s: float = DEFAULT_DT_S, root: Path | None = None,
+                 runway: Runway | None = None) -> None:
+        if not (math.isfinite(dt_s) and 0.0 < dt_s <= 0.05):
+            raise UserError(f"time step {dt_s} s: expected 0 < dt <= 0.05 s")
+        self.root = root or jsbsim_root()
+        aircraft_dir(aircraft, self.root)
+        self.aircraft = aircraft
+        self.dt_s = dt_s
+        self.runway = runway or Runway()
+        self.exec = jsbsim.FGFDMExec(str(self.root))
+        self.exec.set_debug_level(0)
+        self.exec.disable_output()
+        self.exec.set_dt(dt_s)  # before load_model: actuators fix their step size at load (jsbsim-notes)
+        if not self.exec.load_model(aircraft):
+            raise UserError(f"JSBSim could not load aircraft {aircraft!r} from {self.root}/aircraft: "
+                            f"run `ae2ctl generate --aircraft {aircraft}`")
+        pm = self.exec.get_property_manager()
+        self._node = pm.get_node
+        self._state_nodes = {key: pm.get_node(name, True) for key, name in _STATE_PROPERTIES.items()}
+        self._input_nodes = [pm.get_node(name, True) for name in _INPUT_PROPERTIES]
+        self._wheels: list[tuple[str, object]] = []
+        self._structure: list[tuple[str, object]] = []
+        for i, (kind, name) in enumerate(_contact_list(self.root, aircraft)):
+            if kind == "BOGEY":
+                self._wheels.append((name, pm.get_node(f"gear/unit[{i}]/WOW", True)))
+            else:
+                self._structure.append((name, pm.get_node(f"contact/unit[{i}]/WOW", True)))
+        self.exec["ic/terrain-elevation-ft"] = self.runway.elevation_m * M_TO_FT
+
+    def node(self, name: str):
+        """A cached property node (``get_double_value``/``set_double_value``)."""
+        return self._node(name, True)
+
+    def __getitem__(self, name: str) -> float:
+        return self.exec[name]
+
+    def __setitem__(self, name: str, value: float) -> None:
+        self.exec[name] = value
+
+    def initialize(self, initial: InitialState, inputs: Inputs) -> State:
+        """Put the airplane at ``initial`` with ``inputs`` applied (actuators start settled) and run_ic."""
+        ex = self.exec
+        lat, lon, _alt = self.runway.to_geodetic(initial.x, initial.y, initial.h)
+        ex["ic/terrain-elevation-ft"] = self.runway.elevation_m * M_TO_FT
+        ex["ic/lat-geod-rad"] = lat
+        ex["ic/long-gc-rad"] = lon
+        ex["ic/h-agl-ft"] = initial.h * M_TO_FT
+        ex["ic/phi-rad"] = initial.phi
+        ex["ic/theta-rad"] = initial.theta
+        ex["ic/psi-true-rad"] = initial.psi + math.radians(self.runway.heading_deg)
+        ca, sa, cb, sb = math.cos(initial.alpha), math.sin(initial.alpha), math.cos(initial.beta), math.sin(initial.beta)
+        V = initial.Vt * M_TO_FT
+        ex["ic/u-fps"] = V * ca * cb
+        ex["ic/v-fps"] = V * sb
+        ex["ic/w-fps"] = V * sa * cb
+        ex["ic/p-rad_sec"] = initial.p
+        ex["ic/q-rad_sec"] = initial.q
+        ex["ic/r-rad_sec"] = initial.r
+        self.set_inputs(inputs)
+        ex.run_ic()
+        return self.state()
+
+    def set_inputs(self, inputs: Inputs) -> None:
+        """Write throttle and PWM commands; they act on the next ``step``'s forces."""
+        n = self._input_nodes
+        n[0].set_double_value(inputs.throttle)
+        n[1].set_double_value(inputs.elevator_pwm)
+        n[2].set_double_value(inputs.aileron_pwm)
+        n[3].set_double_value(inputs.rudder_pwm)
+
+    def set_inputs_raw(self, throttle: float, elevator_pwm: float, aileron_pwm: float, rudder_pwm: float) -> None:
+        """:meth:`set_inputs` without building an :class:`Inputs` (the per-step path)."""
+        n = self._input_nodes
+        n[0].set_double_value(throttle)
+        n[1].set_double_value(elevator_pwm)
+        n[2].set_double_value(aileron_pwm)
+        n[3].set_double_value(rudder_pwm)
+
+    def step(self) -> bool:
+        """Advance one time step; False when JSBSim says it should stop."""
+        return bool(self.exec.run())
+
+    def state(self, out: State | None = None) -> State:
+        """Read the true state (into ``out`` when given, to avoid an allocation per step)."""
+        g = {k: n.get_double_value() for k, n in self._state_nodes.items()}
+        s = out or State()
+        s.t = g["t"]
+        s.x, s.y, s.h = self.runway.to_runway(g["lat"], g["lon"], g["h_agl"] * FT_TO_M + self.runway.elevation_m)
+        s.u, s.v, s.w = g["u"] * FT_TO_M, g["v"] * FT_TO_M, g["w"] * FT_TO_M
+        s.p, s.q, s.r = g["p"], g["q"], g["r"]
+        s.phi, s.theta = g["phi"], g["theta"]
+        s.psi = self.runway.heading_to_runway(g["psi"])
+        s.Vt, s.alpha, s.beta = g["Vt"] * FT_TO_M, g["alpha"], g["beta"]
+        s.elevator, s.aileron, s.rudder = g["de"] * DEG, g["da"] * DEG, g["dr"] * DEG
+        s.thrust_N = g["thrust"]
+        s.rho = g["rho"] * SLUGFT3_TO_KGM3
+        s.h_dot = g["h_dot"] * FT_TO_M
+        return s
+
+    def contacts(self) -> Contacts:
+        """Which contacts touch the ground now (JSBSim's own weight-on-wheels flags)."""
+        wheels = any(n.get_double_value() > 0.5 for _name, n in self._wheels)  # type: ignore[attr-defined]
+        struck = tuple(name for name, n in self._structure if n.get_double_value() > 0.5)  # type: ignore[attr-defined]
+        return Contacts(wheels, struck)
+
+    def wheels_on_ground(self) -> bool:
+        """True when any wheel carries weight (the per-step touchdown check)."""
+        for _name, n in self._wheels:
+            if n.get_double_value() > 0.5:  # type: ignore[attr-defined]
+                return True
+        return False
+
+    def aero_forces_moments(self) -> tuple[float, float, float, float, float, float]:
+        """JSBSim's aerodynamic body forces (N) and moments about the CG (N m), x fwd, y right, z down."""
+        ex = self.exec
+        return (ex["forces/fbx-aero-lbs"] * LBF_TO_N, ex["forces/fby-aero-lbs"] * LBF_TO_N,
+                ex["forces/fbz-aero-lbs"] * LBF_TO_N, ex["moments/l-aero-lbsft"] * LBFFT_TO_NM,
+                ex["moments/m-aero-lbsft"] * LBFFT_TO_NM, ex["moments/n-aero-lbsft"] * LBFFT_TO_NM)

@@ -1,0 +1,189 @@
+"""Trimmed flight of an :class:`~ae2ctl.airframe.model.AircraftModel` (thesis section 2.5).
+
+The model trim solves the longitudinal balance in body axes for wings-level flight at a
+flight-path angle gamma (Table 2.5 is gamma = 0): unknowns alpha, elevator and throttle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.optimize import fsolve
+
+from .airframe.model import AircraftModel
+from .errors import NoTrimError, UserError
+
+STANDARD_GRAVITY = 9.81  # thesis value (section 2.5)
+SEA_LEVEL_DENSITY = 1.225  # thesis value, kg/m^3
+
+
+@dataclass(frozen=True)
+class Trim:
+    """A trimmed flight condition, SI (angles rad). :meth:`as_json` gives the CLI's units."""
+
+    airspeed_mps: float
+    altitude_m: float
+    density_kgpm3: float
+    gravity_mps2: float
+    alpha: float
+    theta: float
+    throttle: float
+    elevator: float
+    gamma: float = 0.0
+    beta: float = 0.0
+    aileron: float = 0.0
+    rudder: float = 0.0
+
+    def as_json(self) -> dict[str, float]:
+        """The trim with unit-suffixed keys (the `ae2ctl trim --json` schema)."""
+        return {
+            "airspeed_mps": self.airspeed_mps,
+            "gravity_mps2": self.gravity_mps2,
+            "altitude_m": self.altitude_m,
+            "density_kgpm3": self.density_kgpm3,
+            "alpha_deg": math.degrees(self.alpha),
+            "beta_deg": math.degrees(self.beta),
+            "theta_deg": math.degrees(self.theta),
+            "throttle": self.throttle,
+            "elevator_deg": math.degrees(self.elevator),
+            "aileron_deg": math.degrees(self.aileron),
+            "rudder_deg": math.degrees(self.rudder),
+        }
+
+
+def _residual(model: AircraftModel, V: float, rho: float, g: float, gamma: float,
+              alpha: float, de: float, throttle: float) -> np.ndarray:
+    m = model.inertia.mass_kg
+    theta = alpha + gamma
+    aero = model.aero(V, alpha, 0.0, 0.0, 0.0, 0.0, de, 0.0, 0.0, rho)
+    T, Mt = model.thrust(throttle)
+    weight = m * g
+    # body-axis force and moment balance, eq. 2.1-2.6 with all rates zero
+    return np.array([
+        (aero.X + T - weight * math.sin(theta)) / weight,
+        (aero.Z + weight * math.cos(theta)) / weight,
+        (aero.M + Mt) / (weight * model.chord_m),
+    ])
+
+
+def trim_model(model: AircraftModel, airspeed_mps: float, altitude_m: float = 100.0,
+               density_kgpm3: float = SEA_LEVEL_DENSITY, gravity_mps2: float = STANDARD_GRAVITY,
+               gamma_rad: float = 0.0) -> Trim:
+    """Trim the model in steady wings-level flight; :class:`NoTrimError` where there is none."""
+    if not (math.isfinite(airspeed_mps) and airspeed_mps > 0):
+        raise UserError(f"airspeed {airspeed_mps} m/s: expected a positive number")
+    V, rho, g = airspeed_mps, density_kgpm3, gravity_mps2
+    best = None
+    for alpha0 in (3.0, 8.0, 14.0, 0.0):
+        x0 = np.array([math.radians(alpha0), math.radians(-3.0), 0.4])
+        x, _info, ier, _msg = fsolve(lambda x: _residual(model, V, rho, g, gamma_rad, *x), x0,
+                                     full_output=True, xtol=1e-13)
+        err = float(np.max(np.abs(_residual(model, V, rho, g, gamma_rad, *x))))
+        if ier == 1 and err < 1e-9 and model.alpha_range_rad[0] <= x[0] <= model.alpha_range_rad[1]:
+            best = x
+            break
+    where = f"at {V:g} m/s, density {rho:g} kg/m^3"
+    if best is None:
+        raise NoTrimError(f"no trim {where}: no level-flight balance within alpha "
+                          f"{math.degrees(model.alpha_range_rad[0]):g}..{math.degrees(model.alpha_range_rad[1]):g} deg "
+                          f"(below stall speed?)")
+    alpha, de, throttle = (float(v) for v in best)
+    lo, hi = model.limits.elevator_rad
+    if not lo <= de <= hi:
+        raise NoTrimError(f"no trim {where}: needs elevator {math.degrees(de):.2f} deg, beyond "
+                          f"{math.degrees(lo):g}..{math.degrees(hi):g} deg")
+    if not 0.0 <= throttle <= 1.0:
+        raise NoTrimError(f"no trim {where}: needs throttle {throttle:.3f}, beyond 0..1")
+    return Trim(V, altitude_m, rho, g, alpha, alpha + gamma_rad, throttle, de, gamma=gamma_rad)
+
+
+def trim_airspeed_for_alpha(model: AircraftModel, alpha_rad: float, density_kgpm3: float = SEA_LEVEL_DENSITY,
+                            gravity_mps2: float = STANDARD_GRAVITY) -> float:
+    """Level-flight trim airspeed at which the airplane flies at angle of attack ``alpha_rad``.
+
+    Used by landing guidance (thesis section 4.2.2): in the flare pitch ~ alpha, so the
+    touchdown speed is the trim speed for the touchdown pitch angle.
+    """
+    m, rho, g = model.inertia.mass_kg, density_kgpm3, gravity_mps2
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        V, de, throttle = x
+        aero = model.aero(V, alpha_rad, 0.0, 0.0, 0.0, 0.0, de, 0.0, 0.0, rho)
+        T, Mt = model.thrust(throttle)
+        w = m * g
+        return np.array([(aero.X + T - w * math.sin(alpha_rad)) / w, (aero.Z + w * math.cos(alpha_rad)) / w,
+                         (aero.M + Mt) / (w * model.chord_m)])
+
+    x, _info, ier, msg = fsolve(residual, np.array([18.0, math.radians(-5.0), 0.3]), full_output=True, xtol=1e-12)
+    if ier != 1 or np.max(np.abs(residual(x))) > 1e-8 or x[0] <= 0:
+        raise NoTrimError(f"no level trim at alpha {math.degrees(alpha_rad):g} deg ({msg})")
+    return float(x[0])
+
+
+def trim_dict(trim: Trim) -> dict[str, float]:
+    """All fields of a trim (SI), for debugging and tests."""
+    return asdict(trim)
+
+
+def _set_density(fdm: "Fdm", altitude_m: float, density_kgpm3: float) -> None:
+    """Offset JSBSim's standard-atmosphere temperature so that the density at altitude is ``density_kgpm3``."""
+    from .fdm import InitialState, Inputs
+    from .units import SLUGFT3_TO_KGM3
+
+    def density_at(delta_T_R: float) -> float:
+        fdm["atmosphere/delta-T"] = delta_T_R
+        fdm.initialize(InitialState(x=0.0, h=altitude_m, Vt=20.0), Inputs())
+        return fdm["atmosphere/rho-slugs_ft3"] * SLUGFT3_TO_KGM3
+
+    d0, r0 = 0.0, density_at(0.0)
+    d1 = d0 + (r0 / density_kgpm3 - 1.0) * 518.67  # rho ~ 1/T: first guess
+    r1 = density_at(d1)
+    for _ in range(20):
+        if abs(r1 - density_kgpm3) < 1e-12 * density_kgpm3 or r1 == r0:
+            break
+        d0, r0, d1 = d1, r1, d1 + (density_kgpm3 - r1) * (d1 - d0) / (r1 - r0)
+        r1 = density_at(d1)
+    if abs(r1 - density_kgpm3) > 1e-9 * density_kgpm3:
+        raise UserError(f"density {density_kgpm3} kg/m^3 cannot be reached at {altitude_m} m in JSBSim's atmosphere")
+
+
+def trim_jsbsim(fdm: "Fdm", airspeed_mps: float, altitude_m: float = 100.0,
+                density_kgpm3: float | None = None) -> Trim:
+    """Trim the FDM with JSBSim's own trim (longitudinal) in JSBSim's atmosphere.
+
+    With ``density_kgpm3`` the atmosphere's temperature is offset (``atmosphere/delta-T``)
+    so that the density at ``altitude_m`` is the one asked for. ``gravity_mps2`` of the
+    result is the specific force the trimmed airplane holds up (JSBSim's gravity less the
+    centrifugal part of the Earth's rotation), so that a model trim with the same density
+    and gravity is the like-for-like comparison.
+    """
+    import jsbsim
+
+    from .fdm import InitialState, Inputs
+    from .generate import SURFACES  # noqa: F401 - the servo layout the trim acts through
+    from .units import DEG, LBF_TO_N, SLUGFT3_TO_KGM3
+
+    if not (math.isfinite(airspeed_mps) and airspeed_mps > 0):
+        raise UserError(f"airspeed {airspeed_mps} m/s: expected a positive number")
+    fdm["atmosphere/delta-T"] = 0.0
+    if density_kgpm3 is not None:
+        _set_density(fdm, altitude_m, density_kgpm3)
+    fdm.initialize(InitialState(x=0.0, h=altitude_m, Vt=airspeed_mps, alpha=math.radians(3.0),
+                                theta=math.radians(3.0)), Inputs(throttle=0.4))
+    fdm["fcs/pitch-trim-cmd-norm"] = 0.0
+    ok = jsbsim.FGTrim(fdm.exec, jsbsim.TrimMode.LONGITUDINAL).do_trim() if hasattr(jsbsim, "FGTrim") else False
+    where = f"at {airspeed_mps:g} m/s, {altitude_m:g} m in JSBSim's atmosphere"
+    if ok is False:
+        raise NoTrimError(f"no trim {where}: JSBSim's trim did not converge (below stall speed or beyond full throttle?)")
+    throttle = fdm["fcs/throttle-cmd-norm"]
+    elevator = fdm["fcs/elevator-pos-deg"] * DEG
+    alpha, theta = fdm["aero/alpha-rad"], fdm["attitude/theta-rad"]
+    if not 0.0 <= throttle <= 1.0:
+        raise NoTrimError(f"no trim {where}: needs throttle {throttle:.3f}, beyond 0..1")
+    weight_N = math.sqrt(sum(fdm[f"forces/fb{a}-total-lbs"] ** 2 for a in "xyz")) * LBF_TO_N
+    mass_kg = fdm["inertia/mass-slugs"] * 14.593902937206364
+    rho = fdm["atmosphere/rho-slugs_ft3"] * SLUGFT3_TO_KGM3
+    return Trim(airspeed_mps, altitude_m, rho, weight_N / mass_kg, alpha, theta, throttle, elevator,
+                gamma=theta - alpha)
