@@ -12,7 +12,10 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import jsbsim
+import os
+
+os.environ.setdefault("JSBSIM_DEBUG", "0")  # no banner on stdout (JSBSim reads it per FGFDMExec)
+import jsbsim  # noqa: E402
 
 from .errors import UserError
 from .paths import aircraft_dir, jsbsim_root

@@ -162,7 +162,6 @@ def trim_jsbsim(fdm: "Fdm", airspeed_mps: float, altitude_m: float = 100.0,
     import jsbsim
 
     from .fdm import InitialState, Inputs
-    from .generate import SURFACES  # noqa: F401 - the servo layout the trim acts through
     from .units import DEG, LBF_TO_N, SLUGFT3_TO_KGM3
 
     if not (math.isfinite(airspeed_mps) and airspeed_mps > 0):
@@ -185,5 +184,6 @@ def trim_jsbsim(fdm: "Fdm", airspeed_mps: float, altitude_m: float = 100.0,
     weight_N = math.sqrt(sum(fdm[f"forces/fb{a}-total-lbs"] ** 2 for a in "xyz")) * LBF_TO_N
     mass_kg = fdm["inertia/mass-slugs"] * 14.593902937206364
     rho = fdm["atmosphere/rho-slugs_ft3"] * SLUGFT3_TO_KGM3
+    fdm["fcs/pitch-trim-cmd-norm"] = 0.0  # the trim is handed back as an elevator PWM command instead
     return Trim(airspeed_mps, altitude_m, rho, weight_N / mass_kg, alpha, theta, throttle, elevator,
                 gamma=theta - alpha)

@@ -1,0 +1,148 @@
+"""The ``ae2ctl`` command line. Every user error ends in one line on stderr and exit status 2."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from .errors import UserError
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors that point at the command's --help."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise UserError(f"{message} (see `{self.prog} --help`)")
+
+
+def _ranged(name: str, lo: float, hi: float, unit: str = ""):
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number; expected {lo:g}..{hi:g} {unit}".strip())
+        if not (math.isfinite(value) and lo <= value <= hi):
+            raise argparse.ArgumentTypeError(f"{text} is out of range; expected {lo:g}..{hi:g} {unit}".strip())
+        return value
+    parse.__name__ = name
+    return parse
+
+
+AIRSPEED = _ranged("airspeed", 5.0, 60.0, "m/s")
+ALTITUDE = _ranged("altitude", 0.0, 5000.0, "m")
+DENSITY = _ranged("density", 0.3, 1.5, "kg/m^3")
+DURATION = _ranged("duration", 0.01, 3600.0, "s")
+
+
+def _add_aircraft(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--aircraft", default="ae2", help="aircraft folder under aircraft/ (default: ae2)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every command."""
+    parser = _Parser(prog="ae2ctl", description="Fly, trim and land the AE-2 (and other aircraft) in JSBSim.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    p = sub.add_parser("generate", help="write the JSBSim aircraft and system files from the aircraft data file",
+                       description="Generate aircraft/<name>/<name>.xml, its engines and init files, and "
+                                   "systems/<name>_*.xml from aircraft/<name>/<name>.toml.")
+    _add_aircraft(p)
+    p.add_argument("--check", action="store_true", help="only report files that differ; exit 1 if any")
+
+    p = sub.add_parser("trim", help="trimmed level flight (Table 2.5)",
+                       description="Trim in wings-level flight. --engine model solves the Python model's balance "
+                                   "(density 1.225 and g = 9.81 by default, as the thesis); --engine jsbsim runs "
+                                   "JSBSim's own trim in its atmosphere.")
+    _add_aircraft(p)
+    p.add_argument("--airspeed-mps", type=AIRSPEED, required=True, help="true airspeed, m/s")
+    p.add_argument("--altitude-m", type=ALTITUDE, default=100.0, help="height above the runway, m (default 100)")
+    p.add_argument("--engine", choices=("model", "jsbsim"), default="model", help="who trims (default: model)")
+    p.add_argument("--density-kgpm3", type=DENSITY, default=None,
+                   help="air density, kg/m^3 (model: default 1.225; jsbsim: offsets the atmosphere's temperature)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+
+    p = sub.add_parser("run", help="simulation runs (open-loop, ...)")
+    run_sub = p.add_subparsers(dest="run_kind", metavar="KIND", parser_class=_Parser)
+    p = run_sub.add_parser("open-loop", help="start from trim, perturb at t = 0, hold the trim inputs",
+                           description="Open-loop run from JSBSim's trim; writes DIR/log.csv and DIR/summary.json.")
+    _add_aircraft(p)
+    p.add_argument("--airspeed-mps", type=AIRSPEED, default=20.0, help="trim airspeed, m/s (default 20)")
+    p.add_argument("--altitude-m", type=ALTITUDE, default=100.0, help="trim height, m (default 100)")
+    p.add_argument("--duration-s", type=DURATION, default=60.0, help="run length, s (default 60)")
+    p.add_argument("--perturb", nargs="*", default=[], metavar="NAME=VALUE",
+                   help="initial perturbations: Vt_mps, alpha_deg, beta_deg, theta_deg, phi_deg, psi_deg, "
+                        "p_dps, q_dps, r_dps, h_m (e.g. alpha_deg=2)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    return parser
+
+
+def _cmd_generate(args: argparse.Namespace) -> int:
+    from .generate import generate
+    changed = generate(args.aircraft, check_only=args.check)
+    if args.check:
+        for path in changed:
+            print(f"differs from a fresh generation: {path}")
+        return 1 if changed else 0
+    print(f"generated {len(changed)} changed file(s)" + "".join(f"\n  {p}" for p in changed))
+    return 0
+
+
+def _cmd_trim(args: argparse.Namespace) -> int:
+    from .airframe.model import load_model
+    from .trim import SEA_LEVEL_DENSITY, trim_jsbsim, trim_model
+    if args.engine == "model":
+        model = load_model(args.aircraft)
+        rho = args.density_kgpm3 if args.density_kgpm3 is not None else SEA_LEVEL_DENSITY
+        trim = trim_model(model, args.airspeed_mps, args.altitude_m, rho)
+    else:
+        from .fdm import Fdm
+        trim = trim_jsbsim(Fdm(args.aircraft), args.airspeed_mps, args.altitude_m, args.density_kgpm3)
+    values = trim.as_json()
+    if args.json:
+        print(json.dumps(values, indent=2))
+    else:
+        for key, value in values.items():
+            print(f"{key:>15} {value:10.4f}")
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    if args.run_kind == "open-loop":
+        from .runs import parse_perturbations, run_open_loop
+        run = run_open_loop(args.airspeed_mps, args.altitude_m, args.duration_s,
+                            parse_perturbations(args.perturb), args.out, args.aircraft)
+        dev = run.summary["max_abs_deviation_from_start"]
+        print(f"open-loop {args.duration_s:g} s from the {args.airspeed_mps:g} m/s trim: "
+              f"{'ok' if run.result.success else 'FAILED: ' + '; '.join(run.result.failure_reasons)}")
+        print("largest deviation from the start: " + ", ".join(f"{k} {v:.4g}" for k, v in dev.items()))
+        print(f"wrote {args.out / 'log.csv'} and {args.out / 'summary.json'}")
+        return 0 if run.result.success else 1
+    raise UserError("run: expected a kind: open-loop (see `ae2ctl run --help`)")
+
+
+COMMANDS = {"generate": _cmd_generate, "trim": _cmd_trim, "run": _cmd_run}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``ae2ctl`` console script and ``python -m ae2ctl``."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            parser.print_help()
+            return 2
+        return COMMANDS[args.command](args)
+    except UserError as exc:
+        print(f"ae2ctl: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("ae2ctl: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,114 @@
+"""The run log: ``log.csv`` with one row per logged step, unit-suffixed columns, read as is by pandas.
+
+Rows are kept in a preallocated numpy block and written at the end of the run (also when
+the run fails, so that a failed run keeps its log).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from .fdm import State
+
+R2D = 180.0 / math.pi
+
+STATE_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("t_s", "time since the start of the run, s"),
+    ("x_m", "position along the runway from the threshold, m (runway frame)"),
+    ("y_m", "position right of the runway centre line, m"),
+    ("h_m", "height above the runway, m"),
+    ("Vt_mps", "true airspeed, m/s"),
+    ("alpha_deg", "angle of attack, deg"),
+    ("beta_deg", "sideslip angle (body convention, positive wind from the right), deg"),
+    ("p_dps", "body roll rate, deg/s"),
+    ("q_dps", "body pitch rate, deg/s"),
+    ("r_dps", "body yaw rate, deg/s"),
+    ("phi_deg", "bank angle, deg"),
+    ("theta_deg", "pitch angle, deg"),
+    ("psi_deg", "heading relative to the runway axis, deg"),
+    ("u_mps", "body x velocity over the ground, m/s"),
+    ("v_mps", "body y velocity over the ground, m/s"),
+    ("w_mps", "body z velocity over the ground, m/s"),
+    ("throttle", "throttle command, 0..1"),
+    ("thrust_N", "thrust after the thrust lag, N"),
+    ("elevator_deg", "elevator position (servo output), deg"),
+    ("aileron_deg", "aileron position, deg"),
+    ("rudder_deg", "rudder position, deg"),
+)
+
+CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("phi_cmd_deg", "commanded bank angle (guidance -> outer loop), deg"),
+    ("theta_cmd_deg", "commanded pitch angle, deg"),
+    ("psi_cmd_deg", "commanded heading relative to the runway, deg"),
+    ("p_cmd_dps", "commanded roll rate (outer loop, eq. 3.10), deg/s"),
+    ("q_cmd_dps", "commanded pitch rate (eq. 3.14), deg/s"),
+    ("r_cmd_dps", "commanded yaw rate (eq. 3.18), deg/s"),
+    ("u_cmd_mps", "commanded body x speed (velocity loop), m/s"),
+    ("elevator_cmd_deg", "elevator demanded by the inner loop (eq. 3.25), before limits, deg"),
+    ("aileron_cmd_deg", "aileron demanded by the inner loop, before limits, deg"),
+    ("rudder_cmd_deg", "rudder demanded by the inner loop, before limits, deg"),
+    ("throttle_cmd", "throttle demanded by the velocity loop (eq. 3.30), before limits"),
+    ("saturated", "1 when any surface or throttle demand was clipped at this step, else 0"),
+)
+
+GUIDANCE_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("h_cmd_m", "planned height at this x (approach, glideslope, flare), m"),
+    ("y_cmd_m", "planned cross-track position at this x, m"),
+    ("phase", "guidance phase: approach, glideslope, flare, rollout"),
+)
+
+
+def state_row(s: State, throttle: float) -> tuple[float, ...]:
+    """The STATE_COLUMNS values of one state."""
+    return (s.t, s.x, s.y, s.h, s.Vt, s.alpha * R2D, s.beta * R2D, s.p * R2D, s.q * R2D, s.r * R2D,
+            s.phi * R2D, s.theta * R2D, s.psi * R2D, s.u, s.v, s.w, throttle, s.thrust_N,
+            s.elevator * R2D, s.aileron * R2D, s.rudder * R2D)
+
+
+class RunLog:
+    """Numeric columns in a growing numpy block, plus optional text columns."""
+
+    def __init__(self, columns: Sequence[str], text_columns: Sequence[str] = (), capacity: int = 4096) -> None:
+        self.columns = tuple(columns)
+        self.text_columns = tuple(text_columns)
+        self._data = np.empty((capacity, len(self.columns)))
+        self._text: list[tuple[str, ...]] = []
+        self.rows = 0
+
+    def append(self, values: Sequence[float], text: tuple[str, ...] = ()) -> None:
+        """Add one row (numeric values in column order, then the text columns)."""
+        if self.rows == self._data.shape[0]:
+            self._data = np.concatenate([self._data, np.empty_like(self._data)])
+        self._data[self.rows] = values
+        if self.text_columns:
+            self._text.append(text)
+        self.rows += 1
+
+    def array(self) -> np.ndarray:
+        """The numeric rows so far (a view)."""
+        return self._data[: self.rows]
+
+    def column(self, name: str) -> np.ndarray:
+        """One numeric column."""
+        return self._data[: self.rows, self.columns.index(name)]
+
+    def last(self, name: str) -> float:
+        """The latest value of a numeric column."""
+        return float(self._data[self.rows - 1, self.columns.index(name)])
+
+    def write_csv(self, path: Path) -> None:
+        """Write ``log.csv``: a header row, then one row per logged step ('%.9g' numbers)."""
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with path.open("w", newline="") as handle:
+            writer = csv.writer(handle)
+            writer.writerow(self.columns + self.text_columns)
+            for i in range(self.rows):
+                row = [f"{v:.9g}" for v in self._data[i]]
+                if self.text_columns:
+                    row.extend(self._text[i])
+                writer.writerow(row)

@@ -1,0 +1,141 @@
+"""The simulation loop: one place that shows the order of the roles at every step.
+
+    state    = state_source.estimate(fdm)          # truth now, the EKF later
+    setpoint = guidance.setpoint(state)             # attitude and speed commands
+    command  = controller.command(state, setpoint)  # NDI -> surfaces, throttle, PWM
+    fdm.set_inputs(command.inputs); fdm.step()      # JSBSim
+    log.append(...)
+
+A run that produces NaN, diverges or strikes the ground with its structure ends as a
+recorded failure with its reason; the log is kept in every case.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+from .fdm import Fdm, State
+from .interfaces import Command, Controller, Guidance, Setpoint, StateSource
+from .log import CONTROL_COLUMNS, GUIDANCE_COLUMNS, STATE_COLUMNS, RunLog, state_row
+
+R2D = 180.0 / math.pi
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """Limits beyond which a run is called diverged (SI, rad)."""
+
+    alpha_max: float = math.radians(30.0)
+    beta_max: float = math.radians(30.0)
+    phi_max: float = math.radians(75.0)
+    theta_max: float = math.radians(45.0)
+    Vt_min: float = 5.0
+    Vt_max: float = 60.0
+
+
+@dataclass
+class Touchdown:
+    """The state at the first step on which JSBSim's gear carries weight."""
+
+    state: State
+    struck: tuple[str, ...] = ()
+
+
+@dataclass
+class RunResult:
+    """What a run produced: its log, whether it ended well, and why not."""
+
+    log: RunLog
+    success: bool
+    failure_reasons: list[str] = field(default_factory=list)
+    end_time_s: float = 0.0
+    touchdown: Touchdown | None = None
+    stop_reason: str = "duration"
+
+
+def _nan_or_diverged(s: State, env: Envelope) -> str | None:
+    values = (s.x, s.y, s.h, s.u, s.v, s.w, s.p, s.q, s.r, s.phi, s.theta, s.psi, s.Vt, s.alpha, s.beta)
+    if any(math.isnan(v) or math.isinf(v) for v in values):
+        return f"NaN in the state at t = {s.t:.2f} s"
+    if abs(s.alpha) > env.alpha_max:
+        return f"diverged: alpha {s.alpha * R2D:.1f} deg beyond +/-{env.alpha_max * R2D:g} deg at t = {s.t:.2f} s"
+    if abs(s.beta) > env.beta_max:
+        return f"diverged: beta {s.beta * R2D:.1f} deg beyond +/-{env.beta_max * R2D:g} deg at t = {s.t:.2f} s"
+    if abs(s.phi) > env.phi_max:
+        return f"diverged: bank {s.phi * R2D:.1f} deg beyond +/-{env.phi_max * R2D:g} deg at t = {s.t:.2f} s"
+    if abs(s.theta) > env.theta_max:
+        return f"diverged: pitch {s.theta * R2D:.1f} deg beyond +/-{env.theta_max * R2D:g} deg at t = {s.t:.2f} s"
+    if not env.Vt_min <= s.Vt <= env.Vt_max:
+        return f"diverged: airspeed {s.Vt:.1f} m/s outside {env.Vt_min:g}..{env.Vt_max:g} m/s at t = {s.t:.2f} s"
+    return None
+
+
+def simulate(fdm: Fdm, state_source: StateSource, guidance: Guidance | None, controller: Controller,
+             duration_s: float, log_every: int = 1, landing: bool = False, rollout_s: float = 0.0,
+             envelope: Envelope = Envelope(), on_touchdown: Callable[[State], None] | None = None) -> RunResult:
+    """Fly ``fdm`` (already initialised) for ``duration_s`` with the given roles.
+
+    ``landing``: ground contact by the wheels is the touchdown (recorded, then ``rollout_s``
+    more seconds are flown and the run ends); otherwise any ground contact is a failure.
+    A structure contact (wing tip, tail, nose) is always a failure.
+    """
+    closed_loop = guidance is not None
+    columns = [c for c, _ in STATE_COLUMNS]
+    if closed_loop:
+        columns += [c for c, _ in CONTROL_COLUMNS]
+        columns += [c for c, _ in GUIDANCE_COLUMNS if c != "phase"]
+    text_columns = ("phase",) if closed_loop else ()
+    n_steps = int(round(duration_s / fdm.dt_s))
+    log = RunLog(columns, text_columns, capacity=n_steps // max(1, log_every) + 2)
+    result = RunResult(log, success=True)
+    touchdown_step: int | None = None
+    setpoint: Setpoint | None = None
+    command: Command
+    for step in range(n_steps + 1):
+        state = state_source.estimate(fdm)
+        problem = _nan_or_diverged(state, envelope)
+        if problem is None and touchdown_step is None and fdm.wheels_on_ground():
+            touchdown_step = step
+            contacts = fdm.contacts()
+            result.touchdown = Touchdown(fdm.state(), contacts.struck)
+            if on_touchdown is not None:
+                on_touchdown(state)
+            if not landing:
+                problem = f"hit the ground at t = {state.t:.2f} s, x = {state.x:.1f} m"
+        if problem is None and step % 4 == 0:
+            struck = fdm.contacts().struck
+            if struck:
+                problem = f"structure contact ({', '.join(struck)}) at t = {state.t:.2f} s"
+        setpoint = guidance.setpoint(state) if guidance is not None else None
+        command = controller.command(state, setpoint)
+        if step % log_every == 0 or problem is not None:
+            row = state_row(state, command.inputs.throttle)
+            if closed_loop:
+                sp = setpoint
+                assert sp is not None
+                row += (sp.phi * R2D, sp.theta * R2D, sp.psi * R2D, command.p_cmd * R2D, command.q_cmd * R2D,
+                        command.r_cmd * R2D, sp.u, command.elevator_cmd * R2D, command.aileron_cmd * R2D,
+                        command.rudder_cmd * R2D, command.throttle_cmd, 1.0 if command.saturated else 0.0,
+                        sp.h_cmd, sp.y_cmd)
+                log.append(row, (sp.phase,))
+            else:
+                log.append(row)
+        if problem is not None:
+            result.success = False
+            result.failure_reasons.append(problem)
+            result.stop_reason = "failure"
+            break
+        if touchdown_step is not None and (step - touchdown_step) * fdm.dt_s >= rollout_s:
+            result.stop_reason = "touchdown"
+            break
+        if step == n_steps:
+            break
+        fdm.set_inputs(command.inputs)
+        if not fdm.step():
+            result.success = False
+            result.failure_reasons.append(f"JSBSim stopped the run at t = {state.t:.2f} s")
+            break
+    result.end_time_s = fdm["simulation/sim-time-sec"]
+    return result
