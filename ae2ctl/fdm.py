@@ -114,6 +114,15 @@ def _contact_list(root: Path, aircraft: str) -> list[tuple[str, str]]:
             for i, c in enumerate(tree.getroot().iter("contact"))]
 
 
+def _servo_dc_gain(root: Path, aircraft: str) -> float:
+    """Degrees per PWM unit of the generated servo system (its pure_gain)."""
+    tree = ET.parse(root / "systems" / f"{aircraft}_servos.xml")
+    for gain in tree.getroot().iter("pure_gain"):
+        if gain.get("name", "").endswith("-servo-steady-deg"):
+            return float(gain.findtext("gain", "nan"))
+    raise UserError(f"systems/{aircraft}_servos.xml has no servo DC gain: run `ae2ctl generate`")
+
+
 class Fdm:
     """One JSBSim FDM flying one aircraft of the JSBSim root, reusable across runs."""
 
@@ -125,6 +134,7 @@ class Fdm:
         aircraft_dir(aircraft, self.root)
         self.aircraft = aircraft
         self.dt_s = dt_s
+        self.delta_T_R = 0.0  # temperature offset of JSBSim's standard atmosphere, Rankine (JSBSim's unit)
         self.runway = runway or Runway()
         self.exec = jsbsim.FGFDMExec(str(self.root))
         self.exec.set_debug_level(0)
@@ -145,6 +155,7 @@ class Fdm:
             else:
                 self._structure.append((name, pm.get_node(f"contact/unit[{i}]/WOW", True)))
         self.exec["ic/terrain-elevation-ft"] = self.runway.elevation_m * M_TO_FT
+        self._servo_gain = _servo_dc_gain(self.root, aircraft)
 
     def node(self, name: str):
         """A cached property node (``get_double_value``/``set_double_value``)."""
@@ -159,6 +170,8 @@ class Fdm:
     def initialize(self, initial: InitialState, inputs: Inputs) -> State:
         """Put the airplane at ``initial`` with ``inputs`` applied (actuators start settled) and run_ic."""
         ex = self.exec
+        ex.reset_to_initial_conditions(0)  # zeroes the lag states of servos and thrust (see generate.py)
+        ex["atmosphere/delta-T"] = self.delta_T_R  # the reset restores the standard atmosphere
         lat, lon, _alt = self.runway.to_geodetic(initial.x, initial.y, initial.h)
         ex["ic/terrain-elevation-ft"] = self.runway.elevation_m * M_TO_FT
         ex["ic/lat-geod-rad"] = lat
@@ -176,8 +189,17 @@ class Fdm:
         ex["ic/q-rad_sec"] = initial.q
         ex["ic/r-rad_sec"] = initial.r
         self.set_inputs(inputs)
+        self._settle_lags(inputs)
         ex.run_ic()
         return self.state()
+
+    def _settle_lags(self, inputs: Inputs) -> None:
+        """Start servos and thrust lag at the steady response to ``inputs`` (their init properties)."""
+        gain = self._servo_gain
+        for name, pwm in (("elevator", inputs.elevator_pwm), ("aileron", inputs.aileron_pwm),
+                          ("rudder", inputs.rudder_pwm)):
+            self.exec[f"fcs/{name}-servo-init-deg"] = gain * pwm
+        self.exec["fcs/thrust-lag-init-norm"] = min(1.0, max(0.0, inputs.throttle))
 
     def set_inputs(self, inputs: Inputs) -> None:
         """Write throttle and PWM commands; they act on the next ``step``'s forces."""

@@ -210,6 +210,35 @@ def aircraft_xml(data: AircraftData) -> ET.Element:
     return root
 
 
+INIT_PROPERTY = {s: f"fcs/{s}-servo-init-deg" for s in SURFACES}
+THRUST_INIT_PROPERTY = "fcs/thrust-lag-init-norm"
+
+
+def _lag_about_init(channel: ET.Element, name: str, source: str, init: str, rate: float, output: str,
+                    clip: tuple[float, float] | None, description: str) -> None:
+    """``output = init + lag(source - init)``: a first-order lag whose start value is settable.
+
+    JSBSim keeps an actuator's lag state across run_ic() and zeroes it on reset; lagging the
+    difference from an initial value written before run_ic() makes a run start settled at that
+    value, on a fresh FDM and on a reused one alike.
+    """
+    diff = _el(channel, "summer", name=f"fcs/{name}-lag-input")
+    _el(diff, "input", source)
+    _el(diff, "input", f"-{init}")
+    act = _el(channel, "actuator", name=f"fcs/{name}-lag")
+    _el(act, "description", description)
+    _el(act, "input", f"fcs/{name}-lag-input")
+    _el(act, "lag", _num(rate))
+    total = _el(channel, "summer", name=f"fcs/{name}")
+    _el(total, "input", f"fcs/{name}-lag")
+    _el(total, "input", init)
+    if clip is not None:
+        limits = _el(total, "clipto")
+        _el(limits, "min", _num(clip[0]))
+        _el(limits, "max", _num(clip[1]))
+    _el(total, "output", output)
+
+
 def servos_xml(data: AircraftData) -> ET.Element:
     """Servo of eq. 2.46 for each surface: PWM command in, clipped position in degrees out.
 
@@ -221,35 +250,31 @@ def servos_xml(data: AircraftData) -> ET.Element:
     root.append(ET.Comment(" " + HEADER.format(source=data.source.name) + " "))
     for surface in SURFACES:
         _el(root, "property", PWM_PROPERTY[surface], value="0")
+        _el(root, "property", INIT_PROPERTY[surface], value="0")
     channel = _el(root, "channel", name="servos (eq. 2.46)")
     gain = data.servo_dc_gain
     for surface in SURFACES:
         limits = data.surfaces[surface]
         norm_scale = max(-limits.min_deg, limits.max_deg) / gain
+        pilot_names = []
+        for pilot in PILOT_INPUTS[surface]:
+            pilot_names.append(f"fcs/{surface}-{pilot.split('/')[1]}-pwm")
+            pilot_gain = _el(channel, "pure_gain", name=pilot_names[-1])
+            _el(pilot_gain, "input", pilot)
+            _el(pilot_gain, "gain", _num(norm_scale))
         summer = _el(channel, "summer", name=f"fcs/{surface}-servo-input")
         _el(summer, "description", f"{surface} PWM command plus JSBSim's pilot and trim inputs "
             f"(norm 1 = {norm_scale:.4g} PWM units)")
         _el(summer, "input", PWM_PROPERTY[surface])
-        for pilot in PILOT_INPUTS[surface]:
-            pilot_gain = _el(channel, "pure_gain", name=f"fcs/{surface}-{pilot.split('/')[1]}-pwm")
-            _el(pilot_gain, "input", pilot)
-            _el(pilot_gain, "gain", _num(norm_scale))
-            _el(summer, "input", f"fcs/{surface}-{pilot.split('/')[1]}-pwm")
-        # the summer must follow its inputs in the channel
-        channel.remove(summer)
-        channel.append(summer)
+        for name in pilot_names:
+            _el(summer, "input", name)
         dc = _el(channel, "pure_gain", name=f"fcs/{surface}-servo-steady-deg")
         _el(dc, "description", f"DC gain of the servo, -a_act/b_act = {gain:.6g} deg per PWM unit")
         _el(dc, "input", f"fcs/{surface}-servo-input")
         _el(dc, "gain", _num(gain))
-        act = _el(channel, "actuator", name=f"fcs/{surface}-servo")
-        _el(act, "description", f"Servo lag -b_act = {-data.servo_b_per_s:g} 1/s, clipped to Table 2.2")
-        _el(act, "input", f"fcs/{surface}-servo-steady-deg")
-        _el(act, "lag", _num(-data.servo_b_per_s))
-        clip = _el(act, "clipto")
-        _el(clip, "min", _num(limits.min_deg))
-        _el(clip, "max", _num(limits.max_deg))
-        _el(act, "output", POSITION_PROPERTY[surface])
+        _lag_about_init(channel, f"{surface}-servo", f"fcs/{surface}-servo-steady-deg", INIT_PROPERTY[surface],
+                        -data.servo_b_per_s, POSITION_PROPERTY[surface], (limits.min_deg, limits.max_deg),
+                        f"Servo lag -b_act = {-data.servo_b_per_s:g} 1/s; the sum is clipped to Table 2.2")
     return root
 
 
@@ -257,6 +282,7 @@ def thrust_lag_xml(data: AircraftData) -> ET.Element:
     """First-order thrust lag (2.47, corrected sign) from fcs/throttle-cmd-norm to thrust in N."""
     root = ET.Element("system", name=f"{data.name} thrust lag")
     root.append(ET.Comment(" " + HEADER.format(source=data.source.name) + " "))
+    _el(root, "property", THRUST_INIT_PROPERTY, value="0")
     channel = _el(root, "channel", name="thrust (eqs. 2.44, 2.47)")
     clip = _el(channel, "pure_gain", name="fcs/throttle-clipped")
     _el(clip, "input", "fcs/throttle-cmd-norm")
@@ -264,11 +290,9 @@ def thrust_lag_xml(data: AircraftData) -> ET.Element:
     limits = _el(clip, "clipto")
     _el(limits, "min", "0")
     _el(limits, "max", "1")
-    act = _el(channel, "actuator", name="fcs/thrust-lag")
-    _el(act, "description", f"Tdot = (T* - T)/tau, tau = {data.thrust_lag_s:g} s; an actuator, so trim bypasses it")
-    _el(act, "input", "fcs/throttle-clipped")
-    _el(act, "lag", _num(1.0 / data.thrust_lag_s))
-    _el(act, "output", THRUST_NORM_PROPERTY)
+    _lag_about_init(channel, "thrust", "fcs/throttle-clipped", THRUST_INIT_PROPERTY, 1.0 / data.thrust_lag_s,
+                    THRUST_NORM_PROPERTY, None,
+                    f"Tdot = (T* - T)/tau, tau = {data.thrust_lag_s:g} s; an actuator, so trim bypasses it")
     thrust = _el(channel, "pure_gain", name="propulsion/thrust-newtons")
     _el(thrust, "description", f"Thrust in N: Tmax = {data.max_thrust_N:g} N times the lagged throttle")
     _el(thrust, "input", THRUST_NORM_PROPERTY)

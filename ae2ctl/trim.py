@@ -133,7 +133,7 @@ def _set_density(fdm: "Fdm", altitude_m: float, density_kgpm3: float) -> None:
     from .units import SLUGFT3_TO_KGM3
 
     def density_at(delta_T_R: float) -> float:
-        fdm["atmosphere/delta-T"] = delta_T_R
+        fdm.delta_T_R = delta_T_R
         fdm.initialize(InitialState(x=0.0, h=altitude_m, Vt=20.0), Inputs())
         return fdm["atmosphere/rho-slugs_ft3"] * SLUGFT3_TO_KGM3
 
@@ -166,7 +166,7 @@ def trim_jsbsim(fdm: "Fdm", airspeed_mps: float, altitude_m: float = 100.0,
 
     if not (math.isfinite(airspeed_mps) and airspeed_mps > 0):
         raise UserError(f"airspeed {airspeed_mps} m/s: expected a positive number")
-    fdm["atmosphere/delta-T"] = 0.0
+    fdm.delta_T_R = 0.0
     if density_kgpm3 is not None:
         _set_density(fdm, altitude_m, density_kgpm3)
     fdm.initialize(InitialState(x=0.0, h=altitude_m, Vt=airspeed_mps, alpha=math.radians(3.0),
