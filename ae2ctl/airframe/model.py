@@ -85,7 +85,11 @@ class Limits:
 
 @runtime_checkable
 class AircraftModel(Protocol):
-    """What trim, control and guidance may know about an airplane."""
+    """What trim, control and guidance may know about an airplane.
+
+    Servo: ``delta_dot = servo_b_per_s*delta + servo_a_per_s*u`` (eq. 2.46, delta in deg, u PWM);
+    thrust: first-order lag of ``thrust_lag_s`` from the throttle command (eq. 2.47).
+    """
 
     name: str
     inertia: Inertia
@@ -96,6 +100,9 @@ class AircraftModel(Protocol):
     thrust_offset_above_cg_m: float
     limits: Limits
     alpha_range_rad: tuple[float, float]
+    thrust_lag_s: float
+    servo_a_per_s: float
+    servo_b_per_s: float
 
     def aero(self, Vt: ArrayLike, alpha: ArrayLike, beta: ArrayLike, p: ArrayLike, q: ArrayLike,
              r: ArrayLike, de: ArrayLike, da: ArrayLike, dr: ArrayLike, rho: ArrayLike) -> Aero:
@@ -117,6 +124,8 @@ class PolynomialAircraft:
         self.span_m, self.chord_m, self.wing_area_m2 = data.span_m, data.chord_m, data.wing_area_m2
         self.max_thrust_N = data.max_thrust_N
         self.thrust_offset_above_cg_m = data.thrust_offset_above_cg_m
+        self.thrust_lag_s = data.thrust_lag_s
+        self.servo_a_per_s, self.servo_b_per_s = data.servo_a_per_s, data.servo_b_per_s
         s = data.surfaces
         self.limits = Limits(
             tuple(math.radians(v) for v in (s["elevator"].min_deg, s["elevator"].max_deg)),  # type: ignore[arg-type]

@@ -1,0 +1,177 @@
+"""The nonlinear dynamic inversion autopilot of thesis chapter 3 (DATASHEET section 5).
+
+Outer loop (3.10, 3.14, 3.18): phi*, theta*, psi* -> p*, q*, r* by first-order error dynamics.
+Beyond the thesis: the throttle leads the first-order thrust lag (2.47) that eq. 3.30 ignores
+(``NdiGains.compensate_thrust_lag``), so the speed error decays at k_u and not at
+k_u/(1 - k_u tau); set it False for the law as printed.
+Inner loop (3.19-3.25): p*, q*, r* -> elevator, aileron, rudder by inverting the moment
+equations with the aircraft model. Velocity loop (3.26-3.30): u* -> throttle. Actuator
+controller (3.31-3.32): surface demands -> servo PWM commands, making each servo first order
+with k_delta.
+
+The controller knows the airplane only through :class:`~ae2ctl.airframe.model.AircraftModel`.
+There are no integrators, so nothing winds up: a demand beyond a surface's or the throttle's
+range is clipped, flagged (``Command.saturated``), and the next step starts again from the
+measured state. Demands stay finite: a singular control matrix or a non-finite result keeps
+the previous demand and is flagged too.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..airframe.model import Aero, AircraftModel
+from ..fdm import Inputs, State
+from ..interfaces import Command, Setpoint
+from .filters import DirtyDerivative, FirstOrderLag
+
+R2D = 180.0 / math.pi
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class NdiGains:
+    """Gains of the error dynamics, 1/s (Table 3.1), and the derivative filters' time constants, s."""
+
+    k_phi: float = 2.0
+    k_theta: float = 2.0
+    k_psi: float = 2.0
+    k_p: float = 5.0
+    k_q: float = 5.0
+    k_r: float = 5.0
+    k_u: float = 1.0
+    k_delta: float = 20.0
+    rate_cmd_derivative_tau_s: float = 0.05  # p*-dot, q*-dot, r*-dot from the outer loop's output
+    surface_cmd_derivative_tau_s: float = 0.02  # delta*-dot for the actuator controller (3.32)
+    thrust_cmd_derivative_tau_s: float = 0.02  # T*-dot for the thrust-lag compensation
+    compensate_thrust_lag: bool = True  # throttle leads the thrust lag (2.47); False: eq. 3.30 as printed
+
+    def __post_init__(self) -> None:
+        for name, value in vars(self).items():
+            if isinstance(value, bool):
+                continue
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"NDI gain {name} = {value}: expected a positive number")
+
+
+def wrap_angle(angle: float) -> float:
+    """Angle wrapped to [-pi, pi)."""
+    return (angle + math.pi) % TWO_PI - math.pi
+
+
+class NdiController:
+    """The chapter-3 autopilot; one instance per run (it keeps the derivative filters' history)."""
+
+    def __init__(self, model: AircraftModel, dt_s: float, gains: NdiGains = NdiGains(), gravity_mps2: float = 9.81):
+        self.model, self.gains, self.dt_s, self.g = model, gains, dt_s, gravity_mps2
+        inertia = model.inertia
+        self._c = inertia.c
+        self._mass = inertia.mass_kg
+        self._lim = (model.limits.elevator_rad, model.limits.aileron_rad, model.limits.rudder_rad)
+        self._throttle_lim = model.limits.throttle
+        tau = gains.rate_cmd_derivative_tau_s
+        self._d_rate = [DirtyDerivative(tau, dt_s) for _ in range(3)]
+        tau = gains.surface_cmd_derivative_tau_s
+        self._d_surface = [DirtyDerivative(tau, dt_s) for _ in range(3)]
+        self._thrust = FirstOrderLag(model.thrust_lag_s, dt_s)
+        self._d_thrust = DirtyDerivative(gains.thrust_cmd_derivative_tau_s, dt_s)
+        self._a_act, self._b_act = model.servo_a_per_s, model.servo_b_per_s
+        self._delta_cmd = [0.0, 0.0, 0.0]
+        self._inputs = Inputs()
+        self._command = Command(self._inputs)
+
+    def reset(self, state: State, throttle: float) -> None:
+        """Start from a (trimmed) state flying with ``throttle``: the thrust estimate and filters settle."""
+        for f in self._d_rate + self._d_surface:
+            f.reset()
+        self._d_thrust.reset()
+        self._thrust.value = throttle * self.model.max_thrust_N
+        self._delta_cmd = [state.elevator, state.aileron, state.rudder]
+
+    def outer_loop(self, s: State, sp: Setpoint) -> tuple[float, float, float]:
+        """Body-rate commands p*, q*, r* (rad/s) from the attitude setpoint (3.10, 3.14, 3.18)."""
+        g = self.gains
+        sphi, cphi = math.sin(s.phi), math.cos(s.phi)
+        ttheta, ctheta = math.tan(s.theta), math.cos(s.theta)
+        q, r = s.q, s.r
+        p_cmd = sp.phi_dot - g.k_phi * (s.phi - sp.phi) - (q * sphi + r * cphi) * ttheta
+        q_cmd = (sp.theta_dot - g.k_theta * (s.theta - sp.theta) + r * sphi) / cphi
+        r_cmd = ctheta / cphi * (sp.psi_dot - g.k_psi * wrap_angle(s.psi - sp.psi)) - q * sphi / cphi
+        return p_cmd, q_cmd, r_cmd
+
+    def inner_loop(self, s: State, aero: Aero, p_cmd: float, q_cmd: float, r_cmd: float,
+                   thrust_N: float) -> tuple[list[float], bool]:
+        """Surface demands (de, da, dr), rad, that give the body-rate error dynamics (3.19-3.25).
+
+        Returns the demands and whether the inversion failed (the previous demands are kept).
+        """
+        g, c = self.gains, self._c
+        p, q, r = s.p, s.q, s.r
+        Mt = -self.model.thrust_offset_above_cg_m * thrust_N  # (2.45)
+        # b_r - f_r of (3.24); the p^2 - r^2 term carries -c6 (Iyy q_dot = (Izz - Ixx) p r - Ixz (p^2 - r^2) + M,
+        # the rigid body JSBSim integrates; the thesis's (3.22) prints +c6, a sign slip)
+        b1 = self._d_rate[0](p_cmd) - g.k_p * (p - p_cmd) - (c[1] * r * q + c[2] * p * q + c[3] * aero.L0 + c[4] * aero.N0)
+        b2 = self._d_rate[1](q_cmd) - g.k_q * (q - q_cmd) - (c[5] * p * r - c[6] * (p * p - r * r) + c[7] * (aero.M0 + Mt))
+        b3 = self._d_rate[2](r_cmd) - g.k_r * (r - r_cmd) - (c[8] * p * q - c[2] * r * q + c[4] * aero.L0 + c[9] * aero.N0)
+        dL, dM, dN = aero.dL, aero.dM, aero.dN
+        # g_r: rows are the roll, pitch, yaw accelerations per unit (de, da, dr)
+        a11, a12, a13 = c[3] * dL[0] + c[4] * dN[0], c[3] * dL[1] + c[4] * dN[1], c[3] * dL[2] + c[4] * dN[2]
+        a21, a22, a23 = c[7] * dM[0], c[7] * dM[1], c[7] * dM[2]
+        a31, a32, a33 = c[4] * dL[0] + c[9] * dN[0], c[4] * dL[1] + c[9] * dN[1], c[4] * dL[2] + c[9] * dN[2]
+        det = a11 * (a22 * a33 - a23 * a32) - a12 * (a21 * a33 - a23 * a31) + a13 * (a21 * a32 - a22 * a31)
+        if abs(det) > 1e-12:
+            # U_a = g_r^-1 (b_r - f_r) (3.25), by Cramer's rule
+            de = (b1 * (a22 * a33 - a23 * a32) - a12 * (b2 * a33 - a23 * b3) + a13 * (b2 * a32 - a22 * b3)) / det
+            da = (a11 * (b2 * a33 - a23 * b3) - b1 * (a21 * a33 - a23 * a31) + a13 * (a21 * b3 - b2 * a31)) / det
+            dr = (a11 * (a22 * b3 - b2 * a32) - a12 * (a21 * b3 - b2 * a31) + b1 * (a21 * a32 - a22 * a31)) / det
+            if math.isfinite(de) and math.isfinite(da) and math.isfinite(dr):
+                return [de, da, dr], False
+        return list(self._delta_cmd), True
+
+    def velocity_loop(self, s: State, aero: Aero, sp: Setpoint) -> float:
+        """Throttle demand (unclipped) for the forward-speed error dynamics (3.26-3.30)."""
+        f_u = s.r * s.v - s.q * s.w - self.g * math.sin(s.theta) + aero.X / self._mass
+        return (sp.u_dot - self.gains.k_u * (s.u - sp.u) - f_u) * self._mass / self.model.max_thrust_N
+
+    def actuator(self, i: int, measured_rad: float, demand_rad: float) -> float:
+        """Servo PWM command for surface i (0 elevator, 1 aileron, 2 rudder) (3.31-3.32), servo units (deg)."""
+        rate = self._d_surface[i](demand_rad * R2D)
+        delta_deg = measured_rad * R2D
+        return (-self._b_act * delta_deg + rate - self.gains.k_delta * (delta_deg - demand_rad * R2D)) / self._a_act
+
+    def command(self, s: State, sp: Setpoint | None) -> Command:
+        """One step of the autopilot: the JSBSim inputs for state ``s`` and setpoint ``sp``."""
+        assert sp is not None, "the NDI controller needs a setpoint"
+        p_cmd, q_cmd, r_cmd = self.outer_loop(s, sp)
+        aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
+        demand, saturated = self.inner_loop(s, aero, p_cmd, q_cmd, r_cmd, self._thrust.value)
+
+        throttle_demand = 0.0 if sp.throttle_idle else self.velocity_loop(s, aero, sp)
+        if self.gains.compensate_thrust_lag and not sp.throttle_idle:
+            # (3.30) gives the thrust wanted now; lead it through the lag T_dot = (T* - T)/tau
+            throttle_demand += self.model.thrust_lag_s * self._d_thrust(throttle_demand)
+        lo, hi = self._throttle_lim
+        throttle = min(hi, max(lo, throttle_demand)) if math.isfinite(throttle_demand) else self._inputs.throttle
+        if throttle != throttle_demand:
+            saturated = True
+        self._thrust(throttle * self.model.max_thrust_N)
+
+        inputs = self._inputs
+        measured = (s.elevator, s.aileron, s.rudder)
+        pwm = [0.0, 0.0, 0.0]
+        for i in range(3):
+            lo, hi = self._lim[i]
+            wanted = demand[i]
+            clipped = hi if wanted > hi else lo if wanted < lo else wanted
+            if clipped != wanted:
+                saturated = True
+            self._delta_cmd[i] = clipped
+            pwm[i] = self.actuator(i, measured[i], clipped)
+        inputs.throttle, inputs.elevator_pwm, inputs.aileron_pwm, inputs.rudder_pwm = throttle, pwm[0], pwm[1], pwm[2]
+        cmd = self._command
+        cmd.p_cmd, cmd.q_cmd, cmd.r_cmd = p_cmd, q_cmd, r_cmd
+        cmd.elevator_cmd, cmd.aileron_cmd, cmd.rudder_cmd = demand
+        cmd.throttle_cmd = throttle_demand
+        cmd.saturated = saturated
+        return cmd

@@ -1,0 +1,124 @@
+"""Each NDI loop's error decays as exp(-k t) with its designed k, with the model itself as the plant.
+
+The design is continuous-time, so the plant (ae2ctl.plant, RK4) and the controller run at 1 kHz with
+a 2 ms command-derivative filter: what is checked is the control law, not the 120 Hz sampling
+(the JSBSim tests at 120 Hz check the tracking the user gets). The surfaces follow their demands
+at once (ideal servos) for the rate and attitude loops; the actuator loop is checked on its own.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ae2ctl.control.ndi import NdiController, NdiGains
+from ae2ctl.fdm import Inputs
+from ae2ctl.interfaces import Setpoint
+from ae2ctl.plant import ModelPlant
+from ae2ctl.runs import initial_from_trim
+from ae2ctl.fdm import State
+from ae2ctl.trim import trim_model
+
+DT = 1.0 / 1000.0
+GAINS = NdiGains(rate_cmd_derivative_tau_s=0.002, surface_cmd_derivative_tau_s=0.002)
+
+
+def fitted_rate(t: np.ndarray, error: np.ndarray, t0: float, t1: float) -> float:
+    """-slope of log|error| over [t0, t1] (least squares)."""
+    window = (t >= t0) & (t <= t1)
+    slope, _ = np.polyfit(t[window], np.log(np.abs(error[window])), 1)
+    return -slope
+
+
+@pytest.fixture()
+def trimmed(model):
+    trim = trim_model(model, 20.0)
+    ic = initial_from_trim(trim)
+    s = State(x=ic.x, h=ic.h, u=20.0 * math.cos(trim.alpha), w=20.0 * math.sin(trim.alpha), theta=trim.theta,
+              Vt=20.0, alpha=trim.alpha, elevator=trim.elevator)
+    return trim, s
+
+
+def fly(model, trim, s0, setpoint_at, seconds, ideal=True, record=None):
+    plant = ModelPlant(model, DT, ideal_servos=ideal)
+    plant.set_state(s0, trim.throttle * model.max_thrust_N)
+    ctrl = NdiController(model, DT, GAINS)
+    ctrl.reset(s0, trim.throttle)
+    out = []
+    for _ in range(int(seconds / DT)):
+        s = plant.state()
+        sp = setpoint_at(s)
+        cmd = ctrl.command(s, sp)
+        out.append(record(s, sp, cmd))
+        plant.step(cmd.inputs, (cmd.elevator_cmd, cmd.aileron_cmd, cmd.rudder_cmd))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("axis, k", [("theta", 2.0), ("phi", 2.0), ("psi", 2.0)])
+def test_outer_loop_error_decays_with_its_gain(model, trimmed, axis, k):
+    trim, s0 = trimmed
+    step = math.radians(4.0)
+
+    def setpoint(s):
+        sp = Setpoint(theta=trim.theta, u=s0.u)
+        setattr(sp, axis, getattr(sp, axis) + step)
+        return sp
+
+    rec = fly(model, trim, s0, setpoint, 4.0,
+              record=lambda s, sp, c: (s.t, getattr(s, axis) - getattr(sp, axis)))
+    rate = fitted_rate(rec[:, 0], rec[:, 1], 1.5, 3.5)  # after the inner loop's exp(-5 t) has died out
+    assert rate == pytest.approx(k, rel=0.10), f"{axis}: fitted {rate:.3f} 1/s, designed {k}"
+
+
+@pytest.mark.parametrize("index, k", [(0, 5.0), (1, 5.0), (2, 5.0)])
+def test_inner_loop_rate_error_decays_with_its_gain(model, trimmed, index, k):
+    trim, s0 = trimmed
+    ctrl_rates = [0.0, 0.0, 0.0]
+    ctrl_rates[index] = math.radians(5.0)
+    plant = ModelPlant(model, DT, ideal_servos=True)
+    plant.set_state(s0, trim.throttle * model.max_thrust_N)
+    ctrl = NdiController(model, DT, GAINS)
+    ctrl.reset(s0, trim.throttle)
+    t, err = [], []
+    for _ in range(int(1.2 / DT)):
+        s = plant.state()
+        aero = model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
+        ctrl._d_rate[index].reset(ctrl_rates[index])  # a constant rate command: its derivative is zero
+        demand, failed = ctrl.inner_loop(s, aero, *ctrl_rates, trim.throttle * model.max_thrust_N)
+        assert not failed
+        t.append(s.t)
+        err.append((s.p, s.q, s.r)[index] - ctrl_rates[index])
+        plant.step(Inputs(trim.throttle), tuple(demand))
+    rate = fitted_rate(np.array(t), np.array(err), 0.1, 0.8)
+    assert rate == pytest.approx(k, rel=0.10), f"rate {index}: fitted {rate:.3f} 1/s, designed {k}"
+
+
+def test_velocity_loop_error_decays_with_its_gain(model, trimmed):
+    trim, s0 = trimmed
+    rec = fly(model, trim, s0, lambda s: Setpoint(theta=trim.theta, u=s0.u + 1.0), 5.0,
+              record=lambda s, sp, c: (s.t, s.u - sp.u))
+    rate = fitted_rate(rec[:, 0], rec[:, 1], 0.5, 4.0)
+    assert rate == pytest.approx(1.0, rel=0.10), f"u: fitted {rate:.3f} 1/s, designed 1"
+
+
+def test_actuator_controller_makes_the_servo_first_order_with_k_delta(model):
+    ctrl = NdiController(model, DT, GAINS)
+    b, a = model.servo_b_per_s, model.servo_a_per_s
+    delta, target = 0.0, math.radians(1.0)
+    t, err = [], []
+    sub = 10  # integrate the servo (2.46) finely between controller steps
+    for k in range(int(0.4 / DT)):
+        ctrl._d_surface[0].reset(target * 180 / math.pi)  # a held command: zero derivative
+        u = ctrl.actuator(0, delta, target)
+        t.append(k * DT)
+        err.append(delta - target)
+        for _ in range(sub):
+            delta_deg = delta * 180 / math.pi
+            delta_deg += DT / sub * (b * delta_deg + a * u)
+            delta = delta_deg * math.pi / 180
+    rate = fitted_rate(np.array(t), np.array(err), 0.02, 0.3)
+    assert rate == pytest.approx(20.0, rel=0.10), f"servo: fitted {rate:.3f} 1/s, designed k_delta = 20"
+    # Fig. 3.4: a 1 deg command reaches about 0.99 deg at 0.22 s
+    assert 1.0 + np.interp(0.22, t, err) / target == pytest.approx(0.9931, abs=0.01)
