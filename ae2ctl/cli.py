@@ -77,6 +77,34 @@ def build_parser() -> argparse.ArgumentParser:
                    help="initial perturbations: Vt_mps, alpha_deg, beta_deg, theta_deg, phi_deg, psi_deg, "
                         "p_dps, q_dps, r_dps, h_m (e.g. alpha_deg=2)")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+
+    p = run_sub.add_parser("maneuver", help="NDI autopilot: 3-2-1-1 on one axis (thesis section 3.6)",
+                           description="Start from the 20 m/s, 100 m trim at x = -1200 m; after 5 s a 3-2-1-1 "
+                                       "sequence about trim on the chosen axis, the others held. Writes DIR/log.csv, "
+                                       "DIR/summary.json (with the tracking figures) and PNG figures.")
+    _add_aircraft(p)
+    p.add_argument("--axis", required=True, help="pitch, heading or bank")
+    p.add_argument("--amplitude-deg", type=_ranged("amplitude", -45.0, 45.0, "deg"), default=5.0,
+                   help="step size about trim, deg (default 5)")
+    p.add_argument("--unit-s", type=_ranged("unit", 0.5, 60.0, "s"), default=5.0,
+                   help="length of one unit of the 3-2-1-1, s (default 5)")
+    p.add_argument("--airspeed-mps", type=AIRSPEED, default=20.0, help="trim airspeed, m/s (default 20)")
+    p.add_argument("--altitude-m", type=ALTITUDE, default=100.0, help="trim height, m (default 100)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+
+    p = sub.add_parser("bench", help="raw JSBSim steps/s beside closed-loop steps/s, in one run",
+                       description="Times FGFDMExec.run() alone and the whole closed-loop step (state, guidance, "
+                                   "NDI, inputs, run, log); prints both and their ratio (target >= 0.25).")
+    _add_aircraft(p)
+    p.add_argument("--seconds", type=_ranged("seconds", 0.5, 600.0, "s"), default=20.0,
+                   help="simulated seconds per timed block (default 20)")
+    p.add_argument("--repeats", type=_ranged("repeats", 1, 50), default=5, help="timed blocks, best kept (default 5)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+    p = sub.add_parser("zero-dynamics", help="eigenvalues of the v, w internal dynamics (chapter 3 appendix)")
+    _add_aircraft(p)
+    p.add_argument("--json", action="store_true", help="print JSON")
     return parser
 
 
@@ -121,10 +149,60 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print("largest deviation from the start: " + ", ".join(f"{k} {v:.4g}" for k, v in dev.items()))
         print(f"wrote {args.out / 'log.csv'} and {args.out / 'summary.json'}")
         return 0 if run.result.success else 1
-    raise UserError("run: expected a kind: open-loop (see `ae2ctl run --help`)")
+    if args.run_kind == "maneuver":
+        from .runs import run_maneuver
+        run = run_maneuver(args.axis, args.out, args.airspeed_mps, args.altitude_m, args.amplitude_deg, args.unit_s,
+                           aircraft=args.aircraft, figures=not args.no_figures)
+        tr = run.tracking
+        status = "ok" if run.result.success else "FAILED: " + "; ".join(run.result.failure_reasons)
+        print(f"{args.axis} 3-2-1-1 of {args.amplitude_deg:g} deg: {status}")
+        print(f"worst settling time into +/-{tr['band_deg']:g} deg: {tr['worst_settling_time_s']:.2f} s; "
+              f"worst error 3 s after a step: {tr['worst_error_after_3s_deg']:.3f} deg")
+        print(f"airspeed within {tr['airspeed_max_abs_deviation_mps']:.3f} m/s of trim; held axes: "
+              + ", ".join(f"{k} {v:.3f}" for k, v in tr["held_axes"].items())
+              + f"; saturated steps: {tr['saturated_steps']}")
+        print(f"wrote {args.out}/log.csv, summary.json and figures")
+        return 0 if run.result.success else 1
+    raise UserError("run: expected a kind: open-loop, maneuver (see `ae2ctl run --help`)")
 
 
-COMMANDS = {"generate": _cmd_generate, "trim": _cmd_trim, "run": _cmd_run}
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from .bench import benchmark
+    figures = benchmark(args.seconds, int(args.repeats), args.aircraft)
+    if args.json:
+        print(json.dumps(figures, indent=2))
+    else:
+        print(f"AE-2 at dt = {figures['dt_s']:.6f} s, best of {figures['repeats']} blocks of "
+              f"{figures['steps_per_block']} steps")
+        print(f"  raw JSBSim          {figures['raw_steps_per_s']:12,.0f} steps/s")
+        print(f"  closed loop (NDI)   {figures['closed_loop_steps_per_s']:12,.0f} steps/s "
+              f"({figures['realtime_factor_closed_loop']:.0f}x real time)")
+        print(f"  ratio               {figures['ratio']:12.3f}   (target >= {figures['target_ratio']})")
+        print(f"  autopilot cost      {figures['autopilot_cost_in_fdm_steps']:12.2f} FDM steps per step")
+    return 0
+
+
+def _cmd_zero_dynamics(args: argparse.Namespace) -> int:
+    from .airframe.model import load_model
+    from .zero_dynamics import THESIS_EIGENVALUES, zero_dynamics
+    model = load_model(args.aircraft)
+    rows = []
+    for V, thesis in THESIS_EIGENVALUES.items():
+        _, eig = zero_dynamics(model, V)
+        ours = sorted(eig.real, reverse=True)
+        rows.append({"airspeed_mps": V, "eigenvalues_per_s": ours, "thesis_eigenvalues_per_s": list(thesis)})
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        print("  Vt_mps   ours (1/s)            thesis (1/s)")
+        for r in rows:
+            print(f"  {r['airspeed_mps']:6.1f}   {r['eigenvalues_per_s'][0]:8.4f} {r['eigenvalues_per_s'][1]:8.4f}"
+                  f"     {r['thesis_eigenvalues_per_s'][0]:8.4f} {r['thesis_eigenvalues_per_s'][1]:8.4f}")
+    return 0
+
+
+COMMANDS = {"generate": _cmd_generate, "trim": _cmd_trim, "run": _cmd_run, "bench": _cmd_bench,
+            "zero-dynamics": _cmd_zero_dynamics}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

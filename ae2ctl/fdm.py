@@ -146,6 +146,7 @@ class Fdm:
         pm = self.exec.get_property_manager()
         self._node = pm.get_node
         self._state_nodes = {key: pm.get_node(name, True) for key, name in _STATE_PROPERTIES.items()}
+        self._state_getters = [node.get_double_value for node in self._state_nodes.values()]
         self._input_nodes = [pm.get_node(name, True) for name in _INPUT_PROPERTIES]
         self._wheels: list[tuple[str, object]] = []
         self._structure: list[tuple[str, object]] = []
@@ -223,19 +224,20 @@ class Fdm:
 
     def state(self, out: State | None = None) -> State:
         """Read the true state (into ``out`` when given, to avoid an allocation per step)."""
-        g = {k: n.get_double_value() for k, n in self._state_nodes.items()}
+        (t, lat, lon, h_agl, u, v, w, p, q, r, phi, theta, psi, Vt, alpha, beta, de, da, dr, thrust, rho,
+         h_dot) = [get() for get in self._state_getters]
         s = out or State()
-        s.t = g["t"]
-        s.x, s.y, s.h = self.runway.to_runway(g["lat"], g["lon"], g["h_agl"] * FT_TO_M + self.runway.elevation_m)
-        s.u, s.v, s.w = g["u"] * FT_TO_M, g["v"] * FT_TO_M, g["w"] * FT_TO_M
-        s.p, s.q, s.r = g["p"], g["q"], g["r"]
-        s.phi, s.theta = g["phi"], g["theta"]
-        s.psi = self.runway.heading_to_runway(g["psi"])
-        s.Vt, s.alpha, s.beta = g["Vt"] * FT_TO_M, g["alpha"], g["beta"]
-        s.elevator, s.aileron, s.rudder = g["de"] * DEG, g["da"] * DEG, g["dr"] * DEG
-        s.thrust_N = g["thrust"]
-        s.rho = g["rho"] * SLUGFT3_TO_KGM3
-        s.h_dot = g["h_dot"] * FT_TO_M
+        s.t = t
+        s.x, s.y, s.h = self.runway.to_runway(lat, lon, h_agl * FT_TO_M + self.runway.elevation_m)
+        s.u, s.v, s.w = u * FT_TO_M, v * FT_TO_M, w * FT_TO_M
+        s.p, s.q, s.r = p, q, r
+        s.phi, s.theta = phi, theta
+        s.psi = self.runway.heading_to_runway(psi)
+        s.Vt, s.alpha, s.beta = Vt * FT_TO_M, alpha, beta
+        s.elevator, s.aileron, s.rudder = de * DEG, da * DEG, dr * DEG
+        s.thrust_N = thrust
+        s.rho = rho * SLUGFT3_TO_KGM3
+        s.h_dot = h_dot * FT_TO_M
         return s
 
     def contacts(self) -> Contacts:

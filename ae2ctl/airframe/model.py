@@ -136,9 +136,11 @@ class PolynomialAircraft:
         self._coefficients = compile_coefficients(dict(data.coefficients))
 
     def aero(self, Vt, alpha, beta, p, q, r, de, da, dr, rho) -> Aero:  # noqa: D102 - see protocol
-        scalar = isinstance(alpha, float) or np.ndim(alpha) == 0
         a = alpha * _R2D
-        a10 = max(0.0, a - 10.0) if scalar else np.maximum(0.0, a - 10.0)
+        if type(a) is float or np.ndim(a) == 0:
+            a10 = a - 10.0 if a > 10.0 else 0.0
+        else:
+            a10 = np.maximum(0.0, a - 10.0)
         half_b_v = self.span_m / (2.0 * Vt)
         (CX, CY, CZ, Cl0, Cl_de, Cl_da, Cl_dr, Cm0, Cm_de, Cm_da, Cm_dr, Cn0, Cn_de, Cn_da, Cn_dr) = \
             self._coefficients(a, a10, -beta * _R2D, de * _R2D, da * _R2D, dr * _R2D,

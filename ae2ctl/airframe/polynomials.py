@@ -123,7 +123,7 @@ def compile_coefficients(coefficients: dict[str, float]) -> Callable[..., tuple]
     few microseconds on floats and works unchanged on numpy arrays (only + and * are used).
     """
     values = dict(coefficients)
-    lines = ["def coefficients(a, a10, bt, de, da, dr, pb, qb, rb):"]
+    lines = ["def coefficients(a, a10, bt, de, da, dr, pb, qb, rb):", "    zero = 0.0 * a"]
     for var in ("a", "a10", "bt"):
         lines.append(f"    {var}2 = {var}*{var}; {var}3 = {var}2*{var}; {var}4 = {var}3*{var}")
     for group in GROUPS:
@@ -133,14 +133,14 @@ def compile_coefficients(coefficients: dict[str, float]) -> Callable[..., tuple]
     def total(coefficient: str, factors: tuple[str | None, ...]) -> str:
         parts = [g.name if g.factor is None else f"{g.name}*{g.factor}"
                  for g in GROUPS if g.coefficient == coefficient and g.factor in factors]
-        return " + ".join(parts) or "0.0*a"
+        return " + ".join(parts) or "zero"
 
     outputs = [total(c, FACTORS) for c in ("CX", "CY", "CZ")]
     for c in ("Cl", "Cm", "Cn"):
         outputs.append(total(c, tuple(f for f in FACTORS if f not in CONTROLS)))
         for control in CONTROLS:
             parts = [g.name for g in GROUPS if g.coefficient == c and g.factor == control]
-            outputs.append(" + ".join(parts) or "0.0*a")
+            outputs.append(" + ".join(parts) or "zero")
     lines.append("    return (" + ", ".join(outputs) + ",)")
     namespace: dict[str, object] = {}
     exec(compile("\n".join(lines), "<ae2ctl polynomials>", "exec"), namespace)  # noqa: S102 - from data

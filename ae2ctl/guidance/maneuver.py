@@ -31,11 +31,10 @@ class Sequence3211:
 
     def offset(self, t: float) -> float:
         """Command offset from trim at time t, rad."""
-        times = self.switch_times_s
-        for i, sign in enumerate((1.0, -1.0, 1.0, -1.0)):
-            if times[i] <= t < times[i + 1]:
-                return sign * self.amplitude_rad
-        return 0.0
+        u = (t - self.start_s) / self.unit_s  # in units since the start: + for 3, - for 2, + for 1, - for 1
+        if u < 0.0 or u >= 7.0:
+            return 0.0
+        return self.amplitude_rad if (u < 3.0 or 5.0 <= u < 6.0) else -self.amplitude_rad
 
 
 class ManeuverGuidance:

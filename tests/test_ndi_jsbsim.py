@@ -1,0 +1,102 @@
+"""The NDI autopilot flying JSBSim's AE-2 through the 3-2-1-1 manoeuvres of section 3.6."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from ae2ctl.airframe.model import AircraftModel
+from ae2ctl.log import CONTROL_COLUMNS, STATE_COLUMNS
+from ae2ctl.runs import run_maneuver
+from ae2ctl.zero_dynamics import zero_dynamics
+
+
+@pytest.fixture(scope="module")
+def runs(root):
+    from ae2ctl.fdm import Fdm
+    fdm = Fdm(root=root)
+    return {axis: run_maneuver(axis, None, fdm=fdm, figures=False) for axis in ("pitch", "heading", "bank")}
+
+
+@pytest.mark.parametrize("axis", ["pitch", "heading", "bank"])
+def test_each_step_settles_within_3_s_and_stays(runs, axis):
+    run = runs[axis]
+    assert run.result.success, run.result.failure_reasons
+    steps = run.tracking["steps"]
+    assert len(steps) == 5  # +, -, +, - and the return to trim
+    for s in steps:
+        assert s["settling_time_s"] <= 3.0, s
+        assert s["max_abs_error_after_3s_deg"] < 0.5, s
+
+
+@pytest.mark.parametrize("axis", ["pitch", "heading", "bank"])
+def test_airspeed_and_held_axes(runs, axis):
+    tr = runs[axis].tracking
+    assert tr["airspeed_max_abs_deviation_mps"] < 0.5
+    for name, value in tr["held_axes"].items():
+        assert value < 1.0, name
+
+
+def test_the_commanded_angle_really_moves(runs):
+    log = runs["bank"].result.log
+    t, phi = log.column("t_s"), log.column("phi_deg")
+    assert phi[(t > 12) & (t < 20)].mean() == pytest.approx(5.0, abs=0.05)
+    assert phi[(t > 27) & (t < 30)].mean() == pytest.approx(-5.0, abs=0.05)
+
+
+def test_saturation_is_flagged_not_nan(root):
+    from ae2ctl.fdm import Fdm
+    run = run_maneuver("bank", None, amplitude_deg=40.0, unit_s=3.0, fdm=Fdm(root=root), figures=False)
+    log = run.result.log
+    assert log.column("saturated").max() == 1.0  # a 40 deg step needs more aileron than there is
+    for name in ("aileron_cmd_deg", "aileron_deg", "p_cmd_dps"):
+        assert np.isfinite(log.column(name)).all()
+    assert np.abs(log.column("aileron_deg")).max() <= 15.0 + 1e-9
+
+
+def test_maneuver_command_writes_log_summary_and_figures(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "run", "maneuver", "--axis", "pitch", "--out",
+                          str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    log = pd.read_csv(tmp_path / "log.csv")
+    expected = [c for c, _ in STATE_COLUMNS] + [c for c, _ in CONTROL_COLUMNS]
+    assert expected == list(log.columns)[: len(expected)]
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["tracking"]["worst_settling_time_s"] <= 3.0
+    for name in ("pitch_command.png", "longitudinal_states.png", "lateral_states.png", "controls.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args, words", [
+    (("--axis", "roll"), "--axis 'roll'"),
+    (("--axis", "pitch", "--amplitude-deg", "12"), "cannot be held"),
+    (("--axis", "pitch", "--amplitude-deg", "x"), "--amplitude-deg"),
+])
+def test_maneuver_bad_input(tmp_path, args, words):
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "run", "maneuver", *args, "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and words in out.stderr and "Traceback" not in out.stderr
+
+
+def test_zero_dynamics_are_stable_and_match_their_analytic_estimate(model: AircraftModel):
+    for V in (15.0, 20.0, 25.0):
+        A, eig = zero_dynamics(model, V)
+        assert (eig.real < 0).all()
+        # w_dot ~ -qbar S CZ_alpha/(m V) w: the heave eigenvalue is -rho V S CZ_alpha/(2 m) (CZ_alpha per rad)
+        cz_alpha = model.data.coefficients["z10"] * 180 / np.pi
+        estimate = -1.225 * V * model.wing_area_m2 * cz_alpha / (2 * model.inertia.mass_kg)
+        assert A[1, 1] == pytest.approx(estimate, rel=0.1)
+
+
+def test_bench_command_prints_both_figures():
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "bench", "--seconds", "0.5", "--repeats", "1", "--json"],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    figures = json.loads(out.stdout)
+    assert figures["raw_steps_per_s"] > 0 and figures["closed_loop_steps_per_s"] > 0
+    assert figures["ratio"] == pytest.approx(figures["closed_loop_steps_per_s"] / figures["raw_steps_per_s"])
