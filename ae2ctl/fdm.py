@@ -30,7 +30,8 @@ class State:
     """The airplane's true state, SI, runway frame (x along, y right, h up), body axes.
 
     Angles rad, rates rad/s, speeds m/s; ``psi`` is relative to the runway heading.
-    ``u, v, w`` are body velocities over the ground; ``Vt, alpha, beta`` are relative to the air.
+    ``u, v, w`` are body velocities over the ground; ``Vt, alpha, beta`` are relative to the air;
+    ``x_dot, y_dot, h_dot`` the velocity over the ground in the runway frame.
     """
 
     t: float = 0.0
@@ -55,6 +56,8 @@ class State:
     thrust_N: float = 0.0
     rho: float = 1.225
     h_dot: float = 0.0
+    x_dot: float = 0.0
+    y_dot: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -94,6 +97,7 @@ _STATE_PROPERTIES = {
     "Vt": "velocities/vt-fps", "alpha": "aero/alpha-rad", "beta": "aero/beta-rad",
     "de": "fcs/elevator-pos-deg", "da": "fcs/aileron-pos-deg", "dr": "fcs/rudder-pos-deg",
     "thrust": "propulsion/thrust-N", "rho": "atmosphere/rho-slugs_ft3", "h_dot": "velocities/h-dot-fps",
+    "v_north": "velocities/v-north-fps", "v_east": "velocities/v-east-fps",
 }
 _INPUT_PROPERTIES = ("fcs/throttle-cmd-norm", "fcs/elevator-pwm-cmd", "fcs/aileron-pwm-cmd",
                      "fcs/rudder-pwm-cmd")
@@ -225,7 +229,7 @@ class Fdm:
     def state(self, out: State | None = None) -> State:
         """Read the true state (into ``out`` when given, to avoid an allocation per step)."""
         (t, lat, lon, h_agl, u, v, w, p, q, r, phi, theta, psi, Vt, alpha, beta, de, da, dr, thrust, rho,
-         h_dot) = [get() for get in self._state_getters]
+         h_dot, v_north, v_east) = [get() for get in self._state_getters]
         s = out or State()
         s.t = t
         s.x, s.y, s.h = self.runway.to_runway(lat, lon, h_agl * FT_TO_M + self.runway.elevation_m)
@@ -238,6 +242,7 @@ class Fdm:
         s.thrust_N = thrust
         s.rho = rho * SLUGFT3_TO_KGM3
         s.h_dot = h_dot * FT_TO_M
+        s.x_dot, s.y_dot = self.runway.velocity_to_runway(v_north * FT_TO_M, v_east * FT_TO_M)
         return s
 
     def contacts(self) -> Contacts:

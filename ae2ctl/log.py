@@ -58,7 +58,8 @@ CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
 )
 
 GUIDANCE_COLUMNS: tuple[tuple[str, str], ...] = (
-    ("h_cmd_m", "planned height at this x (approach, glideslope, flare), m"),
+    ("h_cmd_m", "commanded CG height at this x: the planned wheel path (approach, glideslope, flare) plus the "
+                "CG's height above the wheels at the touchdown pitch, m"),
     ("y_cmd_m", "planned cross-track position at this x, m"),
     ("phase", "guidance phase: approach, glideslope, flare, rollout"),
 )

@@ -25,7 +25,7 @@ _R2D = 180.0 / math.pi
 class Aero(NamedTuple):
     """Aerodynamic forces and moments at one state (or arrays of states), SI body axes.
 
-    ``L0, M0, N0`` are the moments with every deflection's moment term removed, and
+    ``Y0`` is the side force and ``L0, M0, N0`` the moments with every deflection's term removed, and
     ``dL[i], dM[i], dN[i]`` the moments per radian of deflection i (elevator, aileron,
     rudder), so that ``L = L0 + dL . delta`` exactly (eq. 3.24's f_r and g_r).
     """
@@ -36,6 +36,7 @@ class Aero(NamedTuple):
     L: ArrayLike
     M: ArrayLike
     N: ArrayLike
+    Y0: ArrayLike
     L0: ArrayLike
     M0: ArrayLike
     N0: ArrayLike
@@ -113,6 +114,10 @@ class AircraftModel(Protocol):
         """Steady thrust force along body x (N) and its pitching moment about the CG (N m)."""
         ...
 
+    def wheel_height_m(self, theta: float) -> float:
+        """Height of the CG above the ground when the lowest wheel touches it, wings level at pitch theta."""
+        ...
+
 
 class PolynomialAircraft:
     """The polynomial aerodynamic model of an aircraft data file (thesis eqs. 2.13-2.45)."""
@@ -142,7 +147,7 @@ class PolynomialAircraft:
         else:
             a10 = np.maximum(0.0, a - 10.0)
         half_b_v = self.span_m / (2.0 * Vt)
-        (CX, CY, CZ, Cl0, Cl_de, Cl_da, Cl_dr, Cm0, Cm_de, Cm_da, Cm_dr, Cn0, Cn_de, Cn_da, Cn_dr) = \
+        (CX, CY, CZ, CY0, Cl0, Cl_de, Cl_da, Cl_dr, Cm0, Cm_de, Cm_da, Cm_dr, Cn0, Cn_de, Cn_da, Cn_dr) = \
             self._coefficients(a, a10, -beta * _R2D, de * _R2D, da * _R2D, dr * _R2D,
                                half_b_v * p, self.chord_m / (2.0 * Vt) * q, half_b_v * r)
         qS = 0.5 * rho * Vt * Vt * self.wing_area_m2
@@ -157,12 +162,21 @@ class PolynomialAircraft:
             L0 + dL[0] * de + dL[1] * da + dL[2] * dr,
             M0 + dM[0] * de + dM[1] * da + dM[2] * dr,
             N0 + dN[0] * de + dN[1] * da + dN[2] * dr,
-            L0, M0, N0, dL, dM, dN,
+            qS * CY0, L0, M0, N0, dL, dM, dN,
         )
+
+    def wheel_height_m(self, theta: float) -> float:  # noqa: D102 - see protocol
+        return _wheel_height(self.data, theta)
 
     def thrust(self, throttle):  # noqa: D102 - see protocol
         T = self.max_thrust_N * throttle  # (2.44)
         return T, -self.thrust_offset_above_cg_m * T  # (2.45)
+
+
+def _wheel_height(data: AircraftData, theta: float) -> float:
+    # structural frame: x aft, z up, from the CG; a point's height above the CG at pitch theta
+    heights = [-x * math.sin(theta) + z * math.cos(theta) for x, _y, z in (w.location_m for w in data.wheels)]
+    return -min(heights)
 
 
 def load_model(name: str = "ae2", root: Path | None = None) -> PolynomialAircraft:

@@ -114,8 +114,8 @@ def compile_coefficients(coefficients: dict[str, float]) -> Callable[..., tuple]
     """Python function evaluating every coefficient, split into free and control parts.
 
     ``f(a, a10, bt, de, da, dr, pb, qb, rb)`` returns
-    ``(CX, CY, CZ, Cl0, Cl_de, Cl_da, Cl_dr, Cm0, Cm_de, Cm_da, Cm_dr, Cn0, Cn_de, Cn_da, Cn_dr)``:
-    the force coefficients in full, and each moment coefficient as its part free of the
+    ``(CX, CY, CZ, CY0, Cl0, Cl_de, Cl_da, Cl_dr, Cm0, Cm_de, Cm_da, Cm_dr, Cn0, Cn_de, Cn_da, Cn_dr)``:
+    the force coefficients in full, CY0 the side force free of the deflections, and each moment coefficient as its part free of the
     deflections plus its derivative (per degree) with respect to each deflection, so that
     ``Cl = Cl0 + Cl_de*de + Cl_da*da + Cl_dr*dr`` (the polynomials are affine in the
     deflections' moment terms, which is what makes the inversion of eq. 3.25 exact).
@@ -136,6 +136,7 @@ def compile_coefficients(coefficients: dict[str, float]) -> Callable[..., tuple]
         return " + ".join(parts) or "zero"
 
     outputs = [total(c, FACTORS) for c in ("CX", "CY", "CZ")]
+    outputs.append(total("CY", tuple(f for f in FACTORS if f not in CONTROLS)))
     for c in ("Cl", "Cm", "Cn"):
         outputs.append(total(c, tuple(f for f in FACTORS if f not in CONTROLS)))
         for control in CONTROLS:

@@ -46,6 +46,7 @@ class NdiGains:
     surface_cmd_derivative_tau_s: float = 0.02  # delta*-dot for the actuator controller (3.32)
     thrust_cmd_derivative_tau_s: float = 0.02  # T*-dot for the thrust-lag compensation
     compensate_thrust_lag: bool = True  # throttle leads the thrust lag (2.47); False: eq. 3.30 as printed
+    max_heading_rate_dps: float = 15.0  # |psi_dot| asked of (3.18): ~ a 30 deg coordinated turn at 20 m/s
 
     def __post_init__(self) -> None:
         for name, value in vars(self).items():
@@ -70,6 +71,7 @@ class NdiController:
         self._mass = inertia.mass_kg
         self._lim = (model.limits.elevator_rad, model.limits.aileron_rad, model.limits.rudder_rad)
         self._throttle_lim = model.limits.throttle
+        self._max_psi_rate = math.radians(gains.max_heading_rate_dps)
         tau = gains.rate_cmd_derivative_tau_s
         self._d_rate = [DirtyDerivative(tau, dt_s) for _ in range(3)]
         tau = gains.surface_cmd_derivative_tau_s
@@ -97,7 +99,12 @@ class NdiController:
         q, r = s.q, s.r
         p_cmd = sp.phi_dot - g.k_phi * (s.phi - sp.phi) - (q * sphi + r * cphi) * ttheta
         q_cmd = (sp.theta_dot - g.k_theta * (s.theta - sp.theta) + r * sphi) / cphi
-        r_cmd = ctheta / cphi * (sp.psi_dot - g.k_psi * wrap_angle(s.psi - sp.psi)) - q * sphi / cphi
+        psi_rate = sp.psi_dot - g.k_psi * wrap_angle(s.psi - sp.psi)  # (3.16)
+        if psi_rate > self._max_psi_rate:
+            psi_rate = self._max_psi_rate
+        elif psi_rate < -self._max_psi_rate:
+            psi_rate = -self._max_psi_rate
+        r_cmd = ctheta / cphi * psi_rate - q * sphi / cphi
         return p_cmd, q_cmd, r_cmd
 
     def inner_loop(self, s: State, aero: Aero, p_cmd: float, q_cmd: float, r_cmd: float,

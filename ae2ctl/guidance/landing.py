@@ -1,0 +1,131 @@
+"""Landing guidance (thesis section 4.2): the planned path -> attitude and speed setpoints.
+
+Heading (4.12) tracks the planned cross-track position, pitch (4.16) the planned height,
+bank (4.19) keeps the side velocity at zero (a coordinated turn); the speed goes from the
+approach speed to the touchdown speed, the trim speed at the touchdown pitch angle. The
+guidance talks to the controller only through :class:`~ae2ctl.interfaces.Setpoint`.
+
+Gains (Table 4.1 is missing from the text; chosen here, see the README):
+``ky = 0.1 1/s``: the cross-track error closes with a 10 s time constant, 20 times slower
+than the heading loop (k_psi = 2), and the intercept angle asin(ky e / V) stays below 90 deg
+up to e ~ 200 m at 20 m/s (beyond, the argument is clipped: a 90 deg intercept);
+``kh = 0.5 1/s``: 4 times slower than the pitch loop (k_theta = 2), and 2 times faster than
+the flare's own time constant 1/(kx V) ~ 4 s, so the flare is followed and not lagged;
+``kv = 1 1/s``: half the bank loop's k_phi = 2, so the side velocity settles in ~1 s without
+asking the bank loop to be faster than it is.
+
+The commands' derivatives (phi*-dot, theta*-dot, psi*-dot, for the outer loop) are taken
+through a 0.5 s dirty derivative: guidance commands move on the path's time scale (seconds).
+With 0.1 s, the body rates inside (4.19) (the r u and p w terms) came back through phi*-dot
+into p* and closed a ~1 Hz roll oscillation that grew by 40 % every half second.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..airframe.model import AircraftModel
+from ..control.filters import DirtyDerivative
+from ..fdm import State
+from ..interfaces import Setpoint
+from .path import LandingPath
+
+
+@dataclass(frozen=True)
+class LandingGains:
+    """Guidance gains (1/s), limits (deg) and the command-derivative filter (s)."""
+
+    k_y: float = 0.1
+    k_h: float = 0.5
+    k_v: float = 1.0
+    max_bank_deg: float = 30.0
+    pitch_min_deg: float = -10.0
+    pitch_max_deg: float = 15.0
+    flare_pitch_min_deg: float = 2.0  # thesis section 4.2.2: 2 <= theta* <= 8 deg near the ground
+    flare_pitch_max_deg: float = 8.0
+    command_derivative_tau_s: float = 0.5  # see the module docstring
+    speed_ramp_m: float = 300.0  # the speed falls from approach to touchdown speed over this distance
+
+
+def _clip(value: float, limit: float) -> float:
+    return limit if value > limit else -limit if value < -limit else value
+
+
+class LandingGuidance:
+    """Setpoints along a :class:`LandingPath`; after :meth:`touchdown`, the rollout's."""
+
+    def __init__(self, path: LandingPath, model: AircraftModel, u_approach_mps: float, u_touchdown_mps: float,
+                 dt_s: float, gains: LandingGains = LandingGains(), gravity_mps2: float = 9.81,
+                 wheel_height_m: float = 0.0) -> None:
+        self.path, self.model, self.gains, self.g = path, model, gains, gravity_mps2
+        self.u_approach, self.u_touchdown = u_approach_mps, u_touchdown_mps
+        # the path is the wheels' (h* = 0 at the touchdown point); the CG flies this much higher
+        self.wheel_height_m = wheel_height_m
+        tau = gains.command_derivative_tau_s
+        self._d_phi, self._d_theta, self._d_psi = (DirtyDerivative(tau, dt_s) for _ in range(3))
+        self._sp = Setpoint()
+        self._sin_bank = math.sin(math.radians(gains.max_bank_deg))
+        self._pitch = (math.radians(gains.pitch_min_deg), math.radians(gains.pitch_max_deg))
+        self._flare_pitch = (math.radians(gains.flare_pitch_min_deg), math.radians(gains.flare_pitch_max_deg))
+        # the speed ramp ends where the flare begins (or at the glideslope entry, if that is later)
+        self._ramp_end = max(path.flare.xf, path.xg)
+        self._ramp_start = max(path.xg, self._ramp_end - gains.speed_ramp_m)
+        self.rolling_out = False
+
+    def touchdown(self, state: State) -> None:
+        """Switch to the rollout: throttle idle, wings level, straight down the runway."""
+        self.rolling_out = True
+
+    def _speed(self, x: float) -> tuple[float, float]:
+        """u*(x) and du*/dx."""
+        if x <= self._ramp_start:
+            return self.u_approach, 0.0
+        if x >= self._ramp_end or self._ramp_end <= self._ramp_start:
+            return self.u_touchdown, 0.0
+        slope = (self.u_touchdown - self.u_approach) / (self._ramp_end - self._ramp_start)
+        return self.u_approach + slope * (x - self._ramp_start), slope
+
+    def setpoint(self, s: State) -> Setpoint:  # noqa: D102 - see Guidance
+        sp, gains, path = self._sp, self.gains, self.path
+        if self.rolling_out:
+            sp.phi = sp.phi_dot = sp.theta_dot = sp.psi_dot = sp.u_dot = 0.0
+            sp.theta, sp.psi, sp.u = 0.0, 0.0, 0.0
+            sp.throttle_idle, sp.phase = True, "rollout"
+            sp.h_cmd, sp.y_cmd = self.wheel_height_m, 0.0
+            return sp
+        x, x_dot = s.x, s.x_dot
+        sphi, cphi, stheta, ctheta = math.sin(s.phi), math.cos(s.phi), math.sin(s.theta), math.cos(s.theta)
+        u, v, w = s.u, s.v, s.w
+
+        # heading from cross-track (4.10-4.12)
+        y_cmd, dy_dx = path.cross_track(x)
+        a_y = u * ctheta + v * sphi * stheta + w * cphi * stheta
+        b_y = v * cphi - w * sphi
+        arg = _clip((dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(a_y, b_y), 1.0)
+        psi = math.asin(arg) - math.atan2(b_y, a_y)
+
+        # pitch from height (4.13-4.16)
+        h_cmd, dh_dx = path.height(x)
+        h_cmd += self.wheel_height_m
+        a_h, b_h = u, v * sphi + w * cphi
+        arg = _clip((dh_dx * x_dot - gains.k_h * (s.h - h_cmd)) / math.hypot(a_h, b_h), 1.0)
+        theta = math.asin(arg) + math.atan2(b_h, a_h)
+        phase = path.phase(x)
+        lo, hi = self._flare_pitch if phase == "flare" else self._pitch
+        theta = lo if theta < lo else hi if theta > hi else theta
+
+        # bank for a coordinated turn (4.17-4.19)
+        aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
+        # Y without the surfaces' side force: fed back through (4.19), the deflections would close a fast
+        # loop aileron -> phi* -> p* -> aileron that the guidance has no business in
+        arg = (-gains.k_v * v + s.r * u - s.p * w - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)
+        phi = math.asin(_clip(arg, self._sin_bank))
+
+        u_cmd, du_dx = self._speed(x)
+        sp.phi, sp.theta, sp.psi = phi, theta, psi
+        sp.phi_dot, sp.theta_dot = self._d_phi(phi), self._d_theta(theta)
+        sp.psi_dot = self._d_psi(psi)
+        sp.u, sp.u_dot = u_cmd, du_dx * x_dot
+        sp.h_cmd, sp.y_cmd, sp.phase, sp.throttle_idle = h_cmd, y_cmd, phase, False
+        return sp
