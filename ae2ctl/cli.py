@@ -93,6 +93,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
 
+    landing_help = ("Land from a start point: approach line, glideslope, exponential flare to the touchdown point "
+                    "and sink rate; NDI autopilot; JSBSim's gear decides the touchdown; a short rollout follows. "
+                    "Flags override the --scenario file, which overrides the defaults.")
+    for parent, name in ((run_sub, "landing"), (sub, "land")):
+        p = parent.add_parser(name, help="land the AE-2 (the main job)" if name == "land" else "a landing run",
+                              description=landing_help)
+        _add_landing_flags(p)
+
+    p = sub.add_parser("landing-table", help="fly the 12 table starts and print the touchdown table (Table 4.2)",
+                       description="Lands from 12 starts spread over x0 -1500..-3000 m, y0 -300..300 m, psi0 "
+                                   "-90..90 deg, h0 60..150 m, 15-22 m/s; prints a Markdown table.")
+    _add_aircraft(p)
+    p.add_argument("--out", type=Path, default=None, metavar="DIR", help="also write each run and table.csv here")
+
     p = sub.add_parser("bench", help="raw JSBSim steps/s beside closed-loop steps/s, in one run",
                        description="Times FGFDMExec.run() alone and the whole closed-loop step (state, guidance, "
                                    "NDI, inputs, run, log); prints both and their ratio (target >= 0.25).")
@@ -106,6 +120,48 @@ def build_parser() -> argparse.ArgumentParser:
     _add_aircraft(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     return parser
+
+
+def _add_landing_flags(p: argparse.ArgumentParser) -> None:
+    _add_aircraft(p)
+    p.add_argument("--scenario", type=Path, default=None, metavar="FILE",
+                   help="TOML scenario (keys as the flags: x0_m = -2000 ...); a run writes its own as scenario.toml")
+    for flag, help_text in (("--x0-m", "start along the runway axis, m (default -2000)"),
+                            ("--y0-m", "start right of the centre line, m (default 0)"),
+                            ("--h0-m", "start height, m (default 100)"),
+                            ("--psi0-deg", "start heading relative to the runway, deg (default 0)"),
+                            ("--airspeed-mps", "start (approach) airspeed, m/s (default 20)"),
+                            ("--touchdown-x-m", "touchdown point, m past the threshold (default 100)"),
+                            ("--touchdown-sink-mps", "touchdown sink rate, m/s (default 0.3)"),
+                            ("--glideslope-deg", "glideslope angle, 3..5 deg (default 4)"),
+                            ("--aim-point-x-m", "glideslope ground intercept, m (default 60)"),
+                            ("--touchdown-pitch-deg", "touchdown pitch; the touchdown speed is its trim (default 6)")):
+        p.add_argument(flag, type=_ranged(flag, -1e9, 1e9), default=None, help=help_text)
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--out", type=Path, default=Path("runs/land"), metavar="DIR",
+                   help="output folder (default runs/land)")
+
+
+def _cmd_land(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from .landing import Scenario, load_scenario, report, run_landing
+    overrides = {name: getattr(args, name) for name in ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps",
+                                                        "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
+                                                        "aim_point_x_m", "touchdown_pitch_deg")
+                 if getattr(args, name) is not None}
+    scenario = load_scenario(args.scenario, overrides) if args.scenario else replace(Scenario(), **overrides)
+    run = run_landing(scenario, args.out, args.aircraft, figures=not args.no_figures)
+    print(report(run.summary))
+    print(f"wrote {args.out}/log.csv, summary.json, scenario.toml" + ("" if args.no_figures else " and figures"))
+    return 0 if run.summary["success"] else 1
+
+
+def _cmd_landing_table(args: argparse.Namespace) -> int:
+    from .landing import Scenario, landing_table, table_markdown
+    rows = landing_table(out_dir=args.out, aircraft=args.aircraft)
+    print(table_markdown(rows, Scenario().touchdown_x_m))
+    return 0 if all(r["success"] for r in rows) else 1
 
 
 def _cmd_generate(args: argparse.Namespace) -> int:
@@ -149,6 +205,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print("largest deviation from the start: " + ", ".join(f"{k} {v:.4g}" for k, v in dev.items()))
         print(f"wrote {args.out / 'log.csv'} and {args.out / 'summary.json'}")
         return 0 if run.result.success else 1
+    if args.run_kind == "landing":
+        return _cmd_land(args)
     if args.run_kind == "maneuver":
         from .runs import run_maneuver
         run = run_maneuver(args.axis, args.out, args.airspeed_mps, args.altitude_m, args.amplitude_deg, args.unit_s,
@@ -163,7 +221,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
               + f"; saturated steps: {tr['saturated_steps']}")
         print(f"wrote {args.out}/log.csv, summary.json and figures")
         return 0 if run.result.success else 1
-    raise UserError("run: expected a kind: open-loop, maneuver (see `ae2ctl run --help`)")
+    raise UserError("run: expected a kind: open-loop, maneuver, landing (see `ae2ctl run --help`)")
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
@@ -202,7 +260,7 @@ def _cmd_zero_dynamics(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {"generate": _cmd_generate, "trim": _cmd_trim, "run": _cmd_run, "bench": _cmd_bench,
-            "zero-dynamics": _cmd_zero_dynamics}
+            "zero-dynamics": _cmd_zero_dynamics, "land": _cmd_land, "landing-table": _cmd_landing_table}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -40,6 +40,7 @@ STATE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("elevator_deg", "elevator position (servo output), deg"),
     ("aileron_deg", "aileron position, deg"),
     ("rudder_deg", "rudder position, deg"),
+    ("h_dot_mps", "climb rate over the ground (negative: sinking), m/s"),
 )
 
 CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
@@ -69,7 +70,7 @@ def state_row(s: State, throttle: float) -> tuple[float, ...]:
     """The STATE_COLUMNS values of one state."""
     return (s.t, s.x, s.y, s.h, s.Vt, s.alpha * R2D, s.beta * R2D, s.p * R2D, s.q * R2D, s.r * R2D,
             s.phi * R2D, s.theta * R2D, s.psi * R2D, s.u, s.v, s.w, throttle, s.thrust_N,
-            s.elevator * R2D, s.aileron * R2D, s.rudder * R2D)
+            s.elevator * R2D, s.aileron * R2D, s.rudder * R2D, s.h_dot)
 
 
 class RunLog:

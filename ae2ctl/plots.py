@@ -71,3 +71,70 @@ def controls_figure(log: RunLog, out_dir: Path) -> Path:
                          (("rudder_cmd_deg", "rudder_deg"), "rudder (deg)"),
                          (("throttle_cmd", "throttle"), "throttle")])
     return _save(fig, out_dir / "controls.png")
+
+
+def landing_figures(log: RunLog, path, out_dir: Path) -> list[Path]:
+    """Figs. 4.5-4.10: 3-D trajectory, x-y and x-h paths beside the plan, states, controls."""
+    import numpy as np
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    x, y, h = log.column("x_m"), log.column("y_m"), log.column("h_m")
+    xs = np.linspace(path.x0, max(path.x_td + 50.0, float(x.max())), 2000)
+    planned_h = np.array([path.height(v)[0] if v <= path.x_td else 0.0 for v in xs])
+    planned_y = np.array([path.cross_track(v)[0] for v in xs])
+    paths = []
+
+    fig = plt.figure(figsize=(8, 6))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(x, y, h, label="flown (CG)")
+    ax.plot(xs, planned_y, planned_h, "--", label="planned (wheels)")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("h (m)")
+    ax.legend()
+    paths.append(_save(fig, out_dir / "trajectory_3d.png"))
+
+    fig = plt.figure(figsize=(9, 7))
+    ax1, ax2 = fig.subplots(2, 1)
+    ax1.plot(x, y, label="flown")
+    ax1.plot(xs, planned_y, "--", label="planned")
+    ax1.set_ylabel("y (m)")
+    ax1.set_title("top view (x-y)")
+    ax1.legend()
+    ax1.grid(True, alpha=0.3)
+    ax2.plot(x, h, label="flown (CG)")
+    ax2.plot(x, log.column("h_cmd_m"), ":", label="commanded (CG)")
+    ax2.plot(xs, planned_h, "--", label="planned (wheels)")
+    ax2.axvline(path.xg, color="grey", linewidth=0.5)
+    ax2.axvline(path.flare.xf, color="grey", linewidth=0.5)
+    ax2.set_xlabel("x (m)")
+    ax2.set_ylabel("h (m)")
+    ax2.set_title("side view (x-h); lines at the glideslope entry and the flare")
+    ax2.legend()
+    ax2.grid(True, alpha=0.3)
+    paths.append(_save(fig, out_dir / "paths.png"))
+
+    fig = plt.figure(figsize=(9, 7))
+    near = x >= path.flare.xf - 100.0
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    ax1.plot(x[near], h[near], label="flown (CG)")
+    ax1.plot(x[near], log.column("h_cmd_m")[near], ":", label="commanded (CG)")
+    sel = xs >= path.flare.xf - 100.0
+    ax1.plot(xs[sel], planned_h[sel], "--", label="planned (wheels)")
+    ax1.set_ylabel("h (m)")
+    ax1.set_title("flare")
+    ax1.legend()
+    ax1.grid(True, alpha=0.3)
+    ax2.plot(x[near], -log.column("h_dot_mps")[near], label="sink rate")
+    ax2.set_xlabel("x (m)")
+    ax2.set_ylabel("sink (m/s)")
+    ax2.grid(True, alpha=0.3)
+    paths.append(_save(fig, out_dir / "flare.png"))
+
+    fig = plt.figure(figsize=(8, 10))
+    _panel(fig, 6, log, [(("Vt_mps",), "Vt (m/s)"), (("alpha_deg", "beta_deg"), "alpha, beta (deg)"),
+                         (("theta_cmd_deg", "theta_deg"), "theta (deg)"), (("phi_cmd_deg", "phi_deg"), "phi (deg)"),
+                         (("psi_cmd_deg", "psi_deg"), "psi (deg)"), (("q_dps", "p_dps", "r_dps"), "rates (deg/s)")])
+    paths.append(_save(fig, out_dir / "states.png"))
+    paths.append(controls_figure(log, out_dir))
+    return paths

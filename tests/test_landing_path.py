@@ -1,0 +1,67 @@
+"""Path planning (4.1-4.8): the closed-form flare, its junction with the glideslope, geometry errors."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ae2ctl.errors import UserError
+from ae2ctl.guidance.path import plan_landing, solve_flare
+
+
+@pytest.mark.parametrize("gamma_deg, x_aim, x_td, sink, V", [
+    (3.0, 60.0, 100.0, 0.3, 16.0), (4.0, 60.0, 100.0, 0.3, 16.1), (5.0, 0.0, 150.0, 0.5, 18.0),
+    (4.0, -50.0, 10.0, 0.1, 14.0), (3.5, 100.0, 101.0, 0.9, 16.0),
+])
+def test_flare_meets_glideslope_and_touchdown_conditions(gamma_deg, x_aim, x_td, sink, V):
+    path = plan_landing(-3000.0, 0.0, 100.0, gamma_deg, x_aim, x_td, sink, V)
+    f = path.flare
+    tan_g = math.tan(math.radians(gamma_deg))
+    # (4.5)-(4.6): height and slope continuous at the junction, from both sides
+    h_gs, slope_gs = (x_aim - f.xf) * tan_g, -tan_g
+    h_fl = f.hc + (f.hf - f.hc)
+    slope_fl = -f.kx * (f.hf - f.hc)
+    assert abs(h_fl - h_gs) < 1e-9 and abs(slope_fl - slope_gs) < 1e-9
+    before, after = path.height(f.xf - 1e-7), path.height(f.xf)
+    assert abs(before[0] - after[0]) < 1e-9 * max(1.0, f.hf) + 1e-7 * tan_g
+    assert abs(before[1] - after[1]) < 1e-9
+    # (4.7): on the ground at the touchdown point; (4.8): the sink rate there at the touchdown speed
+    h_td, slope_td = path.height(x_td)
+    assert abs(h_td) < 1e-9
+    assert -slope_td * V == pytest.approx(sink, rel=1e-9)
+    assert f.hc < 0 < f.hf and f.kx > 0 and f.xf < x_td
+
+
+def test_path_phases_and_approach_line():
+    path = plan_landing(-2000.0, 150.0, 100.0, 4.0, 60.0, 100.0, 0.3, 16.0)
+    assert path.phase(-1999.0) == "approach" and path.phase(-500.0) == "glideslope" and path.phase(50.0) == "flare"
+    assert path.cross_track(-2000.0)[0] == pytest.approx(150.0)
+    assert path.cross_track(path.xg)[0] == pytest.approx(0.0, abs=1e-9)
+    assert path.height(path.xg)[0] == pytest.approx(100.0)  # the level approach meets the glideslope
+    xs = np.linspace(-2000, 100, 5000)
+    heights = np.array([path.height(x)[0] for x in xs])
+    assert (np.diff(heights) <= 1e-12).all()  # never climbs
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(gamma_deg=2.5), "--glideslope-deg"),
+    (dict(gamma_deg=5.5), "--glideslope-deg"),
+    (dict(sink=1.2), "--touchdown-sink-mps"),  # the 4 deg glideslope sinks at 16 tan 4 = 1.12 m/s
+    (dict(sink=0.0), "--touchdown-sink-mps"),
+    (dict(x_td=40.0), "--touchdown-x-m"),      # short of the ground intercept at 60 m
+    (dict(x0=-1600.0, h0=100.0), "--x0-m"),    # the glideslope entry at -1370 m is only 230 m ahead
+    (dict(h0=2.0), "--h0-m"),                  # below the flare
+])
+def test_geometry_errors_name_the_parameter(kwargs, words):
+    args = dict(x0=-2000.0, y0=0.0, h0=100.0, gamma_deg=4.0, x_aim=60.0, x_td=100.0, sink=0.3, V=16.0)
+    args.update(kwargs)
+    with pytest.raises(UserError, match=words):
+        plan_landing(args["x0"], args["y0"], args["h0"], args["gamma_deg"], args["x_aim"], args["x_td"],
+                     args["sink"], args["V"])
+
+
+def test_flare_needs_a_slower_sink_than_the_glideslope():
+    with pytest.raises(UserError):
+        solve_flare(math.radians(4.0), 60.0, 100.0, 16.0 * math.tan(math.radians(4.0)), 16.0)

@@ -1,0 +1,120 @@
+"""Landing the AE-2 in JSBSim: from anywhere, on its own gear, within the criteria."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from ae2ctl.landing import (TABLE_STARTS, LandingCriteria, Scenario, landing_table, load_scenario, run_landing,
+                            scenario_toml, table_markdown)
+
+SUMMARY_KEYS = ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_phi_deg",
+                "touchdown_Vt_mps", "touchdown_psi_deg", "target_x_m", "target_sink_mps", "success",
+                "failure_reasons")
+
+
+def test_table_starts_cover_the_issue_ranges():
+    x0, y0, h0, psi0, V = zip(*TABLE_STARTS)
+    assert len(TABLE_STARTS) >= 12
+    assert min(x0) == -3000 and max(x0) == -1500 and min(y0) == -300 and max(y0) == 300
+    assert min(psi0) == -90 and max(psi0) == 90 and min(h0) == 60 and max(h0) == 150
+    assert min(V) == 15 and max(V) == 22
+
+
+def test_every_table_start_lands_within_the_criteria(tmp_path):
+    rows = landing_table(out_dir=tmp_path)
+    print("\n" + table_markdown(rows, Scenario().touchdown_x_m))
+    failed = [(r["x0_m"], r["y0_m"], r["h0_m"], r["psi0_deg"], r["airspeed_mps"], r["failure_reasons"])
+              for r in rows if not r["success"]]
+    assert not failed, failed
+    c = LandingCriteria()
+    for r in rows:  # the criteria, asserted here as numbers too
+        assert abs(r["touchdown_x_m"] - 100.0) <= c.max_along_error_m
+        assert abs(r["touchdown_y_m"]) <= c.max_cross_error_m
+        assert 0.0 < r["touchdown_sink_mps"] <= c.max_sink_mps
+        assert c.pitch_range_deg[0] <= r["touchdown_theta_deg"] <= c.pitch_range_deg[1]
+        assert abs(r["touchdown_phi_deg"]) <= c.max_abs_bank_deg
+    assert len(pd.read_csv(tmp_path / "table.csv")) == len(TABLE_STARTS)
+
+
+def test_land_default_writes_everything(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--out", str(tmp_path)], capture_output=True,
+                         text=True, timeout=300)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "SUCCESS" in out.stdout and "touchdown" in out.stdout
+    assert len(out.stdout.splitlines()) <= 24  # one screen
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in SUMMARY_KEYS:
+        assert key in summary
+    assert summary["success"] is True and summary["failure_reasons"] == []
+    log = pd.read_csv(tmp_path / "log.csv")
+    for column in ("h_cmd_m", "y_cmd_m", "phase"):
+        assert column in log.columns
+    assert {"approach", "glideslope", "flare", "rollout"} <= set(log["phase"])
+    td = log[log["phase"] == "rollout"].iloc[0]
+    assert td["x_m"] == pytest.approx(summary["touchdown_x_m"], abs=0.5)
+    for name in ("trajectory_3d.png", "paths.png", "flare.png", "states.png", "controls.png"):
+        assert (tmp_path / name).stat().st_size > 10_000
+    # the run's scenario file flies the same landing again
+    again = load_scenario(tmp_path / "scenario.toml")
+    assert again == Scenario()
+
+
+def test_scenario_file_and_flags(tmp_path, root):
+    path = tmp_path / "s.toml"
+    path.write_text(scenario_toml(Scenario(x0_m=-2500.0, y0_m=-120.0, psi0_deg=40.0)))
+    s = load_scenario(path, {"h0_m": 120.0})
+    assert (s.x0_m, s.y0_m, s.psi0_deg, s.h0_m) == (-2500.0, -120.0, 40.0, 120.0)
+    run = run_landing(s, None, figures=False)
+    assert run.summary["success"], run.summary["failure_reasons"]
+    assert run.result.touchdown is not None
+
+
+@pytest.mark.parametrize("content, words", [
+    ("x0_m = -2000\nspeed = 3\n", "unknown keys speed"),
+    ("x0_m = 'far'\n", "x0_m = 'far'"),
+    ("x0_m = = 2\n", "not valid TOML"),
+])
+def test_bad_scenario_file(tmp_path, content, words):
+    path = tmp_path / "bad.toml"
+    path.write_text(content)
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(path), "--out",
+                          str(tmp_path / "o")], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and words in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("args, words", [
+    (("--glideslope-deg", "6"), "--glideslope-deg 6: expected 3..5 deg"),
+    (("--touchdown-sink-mps", "1.5"), "--touchdown-sink-mps"),
+    (("--touchdown-x-m", "20"), "--touchdown-x-m"),
+    (("--x0-m", "-1500", "--h0-m", "150"), "--x0-m -1500"),
+    (("--airspeed-mps", "40"), "--airspeed-mps"),
+    (("--h0-m", "abc"), "--h0-m"),
+])
+def test_bad_geometry_is_refused_before_any_simulation(tmp_path, args, words):
+    out_dir = tmp_path / "o"
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", *args, "--out", str(out_dir)],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and words in out.stderr, out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+    assert not out_dir.exists()  # nothing ran, nothing was written
+
+
+def test_touchdown_is_jsbsim_weight_on_wheels(root):
+    from ae2ctl.fdm import Fdm
+    fdm = Fdm(root=root)
+    run = run_landing(Scenario(), None, fdm=fdm, figures=False)
+    td = run.result.touchdown
+    assert td is not None and not td.struck
+    # the CG is at the wheel height above the runway when JSBSim's gear first carries weight
+    assert td.state.h == pytest.approx(0.25 * math.cos(td.state.theta) + 0.10 * math.sin(td.state.theta), abs=0.02)
+    log = run.result.log
+    phase = log.text("phase")
+    first_rollout = phase.index("rollout")
+    assert log.column("t_s")[first_rollout] == pytest.approx(td.state.t)
+    assert log.column("throttle")[first_rollout + 1:].max() == 0.0  # idle on the rollout
