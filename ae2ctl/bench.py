@@ -29,8 +29,8 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
     inputs = inputs_from_trim(trim, model.data.servo_dc_gain)
     n = int(round(seconds_per_block / fdm.dt_s))
 
-    raw = []
-    for _ in range(repeats):
+    raw, closed = [], []
+    for _ in range(repeats):  # raw and closed-loop blocks alternate, so both see the same machine
         fdm.initialize(initial_from_trim(trim), inputs)
         run = fdm.exec.run
         t0 = time.perf_counter()
@@ -38,8 +38,6 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
             run()
         raw.append(n / (time.perf_counter() - t0))
 
-    closed = []
-    for _ in range(repeats):
         start = fdm.initialize(initial_from_trim(trim), inputs)
         controller = NdiController(model, fdm.dt_s, gravity_mps2=trim.gravity_mps2)
         controller.reset(start, trim.throttle)

@@ -161,6 +161,7 @@ class Fdm:
                 self._structure.append((name, pm.get_node(f"contact/unit[{i}]/WOW", True)))
         self.exec["ic/terrain-elevation-ft"] = self.runway.elevation_m * M_TO_FT
         self._servo_gain = _servo_dc_gain(self.root, aircraft)
+        self._frame = self.runway.frame_constants()
 
     def node(self, name: str):
         """A cached property node (``get_double_value``/``set_double_value``)."""
@@ -227,22 +228,30 @@ class Fdm:
         return bool(self.exec.run())
 
     def state(self, out: State | None = None) -> State:
-        """Read the true state (into ``out`` when given, to avoid an allocation per step)."""
+        """Read the true state (into ``out`` when given, to avoid an allocation per step).
+
+        The runway-frame conversions of :class:`~ae2ctl.runway.Runway` are inlined here: this
+        runs every step.
+        """
         (t, lat, lon, h_agl, u, v, w, p, q, r, phi, theta, psi, Vt, alpha, beta, de, da, dr, thrust, rho,
          h_dot, v_north, v_east) = [get() for get in self._state_getters]
+        lat0, lon0, M, N_cos, ch, sh, heading = self._frame
         s = out or State()
         s.t = t
-        s.x, s.y, s.h = self.runway.to_runway(lat, lon, h_agl * FT_TO_M + self.runway.elevation_m)
+        north, east = (lat - lat0) * M, (lon - lon0) * N_cos
+        s.x, s.y, s.h = north * ch + east * sh, -north * sh + east * ch, h_agl * FT_TO_M
         s.u, s.v, s.w = u * FT_TO_M, v * FT_TO_M, w * FT_TO_M
         s.p, s.q, s.r = p, q, r
         s.phi, s.theta = phi, theta
-        s.psi = self.runway.heading_to_runway(psi)
+        psi -= heading
+        s.psi = psi if -math.pi < psi <= math.pi else math.atan2(math.sin(psi), math.cos(psi))
         s.Vt, s.alpha, s.beta = Vt * FT_TO_M, alpha, beta
         s.elevator, s.aileron, s.rudder = de * DEG, da * DEG, dr * DEG
         s.thrust_N = thrust
         s.rho = rho * SLUGFT3_TO_KGM3
         s.h_dot = h_dot * FT_TO_M
-        s.x_dot, s.y_dot = self.runway.velocity_to_runway(v_north * FT_TO_M, v_east * FT_TO_M)
+        v_north, v_east = v_north * FT_TO_M, v_east * FT_TO_M
+        s.x_dot, s.y_dot = v_north * ch + v_east * sh, -v_north * sh + v_east * ch
         return s
 
     def contacts(self) -> Contacts:

@@ -96,6 +96,15 @@ class RunLog:
         if self.text_columns:
             self._text.append(text)
 
+    def append_row(self, first: Sequence[float], second: Sequence[float], text: tuple[str, ...] = ()) -> None:
+        """Add one row given in two parts (saves joining them on the per-step path)."""
+        if len(first) + len(second) != self._width:
+            raise ValueError(f"log row has {len(first) + len(second)} values for {self._width} columns")
+        self._flat.extend(first)
+        self._flat.extend(second)
+        if self.text_columns:
+            self._text.append(text)
+
     def array(self) -> np.ndarray:
         """The numeric rows so far, rows x columns (a view of the buffer)."""
         return np.frombuffer(self._flat, dtype=float).reshape(-1, self._width)

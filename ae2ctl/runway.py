@@ -36,6 +36,12 @@ class Runway:
         object.__setattr__(self, "_ch", math.cos(math.radians(self.heading_deg)))
         object.__setattr__(self, "_sh", math.sin(math.radians(self.heading_deg)))
 
+    def frame_constants(self) -> tuple[float, float, float, float, float, float, float]:
+        """(lat0, lon0 rad, M, N cos(lat0) m/rad, cos, sin of the heading, heading rad), for inlined conversions."""
+        return (math.radians(self.lat_deg), math.radians(self.lon_deg), self._M,  # type: ignore[attr-defined]
+                self._N * self._cos_lat, self._ch, self._sh,  # type: ignore[attr-defined]
+                math.radians(self.heading_deg))
+
     def to_runway(self, lat_rad: float, lon_rad: float, alt_m: float) -> tuple[float, float, float]:
         """Geodetic latitude, longitude (rad) and altitude (m) -> runway x, y, h (m)."""
         north = (lat_rad - math.radians(self.lat_deg)) * self._M  # type: ignore[attr-defined]

@@ -116,11 +116,10 @@ def simulate(fdm: Fdm, state_source: StateSource, guidance: Guidance | None, con
             if closed_loop:
                 sp = setpoint
                 assert sp is not None
-                row += (sp.phi * R2D, sp.theta * R2D, sp.psi * R2D, command.p_cmd * R2D, command.q_cmd * R2D,
+                log.append_row(row, (sp.phi * R2D, sp.theta * R2D, sp.psi * R2D, command.p_cmd * R2D, command.q_cmd * R2D,
                         command.r_cmd * R2D, sp.u, command.elevator_cmd * R2D, command.aileron_cmd * R2D,
                         command.rudder_cmd * R2D, command.throttle_cmd, 1.0 if command.saturated else 0.0,
-                        sp.h_cmd, sp.y_cmd)
-                log.append(row, (sp.phase,))
+                        sp.h_cmd, sp.y_cmd), (sp.phase,))
             else:
                 log.append(row)
         if problem is not None:

@@ -113,19 +113,21 @@ class NdiController:
 
         Returns the demands and whether the inversion failed (the previous demands are kept).
         """
-        g, c = self.gains, self._c
+        g = self.gains
+        _, c1, c2, c3, c4, c5, c6, c7, c8, c9 = self._c
         p, q, r = s.p, s.q, s.r
         Mt = -self.model.thrust_offset_above_cg_m * thrust_N  # (2.45)
+        L0, N0 = aero.L0, aero.N0
         # b_r - f_r of (3.24); the p^2 - r^2 term carries -c6 (Iyy q_dot = (Izz - Ixx) p r - Ixz (p^2 - r^2) + M,
         # the rigid body JSBSim integrates; the thesis's (3.22) prints +c6, a sign slip)
-        b1 = self._d_rate[0](p_cmd) - g.k_p * (p - p_cmd) - (c[1] * r * q + c[2] * p * q + c[3] * aero.L0 + c[4] * aero.N0)
-        b2 = self._d_rate[1](q_cmd) - g.k_q * (q - q_cmd) - (c[5] * p * r - c[6] * (p * p - r * r) + c[7] * (aero.M0 + Mt))
-        b3 = self._d_rate[2](r_cmd) - g.k_r * (r - r_cmd) - (c[8] * p * q - c[2] * r * q + c[4] * aero.L0 + c[9] * aero.N0)
-        dL, dM, dN = aero.dL, aero.dM, aero.dN
+        b1 = self._d_rate[0](p_cmd) - g.k_p * (p - p_cmd) - (c1 * r * q + c2 * p * q + c3 * L0 + c4 * N0)
+        b2 = self._d_rate[1](q_cmd) - g.k_q * (q - q_cmd) - (c5 * p * r - c6 * (p * p - r * r) + c7 * (aero.M0 + Mt))
+        b3 = self._d_rate[2](r_cmd) - g.k_r * (r - r_cmd) - (c8 * p * q - c2 * r * q + c4 * L0 + c9 * N0)
+        (dL1, dL2, dL3), (dM1, dM2, dM3), (dN1, dN2, dN3) = aero.dL, aero.dM, aero.dN
         # g_r: rows are the roll, pitch, yaw accelerations per unit (de, da, dr)
-        a11, a12, a13 = c[3] * dL[0] + c[4] * dN[0], c[3] * dL[1] + c[4] * dN[1], c[3] * dL[2] + c[4] * dN[2]
-        a21, a22, a23 = c[7] * dM[0], c[7] * dM[1], c[7] * dM[2]
-        a31, a32, a33 = c[4] * dL[0] + c[9] * dN[0], c[4] * dL[1] + c[9] * dN[1], c[4] * dL[2] + c[9] * dN[2]
+        a11, a12, a13 = c3 * dL1 + c4 * dN1, c3 * dL2 + c4 * dN2, c3 * dL3 + c4 * dN3
+        a21, a22, a23 = c7 * dM1, c7 * dM2, c7 * dM3
+        a31, a32, a33 = c4 * dL1 + c9 * dN1, c4 * dL2 + c9 * dN2, c4 * dL3 + c9 * dN3
         det = a11 * (a22 * a33 - a23 * a32) - a12 * (a21 * a33 - a23 * a31) + a13 * (a21 * a32 - a22 * a31)
         if abs(det) > 1e-12:
             # U_a = g_r^-1 (b_r - f_r) (3.25), by Cramer's rule
@@ -167,14 +169,14 @@ class NdiController:
         inputs = self._inputs
         measured = (s.elevator, s.aileron, s.rudder)
         pwm = [0.0, 0.0, 0.0]
-        for i in range(3):
-            lo, hi = self._lim[i]
+        delta_cmd, actuator = self._delta_cmd, self.actuator
+        for i, (lo, hi) in enumerate(self._lim):
             wanted = demand[i]
             clipped = hi if wanted > hi else lo if wanted < lo else wanted
             if clipped != wanted:
                 saturated = True
-            self._delta_cmd[i] = clipped
-            pwm[i] = self.actuator(i, measured[i], clipped)
+            delta_cmd[i] = clipped
+            pwm[i] = actuator(i, measured[i], clipped)
         inputs.throttle, inputs.elevator_pwm, inputs.aileron_pwm, inputs.rudder_pwm = throttle, pwm[0], pwm[1], pwm[2]
         cmd = self._command
         cmd.p_cmd, cmd.q_cmd, cmd.r_cmd = p_cmd, q_cmd, r_cmd

@@ -1,0 +1,72 @@
+"""Every implementation of a role meets the shared interface (the rotorpy pattern)."""
+
+from __future__ import annotations
+
+import inspect
+import math
+
+import pytest
+
+from ae2ctl.airframe.model import AircraftModel
+from ae2ctl.control.ndi import NdiController
+from ae2ctl.fdm import Fdm, InitialState, Inputs, State
+from ae2ctl.guidance.landing import LandingGuidance
+from ae2ctl.guidance.maneuver import ManeuverGuidance
+from ae2ctl.guidance.path import plan_landing
+from ae2ctl.interfaces import Command, Controller, Guidance, HoldInputs, Setpoint, StateSource, TruthStateSource
+
+
+def _state() -> State:
+    return State(x=-1000.0, h=80.0, u=19.97, w=1.1, theta=0.055, Vt=20.0, alpha=0.055, elevator=-0.058, rho=1.225)
+
+
+def _methods(protocol) -> set[str]:
+    return {n for n, v in vars(protocol).items() if callable(v) and not n.startswith("_")}
+
+
+def test_aircraft_model_implementation(model):
+    assert isinstance(model, AircraftModel)
+    a = model.aero(20.0, 0.05, 0.0, 0.0, 0.0, 0.0, -0.05, 0.0, 0.0, 1.225)
+    assert all(math.isfinite(v) for v in (a.X, a.Y, a.Z, a.L, a.M, a.N, a.Y0, a.L0, a.M0, a.N0))
+    assert len(a.dL) == len(a.dM) == len(a.dN) == 3
+    T, Mt = model.thrust(0.5)
+    assert T == pytest.approx(7.5) and Mt < 0
+    assert model.wheel_height_m(0.0) == pytest.approx(0.25)
+
+
+def test_state_sources(root):
+    fdm = Fdm(root=root)
+    fdm.initialize(InitialState(), Inputs(0.3))
+    for source in (TruthStateSource(),):
+        assert _methods(StateSource) <= set(dir(source))
+        s = source.estimate(fdm)
+        assert isinstance(s, State) and s.x == pytest.approx(-1200.0)
+
+
+def test_guidance_implementations(model):
+    path = plan_landing(-2000.0, 0.0, 100.0, 4.0, 60.0, 100.0, 0.3, 16.0)
+    for guidance in (ManeuverGuidance("pitch", 0.05, 20.0), LandingGuidance(path, model, 20.0, 16.0, 1 / 120)):
+        assert _methods(Guidance) <= set(dir(guidance))
+        sp = guidance.setpoint(_state())
+        assert isinstance(sp, Setpoint)
+        assert all(math.isfinite(v) for v in (sp.phi, sp.theta, sp.psi, sp.phi_dot, sp.theta_dot, sp.psi_dot, sp.u))
+
+
+def test_controller_implementations(model):
+    for controller in (HoldInputs(Inputs(0.3)), NdiController(model, 1 / 120)):
+        assert _methods(Controller) <= set(dir(controller))
+        assert len(inspect.signature(controller.command).parameters) == 2  # (state, setpoint)
+        cmd = controller.command(_state(), Setpoint(theta=0.055, u=19.97))
+        assert isinstance(cmd, Command) and isinstance(cmd.inputs, Inputs)
+        assert all(math.isfinite(v) for v in (cmd.inputs.throttle, cmd.inputs.elevator_pwm,
+                                              cmd.inputs.aileron_pwm, cmd.inputs.rudder_pwm))
+
+
+def test_control_and_guidance_do_not_name_an_airplane():
+    import ae2ctl.control.ndi as ndi
+    import ae2ctl.guidance.landing as landing
+    import ae2ctl.guidance.path as path
+    for module in (ndi, landing, path):
+        source = inspect.getsource(module)
+        code = "\n".join(line for line in source.splitlines() if not line.strip().startswith("#"))
+        assert "ae2" not in code.lower().replace("ae2ctl", ""), module.__name__
