@@ -26,7 +26,7 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
     fdm = Fdm(aircraft)
     model = load_model(aircraft, fdm.root)
     trim = trim_jsbsim(fdm, 20.0, 100.0)
-    inputs = inputs_from_trim(trim, model.data.servo_dc_gain)
+    inputs = inputs_from_trim(trim, model)
     n = int(round(seconds_per_block / fdm.dt_s))
 
     raw, closed = [], []

@@ -125,7 +125,8 @@ def build_parser() -> argparse.ArgumentParser:
 def _add_landing_flags(p: argparse.ArgumentParser) -> None:
     _add_aircraft(p)
     p.add_argument("--scenario", type=Path, default=None, metavar="FILE",
-                   help="TOML scenario (keys as the flags: x0_m = -2000 ...); a run writes its own as scenario.toml")
+                   help="TOML scenario (keys as the flags: x0_m = -2000 ...; a [criteria] table for success); "
+                        "a run writes its own as scenario.toml")
     for flag, help_text in (("--x0-m", "start along the runway axis, m (default -2000)"),
                             ("--y0-m", "start right of the centre line, m (default 0)"),
                             ("--h0-m", "start height, m (default 100)"),
@@ -145,13 +146,14 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
 def _cmd_land(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
-    from .landing import Scenario, load_scenario, report, run_landing
+    from .landing import LandingCriteria, Scenario, load_criteria, load_scenario, report, run_landing
     overrides = {name: getattr(args, name) for name in ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps",
                                                         "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
                                                         "aim_point_x_m", "touchdown_pitch_deg")
                  if getattr(args, name) is not None}
     scenario = load_scenario(args.scenario, overrides) if args.scenario else replace(Scenario(), **overrides)
-    run = run_landing(scenario, args.out, args.aircraft, figures=not args.no_figures)
+    criteria = load_criteria(args.scenario) if args.scenario else LandingCriteria()
+    run = run_landing(scenario, args.out, args.aircraft, criteria=criteria, figures=not args.no_figures)
     print(report(run.summary))
     print(f"wrote {args.out}/log.csv, summary.json, scenario.toml" + ("" if args.no_figures else " and figures"))
     return 0 if run.summary["success"] else 1

@@ -333,13 +333,10 @@ def generated_files(data: AircraftData) -> dict[str, ET.Element]:
     return files
 
 
-def render(element: ET.Element, stylesheet: bool = False) -> str:
+def render(element: ET.Element) -> str:
     """The text of a generated file, exactly as written."""
     ET.indent(element, space="  ")
-    head = '<?xml version="1.0"?>\n'
-    if stylesheet:
-        head += '<?xml-stylesheet type="text/xsl" href="http://jsbsim.sourceforge.net/JSBSim.xsl"?>\n'
-    return head + ET.tostring(element, encoding="unicode") + "\n"
+    return '<?xml version="1.0"?>\n' + ET.tostring(element, encoding="unicode") + "\n"
 
 
 def generate(name: str = "ae2", root: Path | None = None, check_only: bool = False) -> list[Path]:

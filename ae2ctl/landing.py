@@ -59,15 +59,23 @@ def _flag(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
-def load_scenario(path: Path, overrides: dict[str, float] | None = None) -> Scenario:
-    """Read a TOML scenario (top-level keys are Scenario's fields), then apply ``overrides``."""
+def _read_toml(path: Path) -> dict:
     try:
         with Path(path).open("rb") as handle:
-            raw = tomllib.load(handle)
+            return tomllib.load(handle)
     except FileNotFoundError:
         raise UserError(f"--scenario {path}: no such file") from None
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"--scenario {path}: not valid TOML ({exc})") from None
+
+
+def load_scenario(path: Path, overrides: dict[str, float] | None = None) -> Scenario:
+    """Read a TOML scenario (top-level keys are Scenario's fields), then apply ``overrides``.
+
+    An optional ``[criteria]`` table sets the success criteria (see :func:`load_criteria`).
+    """
+    raw = _read_toml(path)
+    raw.pop("criteria", None)
     known = {f.name for f in fields(Scenario)}
     unknown = sorted(set(raw) - known)
     if unknown:
@@ -79,11 +87,39 @@ def load_scenario(path: Path, overrides: dict[str, float] | None = None) -> Scen
     return replace(scenario, **(overrides or {}))
 
 
-def scenario_toml(s: Scenario) -> str:
-    """The scenario as a TOML file a user can edit and pass back with --scenario."""
+def scenario_toml(s: Scenario, criteria: "LandingCriteria | None" = None) -> str:
+    """The scenario (and its success criteria) as a TOML file a user can edit and pass back with --scenario."""
     lines = ["# ae2ctl landing scenario (ae2ctl land --scenario FILE); units in the key names"]
     lines += [f"{k} = {v!r}" for k, v in asdict(s).items()]
+    c = criteria or LandingCriteria()
+    lines += ["", "[criteria]  # what counts as a successful touchdown"]
+    lines += [f"{k} = {list(v) if isinstance(v, tuple) else v!r}" for k, v in asdict(c).items()]
     return "\n".join(lines) + "\n"
+
+
+def load_criteria(path: Path) -> "LandingCriteria":
+    """The ``[criteria]`` table of a scenario file over the defaults (no table: the defaults)."""
+    table = _read_toml(path).get("criteria", {})
+    if not isinstance(table, dict):
+        raise UserError(f"--scenario {path}: criteria must be a table ([criteria])")
+    known = {f.name for f in fields(LandingCriteria)}
+    unknown = sorted(set(table) - known)
+    if unknown:
+        raise UserError(f"--scenario {path}: unknown criteria {', '.join(unknown)}; expected some of "
+                        f"{', '.join(sorted(known))}")
+    values: dict = {}
+    for key, value in table.items():
+        if key == "pitch_range_deg":
+            if (not isinstance(value, list) or len(value) != 2
+                    or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+                    or value[0] >= value[1]):
+                raise UserError(f"--scenario {path}: criteria.pitch_range_deg = {value!r}: expected [min, max] deg")
+            values[key] = (float(value[0]), float(value[1]))
+        elif isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+            raise UserError(f"--scenario {path}: criteria.{key} = {value!r}: expected a positive number")
+        else:
+            values[key] = float(value)
+    return LandingCriteria(**values)
 
 
 @dataclass(frozen=True)
@@ -149,7 +185,7 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
     # starts in trimmed level flight at (x0, y0, h0) on heading psi0
     initial = InitialState(x=scenario.x0_m, y=scenario.y0_m, h=scenario.h0_m, Vt=trim.airspeed_mps,
                            alpha=trim.alpha, theta=trim.theta, psi=math.radians(scenario.psi0_deg))
-    start = fdm.initialize(initial, inputs_from_trim(trim, model.data.servo_dc_gain))  # type: ignore[attr-defined]
+    start = fdm.initialize(initial, inputs_from_trim(trim, model))
     start = State(**vars(start))
     alpha_td = math.radians(scenario.touchdown_pitch_deg)
     guidance = LandingGuidance(path, model, start.u, V_td * math.cos(alpha_td), fdm.dt_s, guidance_gains,
@@ -162,7 +198,7 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
     if out_dir is not None:
         out_dir = Path(out_dir)
         result.log.write_csv(out_dir / "log.csv")
-        (out_dir / "scenario.toml").write_text(scenario_toml(scenario))
+        (out_dir / "scenario.toml").write_text(scenario_toml(scenario, criteria))
         if figures:
             from .plots import landing_figures
             summary["figures"] = [str(p) for p in landing_figures(result.log, path, out_dir)]

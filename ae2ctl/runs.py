@@ -48,10 +48,10 @@ def initial_from_trim(trim: Trim, x: float = -1200.0, y: float = 0.0, psi: float
                         theta=trim.theta, psi=psi)
 
 
-def inputs_from_trim(trim: Trim, servo_dc_gain_deg: float) -> Inputs:
-    """The JSBSim inputs that hold a trim: throttle and the PWM commands of its deflections."""
-    return Inputs(trim.throttle, trim.elevator * R2D / servo_dc_gain_deg, trim.aileron * R2D / servo_dc_gain_deg,
-                  trim.rudder * R2D / servo_dc_gain_deg)
+def inputs_from_trim(trim: Trim, model: AircraftModel) -> Inputs:
+    """The JSBSim inputs that hold a trim: throttle and the steady PWM commands of its deflections (2.46)."""
+    gain = -model.servo_a_per_s / model.servo_b_per_s  # steady deg per PWM unit
+    return Inputs(trim.throttle, trim.elevator * R2D / gain, trim.aileron * R2D / gain, trim.rudder * R2D / gain)
 
 
 def perturbed(initial: InitialState, perturbation: dict[str, float]) -> InitialState:
@@ -106,8 +106,7 @@ def run_open_loop(airspeed_mps: float = 20.0, altitude_m: float = 100.0, duratio
     fdm = fdm or Fdm(aircraft)
     model = model or load_model(aircraft, fdm.root)
     trim = trim_jsbsim(fdm, airspeed_mps, altitude_m)
-    gain = model.data.servo_dc_gain if hasattr(model, "data") else 1.0  # type: ignore[attr-defined]
-    inputs = inputs_from_trim(trim, gain)
+    inputs = inputs_from_trim(trim, model)
     start = fdm.initialize(perturbed(initial_from_trim(trim), perturbation), inputs)
     start = State(**vars(start))
     result = simulate(fdm, TruthStateSource(), None, HoldInputs(inputs), duration_s, log_every=log_every)
@@ -177,21 +176,21 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float = 2
                  figures: bool = True, gains=None) -> ManeuverRun:
     """Section 3.6: the 20 m/s, 100 m trim at x = -1200 m; a 3-2-1-1 on ``axis`` after 5 s."""
     from .control.ndi import NdiController, NdiGains
-    from .guidance.maneuver import ManeuverGuidance, Sequence3211
+    from .guidance.maneuver import AXES, ManeuverGuidance, Sequence3211
 
     if not (math.isfinite(amplitude_deg) and 0 < abs(amplitude_deg) <= 45):
         raise UserError(f"--amplitude-deg {amplitude_deg}: expected 0 < |amplitude| <= 45 deg")
     if not (math.isfinite(unit_s) and 0.5 <= unit_s <= 60):
         raise UserError(f"--unit-s {unit_s}: expected 0.5..60 s")
+    if axis not in AXES:
+        raise UserError(f"--axis {axis!r}: expected one of {', '.join(AXES)}")
     sequence = Sequence3211(math.radians(amplitude_deg), unit_s, 5.0)
-    guidance_probe = ManeuverGuidance(axis, 0.0, 0.0, 0.0, sequence)  # validates the axis before any run
-    del guidance_probe
     fdm = fdm or Fdm(aircraft)
     model = model or load_model(aircraft, fdm.root)
     trim = trim_jsbsim(fdm, airspeed_mps, altitude_m)
     if axis == "pitch":
         _check_pitch_reach(model, trim, amplitude_deg)
-    inputs = inputs_from_trim(trim, model.data.servo_dc_gain)  # type: ignore[attr-defined]
+    inputs = inputs_from_trim(trim, model)
     start = fdm.initialize(initial_from_trim(trim), inputs)
     controller = NdiController(model, fdm.dt_s, gains or NdiGains(), gravity_mps2=trim.gravity_mps2)
     controller.reset(start, trim.throttle)

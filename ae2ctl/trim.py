@@ -7,13 +7,17 @@ flight-path angle gamma (Table 2.5 is gamma = 0): unknowns alpha, elevator and t
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import fsolve
 
 from .airframe.model import AircraftModel
 from .errors import NoTrimError, UserError
+
+if TYPE_CHECKING:
+    from .fdm import Fdm
 
 STANDARD_GRAVITY = 9.81  # thesis value (section 2.5)
 SEA_LEVEL_DENSITY = 1.225  # thesis value, kg/m^3
@@ -120,11 +124,6 @@ def trim_airspeed_for_alpha(model: AircraftModel, alpha_rad: float, density_kgpm
     if ier != 1 or np.max(np.abs(residual(x))) > 1e-8 or x[0] <= 0:
         raise NoTrimError(f"no level trim at alpha {math.degrees(alpha_rad):g} deg ({msg})")
     return float(x[0])
-
-
-def trim_dict(trim: Trim) -> dict[str, float]:
-    """All fields of a trim (SI), for debugging and tests."""
-    return asdict(trim)
 
 
 def _set_density(fdm: "Fdm", altitude_m: float, density_kgpm3: float) -> None:

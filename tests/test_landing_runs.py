@@ -10,8 +10,8 @@ import sys
 import pandas as pd
 import pytest
 
-from ae2ctl.landing import (TABLE_STARTS, LandingCriteria, Scenario, landing_table, load_scenario, run_landing,
-                            scenario_toml, table_markdown)
+from ae2ctl.landing import (TABLE_STARTS, LandingCriteria, Scenario, landing_table, load_criteria, load_scenario,
+                            run_landing, scenario_toml, table_markdown)
 
 SUMMARY_KEYS = ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_phi_deg",
                 "touchdown_Vt_mps", "touchdown_psi_deg", "target_x_m", "target_sink_mps", "success",
@@ -75,7 +75,23 @@ def test_scenario_file_and_flags(tmp_path, root):
     assert run.result.touchdown is not None
 
 
+def test_criteria_from_the_scenario_file(tmp_path):
+    path = tmp_path / "strict.toml"
+    path.write_text("x0_m = -2000.0\n[criteria]\nmax_along_error_m = 1.0\npitch_range_deg = [1.0, 6.0]\n")
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(path), "--no-figures", "--out",
+                          str(tmp_path / "o")], capture_output=True, text=True, timeout=300)
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["criteria"]["max_along_error_m"] == 1.0
+    assert summary["criteria"]["pitch_range_deg"] == [1.0, 6.0]
+    # the default landing touches down ~2.5 m long: a 1 m criterion fails it, and says why
+    assert out.returncode == 1 and summary["success"] is False
+    assert any("limit 1 m" in r for r in summary["failure_reasons"])
+    assert load_criteria(tmp_path / "o" / "scenario.toml").max_along_error_m == 1.0
+
+
 @pytest.mark.parametrize("content, words", [
+    ("[criteria]\nmax_sink_mps = -1\n", "criteria.max_sink_mps"),
+    ("[criteria]\nwobble = 1\n", "unknown criteria wobble"),
     ("x0_m = -2000\nspeed = 3\n", "unknown keys speed"),
     ("x0_m = 'far'\n", "x0_m = 'far'"),
     ("x0_m = = 2\n", "not valid TOML"),

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from ae2ctl.airframe.model import load_model
 from ae2ctl.fdm import Fdm, InitialState, Inputs
 from ae2ctl.runs import initial_from_trim, inputs_from_trim
 from ae2ctl.runway import Runway
@@ -33,7 +34,7 @@ def test_jsbsim_position_in_runway_frame(root):
     runway = Runway(13.0, 77.6, 20.0, 30.0)
     fdm = Fdm(root=root, runway=runway)
     trim = trim_jsbsim(fdm, 20.0, 100.0)
-    start = fdm.initialize(initial_from_trim(trim, x=-1000.0, y=50.0), inputs_from_trim(trim, 6.7 / 9.5))
+    start = fdm.initialize(initial_from_trim(trim, x=-1000.0, y=50.0), inputs_from_trim(trim, load_model("ae2", root)))
     assert (start.x, start.y, start.h) == pytest.approx((-1000.0, 50.0, 100.0), abs=1e-6)
     assert start.psi == pytest.approx(0.0, abs=1e-9)
     assert fdm["position/geod-alt-ft"] * 0.3048 - fdm["position/h-agl-ft"] * 0.3048 == pytest.approx(20.0, abs=1e-6)
