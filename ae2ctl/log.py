@@ -67,19 +67,29 @@ GUIDANCE_COLUMNS: tuple[tuple[str, str], ...] = (
 
 
 def state_row(s: State, throttle: float) -> tuple[float, ...]:
-    """The STATE_COLUMNS values of one state."""
-    return (s.t, s.x, s.y, s.h, s.Vt, s.alpha * R2D, s.beta * R2D, s.p * R2D, s.q * R2D, s.r * R2D,
-            s.phi * R2D, s.theta * R2D, s.psi * R2D, s.u, s.v, s.w, throttle, s.thrust_N,
-            s.elevator * R2D, s.aileron * R2D, s.rudder * R2D, s.h_dot)
+    """The STATE_COLUMNS values of one state, SI (the log converts ``_deg``/``_dps`` columns when read)."""
+    return (s.t, s.x, s.y, s.h, s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.phi, s.theta, s.psi, s.u, s.v, s.w,
+            throttle, s.thrust_N, s.elevator, s.aileron, s.rudder, s.h_dot)
+
+
+def _scale(column: str) -> float:
+    """Factor from the stored SI value to the column's unit (rad -> deg for _deg and _dps columns)."""
+    return R2D if column.endswith(("_deg", "_dps")) else 1.0
 
 
 class RunLog:
-    """Numeric columns in a flat growing buffer (``array('d')``, ~0.3 us a row), plus text columns."""
+    """Numeric columns in a flat growing buffer (``array('d')``), plus text columns.
+
+    Rows are appended in SI (angles rad, rates rad/s): the per-step path converts nothing.
+    Everything that reads the log (:meth:`array`, :meth:`column`, :meth:`last`, the CSV) sees
+    each column in the unit its name carries.
+    """
 
     def __init__(self, columns: Sequence[str], text_columns: Sequence[str] = ()) -> None:
         self.columns = tuple(columns)
         self.text_columns = tuple(text_columns)
         self._width = len(self.columns)
+        self._scales = np.array([_scale(c) for c in self.columns])
         self._flat = array("d")
         self._text: list[tuple[str, ...]] = []
 
@@ -106,16 +116,18 @@ class RunLog:
             self._text.append(text)
 
     def array(self) -> np.ndarray:
-        """The numeric rows so far, rows x columns (a view of the buffer)."""
-        return np.frombuffer(self._flat, dtype=float).reshape(-1, self._width)
+        """The numeric rows so far, rows x columns, in the columns' units (a new array)."""
+        return np.frombuffer(self._flat, dtype=float).reshape(-1, self._width) * self._scales
 
     def column(self, name: str) -> np.ndarray:
-        """One numeric column (a copy)."""
-        return self.array()[:, self.columns.index(name)].copy()
+        """One numeric column in its unit."""
+        i = self.columns.index(name)
+        return np.frombuffer(self._flat, dtype=float)[i::self._width] * self._scales[i]
 
     def last(self, name: str) -> float:
-        """The latest value of a numeric column."""
-        return float(self._flat[len(self._flat) - self._width + self.columns.index(name)])
+        """The latest value of a numeric column, in its unit."""
+        i = self.columns.index(name)
+        return float(self._flat[len(self._flat) - self._width + i] * self._scales[i])
 
     def text(self, name: str) -> list[str]:
         """One text column."""

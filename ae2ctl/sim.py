@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from .fdm import Fdm, State
-from .interfaces import Command, Controller, Guidance, Setpoint, StateSource
+from .interfaces import Controller, Guidance, StateSource
 from .log import CONTROL_COLUMNS, GUIDANCE_COLUMNS, STATE_COLUMNS, RunLog, state_row
 
 R2D = 180.0 / math.pi
@@ -92,15 +92,18 @@ def simulate(fdm: Fdm, state_source: StateSource, guidance: Guidance | None, con
     log = RunLog(columns, text_columns)
     result = RunResult(log, success=True)
     touchdown_step: int | None = None
-    setpoint: Setpoint | None = None
-    command: Command
+    rollout_steps = int(round(rollout_s / fdm.dt_s))
+    # bound once: this loop is the per-step path (see `ae2ctl bench`)
+    estimate, command_of = state_source.estimate, controller.command
+    setpoint_of = guidance.setpoint if guidance is not None else None
+    wheels_on_ground, set_inputs, run = fdm.wheels_on_ground, fdm.set_inputs, fdm.exec.run
+    append, append_row = log.append, log.append_row
     for step in range(n_steps + 1):
-        state = state_source.estimate(fdm)
+        state = estimate(fdm)
         problem = _nan_or_diverged(state, envelope) if step % 4 == 0 else None  # a NaN stays NaN
-        if problem is None and touchdown_step is None and fdm.wheels_on_ground():
+        if problem is None and touchdown_step is None and wheels_on_ground():
             touchdown_step = step
-            contacts = fdm.contacts()
-            result.touchdown = Touchdown(fdm.state(), contacts.struck)
+            result.touchdown = Touchdown(fdm.state(), fdm.contacts().struck)
             if on_touchdown is not None:
                 on_touchdown(state)
             if not landing:
@@ -109,31 +112,29 @@ def simulate(fdm: Fdm, state_source: StateSource, guidance: Guidance | None, con
             struck = fdm.contacts().struck
             if struck:
                 problem = f"structure contact ({', '.join(struck)}) at t = {state.t:.2f} s"
-        setpoint = guidance.setpoint(state) if guidance is not None else None
-        command = controller.command(state, setpoint)
+        sp = setpoint_of(state) if setpoint_of is not None else None
+        command = command_of(state, sp)
         if step % log_every == 0 or problem is not None:
             row = state_row(state, command.inputs.throttle)
-            if closed_loop:
-                sp = setpoint
-                assert sp is not None
-                log.append_row(row, (sp.phi * R2D, sp.theta * R2D, sp.psi * R2D, command.p_cmd * R2D, command.q_cmd * R2D,
-                        command.r_cmd * R2D, sp.u, command.elevator_cmd * R2D, command.aileron_cmd * R2D,
-                        command.rudder_cmd * R2D, command.throttle_cmd, 1.0 if command.saturated else 0.0,
-                        sp.h_cmd, sp.y_cmd), (sp.phase,))
+            if sp is not None:
+                c = command
+                append_row(row, (sp.phi, sp.theta, sp.psi, c.p_cmd, c.q_cmd, c.r_cmd, sp.u, c.elevator_cmd,
+                                 c.aileron_cmd, c.rudder_cmd, c.throttle_cmd, 1.0 if c.saturated else 0.0,
+                                 sp.h_cmd, sp.y_cmd), (sp.phase,))
             else:
-                log.append(row)
+                append(row)
         if problem is not None:
             result.success = False
             result.failure_reasons.append(problem)
             result.stop_reason = "failure"
             break
-        if touchdown_step is not None and (step - touchdown_step) * fdm.dt_s >= rollout_s:
+        if touchdown_step is not None and step - touchdown_step >= rollout_steps:
             result.stop_reason = "touchdown"
             break
         if step == n_steps:
             break
-        fdm.set_inputs(command.inputs)
-        if not fdm.step():
+        set_inputs(command.inputs)
+        if not run():
             result.success = False
             result.failure_reasons.append(f"JSBSim stopped the run at t = {state.t:.2f} s")
             break

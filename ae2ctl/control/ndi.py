@@ -152,12 +152,13 @@ class NdiController:
     def command(self, s: State, sp: Setpoint | None) -> Command:
         """One step of the autopilot: the JSBSim inputs for state ``s`` and setpoint ``sp``."""
         assert sp is not None, "the NDI controller needs a setpoint"
+        g = self.gains
         p_cmd, q_cmd, r_cmd = self.outer_loop(s, sp)
         aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
         demand, saturated = self.inner_loop(s, aero, p_cmd, q_cmd, r_cmd, self._thrust.value)
 
         throttle_demand = 0.0 if sp.throttle_idle else self.velocity_loop(s, aero, sp)
-        if self.gains.compensate_thrust_lag and not sp.throttle_idle:
+        if g.compensate_thrust_lag and not sp.throttle_idle:
             # (3.30) gives the thrust wanted now; lead it through the lag T_dot = (T* - T)/tau
             throttle_demand += self.model.thrust_lag_s * self._d_thrust(throttle_demand)
         lo, hi = self._throttle_lim
@@ -166,17 +167,18 @@ class NdiController:
             saturated = True
         self._thrust(throttle * self.model.max_thrust_N)
 
+        # surface limits, then the actuator controller (3.31-3.32)
         inputs = self._inputs
-        measured = (s.elevator, s.aileron, s.rudder)
+        delta_cmd, lim, actuator = self._delta_cmd, self._lim, self.actuator
         pwm = [0.0, 0.0, 0.0]
-        delta_cmd, actuator = self._delta_cmd, self.actuator
-        for i, (lo, hi) in enumerate(self._lim):
+        for i, measured in enumerate((s.elevator, s.aileron, s.rudder)):
+            lo, hi = lim[i]
             wanted = demand[i]
             clipped = hi if wanted > hi else lo if wanted < lo else wanted
             if clipped != wanted:
                 saturated = True
             delta_cmd[i] = clipped
-            pwm[i] = actuator(i, measured[i], clipped)
+            pwm[i] = actuator(i, measured, clipped)
         inputs.throttle, inputs.elevator_pwm, inputs.aileron_pwm, inputs.rudder_pwm = throttle, pwm[0], pwm[1], pwm[2]
         cmd = self._command
         cmd.p_cmd, cmd.q_cmd, cmd.r_cmd = p_cmd, q_cmd, r_cmd
