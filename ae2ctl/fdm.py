@@ -148,7 +148,6 @@ class Fdm:
             raise UserError(f"JSBSim could not load aircraft {aircraft!r} from {self.root}/aircraft: "
                             f"run `ae2ctl generate --aircraft {aircraft}`")
         pm = self.exec.get_property_manager()
-        self._node = pm.get_node
         self._state_nodes = {key: pm.get_node(name, True) for key, name in _STATE_PROPERTIES.items()}
         self._state_getters = [node.get_double_value for node in self._state_nodes.values()]
         self._input_nodes = [pm.get_node(name, True) for name in _INPUT_PROPERTIES]
@@ -162,10 +161,6 @@ class Fdm:
         self.exec["ic/terrain-elevation-ft"] = self.runway.elevation_m * M_TO_FT
         self._servo_gain = _servo_dc_gain(self.root, aircraft)
         self._frame = self.runway.frame_constants()
-
-    def node(self, name: str):
-        """A cached property node (``get_double_value``/``set_double_value``)."""
-        return self._node(name, True)
 
     def __getitem__(self, name: str) -> float:
         return self.exec[name]
@@ -214,14 +209,6 @@ class Fdm:
         n[1].set_double_value(inputs.elevator_pwm)
         n[2].set_double_value(inputs.aileron_pwm)
         n[3].set_double_value(inputs.rudder_pwm)
-
-    def set_inputs_raw(self, throttle: float, elevator_pwm: float, aileron_pwm: float, rudder_pwm: float) -> None:
-        """:meth:`set_inputs` without building an :class:`Inputs` (the per-step path)."""
-        n = self._input_nodes
-        n[0].set_double_value(throttle)
-        n[1].set_double_value(elevator_pwm)
-        n[2].set_double_value(aileron_pwm)
-        n[3].set_double_value(rudder_pwm)
 
     def step(self) -> bool:
         """Advance one time step; False when JSBSim says it should stop."""

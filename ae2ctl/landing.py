@@ -186,7 +186,6 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
     initial = InitialState(x=scenario.x0_m, y=scenario.y0_m, h=scenario.h0_m, Vt=trim.airspeed_mps,
                            alpha=trim.alpha, theta=trim.theta, psi=math.radians(scenario.psi0_deg))
     start = fdm.initialize(initial, inputs_from_trim(trim, model))
-    start = State(**vars(start))
     alpha_td = math.radians(scenario.touchdown_pitch_deg)
     guidance = LandingGuidance(path, model, start.u, V_td * math.cos(alpha_td), fdm.dt_s, guidance_gains,
                                trim.gravity_mps2, model.wheel_height_m(alpha_td))

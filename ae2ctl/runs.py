@@ -108,7 +108,6 @@ def run_open_loop(airspeed_mps: float = 20.0, altitude_m: float = 100.0, duratio
     trim = trim_jsbsim(fdm, airspeed_mps, altitude_m)
     inputs = inputs_from_trim(trim, model)
     start = fdm.initialize(perturbed(initial_from_trim(trim), perturbation), inputs)
-    start = State(**vars(start))
     result = simulate(fdm, TruthStateSource(), None, HoldInputs(inputs), duration_s, log_every=log_every)
     log = result.log
     deviation = {}

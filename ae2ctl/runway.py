@@ -57,12 +57,3 @@ class Runway:
         lon = math.radians(self.lon_deg) + east / (self._N * self._cos_lat)  # type: ignore[attr-defined]
         return lat, lon, h_m + self.elevation_m
 
-    def velocity_to_runway(self, v_north: float, v_east: float) -> tuple[float, float]:
-        """North/east velocity (m/s) -> along-runway and rightward components (m/s)."""
-        ch, sh = self._ch, self._sh  # type: ignore[attr-defined]
-        return v_north * ch + v_east * sh, -v_north * sh + v_east * ch
-
-    def heading_to_runway(self, psi_true_rad: float) -> float:
-        """True heading (rad) -> heading relative to the runway axis, wrapped to (-pi, pi]."""
-        psi = psi_true_rad - math.radians(self.heading_deg)
-        return math.atan2(math.sin(psi), math.cos(psi))
