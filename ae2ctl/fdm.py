@@ -111,11 +111,23 @@ class Contacts:
     struck: tuple[str, ...] = field(default_factory=tuple)
 
 
-def _contact_list(root: Path, aircraft: str) -> list[tuple[str, str]]:
-    """(type, name) of each ground contact in the aircraft XML, in JSBSim's unit order."""
+def _xyz_m(location: ET.Element | None) -> list[float]:
+    """A JSBSim <location> in metres (structural frame)."""
+    if location is None:
+        return [0.0, 0.0, 0.0]
+    scale = {"M": 1.0, "FT": FT_TO_M, "IN": FT_TO_M / 12.0}.get(location.get("unit", "IN"), 1.0)
+    return [float(location.findtext(axis, "0")) * scale for axis in "xyz"]
+
+
+def _contact_list(root: Path, aircraft: str) -> list[tuple[str, str, float]]:
+    """(type, name, distance from the CG in m) of each ground contact in the aircraft XML, in JSBSim's order."""
     tree = ET.parse(root / "aircraft" / aircraft / f"{aircraft}.xml")
-    return [(c.get("type", "BOGEY").upper(), c.get("name", f"unit{i}"))
-            for i, c in enumerate(tree.getroot().iter("contact"))]
+    cg = _xyz_m(tree.getroot().find("mass_balance/location[@name='CG']"))
+    out = []
+    for i, c in enumerate(tree.getroot().iter("contact")):
+        xyz = _xyz_m(c.find("location"))
+        out.append((c.get("type", "BOGEY").upper(), c.get("name", f"unit{i}"), math.dist(xyz, cg)))
+    return out
 
 
 def _servo_dc_gain(root: Path, aircraft: str) -> float:
@@ -153,7 +165,10 @@ class Fdm:
         self._input_nodes = [pm.get_node(name, True) for name in _INPUT_PROPERTIES]
         self._wheels: list[tuple[str, object]] = []
         self._structure: list[tuple[str, object]] = []
-        for i, (kind, name) in enumerate(_contact_list(self.root, aircraft)):
+        contacts = _contact_list(self.root, aircraft)
+        # the farthest contact point from the CG: above this height nothing can touch the ground
+        self.contact_reach_m = max((d for _k, _n, d in contacts), default=0.0)
+        for i, (kind, name, _distance) in enumerate(contacts):
             if kind == "BOGEY":
                 self._wheels.append((name, pm.get_node(f"gear/unit[{i}]/WOW", True)))
             else:

@@ -98,17 +98,19 @@ def simulate(fdm: Fdm, state_source: StateSource, guidance: Guidance | None, con
     setpoint_of = guidance.setpoint if guidance is not None else None
     wheels_on_ground, set_inputs, run = fdm.wheels_on_ground, fdm.set_inputs, fdm.exec.run
     append, append_row = log.append, log.append_row
+    reach_m = fdm.contact_reach_m + 0.5  # above this height of the CG no contact point can touch the ground
     for step in range(n_steps + 1):
         state = estimate(fdm)
         problem = _nan_or_diverged(state, envelope) if step % 4 == 0 else None  # a NaN stays NaN
-        if problem is None and touchdown_step is None and wheels_on_ground():
+        near_ground = state.h < reach_m or state.h != state.h
+        if near_ground and problem is None and touchdown_step is None and wheels_on_ground():
             touchdown_step = step
             result.touchdown = Touchdown(fdm.state(), fdm.contacts().struck)
             if on_touchdown is not None:
                 on_touchdown(state)
             if not landing:
                 problem = f"hit the ground at t = {state.t:.2f} s, x = {state.x:.1f} m"
-        if problem is None and step % 4 == 0:
+        if near_ground and problem is None and step % 4 == 0:
             struck = fdm.contacts().struck
             if struck:
                 problem = f"structure contact ({', '.join(struck)}) at t = {state.t:.2f} s"
