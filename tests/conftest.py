@@ -26,3 +26,13 @@ def model():
 def fdm():
     from ae2ctl.fdm import Fdm
     return Fdm("ae2", root=ROOT)
+
+
+def pytest_addoption(parser):
+    parser.addoption("--update-golden", action="store_true",
+                     help="rewrite tests/golden/* from this run instead of comparing with them")
+
+
+@pytest.fixture()
+def update_golden(request) -> bool:
+    return bool(request.config.getoption("--update-golden"))
