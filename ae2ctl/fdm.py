@@ -7,8 +7,11 @@ JSBSim's English-unit properties stay inside. Property nodes are looked up once 
 
 from __future__ import annotations
 
+import contextlib
 import math
+import sys
 import xml.etree.ElementTree as ET
+from typing import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -109,6 +112,20 @@ class Contacts:
 
     wheels_on_ground: bool = False
     struck: tuple[str, ...] = field(default_factory=tuple)
+
+
+@contextlib.contextmanager
+def quiet_stdout() -> Iterator[None]:
+    """Silence what JSBSim's C++ writes to standard output (trim's messages) for the duration."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def _xyz_m(location: ET.Element | None) -> list[float]:

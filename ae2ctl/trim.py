@@ -8,16 +8,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import fsolve
 
 from .airframe.model import AircraftModel
 from .errors import NoTrimError, UserError
-
-if TYPE_CHECKING:
-    from .fdm import Fdm
+from .fdm import Fdm, InitialState, Inputs, jsbsim, quiet_stdout
+from .units import DEG, LBF_TO_N, SLUG_TO_KG, SLUGFT3_TO_KGM3
 
 STANDARD_GRAVITY = 9.81  # thesis value (section 2.5)
 SEA_LEVEL_DENSITY = 1.225  # thesis value, kg/m^3
@@ -126,11 +124,8 @@ def trim_airspeed_for_alpha(model: AircraftModel, alpha_rad: float, density_kgpm
     return float(x[0])
 
 
-def _set_density(fdm: "Fdm", altitude_m: float, density_kgpm3: float) -> None:
+def _set_density(fdm: Fdm, altitude_m: float, density_kgpm3: float) -> None:
     """Offset JSBSim's standard-atmosphere temperature so that the density at altitude is ``density_kgpm3``."""
-    from .fdm import InitialState, Inputs
-    from .units import SLUGFT3_TO_KGM3
-
     def density_at(delta_T_R: float) -> float:
         fdm.delta_T_R = delta_T_R
         fdm.initialize(InitialState(x=0.0, h=altitude_m, Vt=20.0), Inputs())
@@ -148,7 +143,7 @@ def _set_density(fdm: "Fdm", altitude_m: float, density_kgpm3: float) -> None:
         raise UserError(f"density {density_kgpm3} kg/m^3 cannot be reached at {altitude_m} m in JSBSim's atmosphere")
 
 
-def trim_jsbsim(fdm: "Fdm", airspeed_mps: float, altitude_m: float = 100.0,
+def trim_jsbsim(fdm: Fdm, airspeed_mps: float, altitude_m: float = 100.0,
                 density_kgpm3: float | None = None) -> Trim:
     """Trim the FDM with JSBSim's own trim (longitudinal) in JSBSim's atmosphere.
 
@@ -158,11 +153,6 @@ def trim_jsbsim(fdm: "Fdm", airspeed_mps: float, altitude_m: float = 100.0,
     centrifugal part of the Earth's rotation), so that a model trim with the same density
     and gravity is the like-for-like comparison.
     """
-    import jsbsim
-
-    from .fdm import InitialState, Inputs
-    from .units import DEG, LBF_TO_N, SLUGFT3_TO_KGM3
-
     if not (math.isfinite(airspeed_mps) and airspeed_mps > 0):
         raise UserError(f"airspeed {airspeed_mps} m/s: expected a positive number")
     fdm.delta_T_R = 0.0
@@ -171,7 +161,8 @@ def trim_jsbsim(fdm: "Fdm", airspeed_mps: float, altitude_m: float = 100.0,
     fdm.initialize(InitialState(x=0.0, h=altitude_m, Vt=airspeed_mps, alpha=math.radians(3.0),
                                 theta=math.radians(3.0)), Inputs(throttle=0.4))
     fdm["fcs/pitch-trim-cmd-norm"] = 0.0
-    ok = jsbsim.FGTrim(fdm.exec, jsbsim.TrimMode.LONGITUDINAL).do_trim() if hasattr(jsbsim, "FGTrim") else False
+    with quiet_stdout():  # JSBSim explains a failed trim on stdout; ours is the one-line error below
+        ok = jsbsim.FGTrim(fdm.exec, jsbsim.TrimMode.LONGITUDINAL).do_trim()
     where = f"at {airspeed_mps:g} m/s, {altitude_m:g} m in JSBSim's atmosphere"
     if ok is False:
         raise NoTrimError(f"no trim {where}: JSBSim's trim did not converge (below stall speed or beyond full throttle?)")
@@ -181,7 +172,7 @@ def trim_jsbsim(fdm: "Fdm", airspeed_mps: float, altitude_m: float = 100.0,
     if not 0.0 <= throttle <= 1.0:
         raise NoTrimError(f"no trim {where}: needs throttle {throttle:.3f}, beyond 0..1")
     weight_N = math.sqrt(sum(fdm[f"forces/fb{a}-total-lbs"] ** 2 for a in "xyz")) * LBF_TO_N
-    mass_kg = fdm["inertia/mass-slugs"] * 14.593902937206364
+    mass_kg = fdm["inertia/mass-slugs"] * SLUG_TO_KG
     rho = fdm["atmosphere/rho-slugs_ft3"] * SLUGFT3_TO_KGM3
     fdm["fcs/pitch-trim-cmd-norm"] = 0.0  # the trim is handed back as an elevator PWM command instead
     return Trim(airspeed_mps, altitude_m, rho, weight_N / mass_kg, alpha, theta, throttle, elevator,

@@ -86,3 +86,10 @@ def test_cli_trim_bad_input_is_one_line(args, words):
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and words in lines[0], out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_cli_jsbsim_no_trim_is_one_line_and_stdout_stays_clean():
+    out = _cli("trim", "--airspeed-mps", "45", "--engine", "jsbsim", "--json")
+    assert out.returncode == 2 and out.stdout == ""
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "JSBSim's trim did not converge" in lines[0]
