@@ -65,3 +65,20 @@ def test_geometry_errors_name_the_parameter(kwargs, words):
 def test_flare_needs_a_slower_sink_than_the_glideslope():
     with pytest.raises(UserError):
         solve_flare(math.radians(4.0), 60.0, 100.0, 16.0 * math.tan(math.radians(4.0)), 16.0)
+
+
+def test_guidance_keeps_inverse_sine_arguments_in_range(model):
+    from ae2ctl.fdm import State
+    from ae2ctl.guidance.landing import LandingGuidance
+
+    path = plan_landing(-3000.0, 0.0, 100.0, 4.0, 60.0, 100.0, 0.3, 16.0)
+    guidance = LandingGuidance(path, model, 20.0, 16.0, 1 / 120)
+    for y, h, r in ((3000.0, 100.0, 0.0), (-3000.0, 100.0, 0.0), (0.0, 900.0, 0.0), (0.0, -50.0, 0.0),
+                    (0.0, 100.0, 2.0)):
+        s = State(x=-2500.0, y=y, h=h, u=19.97, w=1.1, r=r, theta=0.055, Vt=20.0, alpha=0.055, rho=1.225,
+                  x_dot=19.97)
+        sp = guidance.setpoint(s)
+        assert all(math.isfinite(v) for v in (sp.psi, sp.theta, sp.phi))
+        assert abs(sp.psi) <= math.pi / 2 + 0.06  # asin in [-90, 90] deg less the small by/ay angle
+        assert math.radians(-10.0) - 1e-12 <= sp.theta <= math.radians(15.0) + 1e-12
+        assert abs(sp.phi) <= math.radians(30.0) + 1e-12
