@@ -38,6 +38,11 @@ def test_jsbsim_trim_agrees_with_model_at_same_density(fdm, model, V):
     assert math.degrees(j.elevator) == pytest.approx(math.degrees(m.elevator), abs=0.1)
     assert j.throttle == pytest.approx(m.throttle, abs=0.015)
     assert abs(j.gamma) < 1e-6
+    # and against the thesis's own model trim (rho 1.225, g 9.81): JSBSim's airplane holds up
+    # 9.78 m/s^2 (Earth rotation), still within the same tolerances
+    thesis = trim_model(model, V, 100.0, 1.225, 9.81)
+    assert math.degrees(j.alpha) == pytest.approx(math.degrees(thesis.alpha), abs=0.05)
+    assert math.degrees(j.elevator) == pytest.approx(math.degrees(thesis.elevator), abs=0.1)
 
 
 def test_jsbsim_trim_in_its_own_atmosphere(fdm, model):
