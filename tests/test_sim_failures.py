@@ -1,0 +1,42 @@
+"""Runs that go wrong end as recorded failures with their reason, and keep their log."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from ae2ctl.fdm import InitialState, Inputs
+from ae2ctl.interfaces import Command, TruthStateSource
+from ae2ctl.runs import run_open_loop
+from ae2ctl.sim import simulate
+
+
+def test_open_loop_into_the_ground_is_a_failure_with_its_reason(fdm, tmp_path):
+    run = run_open_loop(20.0, 100.0, 60.0, {"h_m": -95.0, "theta_deg": -15.0}, tmp_path, fdm=fdm)
+    assert not run.result.success
+    assert run.result.failure_reasons[0].startswith("hit the ground at t = ")
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["success"] is False and summary["failure_reasons"] == run.result.failure_reasons
+    assert (tmp_path / "log.csv").stat().st_size > 0 and run.result.end_time_s < 60.0
+
+
+def test_divergence_is_a_failure_with_its_reason(fdm):
+    run = run_open_loop(20.0, 100.0, 60.0, {"phi_deg": 85.0}, None, fdm=fdm)
+    assert not run.result.success
+    assert run.result.failure_reasons[0].startswith("diverged: bank")
+
+
+class NanController:
+    """A broken controller: NaN commands after one second."""
+
+    def command(self, state, setpoint):
+        bad = math.nan if state.t > 1.0 else 0.0
+        return Command(Inputs(0.37 if bad == 0.0 else bad, bad, bad, bad))
+
+
+def test_nan_is_a_failure_with_its_reason(fdm):
+    fdm.initialize(InitialState(x=0.0, h=100.0, Vt=20.0, alpha=0.056, theta=0.056), Inputs(0.37))
+    result = simulate(fdm, TruthStateSource(), None, NanController(), 10.0)
+    assert not result.success
+    assert result.failure_reasons[0].startswith("NaN in the state at t = ")
+    assert result.log.rows > 120  # the log up to the failure is kept
