@@ -130,6 +130,8 @@ def test_touchdown_is_jsbsim_weight_on_wheels(root):
     # the CG is at the wheel height above the runway when JSBSim's gear first carries weight
     assert td.state.h == pytest.approx(0.25 * math.cos(td.state.theta) + 0.10 * math.sin(td.state.theta), abs=0.02)
     log = run.result.log
+    airborne = log.column("t_s") < td.state.t
+    assert abs(log.column("phi_deg")[airborne]).max() < 0.05  # a straight-in approach stays wings level
     phase = log.text("phase")
     first_rollout = phase.index("rollout")
     assert log.column("t_s")[first_rollout] == pytest.approx(td.state.t)

@@ -103,6 +103,26 @@ def test_velocity_loop_error_decays_with_its_gain(model, trimmed):
     assert rate == pytest.approx(1.0, rel=0.10), f"u: fitted {rate:.3f} 1/s, designed 1"
 
 
+def test_without_thrust_lag_lead_the_speed_error_decays_at_k_over_1_minus_k_tau(model, trimmed):
+    """The law as printed (3.30) ignores the thrust lag: the measured rate is then k_u/(1 - k_u tau)."""
+    from dataclasses import replace
+    trim, s0 = trimmed
+    plant = ModelPlant(model, DT, ideal_servos=True)
+    plant.set_state(s0, trim.throttle * model.max_thrust_N)
+    ctrl = NdiController(model, DT, replace(GAINS, compensate_thrust_lag=False))
+    ctrl.reset(s0, trim.throttle)
+    t, err = [], []
+    for _ in range(int(5.0 / DT)):
+        s = plant.state()
+        cmd = ctrl.command(s, Setpoint(theta=trim.theta, u=s0.u + 1.0))
+        t.append(s.t)
+        err.append(s.u - s0.u - 1.0)
+        plant.step(cmd.inputs, (cmd.elevator_cmd, cmd.aileron_cmd, cmd.rudder_cmd))
+    rate = fitted_rate(np.array(t), np.array(err), 0.5, 4.0)
+    k, tau = 1.0, model.thrust_lag_s
+    assert rate == pytest.approx(k / (1.0 - k * tau), rel=0.02), f"u without the lead: fitted {rate:.3f} 1/s"
+
+
 def test_actuator_controller_makes_the_servo_first_order_with_k_delta(model):
     ctrl = NdiController(model, DT, GAINS)
     b, a = model.servo_b_per_s, model.servo_a_per_s

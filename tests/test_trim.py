@@ -34,6 +34,9 @@ def test_jsbsim_trim_agrees_with_model_at_same_density(fdm, model, V):
     j = trim_jsbsim(fdm, V, 100.0, density_kgpm3=1.225)
     assert j.density_kgpm3 == pytest.approx(1.225, rel=1e-9)
     m = trim_model(model, V, 100.0, j.density_kgpm3, j.gravity_mps2)
+    print(f"\n{V:g} m/s: JSBSim - model at the same density and gravity: alpha "
+          f"{math.degrees(j.alpha - m.alpha):+.1e} deg, elevator {math.degrees(j.elevator - m.elevator):+.1e} deg, "
+          f"throttle {j.throttle - m.throttle:+.1e}")
     assert math.degrees(j.alpha) == pytest.approx(math.degrees(m.alpha), abs=0.05)
     assert math.degrees(j.elevator) == pytest.approx(math.degrees(m.elevator), abs=0.1)
     assert j.throttle == pytest.approx(m.throttle, abs=0.015)
