@@ -278,9 +278,6 @@ TABLE_STARTS: tuple[tuple[float, float, float, float, float], ...] = (
     (-3000.0, -300.0, 100.0, 90.0, 15.0),
 )
 
-TABLE_COLUMNS = ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps", "touchdown_x_m", "touchdown_y_m",
-                 "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_phi_deg", "touchdown_psi_deg",
-                 "touchdown_Vt_mps", "success")
 
 
 def landing_table(starts=TABLE_STARTS, base: Scenario = Scenario(), out_dir: Path | None = None,
@@ -298,7 +295,7 @@ def landing_table(starts=TABLE_STARTS, base: Scenario = Scenario(), out_dir: Pat
         run = run_landing(scenario, out_dir / f"{i:02d}" if out_dir else None, aircraft, fdm, model, figures=False)
         s = run.summary
         row = {"x0_m": x0, "y0_m": y0, "h0_m": h0, "psi0_deg": psi0, "airspeed_mps": V}
-        row.update({k: s[k] for k in TABLE_COLUMNS if k.startswith("touchdown")})
+        row.update({k: v for k, v in s.items() if k.startswith("touchdown_") and isinstance(v, float)})
         row["success"] = s["success"]
         row["failure_reasons"] = "; ".join(s["failure_reasons"])
         rows.append(row)

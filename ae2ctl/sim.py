@@ -52,7 +52,6 @@ class RunResult:
     failure_reasons: list[str] = field(default_factory=list)
     end_time_s: float = 0.0
     touchdown: Touchdown | None = None
-    stop_reason: str = "duration"
 
 
 def _nan_or_diverged(s: State, env: Envelope) -> str | None:
@@ -128,10 +127,8 @@ def simulate(fdm: Fdm, state_source: StateSource, guidance: Guidance | None, con
         if problem is not None:
             result.success = False
             result.failure_reasons.append(problem)
-            result.stop_reason = "failure"
             break
         if touchdown_step is not None and step - touchdown_step >= rollout_steps:
-            result.stop_reason = "touchdown"
             break
         if step == n_steps:
             break

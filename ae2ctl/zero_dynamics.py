@@ -20,25 +20,16 @@ from .airframe.model import AircraftModel
 from .trim import SEA_LEVEL_DENSITY, STANDARD_GRAVITY, Trim, trim_model
 
 
-def _vw_dot(model: AircraftModel, trim: Trim, v: float, w: float, throttle_from_velocity_loop: bool) -> np.ndarray:
+def _vw_dot(model: AircraftModel, trim: Trim, v: float, w: float) -> np.ndarray:
     u, theta, g, rho, m = trim.airspeed_mps * math.cos(trim.alpha), trim.theta, trim.gravity_mps2, \
         trim.density_kgpm3, model.inertia.mass_kg
     Vt = math.sqrt(u * u + v * v + w * w)
     alpha, beta = math.atan2(w, u), math.asin(v / Vt)
-    throttle = trim.throttle
-    T, Mt = model.thrust(throttle)
+    _, Mt = model.thrust(trim.throttle)  # throttle held at trim, as in the thesis (U_a only, 3.35)
     # surfaces that null the three moments (p = q = r = 0, so f_r is the moments themselves)
     base = model.aero(Vt, alpha, beta, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, rho)
     G = np.array([base.dL, base.dM, base.dN])
     rhs = -np.array([base.L0, base.M0 + Mt, base.N0])
-    if throttle_from_velocity_loop:
-        # u_dot = 0 as well: solve surfaces and throttle together
-        for _ in range(3):
-            de, da, dr = np.linalg.solve(G, rhs)
-            a = model.aero(Vt, alpha, beta, 0.0, 0.0, 0.0, de, da, dr, rho)
-            throttle = (m * g * math.sin(theta) - a.X) / model.max_thrust_N
-            T, Mt = model.thrust(throttle)
-            rhs = -np.array([base.L0, base.M0 + Mt, base.N0])
     de, da, dr = np.linalg.solve(G, rhs)
     a = model.aero(Vt, alpha, beta, 0.0, 0.0, 0.0, de, da, dr, rho)
     return np.array([a.Y / m,                          # (3.33) with p = r = 0, phi = 0
@@ -46,14 +37,14 @@ def _vw_dot(model: AircraftModel, trim: Trim, v: float, w: float, throttle_from_
 
 
 def zero_dynamics(model: AircraftModel, airspeed_mps: float, density_kgpm3: float = SEA_LEVEL_DENSITY,
-                  gravity_mps2: float = STANDARD_GRAVITY, throttle_from_velocity_loop: bool = False):
+                  gravity_mps2: float = STANDARD_GRAVITY):
     """(A_vw, eigenvalues) at the level trim of ``airspeed_mps``."""
     trim = trim_model(model, airspeed_mps, 100.0, density_kgpm3, gravity_mps2)
     v0, w0 = 0.0, airspeed_mps * math.sin(trim.alpha)
     A = np.zeros((2, 2))
     for j, (dv, dw) in enumerate(((1e-4, 0.0), (0.0, 1e-4))):
-        plus = _vw_dot(model, trim, v0 + dv, w0 + dw, throttle_from_velocity_loop)
-        minus = _vw_dot(model, trim, v0 - dv, w0 - dw, throttle_from_velocity_loop)
+        plus = _vw_dot(model, trim, v0 + dv, w0 + dw)
+        minus = _vw_dot(model, trim, v0 - dv, w0 - dw)
         A[:, j] = (plus - minus) / (2e-4)
     return A, np.linalg.eigvals(A)
 
