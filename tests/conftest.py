@@ -24,7 +24,7 @@ def model():
 
 @pytest.fixture()
 def fdm():
-    from ae2ctl.fdm import Fdm
+    from ae2ctl.sim.fdm import Fdm
     return Fdm("ae2", root=ROOT)
 
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ae2ctl.fdm import InitialState, Inputs
+from ae2ctl.core.types import InitialState, Inputs
 
 N_STATES = 500
 

@@ -13,8 +13,8 @@ import pytest
 
 from ae2ctl.airframe.data import load_aircraft_data
 from ae2ctl.airframe.polynomials import GROUPS, REQUIRED_COEFFICIENTS
-from ae2ctl.errors import UserError
-from ae2ctl.generate import generate
+from ae2ctl.core.errors import UserError
+from ae2ctl.airframe.generate import generate
 
 SHARED_TABLE = Path(__file__).resolve().parents[2] / "shared" / "ae2" / "table_2_4_coefficients.csv"
 

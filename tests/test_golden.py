@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ae2ctl.landing import Scenario, run_landing
-from ae2ctl.runs import run_maneuver
+from ae2ctl.scenarios.landing import Scenario, run_landing
+from ae2ctl.scenarios.maneuver import run_maneuver
 
 GOLDEN = Path(__file__).parent / "golden"
 COLUMNS = ["t_s", "x_m", "h_m", "Vt_mps", "alpha_deg", "theta_deg", "q_dps", "theta_cmd_deg", "elevator_deg",

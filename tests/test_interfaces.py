@@ -9,11 +9,16 @@ import pytest
 
 from ae2ctl.airframe.model import AircraftModel
 from ae2ctl.control.ndi import NdiController
-from ae2ctl.fdm import Fdm, InitialState, Inputs, State
-from ae2ctl.guidance.landing import LandingGuidance
-from ae2ctl.guidance.maneuver import ManeuverGuidance
+from ae2ctl.core.types import InitialState, Inputs, State
+from ae2ctl.sim.fdm import Fdm
+from ae2ctl.guidance.landing_laws import LandingGuidance
+from ae2ctl.guidance.sequence_3211 import ManeuverGuidance
 from ae2ctl.guidance.path import plan_landing
-from ae2ctl.interfaces import Command, Controller, Guidance, HoldInputs, Setpoint, StateSource, TruthStateSource
+from ae2ctl.control.hold import HoldInputs
+from ae2ctl.core.roles import Controller, Estimator, Guidance, Sensors
+from ae2ctl.core.types import Command, Measurements, Setpoint
+from ae2ctl.estimation.truth import FullStatePassThrough
+from ae2ctl.sensors.truth import PerfectStateSensor
 
 
 def _state() -> State:
@@ -34,12 +39,18 @@ def test_aircraft_model_implementation(model):
     assert model.wheel_height_m(0.0) == pytest.approx(0.25)
 
 
-def test_state_sources(root):
+def test_sensors_and_estimators(root):
     fdm = Fdm(root=root)
     fdm.initialize(InitialState(), Inputs(0.3))
-    for source in (TruthStateSource(),):
-        assert _methods(StateSource) <= set(dir(source))
-        s = source.estimate(fdm)
+    truth = fdm.state()
+    for sensors in (PerfectStateSensor(),):
+        assert _methods(Sensors) <= set(dir(sensors))
+        m = sensors.measure(fdm, truth)
+        assert isinstance(m, Measurements) and m.t == truth.t
+    for estimator in (FullStatePassThrough(),):
+        assert _methods(Estimator) <= set(dir(estimator))
+        assert list(inspect.signature(estimator.estimate).parameters) == ["measurements"]  # never the FDM
+        s = estimator.estimate(PerfectStateSensor().measure(fdm, truth))
         assert isinstance(s, State) and s.x == pytest.approx(-1200.0)
 
 
@@ -47,7 +58,7 @@ def test_guidance_implementations(model):
     path = plan_landing(-2000.0, 0.0, 100.0, 4.0, 60.0, 100.0, 0.3, 16.0)
     for guidance in (ManeuverGuidance("pitch", 0.05, 20.0), LandingGuidance(path, model, 20.0, 16.0, 1 / 120)):
         assert _methods(Guidance) <= set(dir(guidance))
-        sp = guidance.setpoint(_state())
+        sp = guidance.setpoint(_state(), None)
         assert isinstance(sp, Setpoint)
         assert all(math.isfinite(v) for v in (sp.phi, sp.theta, sp.psi, sp.phi_dot, sp.theta_dot, sp.psi_dot, sp.u))
 
@@ -55,8 +66,8 @@ def test_guidance_implementations(model):
 def test_controller_implementations(model):
     for controller in (HoldInputs(Inputs(0.3)), NdiController(model, 1 / 120)):
         assert _methods(Controller) <= set(dir(controller))
-        assert len(inspect.signature(controller.command).parameters) == 2  # (state, setpoint)
-        cmd = controller.command(_state(), Setpoint(theta=0.055, u=19.97))
+        assert len(inspect.signature(controller.command).parameters) == 3  # (state, setpoint, aero)
+        cmd = controller.command(_state(), Setpoint(theta=0.055, u=19.97), None)
         assert isinstance(cmd, Command) and isinstance(cmd.inputs, Inputs)
         assert all(math.isfinite(v) for v in (cmd.inputs.throttle, cmd.inputs.elevator_pwm,
                                               cmd.inputs.aileron_pwm, cmd.inputs.rudder_pwm))
@@ -64,7 +75,7 @@ def test_controller_implementations(model):
 
 def test_control_and_guidance_do_not_name_an_airplane():
     import ae2ctl.control.ndi as ndi
-    import ae2ctl.guidance.landing as landing
+    import ae2ctl.guidance.landing_laws as landing
     import ae2ctl.guidance.path as path
     for module in (ndi, landing, path):
         source = inspect.getsource(module)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from ae2ctl.errors import UserError
+from ae2ctl.core.errors import UserError
 from ae2ctl.guidance.path import plan_landing, solve_flare
 
 
@@ -68,8 +68,8 @@ def test_flare_needs_a_slower_sink_than_the_glideslope():
 
 
 def test_guidance_keeps_inverse_sine_arguments_in_range(model):
-    from ae2ctl.fdm import State
-    from ae2ctl.guidance.landing import LandingGuidance
+    from ae2ctl.core.types import State
+    from ae2ctl.guidance.landing_laws import LandingGuidance
 
     path = plan_landing(-3000.0, 0.0, 100.0, 4.0, 60.0, 100.0, 0.3, 16.0)
     guidance = LandingGuidance(path, model, 20.0, 16.0, 1 / 120)

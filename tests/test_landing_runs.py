@@ -10,8 +10,8 @@ import sys
 import pandas as pd
 import pytest
 
-from ae2ctl.landing import (TABLE_STARTS, LandingCriteria, Scenario, landing_table, load_criteria, load_scenario,
-                            run_landing, scenario_toml, table_markdown)
+from ae2ctl.scenarios.landing import LandingCriteria, Scenario, load_criteria, load_scenario, run_landing, scenario_toml
+from ae2ctl.scenarios.landing_table import TABLE_STARTS, landing_table, table_markdown
 
 SUMMARY_KEYS = ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_phi_deg",
                 "touchdown_Vt_mps", "touchdown_psi_deg", "target_x_m", "target_sink_mps", "success",
@@ -122,7 +122,7 @@ def test_bad_geometry_is_refused_before_any_simulation(tmp_path, args, words):
 
 
 def test_touchdown_is_jsbsim_weight_on_wheels(root):
-    from ae2ctl.fdm import Fdm
+    from ae2ctl.sim.fdm import Fdm
     fdm = Fdm(root=root)
     run = run_landing(Scenario(), None, fdm=fdm, figures=False)
     td = run.result.touchdown

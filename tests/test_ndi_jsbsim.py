@@ -11,14 +11,14 @@ import pandas as pd
 import pytest
 
 from ae2ctl.airframe.model import AircraftModel
-from ae2ctl.log import CONTROL_COLUMNS, STATE_COLUMNS
-from ae2ctl.runs import run_maneuver
-from ae2ctl.zero_dynamics import zero_dynamics
+from ae2ctl.sim.log import CONTROL_COLUMNS, STATE_COLUMNS
+from ae2ctl.scenarios.maneuver import run_maneuver
+from ae2ctl.analysis.zero_dynamics import zero_dynamics
 
 
 @pytest.fixture(scope="module")
 def runs(root):
-    from ae2ctl.fdm import Fdm
+    from ae2ctl.sim.fdm import Fdm
     fdm = Fdm(root=root)
     return {axis: run_maneuver(axis, None, fdm=fdm, figures=False) for axis in ("pitch", "heading", "bank")}
 
@@ -50,7 +50,7 @@ def test_the_commanded_angle_really_moves(runs):
 
 
 def test_saturation_is_flagged_not_nan(root):
-    from ae2ctl.fdm import Fdm
+    from ae2ctl.sim.fdm import Fdm
     run = run_maneuver("bank", None, amplitude_deg=40.0, unit_s=3.0, fdm=Fdm(root=root), figures=False)
     log = run.result.log
     assert log.column("saturated").max() == 1.0  # a 40 deg step needs more aileron than there is

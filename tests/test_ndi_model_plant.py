@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 
 from ae2ctl.control.ndi import NdiController, NdiGains
-from ae2ctl.fdm import Inputs
-from ae2ctl.interfaces import Setpoint
-from ae2ctl.plant import ModelPlant
-from ae2ctl.runs import initial_from_trim
-from ae2ctl.fdm import State
-from ae2ctl.trim import trim_model
+from ae2ctl.core.types import Inputs
+from ae2ctl.core.types import Setpoint
+from ae2ctl.analysis.model_plant import ModelPlant
+from ae2ctl.scenarios.common import initial_from_trim
+from ae2ctl.core.types import State
+from ae2ctl.analysis.trim import trim_model
 
 DT = 1.0 / 1000.0
 GAINS = NdiGains(rate_cmd_derivative_tau_s=0.002, surface_cmd_derivative_tau_s=0.002)

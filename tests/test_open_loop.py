@@ -9,8 +9,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ae2ctl.log import STATE_COLUMNS
-from ae2ctl.runs import run_open_loop
+from ae2ctl.sim.log import STATE_COLUMNS
+from ae2ctl.scenarios.open_loop import run_open_loop
 
 
 def test_trim_holds_for_60_s(fdm, tmp_path):

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from ae2ctl.airframe.model import load_model
-from ae2ctl.fdm import Fdm, InitialState, Inputs
-from ae2ctl.runs import initial_from_trim, inputs_from_trim
-from ae2ctl.runway import Runway
-from ae2ctl.trim import trim_jsbsim
+from ae2ctl.core.types import InitialState, Inputs
+from ae2ctl.sim.fdm import Fdm
+from ae2ctl.scenarios.common import initial_from_trim, inputs_from_trim
+from ae2ctl.sim.runway import Runway
+from ae2ctl.analysis.trim import trim_jsbsim
 
 
 @pytest.mark.parametrize("runway", [Runway(), Runway(48.1, 11.6, 500.0, 263.0), Runway(-33.9, 151.2, 3.0, 160.0)])

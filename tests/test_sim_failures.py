@@ -5,10 +5,11 @@ from __future__ import annotations
 import json
 import math
 
-from ae2ctl.fdm import InitialState, Inputs
-from ae2ctl.interfaces import Command, TruthStateSource
-from ae2ctl.runs import run_open_loop
-from ae2ctl.sim import simulate
+from ae2ctl.core.types import Command, InitialState, Inputs
+from ae2ctl.estimation.truth import FullStatePassThrough
+from ae2ctl.sensors.truth import PerfectStateSensor
+from ae2ctl.scenarios.open_loop import run_open_loop
+from ae2ctl.sim.loop import simulate
 
 
 def test_open_loop_into_the_ground_is_a_failure_with_its_reason(fdm, tmp_path):
@@ -29,14 +30,14 @@ def test_divergence_is_a_failure_with_its_reason(fdm):
 class NanController:
     """A broken controller: NaN commands after one second."""
 
-    def command(self, state, setpoint):
+    def command(self, state, setpoint, aero=None):
         bad = math.nan if state.t > 1.0 else 0.0
         return Command(Inputs(0.37 if bad == 0.0 else bad, bad, bad, bad))
 
 
 def test_nan_is_a_failure_with_its_reason(fdm):
     fdm.initialize(InitialState(x=0.0, h=100.0, Vt=20.0, alpha=0.056, theta=0.056), Inputs(0.37))
-    result = simulate(fdm, TruthStateSource(), None, NanController(), 10.0)
+    result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), None, NanController(), 10.0)
     assert not result.success
     assert result.failure_reasons[0].startswith("NaN in the state at t = ")
     assert result.log.rows > 120  # the log up to the failure is kept

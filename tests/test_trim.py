@@ -9,8 +9,8 @@ import sys
 
 import pytest
 
-from ae2ctl.errors import NoTrimError
-from ae2ctl.trim import trim_jsbsim, trim_model
+from ae2ctl.core.errors import NoTrimError
+from ae2ctl.analysis.trim import trim_jsbsim, trim_model
 
 # Table 2.5 (throttle at 25 m/s: the DATASHEET's 0.548, the printed 0.36 being a typo)
 TABLE_2_5 = [  # V, alpha deg, de deg, throttle

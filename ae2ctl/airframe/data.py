@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-from ..errors import UserError
-from ..paths import aircraft_dir
+from ..core.errors import UserError
+from ..core.paths import aircraft_dir
 
 
 @dataclass(frozen=True)

@@ -17,9 +17,10 @@ import numpy as np
 
 from .data import AircraftData, data_file, load_aircraft_data
 from .polynomials import REQUIRED_COEFFICIENTS, compile_coefficients
+from ..core.units import R2D
 
 ArrayLike = float | np.ndarray
-_R2D = 180.0 / math.pi
+_R2D = R2D
 
 
 class Aero(NamedTuple):

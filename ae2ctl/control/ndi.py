@@ -22,11 +22,10 @@ import math
 from dataclasses import dataclass
 
 from ..airframe.model import Aero, AircraftModel
-from ..fdm import Inputs, State
-from ..interfaces import Command, Setpoint
+from ..core.types import Command, Inputs, Setpoint, State
+from ..core.units import R2D
 from .filters import DirtyDerivative, FirstOrderLag
 
-R2D = 180.0 / math.pi
 TWO_PI = 2.0 * math.pi
 
 
@@ -149,12 +148,16 @@ class NdiController:
         delta_deg = measured_rad * R2D
         return (-self._b_act * delta_deg + rate - self.gains.k_delta * (delta_deg - demand_rad * R2D)) / self._a_act
 
-    def command(self, s: State, sp: Setpoint | None) -> Command:
-        """One step of the autopilot: the JSBSim inputs for state ``s`` and setpoint ``sp``."""
+    def command(self, s: State, sp: Setpoint | None, aero: Aero | None = None) -> Command:
+        """One step of the autopilot: the JSBSim inputs for state ``s`` and setpoint ``sp``.
+
+        ``aero``: the model's aerodynamics at ``s`` when the loop has them already (else computed here).
+        """
         assert sp is not None, "the NDI controller needs a setpoint"
         g = self.gains
         p_cmd, q_cmd, r_cmd = self.outer_loop(s, sp)
-        aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
+        if aero is None:
+            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
         demand, saturated = self.inner_loop(s, aero, p_cmd, q_cmd, r_cmd, self._thrust.value)
 
         throttle_demand = 0.0 if sp.throttle_idle else self.velocity_loop(s, aero, sp)

@@ -1,0 +1,1 @@
+"""Estimators: measurements -> the state guidance and control work from (one module per estimator)."""

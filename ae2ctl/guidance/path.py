@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..errors import UserError
+from ..core.errors import UserError
 
 MIN_APPROACH_LENGTH_M = 400.0  # thesis section 4.1.1: x_g - x_0 > 400 m to turn and align
 GLIDESLOPE_RANGE_DEG = (3.0, 5.0)  # thesis section 4.1.2

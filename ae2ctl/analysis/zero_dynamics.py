@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from .airframe.model import AircraftModel
+from ..airframe.model import AircraftModel
 from .trim import SEA_LEVEL_DENSITY, STANDARD_GRAVITY, Trim, trim_model
 
 

@@ -13,10 +13,9 @@ import math
 
 import numpy as np
 
-from .airframe.model import AircraftModel
-from .fdm import Inputs, State
-
-R2D = 180.0 / math.pi
+from ..airframe.model import AircraftModel
+from ..core.types import Inputs, State
+from ..core.units import R2D
 
 
 class ModelPlant:

@@ -17,7 +17,7 @@ def jsbsim_root() -> Path:
     repository root is the parent of the package folder.
     """
     env = os.environ.get(ROOT_ENV)
-    root = Path(env) if env else Path(__file__).resolve().parent.parent
+    root = Path(env) if env else Path(__file__).resolve().parents[2]  # ae2ctl/core/paths.py -> the repository
     if not (root / "aircraft").is_dir():
         raise UserError(
             f"no JSBSim root at {root} (it has no aircraft/ folder): install ae2ctl editable "

@@ -11,13 +11,14 @@ from __future__ import annotations
 import math
 import time
 
-from .airframe.model import load_model
-from .control.ndi import NdiController
-from .fdm import Fdm
-from .guidance.maneuver import ManeuverGuidance, Sequence3211
-from .interfaces import TruthStateSource
-from .runs import initial_from_trim, inputs_from_trim
-from .sim import simulate
+from ..airframe.model import load_model
+from ..control.ndi import NdiController
+from ..estimation.truth import FullStatePassThrough
+from ..guidance.sequence_3211 import ManeuverGuidance, Sequence3211
+from ..scenarios.common import initial_from_trim, inputs_from_trim
+from ..sensors.truth import PerfectStateSensor
+from ..sim.fdm import Fdm
+from ..sim.loop import simulate
 from .trim import trim_jsbsim
 
 
@@ -43,7 +44,8 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
         controller.reset(start, trim.throttle)
         guidance = ManeuverGuidance("bank", trim.theta, start.u, start.psi, Sequence3211(math.radians(5.0), 2.0))
         t0 = time.perf_counter()
-        result = simulate(fdm, TruthStateSource(), guidance, controller, seconds_per_block)
+        result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller, seconds_per_block,
+                          model=model)
         elapsed = time.perf_counter() - t0
         if not result.success:
             raise RuntimeError(f"benchmark run failed: {result.failure_reasons}")

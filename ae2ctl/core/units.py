@@ -11,3 +11,4 @@ SLUGFT3_TO_KGM3 = 515.3788183931961
 SLUG_TO_KG = 14.593902937206364
 DEG = math.pi / 180.0
 RAD_TO_DEG = 180.0 / math.pi
+R2D = RAD_TO_DEG  # the short name used in formulas

@@ -12,10 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import fsolve
 
-from .airframe.model import AircraftModel
-from .errors import NoTrimError, UserError
-from .fdm import Fdm, InitialState, Inputs, jsbsim, quiet_stdout
-from .units import DEG, LBF_TO_N, SLUG_TO_KG, SLUGFT3_TO_KGM3
+from ..airframe.model import AircraftModel
+from ..core.errors import NoTrimError, UserError
+from ..core.types import InitialState, Inputs
+from ..sim.fdm import Fdm, jsbsim, quiet_stdout
+from ..core.units import DEG, LBF_TO_N, SLUG_TO_KG, SLUGFT3_TO_KGM3
 
 STANDARD_GRAVITY = 9.81  # thesis value (section 2.5)
 SEA_LEVEL_DENSITY = 1.225  # thesis value, kg/m^3

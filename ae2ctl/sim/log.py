@@ -7,16 +7,14 @@ the run fails, so that a failed run keeps its log).
 from __future__ import annotations
 
 import csv
-import math
 from array import array
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from .fdm import State
-
-R2D = 180.0 / math.pi
+from ..core.types import State
+from ..core.units import R2D
 
 STATE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("t_s", "time since the start of the run, s"),

@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from .errors import UserError
+from ..core.errors import UserError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -146,7 +146,7 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
 def _cmd_land(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
-    from .landing import LandingCriteria, Scenario, load_criteria, load_scenario, report, run_landing
+    from ..scenarios.landing import LandingCriteria, Scenario, load_criteria, load_scenario, report, run_landing
     overrides = {name: getattr(args, name) for name in ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps",
                                                         "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
                                                         "aim_point_x_m", "touchdown_pitch_deg")
@@ -160,14 +160,15 @@ def _cmd_land(args: argparse.Namespace) -> int:
 
 
 def _cmd_landing_table(args: argparse.Namespace) -> int:
-    from .landing import Scenario, landing_table, table_markdown
+    from ..scenarios.landing import Scenario
+    from ..scenarios.landing_table import landing_table, table_markdown
     rows = landing_table(out_dir=args.out, aircraft=args.aircraft)
     print(table_markdown(rows, Scenario().touchdown_x_m))
     return 0 if all(r["success"] for r in rows) else 1
 
 
 def _cmd_generate(args: argparse.Namespace) -> int:
-    from .generate import generate
+    from ..airframe.generate import generate
     changed = generate(args.aircraft, check_only=args.check)
     if args.check:
         for path in changed:
@@ -178,14 +179,14 @@ def _cmd_generate(args: argparse.Namespace) -> int:
 
 
 def _cmd_trim(args: argparse.Namespace) -> int:
-    from .airframe.model import load_model
-    from .trim import SEA_LEVEL_DENSITY, trim_jsbsim, trim_model
+    from ..airframe.model import load_model
+    from ..analysis.trim import SEA_LEVEL_DENSITY, trim_jsbsim, trim_model
     if args.engine == "model":
         model = load_model(args.aircraft)
         rho = args.density_kgpm3 if args.density_kgpm3 is not None else SEA_LEVEL_DENSITY
         trim = trim_model(model, args.airspeed_mps, args.altitude_m, rho)
     else:
-        from .fdm import Fdm
+        from ..sim.fdm import Fdm
         trim = trim_jsbsim(Fdm(args.aircraft), args.airspeed_mps, args.altitude_m, args.density_kgpm3)
     values = trim.as_json()
     if args.json:
@@ -198,7 +199,7 @@ def _cmd_trim(args: argparse.Namespace) -> int:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     if args.run_kind == "open-loop":
-        from .runs import parse_perturbations, run_open_loop
+        from ..scenarios.open_loop import parse_perturbations, run_open_loop
         run = run_open_loop(args.airspeed_mps, args.altitude_m, args.duration_s,
                             parse_perturbations(args.perturb), args.out, args.aircraft)
         dev = run.summary["max_abs_deviation_from_start"]
@@ -210,7 +211,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.run_kind == "landing":
         return _cmd_land(args)
     if args.run_kind == "maneuver":
-        from .runs import run_maneuver
+        from ..scenarios.maneuver import run_maneuver
         run = run_maneuver(args.axis, args.out, args.airspeed_mps, args.altitude_m, args.amplitude_deg, args.unit_s,
                            aircraft=args.aircraft, figures=not args.no_figures)
         tr = run.tracking
@@ -227,7 +228,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from .bench import benchmark
+    from ..analysis.bench import benchmark
     figures = benchmark(args.seconds, int(args.repeats), args.aircraft)
     if args.json:
         print(json.dumps(figures, indent=2))
@@ -243,8 +244,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_zero_dynamics(args: argparse.Namespace) -> int:
-    from .airframe.model import load_model
-    from .zero_dynamics import THESIS_EIGENVALUES, zero_dynamics
+    from ..airframe.model import load_model
+    from ..analysis.zero_dynamics import THESIS_EIGENVALUES, zero_dynamics
     model = load_model(args.aircraft)
     rows = []
     for V, thesis in THESIS_EIGENVALUES.items():

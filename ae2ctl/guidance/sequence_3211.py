@@ -5,9 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..errors import UserError
-from ..fdm import State
-from ..interfaces import Setpoint
+from ..core.errors import UserError
+from ..core.types import Setpoint, State
 
 AXES = ("pitch", "heading", "bank")
 
@@ -52,7 +51,7 @@ class ManeuverGuidance:
         self.axis, self.theta_trim, self.u_trim, self.psi0, self.sequence = axis, theta_trim, u_trim, psi0, sequence
         self._sp = Setpoint(phi=0.0, theta=theta_trim, psi=psi0, u=u_trim, phase=f"3211-{axis}")
 
-    def setpoint(self, state: State) -> Setpoint:  # noqa: D102 - see Guidance
+    def setpoint(self, state: State, aero: object = None) -> Setpoint:  # noqa: D102 - see Guidance
         offset = self.sequence.offset(state.t)
         sp = self._sp
         if self.axis == "pitch":

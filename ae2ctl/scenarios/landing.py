@@ -7,18 +7,19 @@ import tomllib
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
-from .airframe.model import AircraftModel, load_model
-from .control.ndi import NdiController, NdiGains
-from .errors import UserError
-from .fdm import Fdm, InitialState, State
-from .guidance.landing import LandingGains, LandingGuidance
-from .guidance.path import LandingPath, plan_landing
-from .interfaces import TruthStateSource
-from .runs import inputs_from_trim, state_json, write_json
-from .sim import RunResult, simulate
-from .trim import Trim, trim_airspeed_for_alpha, trim_jsbsim
-
-R2D = 180.0 / math.pi
+from ..airframe.model import AircraftModel, load_model
+from ..analysis.trim import Trim, trim_airspeed_for_alpha, trim_jsbsim
+from ..control.ndi import NdiController, NdiGains
+from ..core.errors import UserError
+from ..core.types import InitialState, State
+from ..core.units import R2D
+from ..estimation.truth import FullStatePassThrough
+from ..guidance.landing_laws import LandingGains, LandingGuidance
+from ..guidance.path import LandingPath, plan_landing
+from ..sensors.truth import PerfectStateSensor
+from ..sim.fdm import Fdm
+from ..sim.loop import RunResult, simulate
+from .common import inputs_from_trim, state_json, write_json
 
 
 @dataclass(frozen=True)
@@ -191,7 +192,8 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
                                trim.gravity_mps2, model.wheel_height_m(alpha_td))
     controller = NdiController(model, fdm.dt_s, ndi_gains, gravity_mps2=trim.gravity_mps2)
     controller.reset(start, trim.throttle)
-    result = simulate(fdm, TruthStateSource(), guidance, controller, scenario.max_duration_s, landing=True,
+    result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller, scenario.max_duration_s,
+                      model=model, landing=True,
                       rollout_s=scenario.rollout_s, on_touchdown=guidance.touchdown)
     summary = landing_summary(scenario, path, V_td, result, criteria, trim)
     if out_dir is not None:
@@ -199,7 +201,7 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
         result.log.write_csv(out_dir / "log.csv")
         (out_dir / "scenario.toml").write_text(scenario_toml(scenario, criteria))
         if figures:
-            from .plots import landing_figures
+            from .figures import landing_figures
             summary["figures"] = [str(p) for p in landing_figures(result.log, path, out_dir)]
         write_json(out_dir / "summary.json", summary)
     return LandingRun(result, path, trim, summary)
@@ -257,78 +259,4 @@ def report(summary: dict) -> str:
     if s["failure_reasons"]:
         lines.append("  why:")
         lines += [f"    - {r}" for r in s["failure_reasons"]]
-    return "\n".join(lines)
-
-
-# Twelve starts spread over x0 -1500..-3000 m, y0 -300..300 m, psi0 -90..90 deg, h0 60..150 m,
-# 15-22 m/s (x0, y0, h0, psi0, airspeed). A start must leave 400 m of approach before it meets the
-# glideslope from below, so the highest starts are the farthest (h0 <= (x_aim - x0 - 400) tan(gamma)).
-TABLE_STARTS: tuple[tuple[float, float, float, float, float], ...] = (
-    (-1500.0, 0.0, 60.0, 0.0, 20.0),
-    (-1500.0, 300.0, 70.0, -90.0, 18.0),
-    (-1800.0, -300.0, 80.0, 90.0, 20.0),
-    (-1800.0, 150.0, 100.0, 45.0, 22.0),
-    (-2000.0, -150.0, 110.0, -45.0, 16.0),
-    (-2000.0, 300.0, 60.0, 90.0, 15.0),
-    (-2200.0, -300.0, 120.0, 0.0, 19.0),
-    (-2500.0, 0.0, 150.0, 30.0, 21.0),
-    (-2500.0, 200.0, 90.0, -60.0, 17.0),
-    (-2800.0, -200.0, 140.0, 60.0, 22.0),
-    (-3000.0, 300.0, 150.0, -90.0, 20.0),
-    (-3000.0, -300.0, 100.0, 90.0, 15.0),
-)
-
-
-
-def landing_table(starts=TABLE_STARTS, base: Scenario = Scenario(), out_dir: Path | None = None,
-                  aircraft: str = "ae2") -> list[dict]:
-    """Fly every start with the base scenario's targets; one row per landing (like Table 4.2).
-
-    With ``out_dir``, each landing's files go to ``out_dir/NN`` and the table to ``out_dir/table.csv``
-    as soon as each row is done, so an interrupted table keeps its finished rows.
-    """
-    fdm = Fdm(aircraft)
-    model = load_model(aircraft, fdm.root)
-    rows: list[dict] = []
-    for i, (x0, y0, h0, psi0, V) in enumerate(starts, 1):
-        scenario = replace(base, x0_m=x0, y0_m=y0, h0_m=h0, psi0_deg=psi0, airspeed_mps=V)
-        run = run_landing(scenario, out_dir / f"{i:02d}" if out_dir else None, aircraft, fdm, model, figures=False)
-        s = run.summary
-        row = {"x0_m": x0, "y0_m": y0, "h0_m": h0, "psi0_deg": psi0, "airspeed_mps": V}
-        row.update({k: v for k, v in s.items() if k.startswith("touchdown_") and isinstance(v, float)})
-        row["success"] = s["success"]
-        row["failure_reasons"] = "; ".join(s["failure_reasons"])
-        rows.append(row)
-        if out_dir is not None:
-            _write_table_csv(rows, Path(out_dir) / "table.csv")
-    return rows
-
-
-def _write_table_csv(rows: list[dict], path: Path) -> None:
-    import csv
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-
-
-def table_markdown(rows: list[dict], target_x_m: float) -> str:
-    """The landing table as Markdown, with the worst figures under it."""
-    head = ("| x0 m | y0 m | h0 m | psi0 deg | V m/s | td x m | td y m | sink m/s | theta deg | phi deg | "
-            "psi deg | Vt m/s | ok |")
-    lines = [head, "|" + "---|" * 13]
-    for r in rows:
-        lines.append(f"| {r['x0_m']:.0f} | {r['y0_m']:.0f} | {r['h0_m']:.0f} | {r['psi0_deg']:.0f} | "
-                     f"{r['airspeed_mps']:.0f} | {r['touchdown_x_m']:.2f} | {r['touchdown_y_m']:.2f} | "
-                     f"{r['touchdown_sink_mps']:.3f} | {r['touchdown_theta_deg']:.2f} | {r['touchdown_phi_deg']:.2f} | "
-                     f"{r['touchdown_psi_deg']:.2f} | {r['touchdown_Vt_mps']:.2f} | {'yes' if r['success'] else 'NO'} |")
-    worst_x = max(abs(r["touchdown_x_m"] - target_x_m) for r in rows)
-    worst_y = max(abs(r["touchdown_y_m"]) for r in rows)
-    worst_sink = max(r["touchdown_sink_mps"] for r in rows)
-    thetas = [r["touchdown_theta_deg"] for r in rows]
-    lines.append("")
-    lines.append(f"{sum(r['success'] for r in rows)} of {len(rows)} within the criteria; worst along-runway error "
-                 f"{worst_x:.2f} m, worst cross-track {worst_y:.2f} m, worst sink {worst_sink:.3f} m/s, pitch "
-                 f"{min(thetas):.2f}..{max(thetas):.2f} deg")
     return "\n".join(lines)

@@ -9,7 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .log import RunLog  # noqa: E402
+from ..sim.log import RunLog  # noqa: E402
 
 
 def _panel(fig, rows: int, log: RunLog, items, t_column: str = "t_s"):

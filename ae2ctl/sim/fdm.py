@@ -12,7 +12,6 @@ import math
 import sys
 import xml.etree.ElementTree as ET
 from typing import Iterator
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import os
@@ -20,75 +19,13 @@ import os
 os.environ.setdefault("JSBSIM_DEBUG", "0")  # no banner on stdout (JSBSim reads it per FGFDMExec)
 import jsbsim  # noqa: E402
 
-from .errors import UserError
-from .paths import aircraft_dir, jsbsim_root
+from ..core.errors import UserError
+from ..core.paths import aircraft_dir, jsbsim_root
+from ..core.types import Contacts, InitialState, Inputs, State
 from .runway import Runway
-from .units import DEG, FT_TO_M, LBF_TO_N, LBFFT_TO_NM, M_TO_FT, SLUGFT3_TO_KGM3
+from ..core.units import DEG, FT_TO_M, LBF_TO_N, LBFFT_TO_NM, M_TO_FT, SLUGFT3_TO_KGM3
 
 DEFAULT_DT_S = 1.0 / 120.0
-
-
-@dataclass
-class State:
-    """The airplane's true state, SI, runway frame (x along, y right, h up), body axes.
-
-    Angles rad, rates rad/s, speeds m/s; ``psi`` is relative to the runway heading.
-    ``u, v, w`` are body velocities over the ground; ``Vt, alpha, beta`` are relative to the air;
-    ``x_dot, y_dot, h_dot`` the velocity over the ground in the runway frame.
-    """
-
-    t: float = 0.0
-    x: float = 0.0
-    y: float = 0.0
-    h: float = 0.0
-    u: float = 0.0
-    v: float = 0.0
-    w: float = 0.0
-    p: float = 0.0
-    q: float = 0.0
-    r: float = 0.0
-    phi: float = 0.0
-    theta: float = 0.0
-    psi: float = 0.0
-    Vt: float = 0.0
-    alpha: float = 0.0
-    beta: float = 0.0
-    elevator: float = 0.0
-    aileron: float = 0.0
-    rudder: float = 0.0
-    thrust_N: float = 0.0
-    rho: float = 1.225
-    h_dot: float = 0.0
-    x_dot: float = 0.0
-    y_dot: float = 0.0
-
-
-@dataclass(frozen=True)
-class InitialState:
-    """Where and how a run starts, SI, runway frame: airspeed, alpha, beta give u, v, w (calm air)."""
-
-    x: float = -1200.0
-    y: float = 0.0
-    h: float = 100.0
-    Vt: float = 20.0
-    alpha: float = 0.0
-    beta: float = 0.0
-    phi: float = 0.0
-    theta: float = 0.0
-    psi: float = 0.0
-    p: float = 0.0
-    q: float = 0.0
-    r: float = 0.0
-
-
-@dataclass
-class Inputs:
-    """JSBSim inputs: throttle command 0..1 and servo PWM commands (eq. 2.46 units)."""
-
-    throttle: float = 0.0
-    elevator_pwm: float = 0.0
-    aileron_pwm: float = 0.0
-    rudder_pwm: float = 0.0
 
 
 _STATE_PROPERTIES = {
@@ -104,14 +41,6 @@ _STATE_PROPERTIES = {
 }
 _INPUT_PROPERTIES = ("fcs/throttle-cmd-norm", "fcs/elevator-pwm-cmd", "fcs/aileron-pwm-cmd",
                      "fcs/rudder-pwm-cmd")
-
-
-@dataclass
-class Contacts:
-    """Ground contact at this step: wheels carrying weight, structure points touching."""
-
-    wheels_on_ground: bool = False
-    struck: tuple[str, ...] = field(default_factory=tuple)
 
 
 @contextlib.contextmanager

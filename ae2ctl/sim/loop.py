@@ -1,10 +1,13 @@
 """The simulation loop: one place that shows the order of the roles at every step.
 
-    state    = state_source.estimate(fdm)          # truth now, the EKF later
-    setpoint = guidance.setpoint(state)             # attitude and speed commands
-    command  = controller.command(state, setpoint)  # NDI -> surfaces, throttle, PWM
-    fdm.set_inputs(command.inputs); fdm.step()      # JSBSim
-    log.append(...)
+    truth        = fdm.state()                                # JSBSim's true state (checks, log)
+    measurements = sensors.measure(fdm, truth)                # sensors read JSBSim
+    state        = estimator.estimate(measurements)           # the estimator sees measurements only
+    aero         = model.aero(state)                          # the on-board model, once per step
+    setpoint     = guidance.setpoint(state, aero)             # attitude and speed commands
+    command      = controller.command(state, setpoint, aero)  # NDI -> surfaces, throttle, PWM
+    fdm.set_inputs(command.inputs); fdm.step()                # JSBSim
+    log.append(truth, setpoint, command)
 
 A run that produces NaN, diverges or strikes the ground with its structure ends as a
 recorded failure with its reason; the log is kept in every case.
@@ -16,11 +19,12 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable
 
-from .fdm import Fdm, State
-from .interfaces import Controller, Guidance, StateSource
+from ..airframe.model import AircraftModel
+from ..core.roles import Controller, Estimator, Guidance, Sensors
+from ..core.types import State
+from ..core.units import R2D
+from .fdm import Fdm
 from .log import CONTROL_COLUMNS, GUIDANCE_COLUMNS, STATE_COLUMNS, RunLog, state_row
-
-R2D = 180.0 / math.pi
 
 
 @dataclass(frozen=True)
@@ -72,14 +76,18 @@ def _nan_or_diverged(s: State, env: Envelope) -> str | None:
     return f"diverged: airspeed {s.Vt:.1f} m/s outside {env.Vt_min:g}..{env.Vt_max:g} m/s at t = {s.t:.2f} s"
 
 
-def simulate(fdm: Fdm, state_source: StateSource, guidance: Guidance | None, controller: Controller,
-             duration_s: float, log_every: int = 1, landing: bool = False, rollout_s: float = 0.0,
-             envelope: Envelope = Envelope(), on_touchdown: Callable[[State], None] | None = None) -> RunResult:
+def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidance | None, controller: Controller,
+             duration_s: float, model: AircraftModel | None = None, log_every: int = 1, landing: bool = False,
+             rollout_s: float = 0.0, envelope: Envelope = Envelope(),
+             on_touchdown: Callable[[State], None] | None = None) -> RunResult:
     """Fly ``fdm`` (already initialised) for ``duration_s`` with the given roles.
 
+    ``model`` is the on-board aircraft model that guidance and control share: its aerodynamics
+    are evaluated once per step at the estimated state and handed to both (None: not evaluated).
     ``landing``: ground contact by the wheels is the touchdown (recorded, then ``rollout_s``
     more seconds are flown and the run ends); otherwise any ground contact is a failure.
-    A structure contact (wing tip, tail, nose) is always a failure.
+    A structure contact (wing tip, tail, nose) is always a failure. Failure checks and the log
+    use JSBSim's true state, whatever the estimator says.
     """
     closed_loop = guidance is not None
     columns = [c for c, _ in STATE_COLUMNS]
@@ -93,30 +101,35 @@ def simulate(fdm: Fdm, state_source: StateSource, guidance: Guidance | None, con
     touchdown_step: int | None = None
     rollout_steps = int(round(rollout_s / fdm.dt_s))
     # bound once: this loop is the per-step path (see `ae2ctl bench`)
-    estimate, command_of = state_source.estimate, controller.command
+    truth_of, measure, estimate, command_of = fdm.state, sensors.measure, estimator.estimate, controller.command
+    aero_of = model.aero if model is not None else None
+    truth = State()
     setpoint_of = guidance.setpoint if guidance is not None else None
     wheels_on_ground, set_inputs, run = fdm.wheels_on_ground, fdm.set_inputs, fdm.exec.run
     append, append_row = log.append, log.append_row
     reach_m = fdm.contact_reach_m + 0.5  # above this height of the CG no contact point can touch the ground
     for step in range(n_steps + 1):
-        state = estimate(fdm)
-        problem = _nan_or_diverged(state, envelope) if step % 4 == 0 else None  # a NaN stays NaN
-        near_ground = state.h < reach_m or state.h != state.h
+        truth = truth_of(truth)
+        problem = _nan_or_diverged(truth, envelope) if step % 4 == 0 else None  # a NaN stays NaN
+        near_ground = truth.h < reach_m or truth.h != truth.h
         if near_ground and problem is None and touchdown_step is None and wheels_on_ground():
             touchdown_step = step
             result.touchdown = Touchdown(fdm.state(), fdm.contacts().struck)
             if on_touchdown is not None:
-                on_touchdown(state)
+                on_touchdown(truth)
             if not landing:
-                problem = f"hit the ground at t = {state.t:.2f} s, x = {state.x:.1f} m"
+                problem = f"hit the ground at t = {truth.t:.2f} s, x = {truth.x:.1f} m"
         if near_ground and problem is None and step % 4 == 0:
             struck = fdm.contacts().struck
             if struck:
-                problem = f"structure contact ({', '.join(struck)}) at t = {state.t:.2f} s"
-        sp = setpoint_of(state) if setpoint_of is not None else None
-        command = command_of(state, sp)
+                problem = f"structure contact ({', '.join(struck)}) at t = {truth.t:.2f} s"
+        state = estimate(measure(fdm, truth))
+        aero = aero_of(state.Vt, state.alpha, state.beta, state.p, state.q, state.r, state.elevator, state.aileron,
+                       state.rudder, state.rho) if aero_of is not None else None
+        sp = setpoint_of(state, aero) if setpoint_of is not None else None
+        command = command_of(state, sp, aero)
         if step % log_every == 0 or problem is not None:
-            row = state_row(state, command.inputs.throttle)
+            row = state_row(truth, command.inputs.throttle)
             if sp is not None:
                 c = command
                 append_row(row, (sp.phi, sp.theta, sp.psi, c.p_cmd, c.q_cmd, c.r_cmd, sp.u, c.elevator_cmd,
@@ -135,7 +148,7 @@ def simulate(fdm: Fdm, state_source: StateSource, guidance: Guidance | None, con
         set_inputs(command.inputs)
         if not run():
             result.success = False
-            result.failure_reasons.append(f"JSBSim stopped the run at t = {state.t:.2f} s")
+            result.failure_reasons.append(f"JSBSim stopped the run at t = {truth.t:.2f} s")
             break
     result.end_time_s = fdm["simulation/sim-time-sec"]
     return result

@@ -25,10 +25,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..airframe.model import AircraftModel
+from ..airframe.model import Aero, AircraftModel
 from ..control.filters import DirtyDerivative
-from ..fdm import State
-from ..interfaces import Setpoint
+from ..core.types import Setpoint, State
 from .path import LandingPath
 
 
@@ -86,7 +85,8 @@ class LandingGuidance:
         slope = (self.u_touchdown - self.u_approach) / (self._ramp_end - self._ramp_start)
         return self.u_approach + slope * (x - self._ramp_start), slope
 
-    def setpoint(self, s: State) -> Setpoint:  # noqa: D102 - see Guidance
+    def setpoint(self, s: State, aero: Aero | None = None) -> Setpoint:
+        """The setpoint at state ``s``; ``aero``: the model's aerodynamics at ``s`` (computed here when None)."""
         sp, gains, path = self._sp, self.gains, self.path
         if self.rolling_out:
             sp.phi = sp.phi_dot = sp.theta_dot = sp.psi_dot = sp.u_dot = 0.0
@@ -116,7 +116,8 @@ class LandingGuidance:
         theta = lo if theta < lo else hi if theta > hi else theta
 
         # bank for a coordinated turn (4.17-4.19)
-        aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
+        if aero is None:
+            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
         # Y without the surfaces' side force: fed back through (4.19), the deflections would close a fast
         # loop aileron -> phi* -> p* -> aileron that the guidance has no business in
         arg = (-gains.k_v * v + s.r * u - s.p * w - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)

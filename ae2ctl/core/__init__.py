@@ -1,0 +1,1 @@
+"""Core: the plain types between the roles, the roles themselves, errors, units, paths."""

@@ -1,0 +1,53 @@
+"""The roles of a simulation step, each a small protocol (see :func:`ae2ctl.sim.loop.simulate`).
+
+    measurements = sensors.measure(fdm, truth)             # sensors read JSBSim
+    state        = estimator.estimate(measurements)        # the estimator sees measurements only
+    aero         = model.aero(state)                       # the on-board model, once per step
+    setpoint     = guidance.setpoint(state, aero)          # attitude and speed commands
+    command      = controller.command(state, setpoint, aero)  # surfaces, throttle, PWM
+
+An estimator never receives the FDM: what it knows comes through :class:`Measurements`.
+All values are SI, angles rad.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Protocol
+
+from .types import Command, Measurements, Setpoint, State
+
+if TYPE_CHECKING:
+    from ..airframe.model import Aero
+    from ..sim.fdm import Fdm
+
+
+class Sensors(Protocol):
+    """Read the FDM (and the true state the loop has read from it) and report measurements."""
+
+    def measure(self, fdm: "Fdm", truth: State) -> Measurements:
+        """What the sensors report at this step."""
+        ...
+
+
+class Estimator(Protocol):
+    """Turn measurements into the state that guidance and control work from."""
+
+    def estimate(self, measurements: Measurements) -> State:
+        """The estimated state at this step."""
+        ...
+
+
+class Guidance(Protocol):
+    """Produce setpoints from the estimated state."""
+
+    def setpoint(self, state: State, aero: "Aero | None") -> Setpoint:
+        """The setpoint at this state; ``aero`` is the on-board model at this state (None without one)."""
+        ...
+
+
+class Controller(Protocol):
+    """Turn a setpoint into JSBSim inputs."""
+
+    def command(self, state: State, setpoint: Setpoint | None, aero: "Aero | None") -> Command:
+        """The command for this step."""
+        ...

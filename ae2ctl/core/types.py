@@ -1,0 +1,133 @@
+"""The plain structures that pass between the roles of a simulation step (all SI, angles rad).
+
+FDM -> sensors (:class:`Measurements`) -> estimator (:class:`State`) -> guidance
+(:class:`Setpoint`) -> controller (:class:`Command`, holding :class:`Inputs`) -> FDM.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+
+@dataclass
+class State:
+    """The airplane's true state, SI, runway frame (x along, y right, h up), body axes.
+
+    Angles rad, rates rad/s, speeds m/s; ``psi`` is relative to the runway heading.
+    ``u, v, w`` are body velocities over the ground; ``Vt, alpha, beta`` are relative to the air;
+    ``x_dot, y_dot, h_dot`` the velocity over the ground in the runway frame.
+    """
+
+    t: float = 0.0
+    x: float = 0.0
+    y: float = 0.0
+    h: float = 0.0
+    u: float = 0.0
+    v: float = 0.0
+    w: float = 0.0
+    p: float = 0.0
+    q: float = 0.0
+    r: float = 0.0
+    phi: float = 0.0
+    theta: float = 0.0
+    psi: float = 0.0
+    Vt: float = 0.0
+    alpha: float = 0.0
+    beta: float = 0.0
+    elevator: float = 0.0
+    aileron: float = 0.0
+    rudder: float = 0.0
+    thrust_N: float = 0.0
+    rho: float = 1.225
+    h_dot: float = 0.0
+    x_dot: float = 0.0
+    y_dot: float = 0.0
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Where and how a run starts, SI, runway frame: airspeed, alpha, beta give u, v, w (calm air)."""
+
+    x: float = -1200.0
+    y: float = 0.0
+    h: float = 100.0
+    Vt: float = 20.0
+    alpha: float = 0.0
+    beta: float = 0.0
+    phi: float = 0.0
+    theta: float = 0.0
+    psi: float = 0.0
+    p: float = 0.0
+    q: float = 0.0
+    r: float = 0.0
+
+
+@dataclass
+class Inputs:
+    """JSBSim inputs: throttle command 0..1 and servo PWM commands (eq. 2.46 units)."""
+
+    throttle: float = 0.0
+    elevator_pwm: float = 0.0
+    aileron_pwm: float = 0.0
+    rudder_pwm: float = 0.0
+
+
+@dataclass
+class Contacts:
+    """Ground contact at this step: wheels carrying weight, structure points touching."""
+
+    wheels_on_ground: bool = False
+    struck: tuple[str, ...] = field(default_factory=tuple)
+
+
+@dataclass
+class Setpoint:
+    """Guidance -> control: attitude and speed commands with their time derivatives (rad, rad/s, m/s).
+
+    ``h_cmd``/``y_cmd`` (m) and ``phase`` describe the planned path for the log (NaN/'' when none).
+    ``throttle_idle`` asks the controller for idle throttle (rollout after touchdown).
+    """
+
+    phi: float = 0.0
+    theta: float = 0.0
+    psi: float = 0.0
+    phi_dot: float = 0.0
+    theta_dot: float = 0.0
+    psi_dot: float = 0.0
+    u: float = 20.0
+    u_dot: float = 0.0
+    h_cmd: float = math.nan
+    y_cmd: float = math.nan
+    phase: str = ""
+    throttle_idle: bool = False
+
+
+@dataclass
+class Command:
+    """Controller -> JSBSim: the inputs, and the loop internals the log shows (rad, rad/s)."""
+
+    inputs: Inputs
+    p_cmd: float = math.nan
+    q_cmd: float = math.nan
+    r_cmd: float = math.nan
+    elevator_cmd: float = math.nan
+    aileron_cmd: float = math.nan
+    rudder_cmd: float = math.nan
+    throttle_cmd: float = math.nan
+    saturated: bool = False
+
+
+@dataclass
+class Measurements:
+    """Sensors -> estimator: what the sensors report at one step.
+
+    ``t`` (s) is the simulation time. ``full_state`` is the report of a perfect full-state
+    sensor (:class:`~ae2ctl.sensors.truth.PerfectStateSensor`), None from real sensors;
+    ``readings`` holds the reports of individual sensors that arrived at this step
+    (each with its own time of validity), for estimators that fuse them.
+    """
+
+    t: float = 0.0
+    full_state: State | None = None
+    readings: list = field(default_factory=list)

@@ -1,0 +1,84 @@
+"""The landing table (`ae2ctl landing-table`): twelve starts, one landing each, like Table 4.2."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from ..airframe.model import load_model
+from ..sim.fdm import Fdm
+from .landing import Scenario, run_landing
+
+
+# Twelve starts spread over x0 -1500..-3000 m, y0 -300..300 m, psi0 -90..90 deg, h0 60..150 m,
+# 15-22 m/s (x0, y0, h0, psi0, airspeed). A start must leave 400 m of approach before it meets the
+# glideslope from below, so the highest starts are the farthest (h0 <= (x_aim - x0 - 400) tan(gamma)).
+TABLE_STARTS: tuple[tuple[float, float, float, float, float], ...] = (
+    (-1500.0, 0.0, 60.0, 0.0, 20.0),
+    (-1500.0, 300.0, 70.0, -90.0, 18.0),
+    (-1800.0, -300.0, 80.0, 90.0, 20.0),
+    (-1800.0, 150.0, 100.0, 45.0, 22.0),
+    (-2000.0, -150.0, 110.0, -45.0, 16.0),
+    (-2000.0, 300.0, 60.0, 90.0, 15.0),
+    (-2200.0, -300.0, 120.0, 0.0, 19.0),
+    (-2500.0, 0.0, 150.0, 30.0, 21.0),
+    (-2500.0, 200.0, 90.0, -60.0, 17.0),
+    (-2800.0, -200.0, 140.0, 60.0, 22.0),
+    (-3000.0, 300.0, 150.0, -90.0, 20.0),
+    (-3000.0, -300.0, 100.0, 90.0, 15.0),
+)
+
+
+
+def landing_table(starts=TABLE_STARTS, base: Scenario = Scenario(), out_dir: Path | None = None,
+                  aircraft: str = "ae2") -> list[dict]:
+    """Fly every start with the base scenario's targets; one row per landing (like Table 4.2).
+
+    With ``out_dir``, each landing's files go to ``out_dir/NN`` and the table to ``out_dir/table.csv``
+    as soon as each row is done, so an interrupted table keeps its finished rows.
+    """
+    fdm = Fdm(aircraft)
+    model = load_model(aircraft, fdm.root)
+    rows: list[dict] = []
+    for i, (x0, y0, h0, psi0, V) in enumerate(starts, 1):
+        scenario = replace(base, x0_m=x0, y0_m=y0, h0_m=h0, psi0_deg=psi0, airspeed_mps=V)
+        run = run_landing(scenario, out_dir / f"{i:02d}" if out_dir else None, aircraft, fdm, model, figures=False)
+        s = run.summary
+        row = {"x0_m": x0, "y0_m": y0, "h0_m": h0, "psi0_deg": psi0, "airspeed_mps": V}
+        row.update({k: v for k, v in s.items() if k.startswith("touchdown_") and isinstance(v, float)})
+        row["success"] = s["success"]
+        row["failure_reasons"] = "; ".join(s["failure_reasons"])
+        rows.append(row)
+        if out_dir is not None:
+            _write_table_csv(rows, Path(out_dir) / "table.csv")
+    return rows
+
+
+def _write_table_csv(rows: list[dict], path: Path) -> None:
+    import csv
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def table_markdown(rows: list[dict], target_x_m: float) -> str:
+    """The landing table as Markdown, with the worst figures under it."""
+    head = ("| x0 m | y0 m | h0 m | psi0 deg | V m/s | td x m | td y m | sink m/s | theta deg | phi deg | "
+            "psi deg | Vt m/s | ok |")
+    lines = [head, "|" + "---|" * 13]
+    for r in rows:
+        lines.append(f"| {r['x0_m']:.0f} | {r['y0_m']:.0f} | {r['h0_m']:.0f} | {r['psi0_deg']:.0f} | "
+                     f"{r['airspeed_mps']:.0f} | {r['touchdown_x_m']:.2f} | {r['touchdown_y_m']:.2f} | "
+                     f"{r['touchdown_sink_mps']:.3f} | {r['touchdown_theta_deg']:.2f} | {r['touchdown_phi_deg']:.2f} | "
+                     f"{r['touchdown_psi_deg']:.2f} | {r['touchdown_Vt_mps']:.2f} | {'yes' if r['success'] else 'NO'} |")
+    worst_x = max(abs(r["touchdown_x_m"] - target_x_m) for r in rows)
+    worst_y = max(abs(r["touchdown_y_m"]) for r in rows)
+    worst_sink = max(r["touchdown_sink_mps"] for r in rows)
+    thetas = [r["touchdown_theta_deg"] for r in rows]
+    lines.append("")
+    lines.append(f"{sum(r['success'] for r in rows)} of {len(rows)} within the criteria; worst along-runway error "
+                 f"{worst_x:.2f} m, worst cross-track {worst_y:.2f} m, worst sink {worst_sink:.3f} m/s, pitch "
+                 f"{min(thetas):.2f}..{max(thetas):.2f} deg")
+    return "\n".join(lines)

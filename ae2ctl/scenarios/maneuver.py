@@ -1,0 +1,115 @@
+"""The 3-2-1-1 manoeuvres of thesis section 3.6 under the NDI autopilot (`ae2ctl run maneuver`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..airframe.model import AircraftModel, load_model
+from ..analysis.trim import Trim, trim_jsbsim, trim_model
+from ..control.ndi import NdiController, NdiGains
+from ..core.errors import UserError
+from ..estimation.truth import FullStatePassThrough
+from ..guidance.sequence_3211 import AXES, ManeuverGuidance, Sequence3211
+from ..sensors.truth import PerfectStateSensor
+from ..sim.fdm import Fdm
+from ..sim.loop import RunResult, simulate
+from .common import initial_from_trim, inputs_from_trim, write_json
+
+
+@dataclass
+class ManeuverRun:
+    """A 3-2-1-1 manoeuvre run: the result, its trim, and the tracking figures."""
+
+    result: RunResult
+    trim: Trim
+    tracking: dict
+    summary: dict
+
+
+def tracking_report(log, axis: str, switch_times_s: tuple[float, ...], trim: Trim,
+                    settle_band_deg: float = 0.5) -> dict:
+    """Per step of the sequence: time for |error| to fall below the band and stay there until the next step.
+
+    Also the largest airspeed deviation from trim and the largest excursion of the held axes.
+    """
+    t = log.column("t_s")
+    column = {"pitch": "theta", "heading": "psi", "bank": "phi"}[axis]
+    actual, cmd = log.column(f"{column}_deg"), log.column(f"{column}_cmd_deg")
+    error = (actual - cmd + 180.0) % 360.0 - 180.0
+    steps = []
+    ends = list(switch_times_s[1:]) + [float(t[-1])]
+    for start, end in zip(switch_times_s, ends):
+        window = (t >= start) & (t < end)
+        tw, ew = t[window], abs(error[window])
+        outside = tw[ew >= settle_band_deg]
+        settle = float(outside[-1] - start + (t[1] - t[0])) if outside.size else 0.0
+        steady = float(ew[tw >= min(start + 3.0, end)].max()) if (tw >= min(start + 3.0, end)).any() else float("nan")
+        steps.append({"start_s": start, "end_s": end, "settling_time_s": settle,
+                      "max_abs_error_after_3s_deg": steady, "final_abs_error_deg": float(ew[-1])})
+    held = {"pitch": ("phi", "psi"), "heading": ("phi", "theta"), "bank": ("theta", "psi")}[axis]
+    held_dev = {}
+    for name in held:
+        a, c = log.column(f"{name}_deg"), log.column(f"{name}_cmd_deg")
+        held_dev[f"{name}_max_abs_error_deg"] = float(abs((a - c + 180.0) % 360.0 - 180.0).max())
+    return {"axis": axis, "band_deg": settle_band_deg, "steps": steps,
+            "worst_settling_time_s": max(s["settling_time_s"] for s in steps),
+            "worst_error_after_3s_deg": max(s["max_abs_error_after_3s_deg"] for s in steps),
+            "airspeed_max_abs_deviation_mps": float(abs(log.column("Vt_mps") - trim.airspeed_mps).max()),
+            "held_axes": held_dev,
+            "saturated_steps": int(log.column("saturated").sum())}
+
+
+def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float = 20.0, altitude_m: float = 100.0,
+                 amplitude_deg: float = 5.0, unit_s: float = 5.0, duration_s: float | None = None,
+                 aircraft: str = "ae2", fdm: Fdm | None = None, model: AircraftModel | None = None,
+                 figures: bool = True, gains=None) -> ManeuverRun:
+    """Section 3.6: the 20 m/s, 100 m trim at x = -1200 m; a 3-2-1-1 on ``axis`` after 5 s."""
+    if not (math.isfinite(amplitude_deg) and 0 < abs(amplitude_deg) <= 45):
+        raise UserError(f"--amplitude-deg {amplitude_deg}: expected 0 < |amplitude| <= 45 deg")
+    if not (math.isfinite(unit_s) and 0.5 <= unit_s <= 60):
+        raise UserError(f"--unit-s {unit_s}: expected 0.5..60 s")
+    if axis not in AXES:
+        raise UserError(f"--axis {axis!r}: expected one of {', '.join(AXES)}")
+    sequence = Sequence3211(math.radians(amplitude_deg), unit_s, 5.0)
+    fdm = fdm or Fdm(aircraft)
+    model = model or load_model(aircraft, fdm.root)
+    trim = trim_jsbsim(fdm, airspeed_mps, altitude_m)
+    if axis == "pitch":
+        _check_pitch_reach(model, trim, amplitude_deg)
+    inputs = inputs_from_trim(trim, model)
+    start = fdm.initialize(initial_from_trim(trim), inputs)
+    controller = NdiController(model, fdm.dt_s, gains or NdiGains(), gravity_mps2=trim.gravity_mps2)
+    controller.reset(start, trim.throttle)
+    guidance = ManeuverGuidance(axis, trim.theta, start.u, start.psi, sequence)
+    duration = duration_s if duration_s is not None else sequence.switch_times_s[-1] + 20.0
+    result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller, duration, model=model)
+    tracking = tracking_report(result.log, axis, sequence.switch_times_s, trim)
+    summary = {"kind": "maneuver", "aircraft": aircraft, "axis": axis, "success": result.success,
+               "failure_reasons": result.failure_reasons, "amplitude_deg": amplitude_deg, "unit_s": unit_s,
+               "switch_times_s": list(sequence.switch_times_s), "trim": trim.as_json(), "tracking": tracking}
+    if out_dir is not None:
+        out_dir = Path(out_dir)
+        result.log.write_csv(out_dir / "log.csv")
+        write_json(out_dir / "summary.json", summary)
+        if figures:
+            from .figures import maneuver_figures
+            summary["figures"] = [str(p) for p in maneuver_figures(result.log, axis, out_dir)]
+            write_json(out_dir / "summary.json", summary)
+    return ManeuverRun(result, trim, tracking, summary)
+
+
+def _check_pitch_reach(model: AircraftModel, trim: Trim, amplitude_deg: float) -> None:
+    """A pitch step the airplane cannot hold in a steady climb or descent at the trim speed is refused.
+
+    Holding theta = theta_trim + A at constant speed is a steady climb with gamma ~ A; it needs
+    the elevator and throttle of that trim.
+    """
+    for sign in (1.0, -1.0):
+        try:
+            trim_model(model, trim.airspeed_mps, trim.altitude_m, trim.density_kgpm3, trim.gravity_mps2,
+                       gamma_rad=math.radians(sign * amplitude_deg))
+        except UserError as exc:
+            raise UserError(f"--amplitude-deg {amplitude_deg}: a pitch of {sign * amplitude_deg:+g} deg about "
+                            f"trim cannot be held at {trim.airspeed_mps:g} m/s ({exc})") from None

@@ -1,0 +1,1 @@
+"""The simulation: JSBSim adapter (``fdm``), the loop (``loop``), runway frame, log, run directories."""
