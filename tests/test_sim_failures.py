@@ -9,7 +9,8 @@ from ae2ctl.core.types import Command, InitialState, Inputs
 from ae2ctl.estimation.truth import FullStatePassThrough
 from ae2ctl.sensors.truth import PerfectStateSensor
 from ae2ctl.scenarios.open_loop import run_open_loop
-from ae2ctl.sim.loop import simulate
+from ae2ctl.control.hold import HoldInputs
+from ae2ctl.sim.loop import Envelope, simulate
 
 
 def test_open_loop_into_the_ground_is_a_failure_with_its_reason(fdm, tmp_path):
@@ -22,9 +23,13 @@ def test_open_loop_into_the_ground_is_a_failure_with_its_reason(fdm, tmp_path):
 
 
 def test_divergence_is_a_failure_with_its_reason(fdm):
-    run = run_open_loop(20.0, 100.0, 60.0, {"phi_deg": 85.0}, None, fdm=fdm)
-    assert not run.result.success
-    assert run.result.failure_reasons[0].startswith("diverged: bank")
+    # the AE-2 is benign open loop: a held aileron rolls it past a tightened envelope's bank limit
+    fdm.initialize(InitialState(x=0.0, h=100.0, Vt=20.0, alpha=0.056, theta=0.056), Inputs(0.37, -0.8, 3.0, 0.0))
+    result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), None, HoldInputs(Inputs(0.37, -0.8, 3.0, 0.0)),
+                      30.0, envelope=Envelope(phi_max=math.radians(20.0)))
+    assert not result.success
+    assert result.failure_reasons[0].startswith("diverged: bank") and "beyond +/-20 deg" in result.failure_reasons[0]
+    assert abs(result.log.column("phi_deg")[-1]) > 20.0 and result.end_time_s < 30.0
 
 
 class NanController:

@@ -7,6 +7,7 @@ and the Python aerodynamic model both read it. Every problem with the file is a
 
 from __future__ import annotations
 
+import hashlib
 import math
 import tomllib
 from dataclasses import dataclass
@@ -203,3 +204,8 @@ def data_file(name: str, root: Path | None = None) -> Path:
     if not path.is_file():
         raise UserError(f"aircraft {name!r} has no data file {path}")
     return path
+
+
+def data_digest(data_path: Path) -> str:
+    """SHA-256 (hex) of a data file's bytes, line endings as LF: the mark every file generated from it carries."""
+    return hashlib.sha256(Path(data_path).read_bytes().replace(b"\r\n", b"\n")).hexdigest()

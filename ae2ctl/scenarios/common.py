@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-import json
-import math
 from pathlib import Path
+from typing import Callable
 
 from ..airframe.model import AircraftModel
 from ..analysis.trim import Trim
 from ..core.types import InitialState, Inputs, State
 from ..core.units import R2D
+from ..sim.log import RunLog
+from ..sim.rundir import RunDirectory
 
 
 def initial_from_trim(trim: Trim, x: float = -1200.0, y: float = 0.0, psi: float = 0.0) -> InitialState:
@@ -32,15 +33,15 @@ def state_json(s: State) -> dict[str, float]:
             "u_mps": s.u, "v_mps": s.v, "w_mps": s.w}
 
 
-def write_json(path: Path, payload: dict) -> None:
-    """Write a JSON file (NaN written as null)."""
-    def clean(v):
-        if isinstance(v, float) and not math.isfinite(v):
-            return None
-        if isinstance(v, dict):
-            return {k: clean(x) for k, x in v.items()}
-        if isinstance(v, (list, tuple)):
-            return [clean(x) for x in v]
-        return v
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(clean(payload), indent=2) + "\n")
+def open_run_directory(out_dir: Path | str | None) -> RunDirectory | None:
+    """The checked, locked and cleared run directory of ``--out`` (None: the run writes no files)."""
+    return RunDirectory(out_dir).open() if out_dir is not None else None
+
+
+def write_run(run_dir: RunDirectory, log: RunLog, summary: dict,
+              figures: Callable[[RunDirectory], list[Path]] | None = None) -> None:
+    """log.csv, then the figures (listed in the summary), then summary.json: the last file, the mark of a finished run."""
+    run_dir.write_with("log.csv", log.write_csv)
+    if figures is not None:
+        summary["figures"] = [str(p) for p in figures(run_dir)]
+    run_dir.write_summary(summary)

@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from ..sim.log import RunLog  # noqa: E402
+from ..sim.rundir import RunDirectory  # noqa: E402
 
 
 def _panel(fig, rows: int, log: RunLog, items, t_column: str = "t_s"):
@@ -27,16 +28,16 @@ def _panel(fig, rows: int, log: RunLog, items, t_column: str = "t_s"):
     return axes
 
 
-def _save(fig, path: Path) -> Path:
+def _save(fig, run_dir: RunDirectory, name: str) -> Path:
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    try:
+        return run_dir.write_with(name, lambda path: fig.savefig(path, dpi=90, format="png"))
+    finally:
+        plt.close(fig)
 
 
-def maneuver_figures(log: RunLog, axis: str, out_dir: Path) -> list[Path]:
+def maneuver_figures(log: RunLog, axis: str, run_dir: RunDirectory) -> list[Path]:
     """Commanded vs actual angle; longitudinal states; lateral states; controls."""
-    out_dir.mkdir(parents=True, exist_ok=True)
     name = {"pitch": "theta", "heading": "psi", "bank": "phi"}[axis]
     paths = []
     fig = plt.figure(figsize=(8, 4))
@@ -48,36 +49,35 @@ def maneuver_figures(log: RunLog, axis: str, out_dir: Path) -> list[Path]:
     ax.set_title(f"{axis} 3-2-1-1: command and response")
     ax.grid(True, alpha=0.3)
     ax.legend()
-    paths.append(_save(fig, out_dir / f"{axis}_command.png"))
+    paths.append(_save(fig, run_dir, f"{axis}_command.png"))
     fig = plt.figure(figsize=(8, 9))
     _panel(fig, 5, log, [(("Vt_mps",), "Vt (m/s)"), (("alpha_deg",), "alpha (deg)"),
                          (("theta_cmd_deg", "theta_deg"), "theta (deg)"), (("q_cmd_dps", "q_dps"), "q (deg/s)"),
                          (("h_m",), "h (m)")])
-    paths.append(_save(fig, out_dir / "longitudinal_states.png"))
+    paths.append(_save(fig, run_dir, "longitudinal_states.png"))
     fig = plt.figure(figsize=(8, 9))
     _panel(fig, 5, log, [(("beta_deg",), "beta (deg)"), (("phi_cmd_deg", "phi_deg"), "phi (deg)"),
                          (("psi_cmd_deg", "psi_deg"), "psi (deg)"), (("p_cmd_dps", "p_dps"), "p (deg/s)"),
                          (("r_cmd_dps", "r_dps"), "r (deg/s)")])
-    paths.append(_save(fig, out_dir / "lateral_states.png"))
-    paths.append(controls_figure(log, out_dir))
+    paths.append(_save(fig, run_dir, "lateral_states.png"))
+    paths.append(controls_figure(log, run_dir))
     return paths
 
 
-def controls_figure(log: RunLog, out_dir: Path) -> Path:
+def controls_figure(log: RunLog, run_dir: RunDirectory) -> Path:
     """Surface demands and positions, throttle."""
     fig = plt.figure(figsize=(8, 8))
     _panel(fig, 4, log, [(("elevator_cmd_deg", "elevator_deg"), "elevator (deg)"),
                          (("aileron_cmd_deg", "aileron_deg"), "aileron (deg)"),
                          (("rudder_cmd_deg", "rudder_deg"), "rudder (deg)"),
                          (("throttle_cmd", "throttle"), "throttle")])
-    return _save(fig, out_dir / "controls.png")
+    return _save(fig, run_dir, "controls.png")
 
 
-def landing_figures(log: RunLog, path, out_dir: Path) -> list[Path]:
+def landing_figures(log: RunLog, path, run_dir: RunDirectory) -> list[Path]:
     """Figs. 4.5-4.10: 3-D trajectory, x-y and x-h paths beside the plan, states, controls."""
     import numpy as np
 
-    out_dir.mkdir(parents=True, exist_ok=True)
     x, y, h = log.column("x_m"), log.column("y_m"), log.column("h_m")
     xs = np.linspace(path.x0, max(path.x_td + 50.0, float(x.max())), 2000)
     planned_h = np.array([path.height(v)[0] if v <= path.x_td else 0.0 for v in xs])
@@ -92,7 +92,7 @@ def landing_figures(log: RunLog, path, out_dir: Path) -> list[Path]:
     ax.set_ylabel("y (m)")
     ax.set_zlabel("h (m)")
     ax.legend()
-    paths.append(_save(fig, out_dir / "trajectory_3d.png"))
+    paths.append(_save(fig, run_dir, "trajectory_3d.png"))
 
     fig = plt.figure(figsize=(9, 7))
     ax1, ax2 = fig.subplots(2, 1)
@@ -112,7 +112,7 @@ def landing_figures(log: RunLog, path, out_dir: Path) -> list[Path]:
     ax2.set_title("side view (x-h); lines at the glideslope entry and the flare")
     ax2.legend()
     ax2.grid(True, alpha=0.3)
-    paths.append(_save(fig, out_dir / "paths.png"))
+    paths.append(_save(fig, run_dir, "paths.png"))
 
     fig = plt.figure(figsize=(9, 7))
     near = x >= path.flare.xf - 100.0
@@ -129,12 +129,12 @@ def landing_figures(log: RunLog, path, out_dir: Path) -> list[Path]:
     ax2.set_xlabel("x (m)")
     ax2.set_ylabel("sink (m/s)")
     ax2.grid(True, alpha=0.3)
-    paths.append(_save(fig, out_dir / "flare.png"))
+    paths.append(_save(fig, run_dir, "flare.png"))
 
     fig = plt.figure(figsize=(8, 10))
     _panel(fig, 6, log, [(("Vt_mps",), "Vt (m/s)"), (("alpha_deg", "beta_deg"), "alpha, beta (deg)"),
                          (("theta_cmd_deg", "theta_deg"), "theta (deg)"), (("phi_cmd_deg", "phi_deg"), "phi (deg)"),
                          (("psi_cmd_deg", "psi_deg"), "psi (deg)"), (("q_dps", "p_dps", "r_dps"), "rates (deg/s)")])
-    paths.append(_save(fig, out_dir / "states.png"))
-    paths.append(controls_figure(log, out_dir))
+    paths.append(_save(fig, run_dir, "states.png"))
+    paths.append(controls_figure(log, run_dir))
     return paths

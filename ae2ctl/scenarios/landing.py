@@ -19,7 +19,8 @@ from ..guidance.path import LandingPath, plan_landing
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
 from ..sim.loop import RunResult, simulate
-from .common import inputs_from_trim, state_json, write_json
+from ..sim.rundir import RunDirectory
+from .common import inputs_from_trim, state_json, write_run
 
 
 @dataclass(frozen=True)
@@ -176,13 +177,32 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
                 model: AircraftModel | None = None, criteria: LandingCriteria = LandingCriteria(),
                 guidance_gains: LandingGains = LandingGains(), ndi_gains: NdiGains = NdiGains(),
                 figures: bool = True) -> LandingRun:
-    """Fly a landing from the scenario's start to touchdown and the rollout."""
+    """Fly a landing from the scenario's start to touchdown and the rollout.
+
+    With ``out_dir``: every input error is raised before the folder is touched; then the folder is
+    locked and cleared, ``scenario.toml`` written (an interrupted run can be replayed), the landing
+    flown, and ``log.csv``, the figures and ``summary.json`` (last) written.
+    """
     scenario.validated()
     model = model or load_model(aircraft, fdm.root if fdm else None)
     prepare(scenario, model, 1.225, 9.81)  # the geometry's errors before anything runs
+    run_dir = RunDirectory(out_dir) if out_dir is not None else None
+    if run_dir is not None:
+        run_dir.check()
     fdm = fdm or Fdm(aircraft)
     trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
     path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
+    if run_dir is None:
+        return _fly_landing(scenario, None, fdm, model, criteria, guidance_gains, ndi_gains, figures, trim, path, V_td)
+    with run_dir:
+        run_dir.write_text("scenario.toml", scenario_toml(scenario, criteria))
+        return _fly_landing(scenario, run_dir, fdm, model, criteria, guidance_gains, ndi_gains, figures, trim, path,
+                            V_td)
+
+
+def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, model: AircraftModel,
+                 criteria: LandingCriteria, guidance_gains: LandingGains, ndi_gains: NdiGains, figures: bool,
+                 trim: Trim, path: LandingPath, V_td: float) -> LandingRun:
     # starts in trimmed level flight at (x0, y0, h0) on heading psi0
     initial = InitialState(x=scenario.x0_m, y=scenario.y0_m, h=scenario.h0_m, Vt=trim.airspeed_mps,
                            alpha=trim.alpha, theta=trim.theta, psi=math.radians(scenario.psi0_deg))
@@ -196,14 +216,12 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
                       model=model, landing=True,
                       rollout_s=scenario.rollout_s, on_touchdown=guidance.touchdown)
     summary = landing_summary(scenario, path, V_td, result, criteria, trim)
-    if out_dir is not None:
-        out_dir = Path(out_dir)
-        result.log.write_csv(out_dir / "log.csv")
-        (out_dir / "scenario.toml").write_text(scenario_toml(scenario, criteria))
+    if run_dir is not None:
         if figures:
             from .figures import landing_figures
-            summary["figures"] = [str(p) for p in landing_figures(result.log, path, out_dir)]
-        write_json(out_dir / "summary.json", summary)
+            write_run(run_dir, result.log, summary, lambda d: landing_figures(result.log, path, d))
+        else:
+            write_run(run_dir, result.log, summary)
     return LandingRun(result, path, trim, summary)
 
 

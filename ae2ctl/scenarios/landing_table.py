@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..airframe.model import load_model
 from ..sim.fdm import Fdm
+from ..sim.rundir import RunDirectory
 from .landing import Scenario, run_landing
 
 
@@ -37,26 +38,36 @@ def landing_table(starts=TABLE_STARTS, base: Scenario = Scenario(), out_dir: Pat
     With ``out_dir``, each landing's files go to ``out_dir/NN`` and the table to ``out_dir/table.csv``
     as soon as each row is done, so an interrupted table keeps its finished rows.
     """
+    table_dir = RunDirectory(out_dir) if out_dir is not None else None
+    if table_dir is not None:
+        table_dir.check()
     fdm = Fdm(aircraft)
     model = load_model(aircraft, fdm.root)
+    if table_dir is None:
+        return _fly_table(starts, base, None, aircraft, fdm, model)
+    with table_dir:  # locked; the earlier table's rows and table.csv are removed first
+        return _fly_table(starts, base, table_dir, aircraft, fdm, model)
+
+
+def _fly_table(starts, base: Scenario, table_dir: RunDirectory | None, aircraft: str, fdm: Fdm, model) -> list[dict]:
     rows: list[dict] = []
     for i, (x0, y0, h0, psi0, V) in enumerate(starts, 1):
         scenario = replace(base, x0_m=x0, y0_m=y0, h0_m=h0, psi0_deg=psi0, airspeed_mps=V)
-        run = run_landing(scenario, out_dir / f"{i:02d}" if out_dir else None, aircraft, fdm, model, figures=False)
+        row_dir = table_dir.path / f"{i:02d}" if table_dir is not None else None
+        run = run_landing(scenario, row_dir, aircraft, fdm, model, figures=False)
         s = run.summary
         row = {"x0_m": x0, "y0_m": y0, "h0_m": h0, "psi0_deg": psi0, "airspeed_mps": V}
         row.update({k: v for k, v in s.items() if k.startswith("touchdown_") and isinstance(v, float)})
         row["success"] = s["success"]
         row["failure_reasons"] = "; ".join(s["failure_reasons"])
         rows.append(row)
-        if out_dir is not None:
-            _write_table_csv(rows, Path(out_dir) / "table.csv")
+        if table_dir is not None:
+            table_dir.write_with("table.csv", lambda path: _write_table_csv(rows, path))
     return rows
 
 
 def _write_table_csv(rows: list[dict], path: Path) -> None:
     import csv
-    path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
         writer.writeheader()

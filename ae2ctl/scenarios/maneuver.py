@@ -15,7 +15,7 @@ from ..guidance.sequence_3211 import AXES, ManeuverGuidance, Sequence3211
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
 from ..sim.loop import RunResult, simulate
-from .common import initial_from_trim, inputs_from_trim, write_json
+from .common import initial_from_trim, inputs_from_trim, open_run_directory, write_run
 
 
 @dataclass
@@ -78,6 +78,18 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float = 2
     trim = trim_jsbsim(fdm, airspeed_mps, altitude_m)
     if axis == "pitch":
         _check_pitch_reach(model, trim, amplitude_deg)
+    run_dir = open_run_directory(out_dir)
+    try:
+        return _fly_maneuver(fdm, model, trim, axis, sequence, amplitude_deg, unit_s, duration_s, run_dir,
+                             aircraft, figures, gains)
+    finally:
+        if run_dir is not None:
+            run_dir.close()
+
+
+def _fly_maneuver(fdm: Fdm, model: AircraftModel, trim: Trim, axis: str, sequence: Sequence3211,
+                  amplitude_deg: float, unit_s: float, duration_s: float | None, run_dir, aircraft: str,
+                  figures: bool, gains) -> ManeuverRun:
     inputs = inputs_from_trim(trim, model)
     start = fdm.initialize(initial_from_trim(trim), inputs)
     controller = NdiController(model, fdm.dt_s, gains or NdiGains(), gravity_mps2=trim.gravity_mps2)
@@ -89,14 +101,12 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float = 2
     summary = {"kind": "maneuver", "aircraft": aircraft, "axis": axis, "success": result.success,
                "failure_reasons": result.failure_reasons, "amplitude_deg": amplitude_deg, "unit_s": unit_s,
                "switch_times_s": list(sequence.switch_times_s), "trim": trim.as_json(), "tracking": tracking}
-    if out_dir is not None:
-        out_dir = Path(out_dir)
-        result.log.write_csv(out_dir / "log.csv")
-        write_json(out_dir / "summary.json", summary)
+    if run_dir is not None:
         if figures:
             from .figures import maneuver_figures
-            summary["figures"] = [str(p) for p in maneuver_figures(result.log, axis, out_dir)]
-            write_json(out_dir / "summary.json", summary)
+            write_run(run_dir, result.log, summary, lambda d: maneuver_figures(result.log, axis, d))
+        else:
+            write_run(run_dir, result.log, summary)
     return ManeuverRun(result, trim, tracking, summary)
 
 

@@ -15,8 +15,8 @@ from ..core.units import R2D
 from ..estimation.truth import FullStatePassThrough
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
-from ..sim.loop import RunResult, simulate
-from .common import initial_from_trim, inputs_from_trim, state_json, write_json
+from ..sim.loop import Envelope, RunResult, simulate
+from .common import initial_from_trim, inputs_from_trim, open_run_directory, state_json, write_run
 
 # --perturb NAME=VALUE: name -> (InitialState field, factor from the flag's unit to SI)
 PERTURBATIONS: dict[str, tuple[str, float]] = {
@@ -28,12 +28,15 @@ PERTURBATIONS: dict[str, tuple[str, float]] = {
 
 
 def parse_perturbations(items: list[str]) -> dict[str, float]:
-    """``["alpha_deg=2", ...]`` -> ``{"alpha_deg": 2.0}``; a bad item is a UserError naming it."""
+    """``["alpha_deg=2", ...]`` -> ``{"alpha_deg": 2.0}``; a bad or repeated item is a UserError naming it."""
     out: dict[str, float] = {}
     for item in items:
         name, sep, value = item.partition("=")
         if not sep or name not in PERTURBATIONS:
             raise UserError(f"--perturb {item!r}: expected NAME=VALUE with NAME one of {', '.join(PERTURBATIONS)}")
+        if name in out:
+            raise UserError(f"--perturb {item!r}: {name} is given twice ({name}={out[name]:g} before): give each "
+                            f"name once")
         try:
             number = float(value)
         except ValueError:
@@ -42,6 +45,30 @@ def parse_perturbations(items: list[str]) -> dict[str, float]:
             raise UserError(f"--perturb {item!r}: expected a finite number")
         out[name] = number
     return out
+
+
+def _perturbed_limits(contact_reach_m: float) -> dict[str, tuple[float, float]]:
+    """Where each perturbed start value must lie, in the flag's unit: inside the loop's envelope
+    (:class:`~ae2ctl.sim.loop.Envelope`), rates below one turn a second, and airborne."""
+    env = Envelope()
+    return {"Vt_mps": (env.Vt_min, env.Vt_max), "alpha_deg": (-env.alpha_max * R2D, env.alpha_max * R2D),
+            "beta_deg": (-env.beta_max * R2D, env.beta_max * R2D), "theta_deg": (-env.theta_max * R2D, env.theta_max * R2D),
+            "phi_deg": (-env.phi_max * R2D, env.phi_max * R2D), "psi_deg": (-180.0, 180.0),
+            "p_dps": (-360.0, 360.0), "q_dps": (-360.0, 360.0), "r_dps": (-360.0, 360.0),
+            "h_m": (contact_reach_m, 5000.0)}
+
+
+def check_perturbations(perturbation: dict[str, float], start: InitialState, contact_reach_m: float) -> None:
+    """Refuse a perturbation whose start cannot be flown (outside the envelope, underground); names the range."""
+    limits = _perturbed_limits(contact_reach_m)
+    for name, value in perturbation.items():
+        field_name, factor = PERTURBATIONS[name]
+        base = getattr(start, field_name) / factor
+        lo, hi = limits[name]
+        if not lo <= base + value <= hi:
+            raise UserError(f"--perturb {name}={value:g}: the start would be {name.split('_')[0]} = {base + value:.4g}, "
+                            f"outside {lo:.4g}..{hi:.4g} {name.split('_', 1)[1].replace('dps', 'deg/s').replace('mps', 'm/s')}: "
+                            f"expected {name} in {lo - base:.4g}..{hi - base:.4g}")
 
 
 def perturbed(initial: InitialState, perturbation: dict[str, float]) -> InitialState:
@@ -74,6 +101,19 @@ def run_open_loop(airspeed_mps: float = 20.0, altitude_m: float = 100.0, duratio
     fdm = fdm or Fdm(aircraft)
     model = model or load_model(aircraft, fdm.root)
     trim = trim_jsbsim(fdm, airspeed_mps, altitude_m)
+    check_perturbations(perturbation, initial_from_trim(trim), fdm.contact_reach_m)
+    run_dir = open_run_directory(out_dir)
+    try:
+        return _fly_open_loop(fdm, model, trim, airspeed_mps, altitude_m, duration_s, perturbation, run_dir,
+                              aircraft, log_every)
+    finally:
+        if run_dir is not None:
+            run_dir.close()
+
+
+def _fly_open_loop(fdm: Fdm, model: AircraftModel, trim: Trim, airspeed_mps: float, altitude_m: float,
+                   duration_s: float, perturbation: dict[str, float], run_dir, aircraft: str,
+                   log_every: int) -> OpenLoopRun:
     inputs = inputs_from_trim(trim, model)
     start = fdm.initialize(perturbed(initial_from_trim(trim), perturbation), inputs)
     result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), None, HoldInputs(inputs), duration_s,
@@ -89,9 +129,8 @@ def run_open_loop(airspeed_mps: float = 20.0, altitude_m: float = 100.0, duratio
                "duration_s": duration_s, "dt_s": fdm.dt_s, "perturbation": perturbation, "trim": trim.as_json(),
                "start": state_json(start), "end": {c: log.last(c) for c in log.columns},
                "max_abs_deviation_from_start": deviation}
-    if out_dir is not None:
-        log.write_csv(Path(out_dir) / "log.csv")
-        write_json(Path(out_dir) / "summary.json", summary)
+    if run_dir is not None:
+        write_run(run_dir, log, summary)
     return OpenLoopRun(result, trim, start, summary)
 
 

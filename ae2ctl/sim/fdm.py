@@ -1,4 +1,4 @@
-"""JSBSim from Python: load an aircraft, set its initial state, read its true state, write its inputs.
+"""The JSBSim adapter: load an aircraft, set its initial state, read its true state, write its inputs.
 
 All values crossing this module are SI and in the runway frame (:mod:`ae2ctl.runway`);
 JSBSim's English-unit properties stay inside. Property nodes are looked up once and cached
@@ -10,7 +10,6 @@ from __future__ import annotations
 import contextlib
 import math
 import sys
-import xml.etree.ElementTree as ET
 from typing import Iterator
 from pathlib import Path
 
@@ -22,6 +21,7 @@ import jsbsim  # noqa: E402
 from ..core.errors import UserError
 from ..core.paths import aircraft_dir, jsbsim_root
 from ..core.types import Contacts, InitialState, Inputs, State
+from .aircraft_xml import check_generated_files, contact_list, servo_dc_gain
 from .runway import Runway
 from ..core.units import DEG, FT_TO_M, LBF_TO_N, LBFFT_TO_NM, M_TO_FT, SLUGFT3_TO_KGM3
 
@@ -57,34 +57,6 @@ def quiet_stdout() -> Iterator[None]:
         os.close(saved)
 
 
-def _xyz_m(location: ET.Element | None) -> list[float]:
-    """A JSBSim <location> in metres (structural frame)."""
-    if location is None:
-        return [0.0, 0.0, 0.0]
-    scale = {"M": 1.0, "FT": FT_TO_M, "IN": FT_TO_M / 12.0}.get(location.get("unit", "IN"), 1.0)
-    return [float(location.findtext(axis, "0")) * scale for axis in "xyz"]
-
-
-def _contact_list(root: Path, aircraft: str) -> list[tuple[str, str, float]]:
-    """(type, name, distance from the CG in m) of each ground contact in the aircraft XML, in JSBSim's order."""
-    tree = ET.parse(root / "aircraft" / aircraft / f"{aircraft}.xml")
-    cg = _xyz_m(tree.getroot().find("mass_balance/location[@name='CG']"))
-    out = []
-    for i, c in enumerate(tree.getroot().iter("contact")):
-        xyz = _xyz_m(c.find("location"))
-        out.append((c.get("type", "BOGEY").upper(), c.get("name", f"unit{i}"), math.dist(xyz, cg)))
-    return out
-
-
-def _servo_dc_gain(root: Path, aircraft: str) -> float:
-    """Degrees per PWM unit of the generated servo system (its pure_gain)."""
-    tree = ET.parse(root / "systems" / f"{aircraft}_servos.xml")
-    for gain in tree.getroot().iter("pure_gain"):
-        if gain.get("name", "").endswith("-servo-steady-deg"):
-            return float(gain.findtext("gain", "nan"))
-    raise UserError(f"systems/{aircraft}_servos.xml has no servo DC gain: run `ae2ctl generate`")
-
-
 class Fdm:
     """One JSBSim FDM flying one aircraft of the JSBSim root, reusable across runs."""
 
@@ -102,7 +74,13 @@ class Fdm:
         self.exec.set_debug_level(0)
         self.exec.disable_output()
         self.exec.set_dt(dt_s)  # before load_model: actuators fix their step size at load (jsbsim-notes)
-        if not self.exec.load_model(aircraft):
+        check_generated_files(self.root, aircraft)  # stale or broken generated XML: one clear error, before JSBSim
+        try:
+            loaded = self.exec.load_model(aircraft)
+        except Exception as exc:  # JSBSim's own exceptions (LogExceptionError, ...) name what it could not read
+            raise UserError(f"JSBSim could not load aircraft {aircraft!r} from {self.root}/aircraft "
+                            f"({' '.join(str(exc).split())}): run `ae2ctl generate --aircraft {aircraft}`") from None
+        if not loaded:
             raise UserError(f"JSBSim could not load aircraft {aircraft!r} from {self.root}/aircraft: "
                             f"run `ae2ctl generate --aircraft {aircraft}`")
         pm = self.exec.get_property_manager()
@@ -111,7 +89,7 @@ class Fdm:
         self._input_nodes = [pm.get_node(name, True) for name in _INPUT_PROPERTIES]
         self._wheels: list[tuple[str, object]] = []
         self._structure: list[tuple[str, object]] = []
-        contacts = _contact_list(self.root, aircraft)
+        contacts = contact_list(self.root, aircraft)
         # the farthest contact point from the CG: above this height nothing can touch the ground
         self.contact_reach_m = max((d for _k, _n, d in contacts), default=0.0)
         for i, (kind, name, _distance) in enumerate(contacts):
@@ -120,7 +98,7 @@ class Fdm:
             else:
                 self._structure.append((name, pm.get_node(f"contact/unit[{i}]/WOW", True)))
         self.exec["ic/terrain-elevation-ft"] = self.runway.elevation_m * M_TO_FT
-        self._servo_gain = _servo_dc_gain(self.root, aircraft)
+        self._servo_gain = servo_dc_gain(self.root, aircraft)
         self._frame = self.runway.frame_constants()
 
     def __getitem__(self, name: str) -> float:

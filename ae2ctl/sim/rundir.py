@@ -1,0 +1,185 @@
+"""Run directories (``--out DIR``) that never mix two runs' files and never claim a run that did not finish.
+
+- Checked before anything is simulated: DIR must be a folder (created if missing) that this
+  process can write to; anything else is a :class:`~ae2ctl.core.errors.UserError`.
+- Locked while a run lives (an ``flock`` on ``DIR/.ae2ctl-lock``, released by the kernel when the
+  process dies, however it dies): a second run into the same DIR is refused, naming the first's pid.
+- The earlier run's files are removed before the new run writes anything, ``summary.json`` first,
+  so a run killed at any point leaves only its own files, and never a summary.
+- Every file is written to a temporary name in DIR and renamed into place (atomic on POSIX), and
+  ``summary.json`` is written last: its presence means the run finished.
+
+Only files that ae2ctl writes are ever removed (:data:`RUN_FILES`, the figures, the
+temporaries of an interrupted write, and sub-folders of a landing table that hold nothing else).
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import math
+import os
+import re
+from pathlib import Path
+from typing import Callable
+
+from ..core.errors import UserError
+
+SUMMARY = "summary.json"
+RUN_FILES = frozenset({SUMMARY, "log.csv", "scenario.toml", "table.csv"})
+FIGURES = frozenset({"pitch_command.png", "heading_command.png", "bank_command.png", "longitudinal_states.png",
+                     "lateral_states.png", "controls.png", "trajectory_3d.png", "paths.png", "flare.png",
+                     "states.png"})
+LOCK = ".ae2ctl-lock"
+_TEMPORARY = re.compile(r"^\..+\.tmp-\d+$")
+_TABLE_ROW_FOLDER = re.compile(r"^\d{2,}$")
+
+
+def _ours(name: str) -> bool:
+    return name in RUN_FILES or name in FIGURES or bool(_TEMPORARY.match(name))
+
+
+def json_text(payload: object) -> str:
+    """JSON with NaN written as null (JSON has no NaN); infinities are refused upstream, never written."""
+    def clean(v):
+        if isinstance(v, float) and not math.isfinite(v):
+            if math.isinf(v):
+                raise ValueError(f"an infinite value cannot be written to JSON: {v}")
+            return None
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return [clean(x) for x in v]
+        return v
+    return json.dumps(clean(payload), indent=2) + "\n"
+
+
+class RunDirectory:
+    """The output folder of one run; use as a context manager (or :meth:`open` / :meth:`close`)."""
+
+    def __init__(self, path: Path | str, flag: str = "--out") -> None:
+        self.path = Path(path)
+        self.flag = flag
+        self._lock_fd: int | None = None
+
+    def _error(self, problem: str) -> UserError:
+        return UserError(f"{self.flag} {self.path}: {problem}")
+
+    def check(self) -> None:
+        """Prove that DIR is, or can be created as, a folder this process can write to (creates nothing).
+
+        A UserError names the problem and the fix.
+        """
+        p = self.path
+        if p.exists() and not p.is_dir():
+            raise self._error("exists and is not a folder: name a folder (it is created if missing)")
+        existing = p
+        while not existing.exists():
+            if existing.parent == existing:
+                break
+            existing = existing.parent
+        if not existing.is_dir():
+            raise self._error(f"cannot be created: {existing} is not a folder")
+        probe = existing / f".ae2ctl-probe.tmp-{os.getpid()}"
+        try:
+            probe.write_bytes(b"")
+            probe.unlink()
+        except OSError as exc:
+            where = "there" if existing == p else f"in {existing}"
+            raise self._error(f"cannot write {where} ({exc.strerror}): choose a folder you can write to") from None
+
+    def open(self) -> "RunDirectory":
+        """Check DIR, take its lock (refused while another run holds it), remove the earlier run's files."""
+        self.check()
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise self._error(f"cannot create the folder ({exc.strerror}): choose a folder you can write to") from None
+        lock_path = self.path / LOCK
+        try:
+            fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise self._error(f"cannot create its lock file ({exc.strerror})") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            os.close(fd)
+            raise self._error(f"another ae2ctl run (pid {holder}) is writing there: wait for it to end or "
+                              f"choose another folder") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        self._lock_fd = fd
+        self.clear()
+        return self
+
+    def clear(self) -> None:
+        """Remove the earlier run's files: ``summary.json`` first, then the rest (ae2ctl's own files only)."""
+        _remove_run_files(self.path)
+
+    def close(self) -> None:
+        """Release the lock (the lock file stays: removing it would race with a waiting run)."""
+        if self._lock_fd is not None:
+            fcntl.flock(self._lock_fd, fcntl.LOCK_UN)
+            os.close(self._lock_fd)
+            self._lock_fd = None
+
+    def __enter__(self) -> "RunDirectory":
+        return self.open()
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def write_with(self, name: str, write: Callable[[Path], object]) -> Path:
+        """Let ``write(temporary_path)`` write the file, then rename it into place as DIR/name."""
+        final = self.path / name
+        temporary = self.path / f".{name}.tmp-{os.getpid()}"
+        try:
+            write(temporary)
+            os.replace(temporary, final)
+        except OSError as exc:
+            temporary.unlink(missing_ok=True)
+            raise self._error(f"writing {name} failed ({exc.strerror})") from None
+        except BaseException:
+            temporary.unlink(missing_ok=True)
+            raise
+        return final
+
+    def write_text(self, name: str, text: str) -> Path:
+        """Write a text file atomically."""
+        return self.write_with(name, lambda path: path.write_text(text))
+
+    def write_json(self, name: str, payload: object) -> Path:
+        """Write a JSON file atomically (NaN as null)."""
+        return self.write_text(name, json_text(payload))
+
+    def write_summary(self, payload: object) -> Path:
+        """Write ``summary.json``: the last file of a run, the mark that it finished."""
+        return self.write_json(SUMMARY, payload)
+
+
+def _remove_run_files(folder: Path) -> None:
+    (folder / SUMMARY).unlink(missing_ok=True)
+    for entry in sorted(folder.iterdir()):
+        if entry.is_file() and _ours(entry.name):
+            entry.unlink(missing_ok=True)
+        elif entry.is_dir() and _TABLE_ROW_FOLDER.match(entry.name):
+            names = {e.name for e in entry.iterdir()}
+            if all(_ours(n) or n == LOCK for n in names) and not _locked(entry / LOCK):
+                _remove_run_files(entry)
+                (entry / LOCK).unlink(missing_ok=True)
+                entry.rmdir()
+
+
+def _locked(lock_path: Path) -> bool:
+    if not lock_path.exists():
+        return False
+    fd = os.open(lock_path, os.O_RDWR)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        return False
+    except BlockingIOError:
+        return True
+    finally:
+        os.close(fd)
