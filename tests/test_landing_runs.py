@@ -105,7 +105,7 @@ def test_bad_scenario_file(tmp_path, content, words):
 
 
 @pytest.mark.parametrize("args, words", [
-    (("--glideslope-deg", "6"), "--glideslope-deg 6: expected 3..5 deg"),
+    (("--glideslope-deg", "6"), "--glideslope-deg: 6 is out of range; expected 3..5 deg"),
     (("--touchdown-sink-mps", "1.5"), "--touchdown-sink-mps"),
     (("--touchdown-x-m", "20"), "--touchdown-x-m"),
     (("--x0-m", "-1500", "--h0-m", "150"), "--x0-m -1500"),

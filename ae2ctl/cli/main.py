@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
+import signal
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -12,8 +14,16 @@ from typing import Sequence
 from ..core.errors import UserError
 
 
+# argparse takes "-3e3" for an option unless it looks like a negative number; it only knows "-3" and "-3.5"
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors that point at the command's --help."""
+    """argparse with one-line errors that point at the command's --help, and negative numbers in any notation."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise UserError(f"{message} (see `{self.prog} --help`)")
@@ -30,6 +40,29 @@ def _ranged(name: str, lo: float, hi: float, unit: str = ""):
         return value
     parse.__name__ = name
     return parse
+
+
+def _count(name: str, lo: int, hi: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number; expected {lo}..{hi}")
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{text} is out of range; expected {lo}..{hi}")
+        return value
+    parse.__name__ = name
+    return parse
+
+
+def _out_dir(text: str) -> Path:
+    """--out DIR: checked when parsed (a folder, or creatable, and writable), before anything runs."""
+    from ..sim.rundir import RunDirectory
+    try:
+        RunDirectory(text).check()
+    except UserError as exc:
+        raise argparse.ArgumentTypeError(f"{text}: {str(exc).split(': ', 1)[1]}") from None
+    return Path(text)
 
 
 AIRSPEED = _ranged("airspeed", 5.0, 60.0, "m/s")
@@ -76,7 +109,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--perturb", nargs="*", default=[], metavar="NAME=VALUE",
                    help="initial perturbations: Vt_mps, alpha_deg, beta_deg, theta_deg, phi_deg, psi_deg, "
                         "p_dps, q_dps, r_dps, h_m (e.g. alpha_deg=2)")
-    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument("--out", type=_out_dir, required=True, metavar="DIR", help="output folder")
 
     p = run_sub.add_parser("maneuver", help="NDI autopilot: 3-2-1-1 on one axis (thesis section 3.6)",
                            description="Start from the 20 m/s, 100 m trim at x = -1200 m; after 5 s a 3-2-1-1 "
@@ -91,7 +124,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--airspeed-mps", type=AIRSPEED, default=20.0, help="trim airspeed, m/s (default 20)")
     p.add_argument("--altitude-m", type=ALTITUDE, default=100.0, help="trim height, m (default 100)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument("--out", type=_out_dir, required=True, metavar="DIR", help="output folder")
 
     landing_help = ("Land from a start point: approach line, glideslope, exponential flare to the touchdown point "
                     "and sink rate; NDI autopilot; JSBSim's gear decides the touchdown; a short rollout follows. "
@@ -105,7 +138,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Lands from 12 starts spread over x0 -1500..-3000 m, y0 -300..300 m, psi0 "
                                    "-90..90 deg, h0 60..150 m, 15-22 m/s; prints a Markdown table.")
     _add_aircraft(p)
-    p.add_argument("--out", type=Path, default=None, metavar="DIR", help="also write each run and table.csv here")
+    p.add_argument("--out", type=_out_dir, default=None, metavar="DIR", help="also write each run and table.csv here")
 
     p = sub.add_parser("bench", help="raw JSBSim steps/s beside closed-loop steps/s, in one run",
                        description="Times FGFDMExec.run() alone and the whole closed-loop step (state, guidance, "
@@ -113,7 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_aircraft(p)
     p.add_argument("--seconds", type=_ranged("seconds", 0.5, 600.0, "s"), default=20.0,
                    help="simulated seconds per timed block (default 20)")
-    p.add_argument("--repeats", type=_ranged("repeats", 1, 50), default=5, help="timed blocks, best kept (default 5)")
+    p.add_argument("--repeats", type=_count("repeats", 1, 50), default=5, help="timed blocks, best kept (default 5)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
     p = sub.add_parser("zero-dynamics", help="eigenvalues of the v, w internal dynamics (chapter 3 appendix)")
@@ -123,6 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _add_landing_flags(p: argparse.ArgumentParser) -> None:
+    from ..scenarios.landing_scenario import SCENARIO_RANGES
     _add_aircraft(p)
     p.add_argument("--scenario", type=Path, default=None, metavar="FILE",
                    help="TOML scenario (keys as the flags: x0_m = -2000 ...; a [criteria] table for success); "
@@ -137,9 +171,11 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
                             ("--glideslope-deg", "glideslope angle, 3..5 deg (default 4)"),
                             ("--aim-point-x-m", "glideslope ground intercept, m (default 60)"),
                             ("--touchdown-pitch-deg", "touchdown pitch; the touchdown speed is its trim (default 6)")):
-        p.add_argument(flag, type=_ranged(flag, -1e9, 1e9), default=None, help=help_text)
+        lo, hi = SCENARIO_RANGES[flag[2:].replace("-", "_")]
+        unit = flag.rsplit("-", 1)[1].replace("mps", "m/s")
+        p.add_argument(flag, type=_ranged(flag, lo, hi, unit), default=None, help=f"{help_text}; {lo:g}..{hi:g}")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    p.add_argument("--out", type=Path, default=Path("runs/land"), metavar="DIR",
+    p.add_argument("--out", type=_out_dir, default="runs/land", metavar="DIR",
                    help="output folder (default runs/land)")
 
 
@@ -229,7 +265,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     from ..analysis.bench import benchmark
-    figures = benchmark(args.seconds, int(args.repeats), args.aircraft)
+    figures = benchmark(args.seconds, args.repeats, args.aircraft)
     if args.json:
         print(json.dumps(figures, indent=2))
     else:
@@ -266,9 +302,18 @@ COMMANDS = {"generate": _cmd_generate, "trim": _cmd_trim, "run": _cmd_run, "benc
             "zero-dynamics": _cmd_zero_dynamics, "land": _cmd_land, "landing-table": _cmd_landing_table}
 
 
+class Terminated(BaseException):
+    """SIGTERM arrived: unwinds like Ctrl-C (run directories release their locks, no summary is written)."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise Terminated()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ae2ctl`` console script and ``python -m ae2ctl``."""
     parser = build_parser()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         args = parser.parse_args(argv)
         if args.command is None:
@@ -278,9 +323,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UserError as exc:
         print(f"ae2ctl: error: {exc}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("ae2ctl: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
     except KeyboardInterrupt:
         print("ae2ctl: interrupted", file=sys.stderr)
         return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

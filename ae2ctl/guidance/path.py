@@ -55,6 +55,19 @@ def solve_flare(gamma_rad: float, x_aim_m: float, x_td_m: float, sink_mps: float
     return Flare(hf=(1.0 - E) * tan_g / kx, xf=x_td_m - L / kx, hc=-E * tan_g / kx, kx=kx)
 
 
+def _highest_sink_for_flare_below(h0: float, gamma_rad: float, x_aim: float, x_td: float, sink_mps: float,
+                                  speed_td_mps: float) -> float:
+    """The largest touchdown sink rate whose flare starts below h0 (hf grows with the sink rate), by bisection."""
+    lo, hi = 0.0, sink_mps
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if mid > 0.0 and solve_flare(gamma_rad, x_aim, x_td, mid, speed_td_mps).hf < h0:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
 @dataclass(frozen=True)
 class LandingPath:
     """The planned path: approach, glideslope, flare. All SI; angles rad."""
@@ -96,8 +109,11 @@ class LandingPath:
 
 
 def plan_landing(x0: float, y0: float, h0: float, gamma_deg: float, x_aim: float, x_td: float, sink_mps: float,
-                 speed_td_mps: float) -> LandingPath:
-    """Plan the path from a start point; every geometry error is a UserError naming its parameter."""
+                 speed_td_mps: float, x0_min_m: float = -math.inf) -> LandingPath:
+    """Plan the path from a start point; every geometry error is a UserError naming its parameter.
+
+    ``x0_min_m``: the farthest start the caller accepts, so that a suggested fix stays within it.
+    """
     lo, hi = GLIDESLOPE_RANGE_DEG
     if not lo <= gamma_deg <= hi:
         raise UserError(f"--glideslope-deg {gamma_deg:g}: expected {lo:g}..{hi:g} deg (thesis section 4.1.2)")
@@ -107,12 +123,19 @@ def plan_landing(x0: float, y0: float, h0: float, gamma_deg: float, x_aim: float
     flare = solve_flare(gamma, x_aim, x_td, sink_mps, speed_td_mps)
     tan_g = math.tan(gamma)
     if h0 <= flare.hf:
-        raise UserError(f"--h0-m {h0:g}: expected above the flare height {flare.hf:.1f} m")
+        highest_sink = _highest_sink_for_flare_below(h0, gamma, x_aim, x_td, sink_mps, speed_td_mps)
+        raise UserError(f"--touchdown-sink-mps {sink_mps:g}: the flare for this sink rate starts at h = "
+                        f"{flare.hf:.1f} m, not below the start --h0-m {h0:g}: expected a sink rate below "
+                        f"{highest_sink:.2f} m/s (or a higher start)")
     xg = x_aim - h0 / tan_g  # the level approach at h0 meets the glideslope here
     if not xg - x0 > MIN_APPROACH_LENGTH_M:
         latest = xg - MIN_APPROACH_LENGTH_M
         highest = (x_aim - (x0 + MIN_APPROACH_LENGTH_M)) * tan_g
+        if latest > x0_min_m:
+            fix = f"start at x0 < {latest:.0f} m or below h0 = {highest:.0f} m"
+        else:
+            fix = (f"start below h0 = {highest:.0f} m (from this height x0 would have to be below {latest:.0f} m, "
+                   f"beyond the farthest start {x0_min_m:g} m)")
         raise UserError(f"--x0-m {x0:g} with --h0-m {h0:g}: the glideslope entry x = {xg:.0f} m leaves "
-                        f"{xg - x0:.0f} m of approach, expected more than {MIN_APPROACH_LENGTH_M:g} m: start at "
-                        f"x0 < {latest:.0f} m or below h0 = {highest:.0f} m")
+                        f"{xg - x0:.0f} m of approach, expected more than {MIN_APPROACH_LENGTH_M:g} m: {fix}")
     return LandingPath(x0, y0, h0, gamma, x_aim, x_td, flare, xg, h0)

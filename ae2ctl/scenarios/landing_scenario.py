@@ -1,0 +1,164 @@
+"""A landing scenario and its success criteria: the values, their ranges, the TOML file that holds them.
+
+Light on purpose (no JSBSim): the CLI's flags and a batch's configurations read it.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
+
+from ..core.errors import UserError
+from ..core.types import State
+from ..core.units import R2D
+from ..guidance.path import GLIDESLOPE_RANGE_DEG
+
+
+# Where each scenario value must lie (in its key's unit); the CLI's flags take the same ranges.
+SCENARIO_RANGES: dict[str, tuple[float, float]] = {
+    "x0_m": (-20000.0, -100.0), "y0_m": (-5000.0, 5000.0), "h0_m": (1.0, 2000.0), "psi0_deg": (-180.0, 180.0),
+    "airspeed_mps": (12.0, 28.0), "touchdown_x_m": (0.0, 2000.0), "touchdown_sink_mps": (0.0, 5.0),
+    "glideslope_deg": GLIDESLOPE_RANGE_DEG, "aim_point_x_m": (-2000.0, 2000.0), "touchdown_pitch_deg": (2.0, 8.0),
+    "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0),
+}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A landing: where it starts and what touchdown it aims for. Keys carry their units."""
+
+    x0_m: float = -2000.0
+    y0_m: float = 0.0
+    h0_m: float = 100.0
+    psi0_deg: float = 0.0
+    airspeed_mps: float = 20.0
+    touchdown_x_m: float = 100.0
+    touchdown_sink_mps: float = 0.3
+    glideslope_deg: float = 4.0
+    aim_point_x_m: float = 60.0
+    touchdown_pitch_deg: float = 6.0
+    rollout_s: float = 3.0
+    max_duration_s: float = 0.0  # 0: sized from the path (see duration_limit_s)
+
+    def validated(self) -> "Scenario":
+        """This scenario, or a UserError naming the first value out of its range."""
+        ranges = SCENARIO_RANGES
+        for f in fields(self):
+            value = getattr(self, f.name)
+            lo, hi = ranges[f.name]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise UserError(f"{_flag(f.name)} {value!r}: expected a number in {lo:g}..{hi:g}")
+            if not lo <= value <= hi:
+                raise UserError(f"{_flag(f.name)} {value:g}: expected {lo:g}..{hi:g}")
+        return self
+
+
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _read_toml(path: Path) -> dict:
+    try:
+        with Path(path).open("rb") as handle:
+            return tomllib.load(handle)
+    except FileNotFoundError:
+        raise UserError(f"--scenario {path}: no such file") from None
+    except IsADirectoryError:
+        raise UserError(f"--scenario {path}: is a folder, not a file: name a scenario file (TOML)") from None
+    except PermissionError:
+        raise UserError(f"--scenario {path}: cannot be read (permission denied): fix its permissions") from None
+    except UnicodeDecodeError:
+        raise UserError(f"--scenario {path}: not a text file (not UTF-8): name a scenario file (TOML)") from None
+    except OSError as exc:
+        raise UserError(f"--scenario {path}: cannot be read ({exc.strerror or exc})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"--scenario {path}: not valid TOML ({exc})") from None
+
+
+def load_scenario(path: Path, overrides: dict[str, float] | None = None) -> Scenario:
+    """Read a TOML scenario (top-level keys are Scenario's fields), then apply ``overrides``.
+
+    An optional ``[criteria]`` table sets the success criteria (see :func:`load_criteria`).
+    """
+    raw = _read_toml(path)
+    raw.pop("criteria", None)
+    known = {f.name for f in fields(Scenario)}
+    unknown = sorted(set(raw) - known)
+    if unknown:
+        raise UserError(f"--scenario {path}: unknown keys {', '.join(unknown)}; expected some of {', '.join(sorted(known))}")
+    for key, value in raw.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise UserError(f"--scenario {path}: {key} = {value!r}: expected a number")
+    scenario = Scenario(**{k: float(v) for k, v in raw.items()})
+    return replace(scenario, **(overrides or {}))
+
+
+def scenario_toml(s: Scenario, criteria: "LandingCriteria | None" = None) -> str:
+    """The scenario (and its success criteria) as a TOML file a user can edit and pass back with --scenario."""
+    lines = ["# ae2ctl landing scenario (ae2ctl land --scenario FILE); units in the key names"]
+    lines += [f"{k} = {v!r}" for k, v in asdict(s).items()]
+    c = criteria or LandingCriteria()
+    lines += ["", "[criteria]  # what counts as a successful touchdown"]
+    lines += [f"{k} = {list(v) if isinstance(v, tuple) else v!r}" for k, v in asdict(c).items()]
+    return "\n".join(lines) + "\n"
+
+
+def load_criteria(path: Path) -> "LandingCriteria":
+    """The ``[criteria]`` table of a scenario file over the defaults (no table: the defaults)."""
+    table = _read_toml(path).get("criteria", {})
+    if not isinstance(table, dict):
+        raise UserError(f"--scenario {path}: criteria must be a table ([criteria])")
+    known = {f.name for f in fields(LandingCriteria)}
+    unknown = sorted(set(table) - known)
+    if unknown:
+        raise UserError(f"--scenario {path}: unknown criteria {', '.join(unknown)}; expected some of "
+                        f"{', '.join(sorted(known))}")
+    values: dict = {}
+    for key, value in table.items():
+        if key == "pitch_range_deg":
+            if (not isinstance(value, list) or len(value) != 2
+                    or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                               for v in value)
+                    or value[0] >= value[1]):
+                raise UserError(f"--scenario {path}: criteria.pitch_range_deg = {value!r}: expected [min, max] deg, "
+                                f"finite, min < max")
+            values[key] = (float(value[0]), float(value[1]))
+        elif (isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value)
+              or not value > 0):
+            raise UserError(f"--scenario {path}: criteria.{key} = {value!r}: expected a positive finite number "
+                            f"(for no limit, a large one such as 1e6)")
+        else:
+            values[key] = float(value)
+    return LandingCriteria(**values)
+
+
+@dataclass(frozen=True)
+class LandingCriteria:
+    """What a successful touchdown is (defaults of the issue; all configurable)."""
+
+    max_along_error_m: float = 10.0
+    max_cross_error_m: float = 1.0
+    max_sink_mps: float = 0.5
+    pitch_range_deg: tuple[float, float] = (0.0, 8.0)
+    max_abs_bank_deg: float = 5.0
+
+    def failures(self, td: State, target_x_m: float, struck: tuple[str, ...]) -> list[str]:
+        """Why a touchdown misses the criteria (empty when it meets them)."""
+        out = []
+        if abs(td.x - target_x_m) > self.max_along_error_m:
+            out.append(f"touchdown {td.x - target_x_m:+.1f} m from the target along the runway "
+                       f"(limit {self.max_along_error_m:g} m)")
+        if abs(td.y) > self.max_cross_error_m:
+            out.append(f"touchdown {td.y:+.2f} m off the centre line (limit {self.max_cross_error_m:g} m)")
+        if -td.h_dot > self.max_sink_mps:
+            out.append(f"sink rate {-td.h_dot:.2f} m/s (limit {self.max_sink_mps:g} m/s)")
+        lo, hi = self.pitch_range_deg
+        if not lo <= td.theta * R2D <= hi:
+            out.append(f"pitch {td.theta * R2D:.1f} deg outside {lo:g}..{hi:g} deg")
+        if abs(td.phi * R2D) > self.max_abs_bank_deg:
+            out.append(f"bank {td.phi * R2D:+.1f} deg (limit {self.max_abs_bank_deg:g} deg)")
+        if struck:
+            out.append(f"structure contact at touchdown: {', '.join(struck)}")
+        return out
