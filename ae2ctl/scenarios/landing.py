@@ -53,14 +53,21 @@ def prepare(scenario: Scenario, model: AircraftModel, rho: float, g: float,
     path = plan_landing(scenario.x0_m, scenario.y0_m, scenario.h0_m, scenario.glideslope_deg,
                         scenario.aim_point_x_m, scenario.touchdown_x_m, scenario.touchdown_sink_mps, V_td,
                         x0_min_m=SCENARIO_RANGES["x0_m"][0])
-    theta_td_deg = scenario.touchdown_pitch_deg - math.degrees(math.atan2(scenario.touchdown_sink_mps, V_td))
     floor = guidance_gains.flare_pitch_min_deg + FLARE_PITCH_MARGIN_DEG
+
+    def touchdown_theta_deg(pitch_deg: float) -> float:  # the planned pitch at touchdown: alpha_td + gamma_td
+        speed = trim_airspeed_for_alpha(model, math.radians(pitch_deg), rho, g)
+        return pitch_deg - math.degrees(math.atan2(scenario.touchdown_sink_mps, speed))
+
+    theta_td_deg = touchdown_theta_deg(scenario.touchdown_pitch_deg)
     if theta_td_deg < floor:
-        lowest = floor + math.degrees(math.atan2(scenario.touchdown_sink_mps, V_td))
+        lowest = math.floor(scenario.touchdown_pitch_deg * 10.0) / 10.0
+        while touchdown_theta_deg(lowest) < floor and lowest < SCENARIO_RANGES["touchdown_pitch_deg"][1]:
+            lowest = round(lowest + 0.1, 1)
         raise UserError(f"--touchdown-pitch-deg {scenario.touchdown_pitch_deg:g} with --touchdown-sink-mps "
                         f"{scenario.touchdown_sink_mps:g}: the pitch at touchdown would be {theta_td_deg:.2f} deg, too "
                         f"close to the flare's floor of {guidance_gains.flare_pitch_min_deg:g} deg to descend (the "
-                        f"airplane floats): expected --touchdown-pitch-deg at least {math.ceil(lowest * 10) / 10:g} deg "
+                        f"airplane floats): expected --touchdown-pitch-deg at least {lowest:g} deg "
                         f"or a lower sink rate")
     return path, V_td
 

@@ -1,0 +1,155 @@
+"""Run directories never mix two runs, never claim a run that did not finish, and refuse a second live run."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from ae2ctl.core.errors import UserError
+from ae2ctl.sim.rundir import RunDirectory
+
+LONG = ("--x0-m", "-12000", "--no-figures")  # a landing long enough (~4 s of computing) to act on while it flies
+
+
+def _start(out: Path, *args: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "ae2ctl", "land", *args, "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for(path: Path, proc: subprocess.Popen, timeout_s: float = 60.0) -> None:
+    """Until the long run has locked its folder and written its scenario (it flies from then on)."""
+    end = time.monotonic() + timeout_s
+    while not (path.exists() and "x0_m = -12000.0" in path.read_text()):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < end, f"{path} never appeared"
+        time.sleep(0.02)
+
+
+def _land(out: Path, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "ae2ctl", "land", *args, "--out", str(out)], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_a_second_run_into_a_live_directory_is_refused(tmp_path):
+    out = tmp_path / "run"
+    first = _start(out, *LONG)
+    try:
+        _wait_for(out / "scenario.toml", first)
+        second = _land(out, "--no-figures")
+        assert second.returncode == 2, second.stdout + second.stderr
+        assert f"another ae2ctl run (pid {first.pid}) is writing there" in second.stderr
+        assert len(second.stderr.strip().splitlines()) == 1
+    finally:
+        stdout, stderr = first.communicate(timeout=300)
+    assert first.returncode == 0, stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["scenario"]["x0_m"] == -12000.0  # the first run's files, whole
+    log_lines = (out / "log.csv").read_text().splitlines()
+    assert len({len(line.split(",")) for line in log_lines}) == 1  # no torn row
+
+
+def test_a_killed_run_leaves_no_file_of_the_earlier_run(tmp_path):
+    out = tmp_path / "run"
+    done = _land(out)  # a finished run with figures
+    assert done.returncode == 0 and (out / "summary.json").exists() and list(out.glob("*.png"))
+    proc = _start(out, *LONG)
+    _wait_for(out / "scenario.toml", proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=60)
+    names = {p.name for p in out.iterdir()}
+    assert "summary.json" not in names  # no summary: the run did not finish
+    assert not list(out.glob("*.png")) and "log.csv" not in names
+    assert "x0_m = -12000.0" in (out / "scenario.toml").read_text()  # the killed run's own scenario
+    assert not [n for n in names if ".tmp-" in n]
+
+
+def test_a_rerun_without_figures_leaves_no_old_figures(tmp_path):
+    out = tmp_path / "run"
+    assert _land(out).returncode == 0 and len(list(out.glob("*.png"))) == 5
+    assert _land(out, "--no-figures").returncode == 0
+    assert not list(out.glob("*.png"))
+    summary = json.loads((out / "summary.json").read_text())
+    assert "figures" not in summary
+
+
+def test_sigterm_says_terminated_and_writes_no_summary(tmp_path):
+    out = tmp_path / "run"
+    proc = _start(out, *LONG)
+    _wait_for(out / "scenario.toml", proc)
+    proc.send_signal(signal.SIGTERM)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM
+    assert stderr.strip() == "ae2ctl: terminated"
+    assert not (out / "summary.json").exists()
+    RunDirectory(out).open().close()  # the lock was released
+
+
+def test_users_files_are_left_alone(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    (out / "summary.json").write_text("{}")
+    (out / "paths.png").write_bytes(b"old")
+    with RunDirectory(out):
+        names = {p.name for p in out.iterdir()}
+    assert names == {"notes.txt", ".ae2ctl-lock"}
+
+
+def test_files_are_written_atomically_and_the_summary_last(tmp_path):
+    order = []
+    with RunDirectory(tmp_path / "d") as run_dir:
+        original = os.replace
+
+        def spy(src, dst):
+            order.append(Path(dst).name)
+            assert Path(src).name.startswith(".") and ".tmp-" in Path(src).name
+            return original(src, dst)
+        os.replace = spy
+        try:
+            run_dir.write_text("log.csv", "a\n")
+            run_dir.write_summary({"success": True})
+        finally:
+            os.replace = original
+    assert order == ["log.csv", "summary.json"]
+
+
+@pytest.mark.parametrize("make, words", [
+    (lambda d: (d / "f").write_text("x") and d / "f", "exists and is not a folder"),
+    (lambda d: Path("/dev/null"), "exists and is not a folder"),
+    (lambda d: (d / "f").write_text("x") and d / "f" / "sub", "is not a folder"),
+])
+def test_out_that_is_not_a_folder_is_refused_before_anything_runs(tmp_path, make, words):
+    target = make(tmp_path)
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--out", str(target)], capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 2 and words in out.stderr and "--out" in out.stderr, out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+
+
+def test_unwritable_out_is_refused_before_anything_runs(tmp_path):
+    if os.geteuid() == 0:  # root writes anywhere but on a read-only file system
+        target = Path("/sys/ae2ctl-test/run")
+    else:
+        locked = tmp_path / "locked"
+        locked.mkdir(mode=0o500)
+        target = locked / "run"
+    for command in (("land",), ("run", "maneuver", "--axis", "pitch"), ("run", "open-loop"), ("landing-table",)):
+        out = subprocess.run([sys.executable, "-m", "ae2ctl", *command, "--out", str(target)], capture_output=True,
+                             text=True, timeout=60)
+        assert out.returncode == 2 and "cannot write" in out.stderr, (command, out.stderr)
+        assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_run_directory_check_creates_nothing(tmp_path):
+    RunDirectory(tmp_path / "a" / "b").check()
+    assert not (tmp_path / "a").exists()
+    with pytest.raises(UserError, match="exists and is not a folder"):
+        (tmp_path / "file").write_text("x")
+        RunDirectory(tmp_path / "file").check()
