@@ -159,8 +159,10 @@ def aircraft_xml(data: AircraftData) -> ET.Element:
 
     mass = _el(root, "mass_balance")
     mass.append(ET.Comment(" Table 2.1; the CG sits at the aerodynamic reference point, moments are about it "))
+    mass.append(ET.Comment(" ixz is the inertia tensor's element, -integral(x z dm): JSBSim does not change the sign "
+                           "of a cross product (FGMassBalance.h), the data file's Ixz is +integral(x z dm) "))
     for key, value in (("ixx", data.Ixx_kgm2), ("iyy", data.Iyy_kgm2), ("izz", data.Izz_kgm2),
-                       ("ixz", data.Ixz_kgm2)):
+                       ("ixz", -data.Ixz_kgm2)):
         _el(mass, key, _num(value), unit="KG*M2")
     _el(mass, "emptywt", _num(data.mass_kg), unit="KG")
     _location(mass, origin, "CG")

@@ -28,10 +28,11 @@
   </metrics>
   <mass_balance>
     <!-- Table 2.1; the CG sits at the aerodynamic reference point, moments are about it -->
+    <!-- ixz is the inertia tensor's element, -integral(x z dm): JSBSim does not change the sign of a cross product (FGMassBalance.h), the data file's Ixz is +integral(x z dm) -->
     <ixx unit="KG*M2"> 0.5062 </ixx>
     <iyy unit="KG*M2"> 0.89 </iyy>
     <izz unit="KG*M2"> 0.91 </izz>
-    <ixz unit="KG*M2"> 0.0015 </ixz>
+    <ixz unit="KG*M2"> -0.0015 </ixz>
     <emptywt unit="KG"> 6.0 </emptywt>
     <location name="CG" unit="M">
       <x> 0.0 </x>
