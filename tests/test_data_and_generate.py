@@ -16,7 +16,7 @@ from ae2ctl.airframe.polynomials import GROUPS, REQUIRED_COEFFICIENTS
 from ae2ctl.core.errors import UserError
 from ae2ctl.airframe.generate import generate
 
-SHARED_TABLE = Path(__file__).resolve().parents[2] / "shared" / "ae2" / "table_2_4_coefficients.csv"
+REFERENCE_TABLE = Path(__file__).parent / "data" / "table_2_4_coefficients.csv"  # a copy of shared/ae2's
 
 
 def test_committed_files_equal_a_fresh_generation(root):
@@ -27,10 +27,9 @@ def test_committed_files_equal_a_fresh_generation(root):
 def test_data_file_holds_the_85_coefficients_of_table_2_4(root):
     data = load_aircraft_data(root / "aircraft" / "ae2" / "ae2.toml", REQUIRED_COEFFICIENTS)
     assert len(data.coefficients) == 85 == len(REQUIRED_COEFFICIENTS)
-    if SHARED_TABLE.is_file():  # the transcription in shared/, when it is beside the repository
-        with SHARED_TABLE.open() as handle:
-            table = {row["name"]: float(row["value"]) for row in csv.DictReader(handle)}
-        assert table == dict(data.coefficients)
+    with REFERENCE_TABLE.open() as handle:
+        table = {row["name"]: float(row["value"]) for row in csv.DictReader(handle)}
+    assert table == dict(data.coefficients)
 
 
 def test_xml_has_a_named_described_function_per_term_group(root):

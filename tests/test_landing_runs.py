@@ -77,16 +77,17 @@ def test_scenario_file_and_flags(tmp_path, root):
 
 def test_criteria_from_the_scenario_file(tmp_path):
     path = tmp_path / "strict.toml"
-    path.write_text("x0_m = -2000.0\n[criteria]\nmax_along_error_m = 1.0\npitch_range_deg = [1.0, 6.0]\n")
+    path.write_text("x0_m = -2000.0\n[criteria]\nmax_along_error_m = 20.0\npitch_range_deg = [9.0, 12.0]\n")
     out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(path), "--no-figures", "--out",
                           str(tmp_path / "o")], capture_output=True, text=True, timeout=300)
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
-    assert summary["criteria"]["max_along_error_m"] == 1.0
-    assert summary["criteria"]["pitch_range_deg"] == [1.0, 6.0]
-    # the default landing touches down ~2.5 m long: a 1 m criterion fails it, and says why
+    assert summary["criteria"]["max_along_error_m"] == 20.0
+    assert summary["criteria"]["pitch_range_deg"] == [9.0, 12.0]
+    # guidance holds the flare's pitch within 2..8 deg (LandingGains): no touchdown can meet 9..12 deg,
+    # so the file's criterion, not the default 0..8, decides, and the run says why
     assert out.returncode == 1 and summary["success"] is False
-    assert any("limit 1 m" in r for r in summary["failure_reasons"])
-    assert load_criteria(tmp_path / "o" / "scenario.toml").max_along_error_m == 1.0
+    assert any("outside 9..12 deg" in r for r in summary["failure_reasons"]), summary["failure_reasons"]
+    assert load_criteria(tmp_path / "o" / "scenario.toml").pitch_range_deg == (9.0, 12.0)
 
 
 @pytest.mark.parametrize("content, words", [

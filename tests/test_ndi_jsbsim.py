@@ -93,10 +93,24 @@ def test_zero_dynamics_are_stable_and_match_their_analytic_estimate(model: Aircr
         assert A[1, 1] == pytest.approx(estimate, rel=0.1)
 
 
-def test_bench_command_prints_both_figures():
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "bench", "--seconds", "0.5", "--repeats", "1", "--json"],
-                         capture_output=True, text=True, timeout=120)
+def test_bench_times_the_landing_loop_beside_raw_jsbsim_in_one_run():
+    """What `ae2ctl bench` promises: which loop it timed, both figures from the same run, the whole landing."""
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "bench", "--repeats", "1", "--json"],
+                         capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     figures = json.loads(out.stdout)
-    assert figures["raw_steps_per_s"] > 0 and figures["closed_loop_steps_per_s"] > 0
-    assert figures["ratio"] == pytest.approx(figures["closed_loop_steps_per_s"] / figures["raw_steps_per_s"])
+    assert figures["loop"] == "landing" and "default landing" in figures["loop_description"]
+    assert figures["control_rate_hz"] == pytest.approx(120.0)
+    # a block is the whole default landing: its ~110 s of flight, touchdown and rollout included
+    assert 90.0 / figures["dt_s"] < figures["steps_per_block"] < 200.0 / figures["dt_s"]
+    assert len(figures["raw_steps_per_s_all_blocks"]) == len(figures["closed_loop_steps_per_s_all_blocks"]) == 1
+    # the closed loop runs JSBSim's step and more: it cannot be faster than JSBSim alone
+    assert 0 < figures["closed_loop_steps_per_s"] < figures["raw_steps_per_s"]
+
+
+def test_bench_text_names_the_loop_and_the_target():
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "bench", "--loop", "maneuver", "--seconds", "0.5",
+                          "--repeats", "1"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert "loop timed: 3-2-1-1 bank sequence" in out.stdout and "target >= 0.25" in out.stdout
+    assert "raw JSBSim" in out.stdout and "closed loop" in out.stdout

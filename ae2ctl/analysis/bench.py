@@ -1,9 +1,16 @@
-"""``ae2ctl bench``: raw JSBSim steps per second of the AE-2 beside the closed-loop loop, in one run.
+"""``ae2ctl bench``: raw JSBSim steps per second of the AE-2 beside the closed loop's, in one run.
 
-Raw: ``FGFDMExec.run()`` with the trim inputs held, nothing else. Closed loop: the whole
-:func:`~ae2ctl.sim.simulate` step as a user runs it (truth state read, 3-2-1-1 guidance,
-NDI autopilot, inputs written, ``run()``, a log row). Each figure is the best of ``repeats``
-timed blocks, so that a busy moment of the machine does not pass for the code's speed.
+Raw: ``FGFDMExec.run()`` with the trim inputs held, nothing else. Closed loop (``--loop``):
+
+- ``landing`` (default, the main job): the whole default landing of ``ae2ctl land``, from the
+  start 2 km out through approach, glideslope, flare, touchdown and rollout: every
+  :func:`~ae2ctl.sim.loop.simulate` step (true state read, sensors, estimator, on-board
+  aerodynamics, landing guidance, NDI, inputs, ``run()``, checks, a log row);
+- ``maneuver``: a 3-2-1-1 bank sequence from the 20 m/s trim for ``--seconds``.
+
+Raw and closed-loop blocks alternate and each figure is the best of ``repeats`` blocks, so that
+a busy moment of the machine does not pass for the code's speed. The raw block runs as many
+steps as the closed-loop block.
 """
 
 from __future__ import annotations
@@ -18,41 +25,62 @@ from ..guidance.sequence_3211 import ManeuverGuidance, Sequence3211
 from ..scenarios.common import initial_from_trim, inputs_from_trim
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
-from ..sim.loop import simulate
+from ..sim.loop import RunResult, simulate
 from .trim import trim_jsbsim
 
+TARGET_RATIO = 0.25
+LOOPS = ("landing", "maneuver")
 
-def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str = "ae2") -> dict:
-    """Steps per second, raw and closed loop, and their ratio."""
+
+def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str = "ae2", loop: str = "landing") -> dict:
+    """Steps per second, raw and closed loop, and their ratio (``loop``: which closed loop is timed)."""
+    from ..scenarios.landing import Scenario, landing_loop, prepare
+
     fdm = Fdm(aircraft)
     model = load_model(aircraft, fdm.root)
-    trim = trim_jsbsim(fdm, 20.0, 100.0)
+    scenario = Scenario()
+    trim = trim_jsbsim(fdm, scenario.airspeed_mps if loop == "landing" else 20.0, 100.0)
     inputs = inputs_from_trim(trim, model)
-    n = int(round(seconds_per_block / fdm.dt_s))
 
-    raw, closed = [], []
-    for _ in range(repeats):  # raw and closed-loop blocks alternate, so both see the same machine
-        fdm.initialize(initial_from_trim(trim), inputs)
-        run = fdm.exec.run
-        t0 = time.perf_counter()
-        for _ in range(n):
-            run()
-        raw.append(n / (time.perf_counter() - t0))
-
-        start = fdm.initialize(initial_from_trim(trim), inputs)
-        controller = NdiController(model, fdm.dt_s, gravity_mps2=trim.gravity_mps2)
-        controller.reset(start, trim.throttle)
-        guidance = ManeuverGuidance("bank", trim.theta, start.u, start.psi, Sequence3211(math.radians(5.0), 2.0))
-        t0 = time.perf_counter()
-        result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller, seconds_per_block,
-                          model=model)
+    def fly_closed_loop() -> tuple[RunResult, float]:
+        if loop == "landing":
+            path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
+            setup = landing_loop(scenario, fdm, model, trim, path, V_td)
+            t0 = time.perf_counter()
+            result = setup.fly(fdm, model, scenario.rollout_s)
+        else:
+            start = fdm.initialize(initial_from_trim(trim), inputs)
+            controller = NdiController(model, fdm.dt_s, gravity_mps2=trim.gravity_mps2)
+            controller.reset(start, trim.throttle)
+            guidance = ManeuverGuidance("bank", trim.theta, start.u, start.psi,
+                                        Sequence3211(math.radians(5.0), 2.0))
+            t0 = time.perf_counter()
+            result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller,
+                              seconds_per_block, model=model)
         elapsed = time.perf_counter() - t0
         if not result.success:
             raise RuntimeError(f"benchmark run failed: {result.failure_reasons}")
-        closed.append(n / elapsed)
+        return result, elapsed
+
+    raw, closed, steps = [], [], 0
+    for _ in range(repeats):  # raw and closed-loop blocks alternate, so both see the same machine
+        result, elapsed = fly_closed_loop()
+        steps = int(round(result.end_time_s / fdm.dt_s))
+        closed.append(steps / elapsed)
+
+        fdm.initialize(initial_from_trim(trim), inputs)
+        run = fdm.exec.run
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            run()
+        raw.append(steps / (time.perf_counter() - t0))
     best_raw, best_closed = max(raw), max(closed)
-    return {"aircraft": aircraft, "dt_s": fdm.dt_s, "steps_per_block": n, "repeats": repeats,
+    what = ("the default landing (ae2ctl land), start to end of rollout" if loop == "landing"
+            else f"3-2-1-1 bank sequence, {seconds_per_block:g} s")
+    return {"aircraft": aircraft, "loop": loop, "loop_description": what, "dt_s": fdm.dt_s,
+            "control_rate_hz": 1.0 / fdm.dt_s, "steps_per_block": steps, "repeats": repeats,
             "raw_steps_per_s": best_raw, "closed_loop_steps_per_s": best_closed,
-            "ratio": best_closed / best_raw, "target_ratio": 0.25,
+            "ratio": best_closed / best_raw, "target_ratio": TARGET_RATIO,
             "autopilot_cost_in_fdm_steps": best_raw / best_closed - 1.0,
-            "realtime_factor_closed_loop": best_closed * fdm.dt_s}
+            "realtime_factor_closed_loop": best_closed * fdm.dt_s,
+            "raw_steps_per_s_all_blocks": raw, "closed_loop_steps_per_s_all_blocks": closed}

@@ -141,11 +141,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=_out_dir, default=None, metavar="DIR", help="also write each run and table.csv here")
 
     p = sub.add_parser("bench", help="raw JSBSim steps/s beside closed-loop steps/s, in one run",
-                       description="Times FGFDMExec.run() alone and the whole closed-loop step (state, guidance, "
-                                   "NDI, inputs, run, log); prints both and their ratio (target >= 0.25).")
+                       description="Times FGFDMExec.run() alone and the whole closed-loop step (state, sensors, "
+                                   "estimator, guidance, NDI, inputs, run, checks, log) of the chosen loop, in "
+                                   "alternating blocks; prints both and their ratio (target >= 0.25).")
     _add_aircraft(p)
+    p.add_argument("--loop", choices=("landing", "maneuver"), default="landing",
+                   help="landing: the default landing of `ae2ctl land`, start to rollout (default); maneuver: a "
+                        "3-2-1-1 bank sequence of --seconds")
     p.add_argument("--seconds", type=_ranged("seconds", 0.5, 600.0, "s"), default=20.0,
-                   help="simulated seconds per timed block (default 20)")
+                   help="simulated seconds per maneuver block (default 20; the landing block is the whole landing)")
     p.add_argument("--repeats", type=_count("repeats", 1, 50), default=5, help="timed blocks, best kept (default 5)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
@@ -265,12 +269,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     from ..analysis.bench import benchmark
-    figures = benchmark(args.seconds, args.repeats, args.aircraft)
+    figures = benchmark(args.seconds, args.repeats, args.aircraft, args.loop)
     if args.json:
         print(json.dumps(figures, indent=2))
     else:
-        print(f"AE-2 at dt = {figures['dt_s']:.6f} s, best of {figures['repeats']} blocks of "
-              f"{figures['steps_per_block']} steps")
+        print(f"{figures['aircraft']} at dt = {figures['dt_s']:.6f} s (control at {figures['control_rate_hz']:g} Hz), "
+              f"best of {figures['repeats']} blocks of {figures['steps_per_block']} steps")
+        print(f"  loop timed: {figures['loop_description']}")
         print(f"  raw JSBSim          {figures['raw_steps_per_s']:12,.0f} steps/s")
         print(f"  closed loop (NDI)   {figures['closed_loop_steps_per_s']:12,.0f} steps/s "
               f"({figures['realtime_factor_closed_loop']:.0f}x real time)")

@@ -170,19 +170,26 @@ class NdiController:
             saturated = True
         self._thrust(throttle * self.model.max_thrust_N)
 
-        # surface limits, then the actuator controller (3.31-3.32)
+        # surface limits, then the actuator controller (3.31-3.32), written out per surface (the per-step path)
+        de, da, dr = demand
+        (lo_e, hi_e), (lo_a, hi_a), (lo_r, hi_r) = self._lim
+        ce = hi_e if de > hi_e else lo_e if de < lo_e else de
+        ca = hi_a if da > hi_a else lo_a if da < lo_a else da
+        cr = hi_r if dr > hi_r else lo_r if dr < lo_r else dr
+        if ce != de or ca != da or cr != dr:
+            saturated = True
+        delta_cmd = self._delta_cmd
+        delta_cmd[0], delta_cmd[1], delta_cmd[2] = ce, ca, cr
+        b_act, a_act, k_delta = self._b_act, self._a_act, g.k_delta
+        d_e, d_a, d_r = self._d_surface
         inputs = self._inputs
-        delta_cmd, lim, actuator = self._delta_cmd, self._lim, self.actuator
-        pwm = [0.0, 0.0, 0.0]
-        for i, measured in enumerate((s.elevator, s.aileron, s.rudder)):
-            lo, hi = lim[i]
-            wanted = demand[i]
-            clipped = hi if wanted > hi else lo if wanted < lo else wanted
-            if clipped != wanted:
-                saturated = True
-            delta_cmd[i] = clipped
-            pwm[i] = actuator(i, measured, clipped)
-        inputs.throttle, inputs.elevator_pwm, inputs.aileron_pwm, inputs.rudder_pwm = throttle, pwm[0], pwm[1], pwm[2]
+        x, m = ce * R2D, s.elevator * R2D
+        inputs.elevator_pwm = (-b_act * m + d_e(x) - k_delta * (m - x)) / a_act
+        x, m = ca * R2D, s.aileron * R2D
+        inputs.aileron_pwm = (-b_act * m + d_a(x) - k_delta * (m - x)) / a_act
+        x, m = cr * R2D, s.rudder * R2D
+        inputs.rudder_pwm = (-b_act * m + d_r(x) - k_delta * (m - x)) / a_act
+        inputs.throttle = throttle
         cmd = self._command
         cmd.p_cmd, cmd.q_cmd, cmd.r_cmd = p_cmd, q_cmd, r_cmd
         cmd.elevator_cmd, cmd.aileron_cmd, cmd.rudder_cmd = demand

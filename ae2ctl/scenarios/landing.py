@@ -115,10 +115,24 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
                             V_td)
 
 
-def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, model: AircraftModel,
-                 criteria: LandingCriteria, guidance_gains: LandingGains, ndi_gains: NdiGains, figures: bool,
-                 trim: Trim, path: LandingPath, V_td: float) -> LandingRun:
-    # starts in trimmed level flight at (x0, y0, h0) on heading psi0
+@dataclass
+class LandingLoop:
+    """Everything :func:`~ae2ctl.sim.loop.simulate` needs to fly one landing from its start (the FDM initialised)."""
+
+    guidance: LandingGuidance
+    controller: NdiController
+    limit_s: float
+
+    def fly(self, fdm: Fdm, model: AircraftModel, rollout_s: float) -> RunResult:
+        """The landing's simulation loop: perfect sensors, pass-through estimator, landing guidance, NDI."""
+        return simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), self.guidance, self.controller,
+                        self.limit_s, model=model, landing=True, rollout_s=rollout_s,
+                        on_touchdown=self.guidance.touchdown)
+
+
+def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim, path: LandingPath, V_td: float,
+                 guidance_gains: LandingGains = LandingGains(), ndi_gains: NdiGains = NdiGains()) -> LandingLoop:
+    """Put the airplane at the start in trimmed level flight at (x0, y0, h0), heading psi0; set up the roles."""
     initial = InitialState(x=scenario.x0_m, y=scenario.y0_m, h=scenario.h0_m, Vt=trim.airspeed_mps,
                            alpha=trim.alpha, theta=trim.theta, psi=math.radians(scenario.psi0_deg))
     start = fdm.initialize(initial, inputs_from_trim(trim, model))
@@ -127,11 +141,16 @@ def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, mod
                                trim.gravity_mps2, model.wheel_height_m(alpha_td))
     controller = NdiController(model, fdm.dt_s, ndi_gains, gravity_mps2=trim.gravity_mps2)
     controller.reset(start, trim.throttle)
-    limit_s = duration_limit_s(scenario, path, V_td, guidance_gains, trim.gravity_mps2)
-    result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller, limit_s,
-                      model=model, landing=True,
-                      rollout_s=scenario.rollout_s, on_touchdown=guidance.touchdown)
-    summary = landing_summary(scenario, path, V_td, result, criteria, trim, limit_s)
+    return LandingLoop(guidance, controller, duration_limit_s(scenario, path, V_td, guidance_gains,
+                                                              trim.gravity_mps2))
+
+
+def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, model: AircraftModel,
+                 criteria: LandingCriteria, guidance_gains: LandingGains, ndi_gains: NdiGains, figures: bool,
+                 trim: Trim, path: LandingPath, V_td: float) -> LandingRun:
+    loop = landing_loop(scenario, fdm, model, trim, path, V_td, guidance_gains, ndi_gains)
+    result = loop.fly(fdm, model, scenario.rollout_s)
+    summary = landing_summary(scenario, path, V_td, result, criteria, trim, loop.limit_s)
     if run_dir is not None:
         if figures:
             from .figures import landing_figures

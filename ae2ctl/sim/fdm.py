@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+from operator import call
 import sys
 from typing import Iterator
 from pathlib import Path
@@ -160,7 +161,7 @@ class Fdm:
         runs every step.
         """
         (t, lat, lon, h_agl, u, v, w, p, q, r, phi, theta, psi, Vt, alpha, beta, de, da, dr, thrust, rho,
-         h_dot, v_north, v_east) = [get() for get in self._state_getters]
+         h_dot, v_north, v_east) = map(call, self._state_getters)  # the getters called in C, not a Python loop
         lat0, lon0, M, N_cos, ch, sh, heading = self._frame
         s = out or State()
         s.t = t
