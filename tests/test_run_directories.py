@@ -153,3 +153,39 @@ def test_run_directory_check_creates_nothing(tmp_path):
     with pytest.raises(UserError, match="exists and is not a folder"):
         (tmp_path / "file").write_text("x")
         RunDirectory(tmp_path / "file").check()
+
+
+def test_figures_are_drawn_even_when_the_figure_process_dies(tmp_path, monkeypatch):
+    from ae2ctl.scenarios import figure_worker
+    from ae2ctl.scenarios.landing import Scenario, run_landing
+    started = []
+    real_start = figure_worker.start
+
+    def start_then_kill():
+        worker = real_start()
+        worker._process.kill()  # noqa: SLF001 - the failure under test
+        worker._process.join()  # noqa: SLF001
+        started.append(worker)
+        return worker
+    monkeypatch.setattr(figure_worker, "start", start_then_kill)
+    run = run_landing(Scenario(), tmp_path / "run")
+    assert started and run.summary["success"]
+    assert sorted(p.name for p in (tmp_path / "run").glob("*.png")) == \
+        ["controls.png", "flare.png", "paths.png", "states.png", "trajectory_3d.png"]
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["figures"]
+
+
+def test_no_process_outlives_a_killed_run(tmp_path):
+    out = tmp_path / "orphan-check"
+    proc = _start(out, "--x0-m", "-12000")  # with figures: a figure process is forked
+    _wait_for(out / "scenario.toml", proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=60)
+    end = time.monotonic() + 10.0
+    while time.monotonic() < end:
+        left = subprocess.run(["pgrep", "-f", str(out)], capture_output=True, text=True).stdout.split()
+        if not left:
+            break
+        time.sleep(0.1)
+    assert not left, f"processes still running for {out}: {left}"
+    RunDirectory(out).open().close()  # and nothing holds the folder's lock

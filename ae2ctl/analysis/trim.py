@@ -10,7 +10,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import fsolve
 
 from ..airframe.model import AircraftModel
 from ..core.errors import NoTrimError, UserError
@@ -78,6 +77,8 @@ def trim_model(model: AircraftModel, airspeed_mps: float, altitude_m: float = 10
     if not (math.isfinite(airspeed_mps) and airspeed_mps > 0):
         raise UserError(f"airspeed {airspeed_mps} m/s: expected a positive number")
     V, rho, g = airspeed_mps, density_kgpm3, gravity_mps2
+    from scipy.optimize import fsolve  # here, not at the top: `ae2ctl land` never needs it (0.3 s of import)
+
     best = None
     for alpha0 in (3.0, 8.0, 14.0, 0.0):
         x0 = np.array([math.radians(alpha0), math.radians(-3.0), 0.4])
@@ -119,10 +120,36 @@ def trim_airspeed_for_alpha(model: AircraftModel, alpha_rad: float, density_kgpm
         return np.array([(aero.X + T - w * math.sin(alpha_rad)) / w, (aero.Z + w * math.cos(alpha_rad)) / w,
                          (aero.M + Mt) / (w * model.chord_m)])
 
-    x, _info, ier, msg = fsolve(residual, np.array([18.0, math.radians(-5.0), 0.3]), full_output=True, xtol=1e-12)
-    if ier != 1 or np.max(np.abs(residual(x))) > 1e-8 or x[0] <= 0:
-        raise NoTrimError(f"no level trim at alpha {math.degrees(alpha_rad):g} deg ({msg})")
+    x, converged = _newton(residual, np.array([18.0, math.radians(-5.0), 0.3]))
+    if not converged or np.max(np.abs(residual(x))) > 1e-8 or x[0] <= 0:
+        raise NoTrimError(f"no level trim at alpha {math.degrees(alpha_rad):g} deg (Newton did not converge)")
     return float(x[0])
+
+
+def _newton(residual, x0: np.ndarray, tol: float = 1e-13, max_iterations: int = 50) -> tuple[np.ndarray, bool]:
+    """Newton's method with a central-difference Jacobian, for the small smooth balances of a trim.
+
+    Used where importing scipy.optimize (0.3-0.4 s) would cost more than the solve: the landing's
+    touchdown-speed trim runs on every `ae2ctl land`. Converged when every residual is below ``tol``.
+    """
+    x = np.array(x0, dtype=float)
+    for _ in range(max_iterations):
+        r = residual(x)
+        if not np.all(np.isfinite(r)):
+            return x, False
+        if np.max(np.abs(r)) < tol:
+            return x, True
+        jacobian = np.empty((r.size, x.size))
+        for j in range(x.size):
+            h = 1e-6 * max(1.0, abs(x[j]))
+            step = np.zeros_like(x)
+            step[j] = h
+            jacobian[:, j] = (residual(x + step) - residual(x - step)) / (2.0 * h)
+        try:
+            x = x - np.linalg.solve(jacobian, r)
+        except np.linalg.LinAlgError:
+            return x, False
+    return x, bool(np.max(np.abs(residual(x))) < tol)
 
 
 def _set_density(fdm: Fdm, altitude_m: float, density_kgpm3: float) -> None:

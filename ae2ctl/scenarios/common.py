@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Callable
 
 from ..airframe.model import AircraftModel
 from ..analysis.trim import Trim
@@ -38,10 +37,19 @@ def open_run_directory(out_dir: Path | str | None) -> RunDirectory | None:
     return RunDirectory(out_dir).open() if out_dir is not None else None
 
 
-def write_run(run_dir: RunDirectory, log: RunLog, summary: dict,
-              figures: Callable[[RunDirectory], list[Path]] | None = None) -> None:
-    """log.csv, then the figures (listed in the summary), then summary.json: the last file, the mark of a finished run."""
-    run_dir.write_with("log.csv", log.write_csv)
-    if figures is not None:
-        summary["figures"] = [str(p) for p in figures(run_dir)]
+def write_run(run_dir: RunDirectory, log: RunLog, summary: dict, figures: tuple[str, tuple] | None = None,
+              worker=None) -> None:
+    """log.csv, the figures (listed in the summary), then summary.json: the last file, the mark of a finished run.
+
+    ``figures``: (name of a :mod:`~ae2ctl.scenarios.figures` function, its arguments before the run
+    directory); drawn by ``worker`` (:mod:`~ae2ctl.scenarios.figure_worker`) while the CSV is written.
+    """
+    def write_log() -> None:
+        run_dir.write_with("log.csv", log.write_csv)
+
+    if figures is None:
+        write_log()
+    else:
+        from .figure_worker import draw
+        summary["figures"] = [str(p) for p in draw(worker, figures[0], figures[1], run_dir, meanwhile=write_log)]
     run_dir.write_summary(summary)

@@ -13,6 +13,18 @@ from ..sim.log import RunLog  # noqa: E402
 from ..sim.rundir import RunDirectory  # noqa: E402
 
 
+def warm_up() -> None:
+    """Load the fonts and the Agg canvas once (the first figure of a process pays for them)."""
+    import io
+    fig = plt.figure(figsize=(2, 1))
+    ax = fig.subplots()
+    ax.plot([0, 1], [0, 1], label="x")
+    ax.set_xlabel("x (m)")
+    ax.legend(loc="upper right")
+    fig.savefig(io.BytesIO(), dpi=50, format="png")
+    plt.close(fig)
+
+
 def _panel(fig, rows: int, log: RunLog, items, t_column: str = "t_s"):
     t = log.column(t_column)
     axes = fig.subplots(rows, 1, sharex=True)
@@ -23,15 +35,16 @@ def _panel(fig, rows: int, log: RunLog, items, t_column: str = "t_s"):
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
         if len(columns) > 1:
-            ax.legend(loc="best", fontsize=7)
+            ax.legend(loc="upper right", fontsize=7)  # "best" searches every point: slow
     axes[-1].set_xlabel("time (s)")
     return axes
 
 
 def _save(fig, run_dir: RunDirectory, name: str) -> Path:
-    fig.tight_layout()
+    # fixed margins: tight_layout would draw the whole figure once more just to measure it
+    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.07, top=0.95, hspace=0.35)
     try:
-        return run_dir.write_with(name, lambda path: fig.savefig(path, dpi=90, format="png"))
+        return run_dir.write_with(name, lambda path: fig.savefig(path, dpi=90, format="png", pil_kwargs={"compress_level": 1}))
     finally:
         plt.close(fig)
 
@@ -48,7 +61,7 @@ def maneuver_figures(log: RunLog, axis: str, run_dir: RunDirectory) -> list[Path
     ax.set_ylabel(f"{name} (deg)")
     ax.set_title(f"{axis} 3-2-1-1: command and response")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(loc="upper right")
     paths.append(_save(fig, run_dir, f"{axis}_command.png"))
     fig = plt.figure(figsize=(8, 9))
     _panel(fig, 5, log, [(("Vt_mps",), "Vt (m/s)"), (("alpha_deg",), "alpha (deg)"),
@@ -91,7 +104,7 @@ def landing_figures(log: RunLog, path, run_dir: RunDirectory) -> list[Path]:
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("h (m)")
-    ax.legend()
+    ax.legend(loc="upper right")
     paths.append(_save(fig, run_dir, "trajectory_3d.png"))
 
     fig = plt.figure(figsize=(9, 7))
@@ -100,7 +113,7 @@ def landing_figures(log: RunLog, path, run_dir: RunDirectory) -> list[Path]:
     ax1.plot(xs, planned_y, "--", label="planned")
     ax1.set_ylabel("y (m)")
     ax1.set_title("top view (x-y)")
-    ax1.legend()
+    ax1.legend(loc="upper right")
     ax1.grid(True, alpha=0.3)
     ax2.plot(x, h, label="flown (CG)")
     ax2.plot(x, log.column("h_cmd_m"), ":", label="commanded (CG)")
@@ -110,7 +123,7 @@ def landing_figures(log: RunLog, path, run_dir: RunDirectory) -> list[Path]:
     ax2.set_xlabel("x (m)")
     ax2.set_ylabel("h (m)")
     ax2.set_title("side view (x-h); lines at the glideslope entry and the flare")
-    ax2.legend()
+    ax2.legend(loc="upper right")
     ax2.grid(True, alpha=0.3)
     paths.append(_save(fig, run_dir, "paths.png"))
 
@@ -123,7 +136,7 @@ def landing_figures(log: RunLog, path, run_dir: RunDirectory) -> list[Path]:
     ax1.plot(xs[sel], planned_h[sel], "--", label="planned (wheels)")
     ax1.set_ylabel("h (m)")
     ax1.set_title("flare")
-    ax1.legend()
+    ax1.legend(loc="upper right")
     ax1.grid(True, alpha=0.3)
     ax2.plot(x[near], -log.column("h_dot_mps")[near], label="sink rate")
     ax2.set_xlabel("x (m)")

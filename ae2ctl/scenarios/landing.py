@@ -19,6 +19,7 @@ from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
 from ..sim.loop import RunResult, simulate
 from ..sim.rundir import RunDirectory
+from . import figure_worker
 from .common import inputs_from_trim, state_json, write_run
 from .landing_scenario import (SCENARIO_RANGES, LandingCriteria, Scenario, load_criteria, load_scenario,  # noqa: F401
                                scenario_toml)
@@ -102,17 +103,24 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
     model = model or load_model(aircraft, fdm.root if fdm else None)
     prepare(scenario, model, 1.225, 9.81, guidance_gains)  # the geometry's errors before anything runs
     run_dir = RunDirectory(out_dir) if out_dir is not None else None
-    if run_dir is not None:
-        run_dir.check()
-    fdm = fdm or Fdm(aircraft)
-    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
-    path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
     if run_dir is None:
-        return _fly_landing(scenario, None, fdm, model, criteria, guidance_gains, ndi_gains, figures, trim, path, V_td)
-    with run_dir:
-        run_dir.write_text("scenario.toml", scenario_toml(scenario, criteria))
-        return _fly_landing(scenario, run_dir, fdm, model, criteria, guidance_gains, ndi_gains, figures, trim, path,
-                            V_td)
+        fdm = fdm or Fdm(aircraft)
+        trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
+        path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
+        return _fly_landing(scenario, None, fdm, model, criteria, guidance_gains, ndi_gains, None, trim, path, V_td)
+    run_dir.check()
+    worker = figure_worker.start() if figures else None  # forked before the lock exists: it never holds it
+    try:
+        fdm = fdm or Fdm(aircraft)
+        trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
+        path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
+        with run_dir:
+            run_dir.write_text("scenario.toml", scenario_toml(scenario, criteria))
+            return _fly_landing(scenario, run_dir, fdm, model, criteria, guidance_gains, ndi_gains,
+                                (worker,) if figures else None, trim, path, V_td)
+    finally:
+        if worker is not None:
+            worker.close()
 
 
 @dataclass
@@ -146,15 +154,15 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
 
 
 def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, model: AircraftModel,
-                 criteria: LandingCriteria, guidance_gains: LandingGains, ndi_gains: NdiGains, figures: bool,
-                 trim: Trim, path: LandingPath, V_td: float) -> LandingRun:
+                 criteria: LandingCriteria, guidance_gains: LandingGains, ndi_gains: NdiGains,
+                 figures: tuple | None, trim: Trim, path: LandingPath, V_td: float) -> LandingRun:
+    """``figures``: None for none, else (the figure worker or None to draw here,)."""
     loop = landing_loop(scenario, fdm, model, trim, path, V_td, guidance_gains, ndi_gains)
     result = loop.fly(fdm, model, scenario.rollout_s)
     summary = landing_summary(scenario, path, V_td, result, criteria, trim, loop.limit_s)
     if run_dir is not None:
-        if figures:
-            from .figures import landing_figures
-            write_run(run_dir, result.log, summary, lambda d: landing_figures(result.log, path, d))
+        if figures is not None:
+            write_run(run_dir, result.log, summary, ("landing_figures", (result.log, path)), worker=figures[0])
         else:
             write_run(run_dir, result.log, summary)
     return LandingRun(result, path, trim, summary)

@@ -15,6 +15,7 @@ from ..guidance.sequence_3211 import AXES, ManeuverGuidance, Sequence3211
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
 from ..sim.loop import RunResult, simulate
+from . import figure_worker
 from .common import initial_from_trim, inputs_from_trim, open_run_directory, write_run
 
 
@@ -78,18 +79,23 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float = 2
     trim = trim_jsbsim(fdm, airspeed_mps, altitude_m)
     if axis == "pitch":
         _check_pitch_reach(model, trim, amplitude_deg)
-    run_dir = open_run_directory(out_dir)
+    worker = figure_worker.start() if figures and out_dir is not None else None  # before the lock: never holds it
     try:
-        return _fly_maneuver(fdm, model, trim, axis, sequence, amplitude_deg, unit_s, duration_s, run_dir,
-                             aircraft, figures, gains)
+        run_dir = open_run_directory(out_dir)
+        try:
+            return _fly_maneuver(fdm, model, trim, axis, sequence, amplitude_deg, unit_s, duration_s, run_dir,
+                                 aircraft, figures, gains, worker)
+        finally:
+            if run_dir is not None:
+                run_dir.close()
     finally:
-        if run_dir is not None:
-            run_dir.close()
+        if worker is not None:
+            worker.close()
 
 
 def _fly_maneuver(fdm: Fdm, model: AircraftModel, trim: Trim, axis: str, sequence: Sequence3211,
                   amplitude_deg: float, unit_s: float, duration_s: float | None, run_dir, aircraft: str,
-                  figures: bool, gains) -> ManeuverRun:
+                  figures: bool, gains, worker=None) -> ManeuverRun:
     inputs = inputs_from_trim(trim, model)
     start = fdm.initialize(initial_from_trim(trim), inputs)
     controller = NdiController(model, fdm.dt_s, gains or NdiGains(), gravity_mps2=trim.gravity_mps2)
@@ -103,8 +109,7 @@ def _fly_maneuver(fdm: Fdm, model: AircraftModel, trim: Trim, axis: str, sequenc
                "switch_times_s": list(sequence.switch_times_s), "trim": trim.as_json(), "tracking": tracking}
     if run_dir is not None:
         if figures:
-            from .figures import maneuver_figures
-            write_run(run_dir, result.log, summary, lambda d: maneuver_figures(result.log, axis, d))
+            write_run(run_dir, result.log, summary, ("maneuver_figures", (result.log, axis)), worker=worker)
         else:
             write_run(run_dir, result.log, summary)
     return ManeuverRun(result, trim, tracking, summary)

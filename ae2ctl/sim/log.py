@@ -6,7 +6,6 @@ the run fails, so that a failed run keeps its log).
 
 from __future__ import annotations
 
-import csv
 from array import array
 from pathlib import Path
 from typing import Sequence
@@ -133,14 +132,18 @@ class RunLog:
         return [row[i] for row in self._text]
 
     def write_csv(self, path: Path) -> None:
-        """Write ``log.csv``: a header row, then one row per logged step ('%.9g' numbers)."""
+        """Write ``log.csv``: a header row, then one row per logged step ('%.9g' numbers, text unquoted).
+
+        Text columns hold phase names (no commas), so no quoting is needed: one format per row.
+        """
         path.parent.mkdir(parents=True, exist_ok=True)
+        numeric = ",".join(["%.9g"] * self._width)
         with path.open("w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(self.columns + self.text_columns)
-            data = self.array()
-            for i in range(self.rows):
-                row = [f"{v:.9g}" for v in data[i]]
-                if self.text_columns:
-                    row.extend(self._text[i])
-                writer.writerow(row)
+            handle.write(",".join(self.columns + self.text_columns) + "\n")
+            rows = self.array().tolist()
+            if self.text_columns:
+                fmt = numeric + "," + ",".join(["%s"] * len(self.text_columns)) + "\n"
+                handle.writelines(fmt % (*row, *text) for row, text in zip(rows, self._text))
+            else:
+                fmt = numeric + "\n"
+                handle.writelines(fmt % tuple(row) for row in rows)
