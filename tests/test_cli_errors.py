@@ -189,3 +189,13 @@ def test_json_never_writes_an_infinity_as_null():
     assert json_text({"a": math.nan}) == '{\n  "a": null\n}\n'
     with pytest.raises(ValueError, match="infinite"):
         json_text({"a": math.inf})
+
+
+def test_a_closed_output_pipe_ends_quietly(tmp_path):
+    proc = subprocess.Popen([sys.executable, "-m", "ae2ctl", "land", "--no-figures", "--out", str(tmp_path / "o")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # the reader goes away before the report is printed (as `| head -0` would)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 141, stderr
+    assert b"Traceback" not in stderr and stderr.strip() == b""
+    assert (tmp_path / "o" / "summary.json").exists()  # the run itself finished

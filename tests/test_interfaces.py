@@ -73,11 +73,28 @@ def test_controller_implementations(model):
                                               cmd.inputs.aileron_pwm, cmd.inputs.rudder_pwm))
 
 
-def test_control_and_guidance_do_not_name_an_airplane():
-    import ae2ctl.control.ndi as ndi
-    import ae2ctl.guidance.landing_laws as landing
-    import ae2ctl.guidance.path as path
-    for module in (ndi, landing, path):
-        source = inspect.getsource(module)
-        code = "\n".join(line for line in source.splitlines() if not line.strip().startswith("#"))
-        assert "ae2" not in code.lower().replace("ae2ctl", ""), module.__name__
+def test_control_and_guidance_do_not_name_an_airplane(root):
+    for folder in ("control", "guidance"):
+        for path in sorted((root / "ae2ctl" / folder).glob("*.py")):
+            code = "\n".join(line for line in path.read_text().splitlines() if not line.strip().startswith("#"))
+            assert "ae2" not in code.lower().replace("ae2ctl", ""), path
+
+
+def test_readme_layout_table_matches_the_tree(root):
+    """Every module of the package is named in the README's layout row of its folder, and every name exists."""
+    import re
+    readme = (root / "README.md").read_text()
+    layout = readme[readme.index("## Layout"):readme.index("## Command line")]
+    rows = {}
+    for line in layout.splitlines():
+        found = re.match(r"\| `(ae2ctl/[a-z_]+/)` \| (.*) \|$", line)
+        if found:
+            rows[found.group(1)] = set(re.findall(r"`([a-z_0-9]+\.py)`", found.group(2)))
+    folders = {f"ae2ctl/{p.name}/" for p in (root / "ae2ctl").iterdir() if (p / "__init__.py").is_file()}
+    assert set(rows) == folders, f"folders in the tree but not the table: {folders - set(rows)}; " \
+                                 f"in the table but not the tree: {set(rows) - folders}"
+    for folder, named in rows.items():
+        modules = {p.name for p in (root / folder).glob("*.py") if p.name != "__init__.py"}
+        assert named == modules, f"{folder}: not in the README {modules - named}, not in the tree {named - modules}"
+    top = {p.name for p in (root / "ae2ctl").glob("*.py")}
+    assert top == {"__init__.py", "__main__.py"}, f"modules outside a role's folder: {top}"

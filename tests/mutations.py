@@ -1,0 +1,76 @@
+"""Break the code on purpose and show that a test that is not a golden file goes red.
+
+    python tests/mutations.py            # every mutation of issue 7, a line each
+
+Each mutation edits one file (a data-file change regenerates the JSBSim files), runs the
+specification, interface and data tests (the golden files deselected), and restores the file.
+A mutation that no test catches is reported as SURVIVED and the script exits 1.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+FAST_TESTS = ["tests/test_specifications.py", "tests/test_data_and_generate.py", "tests/test_interfaces.py",
+              "tests/test_run_directories.py::test_users_files_are_left_alone"]
+
+# (what, file, text, replacement, regenerate the JSBSim files)
+MUTATIONS = [
+    ("sign of c6 in the pitch inversion", "ae2ctl/control/ndi.py", "- c6 * (p * p - r * r)", "+ c6 * (p * p - r * r)",
+     False),
+    ("15 deg/s heading-rate limit removed", "ae2ctl/control/ndi.py", "        if psi_rate > self._max_psi_rate:",
+     "        if False:", False),
+    ("structure-contact check removed from the loop", "ae2ctl/sim/loop.py", "            if struck:",
+     "            if False:", False),
+    ("structure strike ignored in the landing criteria", "ae2ctl/scenarios/landing_scenario.py", "        if struck:",
+     "        if False:", False),
+    ("kinematic term of (3.10) dropped", "ae2ctl/control/ndi.py", " - (q * sphi + r * cphi) * ttheta", "", False),
+    ("full side force in (4.19)", "ae2ctl/guidance/landing_laws.py", "aero.Y0 / self.model", "aero.Y / self.model",
+     False),
+    ("l20 30 % larger (data file, regenerated)", "aircraft/ae2/ae2.toml", "l20 = 0.0029091", "l20 = 0.00378183", True),
+    ("power of alpha in l23", "ae2ctl/airframe/polynomials.py", '_t("l23", a=3)', '_t("l23", a=2)', False),
+    ("20 % error in Iyy's term of c1", "ae2ctl/airframe/model.py", "((Iyy - Izz) * Izz - Ixz * Ixz) / gamma",
+     "((1.2 * Iyy - Izz) * Izz - Ixz * Ixz) / gamma", False),
+    ("JSBSim given +Ixz again (generator)", "ae2ctl/airframe/generate.py", '("ixz", -data.Ixz_kgm2)',
+     '("ixz", data.Ixz_kgm2)', True),
+]
+
+
+def _generate() -> None:
+    subprocess.run([sys.executable, "-m", "ae2ctl", "generate"], cwd=ROOT, check=True, capture_output=True)
+
+
+def main() -> int:
+    survived = 0
+    for what, relative, old, new, regenerate in MUTATIONS:
+        path = ROOT / relative
+        original = path.read_text()
+        if old not in original:
+            print(f"NOT APPLIED  {what}: '{old}' is no longer in {relative}")
+            survived += 1
+            continue
+        try:
+            path.write_text(original.replace(old, new, 1))
+            if regenerate:
+                _generate()
+            out = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *FAST_TESTS],
+                                 cwd=ROOT, capture_output=True, text=True)
+        finally:
+            path.write_text(original)
+            if regenerate:
+                _generate()
+        failed = [line.split(" - ")[0].removeprefix("FAILED ") for line in out.stdout.splitlines()
+                  if line.startswith("FAILED")]
+        if out.returncode == 0:
+            survived += 1
+            print(f"SURVIVED     {what}")
+        else:
+            print(f"caught       {what}: {failed[0] if failed else out.stdout.strip().splitlines()[-1]}")
+    return 1 if survived else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
