@@ -38,7 +38,10 @@ def test_jsbsim_position_in_runway_frame(root):
     start = fdm.initialize(initial_from_trim(trim, x=-1000.0, y=50.0), inputs_from_trim(trim, load_model("ae2", root)))
     assert (start.x, start.y, start.h) == pytest.approx((-1000.0, 50.0, 100.0), abs=1e-6)
     assert start.psi == pytest.approx(0.0, abs=1e-9)
-    assert fdm["position/geod-alt-ft"] * 0.3048 - fdm["position/h-agl-ft"] * 0.3048 == pytest.approx(20.0, abs=1e-6)
+    # the runway's elevation is in the air, not in JSBSim's ground (see ae2ctl.sim.runway): at 100 m above a
+    # runway 20 m up, the ISA density at 120 m
+    isa_rho_120m = 1.225 * (1.0 - 2.25577e-5 * 120.0) ** 4.25588
+    assert fdm["atmosphere/rho-slugs_ft3"] * 515.3788183931961 == pytest.approx(isa_rho_120m, rel=2e-4)
     for _ in range(1200):
         fdm.step()
     end = fdm.state()

@@ -52,7 +52,7 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
             start = fdm.initialize(initial_from_trim(trim), inputs)
             controller = NdiController(model, fdm.dt_s, gravity_mps2=trim.gravity_mps2)
             controller.reset(start, trim.throttle)
-            guidance = ManeuverGuidance("bank", trim.theta, start.u, start.psi,
+            guidance = ManeuverGuidance("bank", trim.theta, start.u_air, start.psi,
                                         Sequence3211(math.radians(5.0), 2.0))
             t0 = time.perf_counter()
             result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller,

@@ -40,7 +40,7 @@ class ModelPlant:
         Vt = math.sqrt(u * u + v * v + w * w)
         return State(t=self.t, x=x, y=y, h=h, u=u, v=v, w=w, p=p, q=q, r=r, phi=phi, theta=theta, psi=psi, Vt=Vt,
                      alpha=math.atan2(w, u), beta=math.asin(v / Vt), elevator=de, aileron=da, rudder=dr,
-                     thrust_N=T, rho=self.rho)
+                     thrust_N=T, rho=self.rho, u_air=u, v_air=v, w_air=w)  # calm air
 
     def _derivative(self, x: np.ndarray, inputs: Inputs, demand: tuple[float, float, float] | None) -> np.ndarray:
         u, v, w, p, q, r, phi, theta, psi, _, _, _, de, da, dr, T = x

@@ -160,6 +160,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _add_wind_flags(p: argparse.ArgumentParser) -> None:
+    from ..environment.wind import TURBULENCE_LEVELS, WIND_RANGES
+    lo, hi = WIND_RANGES["speed_mps"]
+    p.add_argument("--wind-speed-mps", type=_ranged("--wind-speed-mps", lo, hi, "m/s"), default=None,
+                   help=f"mean wind W20 at 6.1 m (20 ft), m/s; its shear below follows MIL-F-8785C; {lo:g}..{hi:g}")
+    lo, hi = WIND_RANGES["from_deg"]
+    p.add_argument("--wind-from-deg", type=_ranged("--wind-from-deg", lo, hi, "deg"), default=None,
+                   help="direction the wind blows FROM, deg true (the runway points north by default)")
+    p.add_argument("--turbulence", choices=tuple(TURBULENCE_LEVELS), default=None,
+                   help="MIL-F-8785C Dryden turbulence (JSBSim's): light, moderate, severe = W20 of 15, 30, 45 kt")
+    lo, hi = WIND_RANGES["turbulence_w20_mps"]
+    p.add_argument("--turbulence-w20-mps", type=_ranged("--turbulence-w20-mps", lo, hi, "m/s"), default=None,
+                   help="another W20 for the turbulence's intensity, m/s")
+
+
 def _add_landing_flags(p: argparse.ArgumentParser) -> None:
     from ..scenarios.landing_scenario import SCENARIO_RANGES
     _add_aircraft(p)
@@ -179,20 +194,22 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
         lo, hi = SCENARIO_RANGES[flag[2:].replace("-", "_")]
         unit = flag.rsplit("-", 1)[1].replace("mps", "m/s")
         p.add_argument(flag, type=_ranged(flag, lo, hi, unit), default=None, help=f"{help_text}; {lo:g}..{hi:g}")
+    _add_wind_flags(p)
+    p.add_argument("--seed", type=_count("seed", 0, 2**31 - 1), default=None,
+                   help="random seed of the turbulence (default 1): the same seed, the same run")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--out", type=_out_dir, default="runs/land", metavar="DIR",
                    help="output folder (default runs/land)")
 
 
 def _cmd_land(args: argparse.Namespace) -> int:
-    from dataclasses import replace
-
     from ..scenarios.landing import LandingCriteria, Scenario, load_criteria, load_scenario, report, run_landing
+    from ..scenarios.landing_scenario import WIND_FLAGS, with_overrides
     overrides = {name: getattr(args, name) for name in ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps",
                                                         "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
-                                                        "aim_point_x_m", "touchdown_pitch_deg")
+                                                        "aim_point_x_m", "touchdown_pitch_deg", "seed", *WIND_FLAGS)
                  if getattr(args, name) is not None}
-    scenario = load_scenario(args.scenario, overrides) if args.scenario else replace(Scenario(), **overrides)
+    scenario = load_scenario(args.scenario, overrides) if args.scenario else with_overrides(Scenario(), overrides)
     criteria = load_criteria(args.scenario) if args.scenario else LandingCriteria()
     run = run_landing(scenario, args.out, args.aircraft, criteria=criteria, figures=not args.no_figures)
     print(report(run.summary))

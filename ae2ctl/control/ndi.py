@@ -138,9 +138,14 @@ class NdiController:
         return list(self._delta_cmd), True
 
     def velocity_loop(self, s: State, aero: Aero, sp: Setpoint) -> float:
-        """Throttle demand (unclipped) for the forward-speed error dynamics (3.26-3.30)."""
-        f_u = s.r * s.v - s.q * s.w - self.g * math.sin(s.theta) + aero.X / self._mass
-        return (sp.u_dot - self.gains.k_u * (s.u - sp.u) - f_u) * self._mass / self.model.max_thrust_N
+        """Throttle demand (unclipped) for the forward-speed error dynamics (3.26-3.30), relative to the air.
+
+        In a steady wind the body velocity relative to the air obeys the same equation as the one over
+        the ground (the wind's turn in body axes is the -omega x wind term), so (3.28) holds with
+        u, v, w relative to the air: the loop holds the airspeed's body-x part, not the ground speed.
+        """
+        f_u = s.r * s.v_air - s.q * s.w_air - self.g * math.sin(s.theta) + aero.X / self._mass
+        return (sp.u_dot - self.gains.k_u * (s.u_air - sp.u) - f_u) * self._mass / self.model.max_thrust_N
 
     def actuator(self, i: int, measured_rad: float, demand_rad: float) -> float:
         """Servo PWM command for surface i (0 elevator, 1 aileron, 2 rudder) (3.31-3.32), servo units (deg)."""

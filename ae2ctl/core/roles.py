@@ -1,5 +1,6 @@
 """The roles of a simulation step, each a small protocol (see :func:`ae2ctl.sim.loop.simulate`).
 
+    environment.update(fdm, truth)                         # the wind where the airplane is
     measurements = sensors.measure(fdm, truth)             # sensors read JSBSim
     state        = estimator.estimate(measurements)        # the estimator sees measurements only
     aero         = model.aero(state)                       # the on-board model, once per step
@@ -19,6 +20,18 @@ from .types import Command, Measurements, Setpoint, State
 if TYPE_CHECKING:
     from ..airframe.model import Aero
     from ..sim.fdm import Fdm
+
+
+class Environment(Protocol):
+    """Set the air the airplane flies through (wind, gusts, turbulence) before each JSBSim step."""
+
+    def start(self, fdm: "Fdm") -> None:
+        """Configure the FDM after its initialisation (seeds, turbulence)."""
+        ...
+
+    def update(self, fdm: "Fdm", truth: State) -> None:
+        """Set the wind for the next step from the airplane's true position."""
+        ...
 
 
 class Sensors(Protocol):

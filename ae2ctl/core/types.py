@@ -15,8 +15,10 @@ class State:
     """The airplane's true state, SI, runway frame (x along, y right, h up), body axes.
 
     Angles rad, rates rad/s, speeds m/s; ``psi`` is relative to the runway heading.
-    ``u, v, w`` are body velocities over the ground; ``Vt, alpha, beta`` are relative to the air;
-    ``x_dot, y_dot, h_dot`` the velocity over the ground in the runway frame.
+    ``u, v, w`` are body velocities over the ground; ``u_air, v_air, w_air`` the body velocities
+    relative to the air, as ``Vt, alpha, beta`` are; ``x_dot, y_dot, h_dot`` the velocity over the
+    ground in the runway frame; ``wind_north, wind_east, wind_down`` the total wind at the airplane
+    (mean, gusts, turbulence), NED, true north.
     """
 
     t: float = 0.0
@@ -43,6 +45,12 @@ class State:
     h_dot: float = 0.0
     x_dot: float = 0.0
     y_dot: float = 0.0
+    u_air: float = 0.0
+    v_air: float = 0.0
+    w_air: float = 0.0
+    wind_north: float = 0.0
+    wind_east: float = 0.0
+    wind_down: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -95,7 +103,7 @@ class Setpoint:
     phi_dot: float = 0.0
     theta_dot: float = 0.0
     psi_dot: float = 0.0
-    u: float = 20.0
+    u: float = 20.0  # body-x velocity relative to the air
     u_dot: float = 0.0
     h_cmd: float = math.nan
     y_cmd: float = math.nan

@@ -115,12 +115,14 @@ class LandingGuidance:
         lo, hi = self._flare_pitch if phase == "flare" else self._pitch
         theta = lo if theta < lo else hi if theta > hi else theta
 
-        # bank for a coordinated turn (4.17-4.19)
+        # bank for a coordinated turn (4.17-4.19), with the velocities relative to the air: zero sideslip,
+        # so that in a crosswind the airplane crabs while the cross-track law above steers its ground track
         if aero is None:
             aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
         # Y without the surfaces' side force: fed back through (4.19), the deflections would close a fast
         # loop aileron -> phi* -> p* -> aileron that the guidance has no business in
-        arg = (-gains.k_v * v + s.r * u - s.p * w - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)
+        arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y0 / self.model.inertia.mass_kg) / \
+            (self.g * ctheta)
         phi = math.asin(_clip(arg, self._sin_bank))
 
         u_cmd, du_dx = self._speed(x)

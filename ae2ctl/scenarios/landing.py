@@ -12,6 +12,7 @@ from ..control.ndi import NdiController, NdiGains
 from ..core.errors import UserError
 from ..core.types import InitialState
 from ..core.units import R2D
+from ..environment.wind import WindField
 from ..estimation.truth import FullStatePassThrough
 from ..guidance.landing_laws import LandingGains, LandingGuidance
 from ..guidance.path import LandingPath, plan_landing
@@ -130,12 +131,13 @@ class LandingLoop:
     guidance: LandingGuidance
     controller: NdiController
     limit_s: float
+    environment: WindField | None = None  # None: calm air
 
     def fly(self, fdm: Fdm, model: AircraftModel, rollout_s: float) -> RunResult:
         """The landing's simulation loop: perfect sensors, pass-through estimator, landing guidance, NDI."""
         return simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), self.guidance, self.controller,
                         self.limit_s, model=model, landing=True, rollout_s=rollout_s,
-                        on_touchdown=self.guidance.touchdown)
+                        on_touchdown=self.guidance.touchdown, environment=self.environment)
 
 
 def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim, path: LandingPath, V_td: float,
@@ -143,14 +145,15 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
     """Put the airplane at the start in trimmed level flight at (x0, y0, h0), heading psi0; set up the roles."""
     initial = InitialState(x=scenario.x0_m, y=scenario.y0_m, h=scenario.h0_m, Vt=trim.airspeed_mps,
                            alpha=trim.alpha, theta=trim.theta, psi=math.radians(scenario.psi0_deg))
-    start = fdm.initialize(initial, inputs_from_trim(trim, model))
+    wind = WindField(scenario.wind, scenario.seed, fdm.runway.heading_deg)
+    start = fdm.initialize(initial, inputs_from_trim(trim, model), wind.mean_wind_ned(initial.x, initial.y, initial.h))
     alpha_td = math.radians(scenario.touchdown_pitch_deg)
-    guidance = LandingGuidance(path, model, start.u, V_td * math.cos(alpha_td), fdm.dt_s, guidance_gains,
+    guidance = LandingGuidance(path, model, start.u_air, V_td * math.cos(alpha_td), fdm.dt_s, guidance_gains,
                                trim.gravity_mps2, model.wheel_height_m(alpha_td))
     controller = NdiController(model, fdm.dt_s, ndi_gains, gravity_mps2=trim.gravity_mps2)
     controller.reset(start, trim.throttle)
     return LandingLoop(guidance, controller, duration_limit_s(scenario, path, V_td, guidance_gains,
-                                                              trim.gravity_mps2))
+                                                              trim.gravity_mps2), None if scenario.wind.calm else wind)
 
 
 def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, model: AircraftModel,

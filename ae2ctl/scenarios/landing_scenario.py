@@ -13,6 +13,7 @@ from pathlib import Path
 from ..core.errors import UserError
 from ..core.types import State
 from ..core.units import R2D
+from ..environment.wind import WindConfig, parse_wind, wind_toml
 from ..guidance.path import GLIDESLOPE_RANGE_DEG
 
 
@@ -23,6 +24,7 @@ SCENARIO_RANGES: dict[str, tuple[float, float]] = {
     "glideslope_deg": GLIDESLOPE_RANGE_DEG, "aim_point_x_m": (-2000.0, 2000.0), "touchdown_pitch_deg": (2.0, 8.0),
     "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0),
 }
+SEED_RANGE = (0, 2**31 - 1)
 
 
 @dataclass(frozen=True)
@@ -41,11 +43,19 @@ class Scenario:
     touchdown_pitch_deg: float = 6.0
     rollout_s: float = 3.0
     max_duration_s: float = 0.0  # 0: sized from the path (see duration_limit_s)
+    seed: int = 1  # turbulence's random seed: the same seed, the same run, bit for bit
+    wind: WindConfig = WindConfig()  # the [wind] table (ae2ctl.environment.wind)
 
     def validated(self) -> "Scenario":
         """This scenario, or a UserError naming the first value out of its range."""
         ranges = SCENARIO_RANGES
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not SEED_RANGE[0] <= self.seed <= SEED_RANGE[1]:
+            raise UserError(f"--seed {self.seed!r}: expected a whole number in {SEED_RANGE[0]}..{SEED_RANGE[1]}")
+        if not isinstance(self.wind, WindConfig):
+            raise UserError(f"wind {self.wind!r}: expected a [wind] table")
         for f in fields(self):
+            if f.name not in ranges:
+                continue
             value = getattr(self, f.name)
             lo, hi = ranges[f.name]
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -88,20 +98,51 @@ def load_scenario(path: Path, overrides: dict[str, float] | None = None) -> Scen
     unknown = sorted(set(raw) - known)
     if unknown:
         raise UserError(f"--scenario {path}: unknown keys {', '.join(unknown)}; expected some of {', '.join(sorted(known))}")
+    values: dict = {}
     for key, value in raw.items():
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if key == "wind":
+            try:
+                values["wind"] = parse_wind(value)
+            except UserError as exc:
+                raise UserError(f"--scenario {path}: {exc}") from None
+        elif key == "seed":
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise UserError(f"--scenario {path}: seed = {value!r}: expected a whole number")
+            values["seed"] = value
+        elif isinstance(value, bool) or not isinstance(value, (int, float)):
             raise UserError(f"--scenario {path}: {key} = {value!r}: expected a number")
-    scenario = Scenario(**{k: float(v) for k, v in raw.items()})
-    return replace(scenario, **(overrides or {}))
+        else:
+            values[key] = float(value)
+    scenario = Scenario(**values)
+    return with_overrides(scenario, overrides or {})
+
+
+WIND_FLAGS = ("wind_speed_mps", "wind_from_deg", "turbulence", "turbulence_w20_mps")
+
+
+def with_overrides(scenario: Scenario, overrides: dict) -> Scenario:
+    """The scenario with flag values over it: scenario keys, ``seed``, and the wind flags (``wind_speed_mps`` ...)."""
+    overrides = dict(overrides)
+    wind = {name.removeprefix("wind_"): overrides.pop(name) for name in WIND_FLAGS if name in overrides}
+    if wind:
+        table = {"speed_mps": scenario.wind.speed_mps, "from_deg": scenario.wind.from_deg,
+                 "turbulence": scenario.wind.turbulence}
+        if scenario.wind.turbulence_w20_mps is not None:
+            table["turbulence_w20_mps"] = scenario.wind.turbulence_w20_mps
+        table.update(wind)
+        parsed = parse_wind(table, where="--wind: ")
+        overrides["wind"] = replace(parsed, gusts=scenario.wind.gusts, downburst=scenario.wind.downburst)
+    return replace(scenario, **overrides)
 
 
 def scenario_toml(s: Scenario, criteria: "LandingCriteria | None" = None) -> str:
     """The scenario (and its success criteria) as a TOML file a user can edit and pass back with --scenario."""
     lines = ["# ae2ctl landing scenario (ae2ctl land --scenario FILE); units in the key names"]
-    lines += [f"{k} = {v!r}" for k, v in asdict(s).items()]
+    lines += [f"{f.name} = {getattr(s, f.name)!r}" for f in fields(s) if f.name != "wind"]
     c = criteria or LandingCriteria()
     lines += ["", "[criteria]  # what counts as a successful touchdown"]
     lines += [f"{k} = {list(v) if isinstance(v, tuple) else v!r}" for k, v in asdict(c).items()]
+    lines += [""] + wind_toml(s.wind)
     return "\n".join(lines) + "\n"
 
 

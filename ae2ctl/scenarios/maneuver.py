@@ -100,7 +100,7 @@ def _fly_maneuver(fdm: Fdm, model: AircraftModel, trim: Trim, axis: str, sequenc
     start = fdm.initialize(initial_from_trim(trim), inputs)
     controller = NdiController(model, fdm.dt_s, gains or NdiGains(), gravity_mps2=trim.gravity_mps2)
     controller.reset(start, trim.throttle)
-    guidance = ManeuverGuidance(axis, trim.theta, start.u, start.psi, sequence)
+    guidance = ManeuverGuidance(axis, trim.theta, start.u_air, start.psi, sequence)
     duration = duration_s if duration_s is not None else sequence.switch_times_s[-1] + 20.0
     result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller, duration, model=model)
     tracking = tracking_report(result.log, axis, sequence.switch_times_s, trim)

@@ -39,7 +39,20 @@ _STATE_PROPERTIES = {
     "de": "fcs/elevator-pos-deg", "da": "fcs/aileron-pos-deg", "dr": "fcs/rudder-pos-deg",
     "thrust": "propulsion/thrust-N", "rho": "atmosphere/rho-slugs_ft3", "h_dot": "velocities/h-dot-fps",
     "v_north": "velocities/v-north-fps", "v_east": "velocities/v-east-fps",
+    "u_air": "velocities/u-aero-fps", "v_air": "velocities/v-aero-fps", "w_air": "velocities/w-aero-fps",
+    "wind_n": "atmosphere/total-wind-north-fps", "wind_e": "atmosphere/total-wind-east-fps",
+    "wind_d": "atmosphere/total-wind-down-fps",
 }
+# JSBSim's standard atmosphere (ISA troposphere), to give the air at ground level the runway's elevation
+_LAPSE_R_PER_FT = 0.00356616
+_T0_R, _P0_PSF = 518.67, 2116.228
+_BAROMETRIC_EXPONENT = 5.25588
+
+
+def standard_air_at(elevation_m: float) -> tuple[float, float]:
+    """(temperature offset R, pressure psf) that make JSBSim's sea-level air the standard air at ``elevation_m``."""
+    h_ft = elevation_m * M_TO_FT
+    return -_LAPSE_R_PER_FT * h_ft, _P0_PSF * (1.0 - _LAPSE_R_PER_FT * h_ft / _T0_R) ** _BAROMETRIC_EXPONENT
 _INPUT_PROPERTIES = ("fcs/throttle-cmd-norm", "fcs/elevator-pwm-cmd", "fcs/aileron-pwm-cmd",
                      "fcs/rudder-pwm-cmd")
 
@@ -56,6 +69,15 @@ def quiet_stdout() -> Iterator[None]:
     finally:
         os.dup2(saved, 1)
         os.close(saved)
+
+
+def _ned_to_body(v_ned: tuple[float, float, float], phi: float, theta: float, psi: float) -> tuple[float, float, float]:
+    """A north-east-down vector in body axes (the 3-2-1 Euler rotation)."""
+    n, e, d = v_ned
+    sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
+    return (ct * cp * n + ct * sp * e - st * d,
+            (sf * st * cp - cf * sp) * n + (sf * st * sp + cf * cp) * e + sf * ct * d,
+            (cf * st * cp + sf * sp) * n + (cf * st * sp - sf * cp) * e + cf * ct * d)
 
 
 class Fdm:
@@ -98,7 +120,7 @@ class Fdm:
                 self._wheels.append((name, pm.get_node(f"gear/unit[{i}]/WOW", True)))
             else:
                 self._structure.append((name, pm.get_node(f"contact/unit[{i}]/WOW", True)))
-        self.exec["ic/terrain-elevation-ft"] = self.runway.elevation_m * M_TO_FT
+        self.exec["ic/terrain-elevation-ft"] = 0.0
         self._servo_gain = servo_dc_gain(self.root, aircraft)
         self._frame = self.runway.frame_constants()
 
@@ -108,30 +130,50 @@ class Fdm:
     def __setitem__(self, name: str, value: float) -> None:
         self.exec[name] = value
 
-    def initialize(self, initial: InitialState, inputs: Inputs) -> State:
-        """Put the airplane at ``initial`` with ``inputs`` applied (actuators start settled) and run_ic."""
+    def initialize(self, initial: InitialState, inputs: Inputs,
+                   wind_ned_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> State:
+        """Put the airplane at ``initial`` with ``inputs`` applied (actuators start settled) and run_ic.
+
+        ``initial``'s airspeed, alpha and beta are relative to the air; ``wind_ned_mps`` (north, east,
+        down, m/s) is the steady wind at the start, set before ``run_ic`` so that the airplane starts
+        flying relative to the air it is in.
+        """
         ex = self.exec
         ex.reset_to_initial_conditions(0)  # zeroes the lag states of servos and thrust (see generate.py)
-        ex["atmosphere/delta-T"] = self.delta_T_R  # the reset restores the standard atmosphere
+        # JSBSim's ground stays at its sea level and the air gets the runway's elevation: its turbulence
+        # takes the scales of the altitude above sea level, which is then the height above the runway
+        elevation_dT_R, pressure_psf = standard_air_at(self.runway.elevation_m)
+        ex["atmosphere/P-sl-psf"] = pressure_psf
+        ex["atmosphere/delta-T"] = elevation_dT_R + self.delta_T_R  # the reset restores the standard atmosphere
+        ex["atmosphere/turbulence/milspec/severity"] = 0.0
+        ex["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = 0.0
         lat, lon, _alt = self.runway.to_geodetic(initial.x, initial.y, initial.h)
-        ex["ic/terrain-elevation-ft"] = self.runway.elevation_m * M_TO_FT
+        ex["ic/terrain-elevation-ft"] = 0.0
         ex["ic/lat-geod-rad"] = lat
         ex["ic/long-gc-rad"] = lon
         ex["ic/h-agl-ft"] = initial.h * M_TO_FT
         ex["ic/phi-rad"] = initial.phi
         ex["ic/theta-rad"] = initial.theta
-        ex["ic/psi-true-rad"] = initial.psi + math.radians(self.runway.heading_deg)
+        psi_true = initial.psi + math.radians(self.runway.heading_deg)
+        ex["ic/psi-true-rad"] = psi_true
         ca, sa, cb, sb = math.cos(initial.alpha), math.sin(initial.alpha), math.cos(initial.beta), math.sin(initial.beta)
         V = initial.Vt * M_TO_FT
-        ex["ic/u-fps"] = V * ca * cb
-        ex["ic/v-fps"] = V * sb
-        ex["ic/w-fps"] = V * sa * cb
+        wu, wv, ww = _ned_to_body(wind_ned_mps, initial.phi, initial.theta, psi_true)
+        ex["ic/u-fps"] = V * ca * cb + wu * M_TO_FT  # over the ground: through the air plus the wind
+        ex["ic/v-fps"] = V * sb + wv * M_TO_FT
+        ex["ic/w-fps"] = V * sa * cb + ww * M_TO_FT
         ex["ic/p-rad_sec"] = initial.p
         ex["ic/q-rad_sec"] = initial.q
         ex["ic/r-rad_sec"] = initial.r
         self.set_inputs(inputs)
         self._settle_lags(inputs)
-        ex.run_ic()
+        ex.run_ic()  # clears the atmosphere's wind (to the initial condition's: none)
+        for axis, value in zip(("north", "east", "down"), wind_ned_mps):
+            ex[f"atmosphere/wind-{axis}-fps"] = value * M_TO_FT
+        if any(wind_ned_mps):  # one pass of every model without integrating: airspeed, alpha, beta in the wind
+            ex.suspend_integration()
+            ex.run()
+            ex.resume_integration()
         return self.state()
 
     def _settle_lags(self, inputs: Inputs) -> None:
@@ -161,7 +203,7 @@ class Fdm:
         runs every step.
         """
         (t, lat, lon, h_agl, u, v, w, p, q, r, phi, theta, psi, Vt, alpha, beta, de, da, dr, thrust, rho,
-         h_dot, v_north, v_east) = map(call, self._state_getters)  # the getters called in C, not a Python loop
+         h_dot, v_north, v_east, u_air, v_air, w_air, wind_n, wind_e, wind_d) = map(call, self._state_getters)  # the getters called in C, not a Python loop
         lat0, lon0, M, N_cos, ch, sh, heading = self._frame
         s = out or State()
         s.t = t
@@ -179,6 +221,8 @@ class Fdm:
         s.h_dot = h_dot * FT_TO_M
         v_north, v_east = v_north * FT_TO_M, v_east * FT_TO_M
         s.x_dot, s.y_dot = v_north * ch + v_east * sh, -v_north * sh + v_east * ch
+        s.u_air, s.v_air, s.w_air = u_air * FT_TO_M, v_air * FT_TO_M, w_air * FT_TO_M
+        s.wind_north, s.wind_east, s.wind_down = wind_n * FT_TO_M, wind_e * FT_TO_M, wind_d * FT_TO_M
         return s
 
     def contacts(self) -> Contacts:

@@ -1,6 +1,7 @@
 """The simulation loop: one place that shows the order of the roles at every step.
 
     truth        = fdm.state()                                # JSBSim's true state (checks, log)
+    environment.update(fdm, truth)                            # the wind where the airplane is
     measurements = sensors.measure(fdm, truth)                # sensors read JSBSim
     state        = estimator.estimate(measurements)           # the estimator sees measurements only
     aero         = model.aero(state)                          # the on-board model, once per step
@@ -20,7 +21,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from ..airframe.model import AircraftModel
-from ..core.roles import Controller, Estimator, Guidance, Sensors
+from ..core.roles import Controller, Environment, Estimator, Guidance, Sensors
 from ..core.types import State
 from ..core.units import R2D
 from .fdm import Fdm
@@ -79,9 +80,11 @@ def _nan_or_diverged(s: State, env: Envelope) -> str | None:
 def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidance | None, controller: Controller,
              duration_s: float, model: AircraftModel | None = None, log_every: int = 1, landing: bool = False,
              rollout_s: float = 0.0, envelope: Envelope = Envelope(),
-             on_touchdown: Callable[[State], None] | None = None) -> RunResult:
+             on_touchdown: Callable[[State], None] | None = None,
+             environment: Environment | None = None) -> RunResult:
     """Fly ``fdm`` (already initialised) for ``duration_s`` with the given roles.
 
+    ``environment`` (None: calm air) is started here and updated before every step.
     ``model`` is the on-board aircraft model that guidance and control share: its aerodynamics
     are evaluated once per step at the estimated state and handed to both (None: not evaluated).
     ``landing``: ground contact by the wheels is the touchdown (recorded, then ``rollout_s``
@@ -103,6 +106,9 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
     # bound once: this loop is the per-step path (see `ae2ctl bench`)
     truth_of, measure, estimate, command_of = fdm.state, sensors.measure, estimator.estimate, controller.command
     aero_of = model.aero if model is not None else None
+    if environment is not None:
+        environment.start(fdm)
+    wind_of = environment.update if environment is not None else None
     truth = State()
     setpoint_of = guidance.setpoint if guidance is not None else None
     wheels_on_ground, set_inputs, run = fdm.wheels_on_ground, fdm.set_inputs, fdm.exec.run
@@ -123,6 +129,8 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
             struck = fdm.contacts().struck
             if struck:
                 problem = f"structure contact ({', '.join(struck)}) at t = {truth.t:.2f} s"
+        if wind_of is not None:
+            wind_of(fdm, truth)
         state = estimate(measure(fdm, truth))
         aero = aero_of(state.Vt, state.alpha, state.beta, state.p, state.q, state.r, state.elevator, state.aileron,
                        state.rudder, state.rho) if aero_of is not None else None

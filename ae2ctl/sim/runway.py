@@ -5,7 +5,11 @@ equirectangular projection about the threshold using the WGS84 radii of curvatur
 (meridian M and prime vertical N), rotated by the runway heading; over the few kilometres
 of an approach this differs from a tangent plane by millimetres, and it inverts exactly.
 h is height above the runway elevation along the local vertical, i.e. JSBSim's own height
-above its (flat-topped) ground, so h = 0 is where JSBSim's wheels touch.
+above its (flat-topped) ground, so h = 0 is where JSBSim's wheels touch. JSBSim's ground is kept
+at its sea level and the runway's elevation is given to the air (the standard atmosphere's
+pressure and temperature there, :func:`~ae2ctl.sim.fdm.standard_air_at`): JSBSim's turbulence
+takes its scales from the altitude above sea level, which is then the height above the runway.
+Gravity is that of sea level (3e-4 more than at 1000 m: negligible here).
 """
 
 from __future__ import annotations
