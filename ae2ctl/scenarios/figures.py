@@ -144,10 +144,13 @@ def landing_figures(log: RunLog, path, run_dir: RunDirectory) -> list[Path]:
     ax2.grid(True, alpha=0.3)
     paths.append(_save(fig, run_dir, "flare.png"))
 
-    fig = plt.figure(figsize=(8, 10))
-    _panel(fig, 6, log, [(("Vt_mps",), "Vt (m/s)"), (("alpha_deg", "beta_deg"), "alpha, beta (deg)"),
+    fig = plt.figure(figsize=(8, 11.5))
+    _panel(fig, 7, log, [(("Vt_mps", "Vg_mps"), "Vt, Vg (m/s)"),
+                         (("wind_north_mps", "wind_east_mps", "wind_up_mps"), "wind (m/s)"),
+                         (("alpha_deg", "beta_deg"), "alpha, beta (deg)"),
                          (("theta_cmd_deg", "theta_deg"), "theta (deg)"), (("phi_cmd_deg", "phi_deg"), "phi (deg)"),
-                         (("psi_cmd_deg", "psi_deg"), "psi (deg)"), (("q_dps", "p_dps", "r_dps"), "rates (deg/s)")])
+                         (("psi_cmd_deg", "psi_deg", "track_deg"), "psi, track (deg)"),
+                         (("q_dps", "p_dps", "r_dps"), "rates (deg/s)")])
     paths.append(_save(fig, run_dir, "states.png"))
     paths.append(controls_figure(log, run_dir))
     return paths

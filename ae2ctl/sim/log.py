@@ -7,6 +7,7 @@ the run fails, so that a failed run keeps its log).
 from __future__ import annotations
 
 from array import array
+from math import atan2, hypot
 from pathlib import Path
 from typing import Sequence
 
@@ -38,6 +39,11 @@ STATE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("aileron_deg", "aileron position, deg"),
     ("rudder_deg", "rudder position, deg"),
     ("h_dot_mps", "climb rate over the ground (negative: sinking), m/s"),
+    ("wind_north_mps", "total wind at the airplane (mean, shear, downburst, gusts, turbulence), towards north, m/s"),
+    ("wind_east_mps", "total wind at the airplane, towards east, m/s"),
+    ("wind_up_mps", "total wind at the airplane, upwards, m/s"),
+    ("Vg_mps", "ground speed (horizontal), m/s"),
+    ("track_deg", "ground track relative to the runway axis, deg"),
 )
 
 CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
@@ -66,7 +72,8 @@ GUIDANCE_COLUMNS: tuple[tuple[str, str], ...] = (
 def state_row(s: State, throttle: float) -> tuple[float, ...]:
     """The STATE_COLUMNS values of one state, SI (the log converts ``_deg``/``_dps`` columns when read)."""
     return (s.t, s.x, s.y, s.h, s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.phi, s.theta, s.psi, s.u, s.v, s.w,
-            throttle, s.thrust_N, s.elevator, s.aileron, s.rudder, s.h_dot)
+            throttle, s.thrust_N, s.elevator, s.aileron, s.rudder, s.h_dot, s.wind_north, s.wind_east, -s.wind_down,
+            hypot(s.x_dot, s.y_dot), atan2(s.y_dot, s.x_dot))
 
 
 def _scale(column: str) -> float:
