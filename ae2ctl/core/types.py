@@ -18,7 +18,7 @@ class State:
     ``u, v, w`` are body velocities over the ground; ``u_air, v_air, w_air`` the body velocities
     relative to the air, as ``Vt, alpha, beta`` are; ``x_dot, y_dot, h_dot`` the velocity over the
     ground in the runway frame; ``wind_north, wind_east, wind_down`` the total wind at the airplane
-    (mean, gusts, turbulence), NED, true north.
+    (mean, gusts, turbulence), NED, true north, and ``wind_x, wind_y`` that wind in the runway frame.
     """
 
     t: float = 0.0
@@ -51,6 +51,8 @@ class State:
     wind_north: float = 0.0
     wind_east: float = 0.0
     wind_down: float = 0.0
+    wind_x: float = 0.0  # the same wind in the runway frame: along the runway (a tailwind is positive)
+    wind_y: float = 0.0  # and to its right
 
 
 @dataclass(frozen=True)

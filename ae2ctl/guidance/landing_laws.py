@@ -23,12 +23,14 @@ into p* and closed a ~1 Hz roll oscillation that grew by 40 % every half second.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..airframe.model import Aero, AircraftModel
-from ..control.filters import DirtyDerivative
+from ..control.filters import DirtyDerivative, FirstOrderLag
 from ..core.types import Setpoint, State
-from .path import LandingPath
+from ..core.errors import UserError
+from ..environment.wind import shear_speed_mps
+from .path import LandingPath, solve_flare
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,8 @@ class LandingGains:
     flare_pitch_max_deg: float = 8.0
     command_derivative_tau_s: float = 0.5  # see the module docstring
     speed_ramp_m: float = 300.0  # the speed falls from approach to touchdown speed over this distance
+    wind_filter_tau_s: float = 2.0  # low-pass of the along-runway wind the flare is re-solved with (turbulence out)
+    flare_replan_period_s: float = 0.25  # how often the flare is solved again before it begins
 
 
 def _clip(value: float, limit: float) -> float:
@@ -56,8 +60,17 @@ class LandingGuidance:
 
     def __init__(self, path: LandingPath, model: AircraftModel, u_approach_mps: float, u_touchdown_mps: float,
                  dt_s: float, gains: LandingGains = LandingGains(), gravity_mps2: float = 9.81,
-                 wheel_height_m: float = 0.0) -> None:
+                 wheel_height_m: float = 0.0, touchdown_airspeed_mps: float | None = None) -> None:
         self.path, self.model, self.gains, self.g = path, model, gains, gravity_mps2
+        # the flare of the plan takes the touchdown ground speed equal to the airspeed (4.8); it is solved
+        # again with the ground speed the wind the airplane sees gives, until the flare begins
+        self.touchdown_airspeed_mps = touchdown_airspeed_mps
+        self.flare_ground_speed_mps = touchdown_airspeed_mps
+        self.flare_problem: str | None = None
+        self._wind_x = FirstOrderLag(gains.wind_filter_tau_s, dt_s)
+        self._wind_x_started = False
+        self._replan_every = max(1, int(round(gains.flare_replan_period_s / dt_s)))
+        self._steps = 0
         self.u_approach, self.u_touchdown = u_approach_mps, u_touchdown_mps
         # the path is the wheels' (h* = 0 at the touchdown point); the CG flies this much higher
         self.wheel_height_m = wheel_height_m
@@ -71,6 +84,35 @@ class LandingGuidance:
         self._ramp_end = max(path.flare.xf, path.xg)
         self._ramp_start = max(path.xg, self._ramp_end - gains.speed_ramp_m)
         self.rolling_out = False
+
+    def _replan_flare(self, s: State) -> None:
+        """Solve the flare (4.5-4.8) again for the touchdown ground speed the seen wind gives.
+
+        The along-runway wind (low-passed) is carried down to the wheels' height at touchdown with the
+        logarithmic profile of MIL-F-8785C (the shear is what the wind does near the ground), and the
+        touchdown ground speed is the touchdown airspeed plus it. Calm air leaves the plan as it is.
+        """
+        if not self._wind_x_started:
+            self._wind_x.value, self._wind_x_started = s.wind_x, True
+        wind_x = self._wind_x(s.wind_x)
+        self._steps += 1
+        if self._steps % self._replan_every:
+            return
+        at_touchdown = wind_x * shear_speed_mps(1.0, self.wheel_height_m) / shear_speed_mps(1.0, s.h)
+        ground_speed = self.touchdown_airspeed_mps + at_touchdown
+        if ground_speed == self.flare_ground_speed_mps:
+            return
+        p = self.path
+        try:
+            flare = solve_flare(p.gamma, p.x_aim, p.x_td, p.sink_mps, ground_speed)
+        except UserError as exc:
+            self.flare_problem = f"no flare for a touchdown ground speed of {ground_speed:.1f} m/s ({exc})"
+            return
+        self.flare_problem = None
+        self.flare_ground_speed_mps = ground_speed
+        self.path = replace(p, flare=flare)
+        self._ramp_end = max(flare.xf, p.xg)
+        self._ramp_start = max(p.xg, self._ramp_end - self.gains.speed_ramp_m)
 
     def touchdown(self, state: State) -> None:
         """Switch to the rollout: throttle idle, wings level, straight down the runway."""
@@ -95,6 +137,9 @@ class LandingGuidance:
             sp.h_cmd, sp.y_cmd = self.wheel_height_m, 0.0
             return sp
         x, x_dot = s.x, s.x_dot
+        if self.touchdown_airspeed_mps is not None and x < path.flare.xf:
+            self._replan_flare(s)
+            path = self.path
         sphi, cphi, stheta, ctheta = math.sin(s.phi), math.cos(s.phi), math.sin(s.theta), math.cos(s.theta)
         u, v, w = s.u, s.v, s.w
 

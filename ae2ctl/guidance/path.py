@@ -81,6 +81,7 @@ class LandingPath:
     flare: Flare
     xg: float
     hg: float
+    sink_mps: float = math.nan  # the touchdown sink rate the flare was solved for
 
     def phase(self, x: float) -> str:
         """'approach', 'glideslope' or 'flare' at forward position x."""
@@ -138,4 +139,4 @@ def plan_landing(x0: float, y0: float, h0: float, gamma_deg: float, x_aim: float
                    f"beyond the farthest start {x0_min_m:g} m)")
         raise UserError(f"--x0-m {x0:g} with --h0-m {h0:g}: the glideslope entry x = {xg:.0f} m leaves "
                         f"{xg - x0:.0f} m of approach, expected more than {MIN_APPROACH_LENGTH_M:g} m: {fix}")
-    return LandingPath(x0, y0, h0, gamma, x_aim, x_td, flare, xg, h0)
+    return LandingPath(x0, y0, h0, gamma, x_aim, x_td, flare, xg, h0, sink_mps)

@@ -10,7 +10,7 @@ from ..airframe.model import AircraftModel, load_model
 from ..analysis.trim import Trim, trim_airspeed_for_alpha, trim_jsbsim
 from ..control.ndi import NdiController, NdiGains
 from ..core.errors import UserError
-from ..core.types import InitialState
+from ..core.types import InitialState, State
 from ..core.units import R2D
 from ..environment.wind import WindField
 from ..estimation.truth import FullStatePassThrough
@@ -149,7 +149,7 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
     start = fdm.initialize(initial, inputs_from_trim(trim, model), wind.mean_wind_ned(initial.x, initial.y, initial.h))
     alpha_td = math.radians(scenario.touchdown_pitch_deg)
     guidance = LandingGuidance(path, model, start.u_air, V_td * math.cos(alpha_td), fdm.dt_s, guidance_gains,
-                               trim.gravity_mps2, model.wheel_height_m(alpha_td))
+                               trim.gravity_mps2, model.wheel_height_m(alpha_td), touchdown_airspeed_mps=V_td)
     controller = NdiController(model, fdm.dt_s, ndi_gains, gravity_mps2=trim.gravity_mps2)
     controller.reset(start, trim.throttle)
     return LandingLoop(guidance, controller, duration_limit_s(scenario, path, V_td, guidance_gains,
@@ -162,7 +162,9 @@ def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, mod
     """``figures``: None for none, else (the figure worker or None to draw here,)."""
     loop = landing_loop(scenario, fdm, model, trim, path, V_td, guidance_gains, ndi_gains)
     result = loop.fly(fdm, model, scenario.rollout_s)
-    summary = landing_summary(scenario, path, V_td, result, criteria, trim, loop.limit_s)
+    path = loop.guidance.path  # the path flown: its flare solved again for the ground speed the wind gave
+    summary = landing_summary(scenario, path, V_td, result, criteria, trim, loop.limit_s,
+                              loop.guidance.flare_ground_speed_mps)
     if run_dir is not None:
         if figures is not None:
             write_run(run_dir, result.log, summary, ("landing_figures", (result.log, path)), worker=figures[0])
@@ -172,12 +174,13 @@ def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, mod
 
 
 def landing_summary(scenario: Scenario, path: LandingPath, V_td: float, result: RunResult,
-                    criteria: LandingCriteria, trim: Trim, limit_s: float) -> dict:
+                    criteria: LandingCriteria, trim: Trim, limit_s: float,
+                    flare_ground_speed_mps: float | None = None) -> dict:
     """summary.json of a landing: the touchdown state, the targets, success and its reasons."""
     reasons = list(result.failure_reasons)
     td = result.touchdown
     keys = ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_phi_deg",
-            "touchdown_Vt_mps", "touchdown_psi_deg")
+            "touchdown_Vt_mps", "touchdown_psi_deg", "touchdown_drift_mps", "touchdown_crab_deg")
     touchdown = dict.fromkeys(keys, float("nan"))
     if td is None:
         if not reasons:
@@ -186,7 +189,8 @@ def landing_summary(scenario: Scenario, path: LandingPath, V_td: float, result: 
         s = td.state
         touchdown = {"touchdown_x_m": s.x, "touchdown_y_m": s.y, "touchdown_sink_mps": -s.h_dot,
                      "touchdown_theta_deg": s.theta * R2D, "touchdown_phi_deg": s.phi * R2D,
-                     "touchdown_Vt_mps": s.Vt, "touchdown_psi_deg": s.psi * R2D}
+                     "touchdown_Vt_mps": s.Vt, "touchdown_psi_deg": s.psi * R2D,
+                     "touchdown_drift_mps": s.v, "touchdown_crab_deg": crab_deg(s)}
         reasons = criteria.failures(s, scenario.touchdown_x_m, td.struck) + reasons
     return {"kind": "landing", **touchdown, "target_x_m": scenario.touchdown_x_m,
             "target_sink_mps": scenario.touchdown_sink_mps, "success": not reasons, "failure_reasons": reasons,
@@ -195,9 +199,19 @@ def landing_summary(scenario: Scenario, path: LandingPath, V_td: float, result: 
             "scenario": asdict(scenario), "criteria": asdict(criteria),
             "path": {"glideslope_entry_x_m": path.xg, "glideslope_entry_h_m": path.hg, "flare_x_m": path.flare.xf,
                      "flare_h_m": path.flare.hf, "flare_hc_m": path.flare.hc, "flare_kx_per_m": path.flare.kx,
-                     "aim_point_x_m": path.x_aim, "touchdown_speed_mps": V_td},
+                     "aim_point_x_m": path.x_aim, "touchdown_speed_mps": V_td,
+                     "flare_ground_speed_mps": V_td if flare_ground_speed_mps is None else flare_ground_speed_mps},
             "trim": trim.as_json(),
             "touchdown_state": state_json(td.state) if td else None}
+
+
+def crab_deg(s: State) -> float:
+    """Heading minus ground track, deg, wrapped to +-180 (positive: the nose right of the track)."""
+    return (math.degrees(s.psi - math.atan2(s.y_dot, s.x_dot)) + 180.0) % 360.0 - 180.0
+
+
+def _windy(wind: dict) -> bool:
+    return bool(wind["speed_mps"] or wind["turbulence"] != "none" or wind["gusts"] or wind["downburst"])
 
 
 def report(summary: dict) -> str:
@@ -206,7 +220,8 @@ def report(summary: dict) -> str:
     ok = "SUCCESS" if s["success"] else "FAILED"
     sc, p = s["scenario"], s["path"]
     lines = [
-        f"AE-2 landing: {ok}",
+        f"AE-2 landing: {ok}" + (f"  (wind {sc['wind']['speed_mps']:g} m/s from {sc['wind']['from_deg']:g} deg, "
+                                  f"turbulence {sc['wind']['turbulence']})" if _windy(sc['wind']) else ""),
         f"  start       x0 {sc['x0_m']:.0f} m, y0 {sc['y0_m']:.0f} m, h0 {sc['h0_m']:.0f} m, "
         f"psi0 {sc['psi0_deg']:.0f} deg, {sc['airspeed_mps']:.1f} m/s",
         f"  path        glideslope {sc['glideslope_deg']:g} deg from x = {p['glideslope_entry_x_m']:.0f} m; flare "
@@ -218,7 +233,8 @@ def report(summary: dict) -> str:
         f"    sink      {s['touchdown_sink_mps']:8.3f} m/s  (target {s['target_sink_mps']:g} m/s)",
         f"    pitch     {s['touchdown_theta_deg']:8.2f} deg",
         f"    bank      {s['touchdown_phi_deg']:8.2f} deg",
-        f"    heading   {s['touchdown_psi_deg']:8.2f} deg",
+        f"    heading   {s['touchdown_psi_deg']:8.2f} deg  (crab {s['touchdown_crab_deg']:+.2f} deg from the track)",
+        f"    drift     {s['touchdown_drift_mps']:8.2f} m/s  (sideways, body y)",
         f"    airspeed  {s['touchdown_Vt_mps']:8.2f} m/s",
     ]
     if s["failure_reasons"]:

@@ -184,6 +184,7 @@ class LandingCriteria:
     max_sink_mps: float = 0.5
     pitch_range_deg: tuple[float, float] = (0.0, 8.0)
     max_abs_bank_deg: float = 5.0
+    max_drift_mps: float = 1.5  # ground velocity along the body's y axis at touchdown: what loads the gear sideways
 
     def failures(self, td: State, target_x_m: float, struck: tuple[str, ...]) -> list[str]:
         """Why a touchdown misses the criteria (empty when it meets them)."""
@@ -200,6 +201,8 @@ class LandingCriteria:
             out.append(f"pitch {td.theta * R2D:.1f} deg outside {lo:g}..{hi:g} deg")
         if abs(td.phi * R2D) > self.max_abs_bank_deg:
             out.append(f"bank {td.phi * R2D:+.1f} deg (limit {self.max_abs_bank_deg:g} deg)")
+        if abs(td.v) > self.max_drift_mps:
+            out.append(f"sideways drift {td.v:+.2f} m/s at touchdown (limit {self.max_drift_mps:g} m/s)")
         if struck:
             out.append(f"structure contact at touchdown: {', '.join(struck)}")
         return out

@@ -222,7 +222,9 @@ class Fdm:
         v_north, v_east = v_north * FT_TO_M, v_east * FT_TO_M
         s.x_dot, s.y_dot = v_north * ch + v_east * sh, -v_north * sh + v_east * ch
         s.u_air, s.v_air, s.w_air = u_air * FT_TO_M, v_air * FT_TO_M, w_air * FT_TO_M
-        s.wind_north, s.wind_east, s.wind_down = wind_n * FT_TO_M, wind_e * FT_TO_M, wind_d * FT_TO_M
+        wind_n, wind_e = wind_n * FT_TO_M, wind_e * FT_TO_M
+        s.wind_north, s.wind_east, s.wind_down = wind_n, wind_e, wind_d * FT_TO_M
+        s.wind_x, s.wind_y = wind_n * ch + wind_e * sh, -wind_n * sh + wind_e * ch
         return s
 
     def contacts(self) -> Contacts:
