@@ -49,6 +49,8 @@ class LandingGains:
     speed_ramp_m: float = 300.0  # the speed falls from approach to touchdown speed over this distance
     wind_filter_tau_s: float = 2.0  # low-pass of the along-runway wind the flare is re-solved with (turbulence out)
     flare_replan_period_s: float = 0.25  # how often the flare is solved again before it begins
+    decrab_time_s: float = 0.8  # the crab is taken out this long before the planned touchdown (0: land crabbed)
+    decrab_max_bank_deg: float = 4.0  # bank allowed into the wind while decrabbed (touchdown criterion: 5 deg)
 
 
 def _clip(value: float, limit: float) -> float:
@@ -78,6 +80,7 @@ class LandingGuidance:
         self._d_phi, self._d_theta, self._d_psi = (DirtyDerivative(tau, dt_s) for _ in range(3))
         self._sp = Setpoint()
         self._sin_bank = math.sin(math.radians(gains.max_bank_deg))
+        self._sin_decrab_bank = math.sin(math.radians(gains.decrab_max_bank_deg))
         self._pitch = (math.radians(gains.pitch_min_deg), math.radians(gains.pitch_max_deg))
         self._flare_pitch = (math.radians(gains.flare_pitch_min_deg), math.radians(gains.flare_pitch_max_deg))
         # the speed ramp ends where the flare begins (or at the glideslope entry, if that is later)
@@ -113,6 +116,33 @@ class LandingGuidance:
         self.path = replace(p, flare=flare)
         self._ramp_end = max(flare.xf, p.xg)
         self._ramp_start = max(p.xg, self._ramp_end - self.gains.speed_ramp_m)
+
+    def _decrab_x(self) -> float:
+        """Where the decrab begins: ``decrab_time_s`` before the touchdown point at the flare's ground speed."""
+        speed = self.flare_ground_speed_mps or self.u_touchdown
+        return self.path.x_td - self.gains.decrab_time_s * speed if self.gains.decrab_time_s > 0 else math.inf
+
+    def _decrab(self, s: State, aero: Aero | None, sp: Setpoint, psi_track: float, theta: float, h_cmd: float,
+                y_cmd: float, x_dot: float, ctheta: float) -> Setpoint:
+        """Take out the crab before touchdown: the nose along the ground track, a wing low into the wind.
+
+        Heading: the desired track (the cross-track law's direction, without the crab). Bank: (4.19)
+        with the velocities over the ground, so that the side velocity the wheels feel (v over the
+        ground, body y) is driven to zero rather than the sideslip: the airplane slips into the wind,
+        the rudder holding the sideslip and the bank its side force, within ``decrab_max_bank_deg``.
+        """
+        if aero is None:
+            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
+        arg = (-self.gains.k_v * s.v + s.r * s.u - s.p * s.w - aero.Y0 / self.model.inertia.mass_kg) / \
+            (self.g * ctheta)
+        phi = math.asin(_clip(arg, self._sin_decrab_bank))
+        u_cmd, du_dx = self._speed(s.x)
+        sp.phi, sp.theta, sp.psi = phi, theta, psi_track
+        sp.phi_dot, sp.theta_dot = self._d_phi(phi), self._d_theta(theta)
+        sp.psi_dot = self._d_psi(psi_track)
+        sp.u, sp.u_dot = u_cmd, du_dx * x_dot
+        sp.h_cmd, sp.y_cmd, sp.phase, sp.throttle_idle = h_cmd, y_cmd, "decrab", False
+        return sp
 
     def touchdown(self, state: State) -> None:
         """Switch to the rollout: throttle idle, wings level, straight down the runway."""
@@ -159,6 +189,9 @@ class LandingGuidance:
         phase = path.phase(x)
         lo, hi = self._flare_pitch if phase == "flare" else self._pitch
         theta = lo if theta < lo else hi if theta > hi else theta
+        if phase == "flare" and x >= self._decrab_x():
+            return self._decrab(s, aero, sp, psi_track=math.atan2(dy_dx * x_dot - gains.k_y * (s.y - y_cmd), x_dot),
+                                theta=theta, h_cmd=h_cmd, y_cmd=y_cmd, x_dot=x_dot, ctheta=ctheta)
 
         # bank for a coordinated turn (4.17-4.19), with the velocities relative to the air: zero sideslip,
         # so that in a crosswind the airplane crabs while the cross-track law above steers its ground track
