@@ -146,8 +146,11 @@ def test_a_sink_rate_that_needs_a_flare_above_the_start_names_the_sink_rate(caps
 
 def test_a_start_too_high_suggests_only_starts_within_range(capsys, tmp_path):
     line = _error(capsys, "land", "--h0-m", "2000", "--out", str(tmp_path / "o"))
-    assert "start below h0 = 116 m" in line and "beyond the farthest start -20000 m" in line
+    assert "too high to descend at 4.68 deg" in line and "beyond the farthest start -20000 m" in line
     assert "start at x0 <" not in line
+    highest = float(line.split("start below h0 = ")[1].split(" m")[0])
+    run = run_landing(Scenario(h0_m=highest), None, figures=False)  # the suggested start flies
+    assert run.summary["success"], run.summary["failure_reasons"]
 
 
 def test_negative_numbers_in_scientific_notation_are_values():

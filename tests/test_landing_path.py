@@ -39,7 +39,13 @@ def test_path_phases_and_approach_line():
     assert path.phase(-1999.0) == "approach" and path.phase(-500.0) == "glideslope" and path.phase(50.0) == "flare"
     assert path.cross_track(-2000.0)[0] == pytest.approx(150.0)
     assert path.cross_track(path.xg)[0] == pytest.approx(0.0, abs=1e-9)
-    assert path.height(path.xg)[0] == pytest.approx(100.0)  # the level approach meets the glideslope
+    (xc, delta, a), = path.corners()  # the level approach meets the glideslope at xg, the corner rounded over +-a
+    assert xc == path.xg and a == 75.0 and delta == pytest.approx(-math.tan(math.radians(4.0)))
+    assert path.height(path.xg)[0] == pytest.approx(100.0 + delta * a / 4.0)  # a parabola below the corner
+    assert path.height(path.xg - a) == (100.0, 0.0)  # the straight segments are untouched outside it
+    assert path.height(path.xg + a)[0] == pytest.approx((60.0 - path.xg - a) * math.tan(math.radians(4.0)))
+    slopes = np.array([path.height(x)[1] for x in np.linspace(path.xg - 2 * a, path.xg + 2 * a, 20001)])
+    assert np.abs(np.diff(slopes)).max() < 1e-5  # no step in the slope, so none in the pitch command
     xs = np.linspace(-2000, 100, 5000)
     heights = np.array([path.height(x)[0] for x in xs])
     assert (np.diff(heights) <= 1e-12).all()  # never climbs
@@ -51,7 +57,7 @@ def test_path_phases_and_approach_line():
     (dict(sink=1.2), "--touchdown-sink-mps"),  # the 4 deg glideslope sinks at 16 tan 4 = 1.12 m/s
     (dict(sink=0.0), "--touchdown-sink-mps"),
     (dict(x_td=40.0), "--touchdown-x-m"),      # short of the ground intercept at 60 m
-    (dict(x0=-1600.0, h0=100.0), "--x0-m"),    # the glideslope entry at -1370 m is only 230 m ahead
+    (dict(x0=-600.0, h0=100.0), "too high to descend"),  # no room to descend at 5 deg, level off, meet it
     (dict(h0=2.0), "--h0-m"),                  # below the flare
 ])
 def test_geometry_errors_name_the_parameter(kwargs, words):
@@ -82,3 +88,19 @@ def test_guidance_keeps_inverse_sine_arguments_in_range(model):
         assert abs(sp.psi) <= math.pi / 2 + 0.06  # asin in [-90, 90] deg less the small by/ay angle
         assert math.radians(-10.0) - 1e-12 <= sp.theta <= math.radians(15.0) + 1e-12
         assert abs(sp.phi) <= math.radians(30.0) + 1e-12
+
+
+def test_a_start_above_the_glideslope_descends_levels_off_and_meets_it():
+    """x0 -1600 m, h0 100 m: level at h0 the glideslope would be met 230 m ahead; the plan descends instead."""
+    path = plan_landing(-1600.0, 0.0, 100.0, 4.0, 60.0, 100.0, 0.3, 16.0)
+    tan_g, tan_d = math.tan(math.radians(4.0)), math.tan(math.radians(5.0))
+    assert path.xg - path.x0 > 400.0  # the alignment margin of section 4.1.1
+    assert path.xg - path.xd == pytest.approx(300.0, abs=1e-6)  # level flight to slow down in
+    assert path.hg == pytest.approx((path.x_aim - path.xg) * tan_g, rel=1e-12)  # on the glideslope
+    a = 75.0
+    assert path.height(path.x0 + a)[1] == pytest.approx(-tan_d)  # descending at 5 deg past the rounded start
+    assert path.height(path.xd + a) == pytest.approx((path.hg, 0.0))  # level
+    assert path.height(path.xg + a)[1] == pytest.approx(-tan_g)  # on the glideslope
+    slopes = np.array([path.height(x)[1] for x in np.linspace(path.x0, path.xg + 2 * a, 40001)])
+    assert np.abs(np.diff(slopes)).max() < 1e-4  # every corner rounded
+    assert path.xg < path.flare.xf - 50.0

@@ -103,6 +103,21 @@ def trim_model(model: AircraftModel, airspeed_mps: float, altitude_m: float = 10
     return Trim(V, altitude_m, rho, g, alpha, alpha + gamma_rad, throttle, de, gamma=gamma_rad)
 
 
+def level_throttle(model: AircraftModel, airspeed_mps: float, density_kgpm3: float = SEA_LEVEL_DENSITY,
+                   gravity_mps2: float = STANDARD_GRAVITY, gamma_rad: float = 0.0) -> float:
+    """Throttle of the model's steady wings-level flight at ``airspeed_mps`` and flight-path angle ``gamma_rad``.
+
+    A Newton solve of :func:`trim_model`'s balance (no scipy import: a landing plans with it); it may
+    be outside 0..1 (a descent steeper than idle allows is negative): the caller judges.
+    """
+    V, rho, g = airspeed_mps, density_kgpm3, gravity_mps2
+    x, converged = _newton(lambda x: _residual(model, V, rho, g, gamma_rad, *x),
+                           np.array([math.radians(4.0), math.radians(-3.0), 0.4]), tol=1e-12)
+    if not converged:
+        raise NoTrimError(f"no steady flight at {V:g} m/s, flight-path angle {math.degrees(gamma_rad):g} deg")
+    return float(x[2])
+
+
 def trim_airspeed_for_alpha(model: AircraftModel, alpha_rad: float, density_kgpm3: float = SEA_LEVEL_DENSITY,
                             gravity_mps2: float = STANDARD_GRAVITY) -> float:
     """Level-flight trim airspeed at which the airplane flies at angle of attack ``alpha_rad``.

@@ -46,7 +46,7 @@ class LandingGains:
     flare_pitch_min_deg: float = 2.0  # thesis section 4.2.2: 2 <= theta* <= 8 deg near the ground
     flare_pitch_max_deg: float = 8.0
     command_derivative_tau_s: float = 0.5  # see the module docstring
-    speed_ramp_m: float = 300.0  # the speed falls from approach to touchdown speed over this distance
+    speed_ramp_m: float = 300.0  # the speed falls from approach to touchdown speed over this distance before the glideslope
     wind_filter_tau_s: float = 2.0  # low-pass of the along-runway wind the flare is re-solved with (turbulence out)
     flare_replan_period_s: float = 0.25  # how often the flare is solved again before it begins
     decrab_time_s: float = 0.8  # the crab is taken out this long before the planned touchdown (0: land crabbed)
@@ -83,9 +83,10 @@ class LandingGuidance:
         self._sin_decrab_bank = math.sin(math.radians(gains.decrab_max_bank_deg))
         self._pitch = (math.radians(gains.pitch_min_deg), math.radians(gains.pitch_max_deg))
         self._flare_pitch = (math.radians(gains.flare_pitch_min_deg), math.radians(gains.flare_pitch_max_deg))
-        # the speed ramp ends where the flare begins (or at the glideslope entry, if that is later)
-        self._ramp_end = max(path.flare.xf, path.xg)
-        self._ramp_start = max(path.xg, self._ramp_end - gains.speed_ramp_m)
+        # the speed falls to the touchdown speed on the approach, before the glideslope: on it the throttle is
+        # near idle already (the glideslope's weight component nearly balances the drag) and cannot slow it
+        self._ramp_end = path.xg
+        self._ramp_start = max(path.xd if path.xd == path.xd else path.x0, path.xg - gains.speed_ramp_m)
         self.rolling_out = False
 
     def _replan_flare(self, s: State) -> None:
@@ -114,8 +115,6 @@ class LandingGuidance:
         self.flare_problem = None
         self.flare_ground_speed_mps = ground_speed
         self.path = replace(p, flare=flare)
-        self._ramp_end = max(flare.xf, p.xg)
-        self._ramp_start = max(p.xg, self._ramp_end - self.gains.speed_ramp_m)
 
     def _decrab_x(self) -> float:
         """Where the decrab begins: ``decrab_time_s`` before the touchdown point at the flare's ground speed."""

@@ -4,7 +4,11 @@ Heights and cross-track positions are scheduled against the forward distance x (
 frame, x along the runway from the threshold, h up), never against time.
 
 - Approach (4.1): a straight line in x-y from the start (x0, y0) to the glideslope entry
-  (xg, 0); height flown level at h0 (the glideslope is intercepted from below).
+  (xg, 0). Below the glideslope it is flown level at h0 and meets the glideslope from below.
+  From above ("the UAV may also require to lose height during approach to reach the
+  glideslope height"), it descends at ``descent_deg`` to the entry height hg and flies level
+  for ``level_before_glideslope_m`` (where the speed falls to the touchdown speed) before the
+  entry; the entry is the nearest one that leaves the 400 m alignment margin.
 - Glideslope (4.2-4.3): ``h = (x_aim - x) tan(gamma)``, gamma > 0 descending towards the
   runway; ``x_aim`` is its ground intercept (the thesis's fictitious point x_g0).
 - Flare (4.4): ``h = hc + (hf - hc) exp(-kx (x - xf))`` for x >= xf, with hf, xf, hc, kx
@@ -26,6 +30,10 @@ from dataclasses import dataclass
 from ..core.errors import UserError
 
 MIN_APPROACH_LENGTH_M = 400.0  # thesis section 4.1.1: x_g - x_0 > 400 m to turn and align
+APPROACH_DESCENT_DEG = 5.0  # steepest planned approach descent: idle thrust holds ~5.4 deg at 20 m/s (drag/weight)
+LEVEL_BEFORE_GLIDESLOPE_M = 300.0  # level flight before a glideslope entered from above: room to slow down
+MIN_GLIDESLOPE_M = 50.0  # at least this much glideslope before the flare
+FILLET_HALF_LENGTH_M = 75.0  # the approach's corners are rounded over +- this distance (parabolas)
 GLIDESLOPE_RANGE_DEG = (3.0, 5.0)  # thesis section 4.1.2
 
 
@@ -82,6 +90,7 @@ class LandingPath:
     xg: float
     hg: float
     sink_mps: float = math.nan  # the touchdown sink rate the flare was solved for
+    xd: float = math.nan  # end of the approach's descent (from above); x0 when the approach is level
 
     def phase(self, x: float) -> str:
         """'approach', 'glideslope' or 'flare' at forward position x."""
@@ -89,15 +98,48 @@ class LandingPath:
             return "approach"
         return "glideslope" if x < self.flare.xf else "flare"
 
-    def height(self, x: float) -> tuple[float, float]:
-        """Planned height h*(x) (m) and its slope dh*/dx."""
+    def _polyline(self, x: float) -> tuple[float, float]:
+        """The approach and glideslope as straight segments (the corners' fillets not yet applied)."""
         if x < self.xg:
-            return self.h0 + (self.hg - self.h0) * (x - self.x0) / (self.xg - self.x0), \
-                (self.hg - self.h0) / (self.xg - self.x0)
-        f = self.flare
+            if x < self.xd and self.xd > self.x0:  # descending to the entry height
+                slope = (self.hg - self.h0) / (self.xd - self.x0)
+                return self.h0 + slope * (x - self.x0), slope
+            return self.hg, 0.0
         tan_g = math.tan(self.gamma)
+        return (self.x_aim - x) * tan_g, -tan_g  # (4.3)
+
+    def corners(self) -> tuple[tuple[float, float, float], ...]:
+        """(x, slope change, half-length a) of each corner of the approach, rounded by a parabola over x +- a.
+
+        The glideslope entry (level to -tan gamma) and, from above, the start of the descent and its
+        end: a pitch command that steps at a corner overshoots the speed and pins the throttle at idle.
+        """
+        if "_corners" in self.__dict__:
+            return self.__dict__["_corners"]
+        tan_g = math.tan(self.gamma)
+        out = []
+        room = self.flare.xf - self.xg
+        if self.xd > self.x0:  # from above
+            tan_d = (self.h0 - self.hg) / (self.xd - self.x0)
+            a_d = min(FILLET_HALF_LENGTH_M, (self.xd - self.x0) / 2.0, (self.xg - self.xd) / 2.0)
+            out += [(self.x0, -tan_d, a_d), (self.xd, tan_d, a_d)]
+            room = min(room, (self.xg - self.xd) / 2.0 + (self.xg - self.xd) / 2.0 - a_d)
+        out.append((self.xg, -tan_g, max(0.0, min(FILLET_HALF_LENGTH_M, room / 2.0))))
+        object.__setattr__(self, "_corners", tuple(out))
+        return self.__dict__["_corners"]
+
+    def height(self, x: float) -> tuple[float, float]:
+        """Planned height h*(x) (m) and its slope dh*/dx: approach, glideslope (4.3) with rounded corners, flare (4.4)."""
+        f = self.flare
         if x < f.xf:
-            return (self.x_aim - x) * tan_g, -tan_g  # (4.3)
+            h, slope = self._polyline(x)
+            for xc, delta, a in self.corners():  # h += delta (|x - xc| - a)^2 / (4a) within a of the corner
+                d = x - xc
+                if -a < d < a:
+                    e = (d + a) if d < 0.0 else (d - a)
+                    h += delta * e * e / (4.0 * a)
+                    slope += delta * e / (2.0 * a)
+            return h, slope
         decay = math.exp(-f.kx * (x - f.xf))
         return f.hc + (f.hf - f.hc) * decay, -f.kx * (f.hf - f.hc) * decay  # (4.4)
 
@@ -110,10 +152,12 @@ class LandingPath:
 
 
 def plan_landing(x0: float, y0: float, h0: float, gamma_deg: float, x_aim: float, x_td: float, sink_mps: float,
-                 speed_td_mps: float, x0_min_m: float = -math.inf) -> LandingPath:
+                 speed_td_mps: float, x0_min_m: float = -math.inf, descent_deg: float = APPROACH_DESCENT_DEG,
+                 level_before_glideslope_m: float = LEVEL_BEFORE_GLIDESLOPE_M) -> LandingPath:
     """Plan the path from a start point; every geometry error is a UserError naming its parameter.
 
     ``x0_min_m``: the farthest start the caller accepts, so that a suggested fix stays within it.
+    A start too high to meet the glideslope from below 400 m ahead descends to it (module docstring).
     """
     lo, hi = GLIDESLOPE_RANGE_DEG
     if not lo <= gamma_deg <= hi:
@@ -129,14 +173,34 @@ def plan_landing(x0: float, y0: float, h0: float, gamma_deg: float, x_aim: float
                         f"{flare.hf:.1f} m, not below the start --h0-m {h0:g}: expected a sink rate below "
                         f"{highest_sink:.2f} m/s (or a higher start)")
     xg = x_aim - h0 / tan_g  # the level approach at h0 meets the glideslope here
-    if not xg - x0 > MIN_APPROACH_LENGTH_M:
-        latest = xg - MIN_APPROACH_LENGTH_M
-        highest = (x_aim - (x0 + MIN_APPROACH_LENGTH_M)) * tan_g
-        if latest > x0_min_m:
-            fix = f"start at x0 < {latest:.0f} m or below h0 = {highest:.0f} m"
+    if xg - x0 > MIN_APPROACH_LENGTH_M:
+        return LandingPath(x0, y0, h0, gamma, x_aim, x_td, flare, xg, h0, sink_mps, x0)
+    # from above: descend at descent_deg, fly level_before_glideslope_m, enter the glideslope at (xg, hg)
+    tan_d = math.tan(math.radians(descent_deg))
+    if not descent_deg > gamma_deg + 0.1:
+        raise UserError(f"--x0-m {x0:g} with --h0-m {h0:g}: the start is above the glideslope and the steepest "
+                        f"descent the throttle allows at this --airspeed-mps is {descent_deg:.2f} deg, not steeper "
+                        f"than the {gamma_deg:g} deg glideslope: start below h0 = "
+                        f"{(x_aim - (x0 + MIN_APPROACH_LENGTH_M)) * tan_g:.0f} m, or faster")
+    # the entry where descent + level + glideslope join: xg - x0 = (h0 - hg)/tan_d + level, hg = (x_aim - xg) tan_g
+    xg = (x0 + level_before_glideslope_m + (h0 - x_aim * tan_g) / tan_d) / (1.0 - tan_g / tan_d)
+    xg = max(xg, x0 + MIN_APPROACH_LENGTH_M + 1.0)
+    hg = (x_aim - xg) * tan_g
+    xd = x0 + (h0 - hg) / tan_d
+    latest_entry = flare.xf - MIN_GLIDESLOPE_M
+    if not xg < latest_entry:
+        r = tan_g / tan_d
+        # rounded with a margin (the plan is made again with JSBSim's air, a little thinner than 1.225)
+        farthest_x0 = math.floor(latest_entry * (1.0 - r) - level_before_glideslope_m
+                                 - (h0 - x_aim * tan_g) / tan_d) - 20.0
+        highest_h0 = math.floor((latest_entry * (1.0 - r) - level_before_glideslope_m - x0) * tan_d
+                                + x_aim * tan_g) - 2.0
+        if farthest_x0 > x0_min_m:
+            fix = f"start at x0 < {farthest_x0:.0f} m or below h0 = {highest_h0:.0f} m"
         else:
-            fix = (f"start below h0 = {highest:.0f} m (from this height x0 would have to be below {latest:.0f} m, "
-                   f"beyond the farthest start {x0_min_m:g} m)")
-        raise UserError(f"--x0-m {x0:g} with --h0-m {h0:g}: the glideslope entry x = {xg:.0f} m leaves "
-                        f"{xg - x0:.0f} m of approach, expected more than {MIN_APPROACH_LENGTH_M:g} m: {fix}")
-    return LandingPath(x0, y0, h0, gamma, x_aim, x_td, flare, xg, h0, sink_mps)
+            fix = (f"start below h0 = {highest_h0:.0f} m (from this height x0 would have to be below "
+                   f"{farthest_x0:.0f} m, beyond the farthest start {x0_min_m:g} m)")
+        raise UserError(f"--x0-m {x0:g} with --h0-m {h0:g}: too high to descend at {descent_deg:.2f} deg, fly "
+                        f"{level_before_glideslope_m:g} m level and meet the glideslope {MIN_GLIDESLOPE_M:g} m "
+                        f"before the flare (x = {flare.xf:.0f} m): {fix}")
+    return LandingPath(x0, y0, h0, gamma, x_aim, x_td, flare, xg, hg, sink_mps, xd)

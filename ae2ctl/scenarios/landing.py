@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ..airframe.model import AircraftModel, load_model
-from ..analysis.trim import Trim, trim_airspeed_for_alpha, trim_jsbsim
+from ..analysis.trim import Trim, level_throttle, trim_airspeed_for_alpha, trim_jsbsim
 from ..control.ndi import NdiController, NdiGains
 from ..core.errors import UserError
 from ..core.types import InitialState, State
@@ -15,7 +15,7 @@ from ..core.units import R2D
 from ..environment.wind import WindField
 from ..estimation.truth import FullStatePassThrough
 from ..guidance.landing_laws import LandingGains, LandingGuidance
-from ..guidance.path import LandingPath, plan_landing
+from ..guidance.path import APPROACH_DESCENT_DEG, LandingPath, plan_landing
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
 from ..sim.loop import RunResult, simulate
@@ -30,6 +30,7 @@ from .landing_scenario import (SCENARIO_RANGES, LandingCriteria, Scenario, load_
 # (LandingGains.flare_pitch_min_deg, thesis 4.2.2) for the height loop to push the nose down:
 # with 1.1 deg the default landing floats 12 m long, with 1.5 deg it lands within 4.5 m.
 FLARE_PITCH_MARGIN_DEG = 1.5
+DESCENT_IDLE_MARGIN = 0.05  # a planned descent keeps the throttle this far above idle, for the speed loop
 
 
 @dataclass
@@ -54,7 +55,8 @@ def prepare(scenario: Scenario, model: AircraftModel, rho: float, g: float,
     V_td = trim_airspeed_for_alpha(model, math.radians(scenario.touchdown_pitch_deg), rho, g)
     path = plan_landing(scenario.x0_m, scenario.y0_m, scenario.h0_m, scenario.glideslope_deg,
                         scenario.aim_point_x_m, scenario.touchdown_x_m, scenario.touchdown_sink_mps, V_td,
-                        x0_min_m=SCENARIO_RANGES["x0_m"][0])
+                        x0_min_m=SCENARIO_RANGES["x0_m"][0],
+                        descent_deg=approach_descent_deg(model, scenario.airspeed_mps, rho, g))
     floor = guidance_gains.flare_pitch_min_deg + FLARE_PITCH_MARGIN_DEG
 
     def touchdown_theta_deg(pitch_deg: float) -> float:  # the planned pitch at touchdown: alpha_td + gamma_td
@@ -72,6 +74,14 @@ def prepare(scenario: Scenario, model: AircraftModel, rho: float, g: float,
                         f"airplane floats): expected --touchdown-pitch-deg at least {lowest:g} deg "
                         f"or a lower sink rate")
     return path, V_td
+
+
+def approach_descent_deg(model: AircraftModel, airspeed_mps: float, rho: float, g: float) -> float:
+    """The steepest descent planned from above: 5 deg, or less where the throttle would fall below
+    ``DESCENT_IDLE_MARGIN`` above idle at the approach speed (the AE-2 has no spoilers: idle is its brake)."""
+    level = level_throttle(model, airspeed_mps, rho, g)
+    sin_d = (level - DESCENT_IDLE_MARGIN) * model.max_thrust_N / (model.inertia.mass_kg * g)
+    return min(APPROACH_DESCENT_DEG, math.degrees(math.asin(max(-1.0, min(1.0, sin_d)))))
 
 
 def duration_limit_s(scenario: Scenario, path: LandingPath, V_td: float,
