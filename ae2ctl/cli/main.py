@@ -137,8 +137,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("landing-table", help="fly the 12 table starts and print the touchdown table (Table 4.2)",
                        description="Lands from 12 starts spread over x0 -1500..-3000 m, y0 -300..300 m, psi0 "
-                                   "-90..90 deg, h0 60..150 m, 15-22 m/s; prints a Markdown table.")
+                                   "-90..90 deg, h0 60..150 m, 15-22 m/s; prints a Markdown table. The other "
+                                   "scenario values (targets, [wind], seed, [criteria]) come from --scenario and "
+                                   "the wind flags: the table of landings in a given wind.")
     _add_aircraft(p)
+    p.add_argument("--scenario", type=Path, default=None, metavar="FILE",
+                   help="TOML scenario for everything but the start (targets, [wind] with gusts and downburst, seed, "
+                        "[criteria])")
+    _add_wind_flags(p)
+    p.add_argument("--seed", type=_count("seed", 0, 2**31 - 1), default=None, help="turbulence seed (default 1)")
     p.add_argument("--out", type=_out_dir, default=None, metavar="DIR", help="also write each run and table.csv here")
 
     p = sub.add_parser("bench", help="raw JSBSim steps/s beside closed-loop steps/s, in one run",
@@ -218,10 +225,14 @@ def _cmd_land(args: argparse.Namespace) -> int:
 
 
 def _cmd_landing_table(args: argparse.Namespace) -> int:
-    from ..scenarios.landing import Scenario
+    from ..scenarios.landing import LandingCriteria, Scenario, load_criteria, load_scenario
+    from ..scenarios.landing_scenario import WIND_FLAGS, with_overrides
     from ..scenarios.landing_table import landing_table, table_markdown
-    rows = landing_table(out_dir=args.out, aircraft=args.aircraft)
-    print(table_markdown(rows, Scenario().touchdown_x_m))
+    overrides = {name: getattr(args, name) for name in ("seed", *WIND_FLAGS) if getattr(args, name) is not None}
+    base = load_scenario(args.scenario, overrides) if args.scenario else with_overrides(Scenario(), overrides)
+    criteria = load_criteria(args.scenario) if args.scenario else LandingCriteria()
+    rows = landing_table(base=base, out_dir=args.out, aircraft=args.aircraft, criteria=criteria)
+    print(table_markdown(rows, base.touchdown_x_m))
     return 0 if all(r["success"] for r in rows) else 1
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from ..airframe.model import load_model
 from ..sim.fdm import Fdm
 from ..sim.rundir import RunDirectory
-from .landing import Scenario, run_landing
+from .landing import LandingCriteria, Scenario, run_landing
 
 
 # Twelve starts spread over x0 -1500..-3000 m, y0 -300..300 m, psi0 -90..90 deg, h0 60..150 m,
@@ -32,7 +32,7 @@ TABLE_STARTS: tuple[tuple[float, float, float, float, float], ...] = (
 
 
 def landing_table(starts=TABLE_STARTS, base: Scenario = Scenario(), out_dir: Path | None = None,
-                  aircraft: str = "ae2") -> list[dict]:
+                  aircraft: str = "ae2", criteria: LandingCriteria = LandingCriteria()) -> list[dict]:
     """Fly every start with the base scenario's targets; one row per landing (like Table 4.2).
 
     With ``out_dir``, each landing's files go to ``out_dir/NN`` and the table to ``out_dir/table.csv``
@@ -44,17 +44,18 @@ def landing_table(starts=TABLE_STARTS, base: Scenario = Scenario(), out_dir: Pat
     fdm = Fdm(aircraft)
     model = load_model(aircraft, fdm.root)
     if table_dir is None:
-        return _fly_table(starts, base, None, aircraft, fdm, model)
+        return _fly_table(starts, base, None, aircraft, fdm, model, criteria)
     with table_dir:  # locked; the earlier table's rows and table.csv are removed first
-        return _fly_table(starts, base, table_dir, aircraft, fdm, model)
+        return _fly_table(starts, base, table_dir, aircraft, fdm, model, criteria)
 
 
-def _fly_table(starts, base: Scenario, table_dir: RunDirectory | None, aircraft: str, fdm: Fdm, model) -> list[dict]:
+def _fly_table(starts, base: Scenario, table_dir: RunDirectory | None, aircraft: str, fdm: Fdm, model,
+               criteria: LandingCriteria) -> list[dict]:
     rows: list[dict] = []
     for i, (x0, y0, h0, psi0, V) in enumerate(starts, 1):
         scenario = replace(base, x0_m=x0, y0_m=y0, h0_m=h0, psi0_deg=psi0, airspeed_mps=V)
         row_dir = table_dir.path / f"{i:02d}" if table_dir is not None else None
-        run = run_landing(scenario, row_dir, aircraft, fdm, model, figures=False)
+        run = run_landing(scenario, row_dir, aircraft, fdm, model, criteria=criteria, figures=False)
         s = run.summary
         row = {"x0_m": x0, "y0_m": y0, "h0_m": h0, "psi0_deg": psi0, "airspeed_mps": V}
         row.update({k: v for k, v in s.items() if k.startswith("touchdown_") and isinstance(v, float)})
@@ -77,19 +78,30 @@ def _write_table_csv(rows: list[dict], path: Path) -> None:
 def table_markdown(rows: list[dict], target_x_m: float) -> str:
     """The landing table as Markdown, with the worst figures under it."""
     head = ("| x0 m | y0 m | h0 m | psi0 deg | V m/s | td x m | td y m | sink m/s | theta deg | phi deg | "
-            "psi deg | Vt m/s | ok |")
-    lines = [head, "|" + "---|" * 13]
+            "psi deg | drift m/s | Vt m/s | ok |")
+    lines = [head, "|" + "---|" * 14]
     for r in rows:
         lines.append(f"| {r['x0_m']:.0f} | {r['y0_m']:.0f} | {r['h0_m']:.0f} | {r['psi0_deg']:.0f} | "
                      f"{r['airspeed_mps']:.0f} | {r['touchdown_x_m']:.2f} | {r['touchdown_y_m']:.2f} | "
                      f"{r['touchdown_sink_mps']:.3f} | {r['touchdown_theta_deg']:.2f} | {r['touchdown_phi_deg']:.2f} | "
-                     f"{r['touchdown_psi_deg']:.2f} | {r['touchdown_Vt_mps']:.2f} | {'yes' if r['success'] else 'NO'} |")
-    worst_x = max(abs(r["touchdown_x_m"] - target_x_m) for r in rows)
-    worst_y = max(abs(r["touchdown_y_m"]) for r in rows)
-    worst_sink = max(r["touchdown_sink_mps"] for r in rows)
-    thetas = [r["touchdown_theta_deg"] for r in rows]
+                     f"{r['touchdown_psi_deg']:.2f} | {r['touchdown_drift_mps']:.2f} | {r['touchdown_Vt_mps']:.2f} | "
+                     f"{'yes' if r['success'] else 'NO'} |")
     lines.append("")
-    lines.append(f"{sum(r['success'] for r in rows)} of {len(rows)} within the criteria; worst along-runway error "
-                 f"{worst_x:.2f} m, worst cross-track {worst_y:.2f} m, worst sink {worst_sink:.3f} m/s, pitch "
-                 f"{min(thetas):.2f}..{max(thetas):.2f} deg")
+    lines.append(summary_line(rows, target_x_m))
     return "\n".join(lines)
+
+
+def summary_line(rows: list[dict], target_x_m: float) -> str:
+    """'k of n within the criteria; worst ...' (runs without a touchdown count as failures, not as numbers)."""
+    touched = [r for r in rows if r["touchdown_x_m"] == r["touchdown_x_m"]]
+    text = f"{sum(r['success'] for r in rows)} of {len(rows)} within the criteria"
+    if len(touched) < len(rows):
+        text += f" ({len(rows) - len(touched)} without a touchdown)"
+    if touched:
+        thetas = [r["touchdown_theta_deg"] for r in touched]
+        text += (f"; worst along-runway error {max(abs(r['touchdown_x_m'] - target_x_m) for r in touched):.2f} m, "
+                 f"worst cross-track {max(abs(r['touchdown_y_m']) for r in touched):.2f} m, worst sink "
+                 f"{max(r['touchdown_sink_mps'] for r in touched):.3f} m/s, worst drift "
+                 f"{max(abs(r['touchdown_drift_mps']) for r in touched):.2f} m/s, pitch "
+                 f"{min(thetas):.2f}..{max(thetas):.2f} deg")
+    return text

@@ -1,0 +1,155 @@
+"""Landing in wind on the true state: air-relative speed, the crab, the kick-out, the flare solved again,
+the approach from above, the throttle off its limits, and the scenario file replaying a windy run."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from ae2ctl.environment.wind import Gust, WindConfig, shear_speed_mps
+from ae2ctl.guidance.landing_laws import LandingGains
+from ae2ctl.scenarios.landing import LandingCriteria, Scenario, run_landing
+
+
+@pytest.fixture(scope="module")
+def fdm_and_model(root):
+    from ae2ctl.airframe.model import load_model
+    from ae2ctl.sim.fdm import Fdm
+    return Fdm(root=root), load_model("ae2", root)
+
+
+def _land(fdm_and_model, wind: WindConfig, **kwargs):
+    fdm, model = fdm_and_model
+    gains = kwargs.pop("guidance_gains", LandingGains())
+    return run_landing(replace(Scenario(), wind=wind, **kwargs), None, fdm=fdm, model=model, figures=False,
+                       guidance_gains=gains)
+
+
+def test_the_speed_loop_holds_the_airspeed_in_a_headwind(fdm_and_model):
+    run = _land(fdm_and_model, WindConfig(speed_mps=6.0, from_deg=0.0))
+    log, s = run.result.log, run.summary
+    assert s["success"], s["failure_reasons"]
+    early = log.column("t_s") < 20.0  # level approach, before the speed ramp
+    assert np.abs(log.column("Vt_mps")[early] - 20.0).max() < 0.3  # the airspeed, not the ground speed
+    assert log.column("Vg_mps")[early].mean() < 15.0  # over the ground the headwind shows
+    assert s["touchdown_Vt_mps"] == pytest.approx(s["path"]["touchdown_speed_mps"], abs=0.4)
+    assert abs(s["touchdown_x_m"] - 100.0) < 2.0
+
+
+def test_the_flare_is_solved_again_for_the_ground_speed_the_wind_gives(fdm_and_model):
+    run = _land(fdm_and_model, WindConfig(speed_mps=6.0, from_deg=0.0))
+    s = run.summary
+    V_td = s["path"]["touchdown_speed_mps"]
+    # the along-runway wind at the wheels' touchdown height (below 1 m: the 1 m value) is W20's profile at 1 m
+    expected = V_td - shear_speed_mps(6.0, 1.0)
+    # (0.25 m/s: the 2 s low-pass of the seen wind lags the shear as the airplane descends through it)
+    assert s["path"]["flare_ground_speed_mps"] == pytest.approx(expected, abs=0.25)
+    assert s["touchdown_sink_mps"] == pytest.approx(0.3, abs=0.03)  # the sink asked for, not the airspeed's
+
+
+def test_the_airplane_crabs_into_a_crosswind_on_the_approach(fdm_and_model):
+    run = _land(fdm_and_model, WindConfig(speed_mps=3.0, from_deg=90.0))
+    log = run.result.log
+    x, phase = log.column("x_m"), np.array(log.text("phase"))
+    on_glideslope = (phase == "glideslope") & (x > -1100.0) & (x < -300.0)
+    h = log.column("h_m")[on_glideslope]
+    crab = np.degrees(np.arcsin([shear_speed_mps(3.0, v) for v in h] / log.column("Vt_mps")[on_glideslope]))
+    assert np.abs(log.column("psi_deg")[on_glideslope] - crab).max() < 0.3  # the nose into the wind (from the right)
+    assert np.abs(log.column("track_deg")[on_glideslope]).max() < 0.3  # the ground track down the runway
+    assert np.abs(log.column("beta_deg")[on_glideslope]).max() < 0.3  # coordinated: no sideslip
+    assert np.abs(log.column("phi_deg")[on_glideslope]).max() < 0.5  # wings level
+    assert np.abs(log.column("y_m")[on_glideslope]).max() < 0.3
+
+
+def test_the_kick_out_takes_the_drift_below_the_limit(fdm_and_model):
+    wind = WindConfig(speed_mps=3.0, from_deg=90.0)
+    crabbed = _land(fdm_and_model, wind, guidance_gains=LandingGains(decrab_time_s=0.0)).summary
+    kicked = _land(fdm_and_model, wind).summary
+    limit = LandingCriteria().max_drift_mps
+    assert abs(crabbed["touchdown_drift_mps"]) > limit and not crabbed["success"]  # landing crabbed drifts
+    assert any("sideways drift" in r for r in crabbed["failure_reasons"])
+    assert abs(kicked["touchdown_drift_mps"]) < 0.7 * limit and kicked["success"], kicked["failure_reasons"]
+    assert abs(kicked["touchdown_crab_deg"]) < 0.6 * abs(crabbed["touchdown_crab_deg"])
+    assert abs(kicked["touchdown_phi_deg"]) <= LandingCriteria().max_abs_bank_deg
+
+
+def test_a_start_above_the_glideslope_descends_to_it_and_lands(fdm_and_model):
+    run = _land(fdm_and_model, WindConfig(), x0_m=-3000.0, h0_m=220.0, airspeed_mps=22.0)  # level: never
+    s, path, log = run.summary, run.path, run.result.log
+    assert s["success"], s["failure_reasons"]
+    assert path.xd > path.x0 and path.xg - path.x0 > 400.0
+    x, h = log.column("x_m"), log.column("h_m")
+    assert path.xd - path.x0 > 1000.0
+    mid = (x > path.x0 + 300.0) & (x < path.xd - 300.0)
+    slope = np.polyfit(x[mid], h[mid], 1)[0]
+    assert slope == pytest.approx(-(path.h0 - path.hg) / (path.xd - path.x0), rel=0.05)  # it flew the descent
+
+
+def test_a_strong_crosswind_is_a_recorded_failure_with_its_reason(fdm_and_model):
+    run = _land(fdm_and_model, WindConfig(speed_mps=8.0, from_deg=90.0))
+    s = run.summary
+    assert s["success"] is False and s["failure_reasons"]
+    assert any("drift" in r or "centre line" in r or "bank" in r for r in s["failure_reasons"]), s["failure_reasons"]
+
+
+def test_the_written_scenario_replays_a_windy_run_exactly(tmp_path):
+    args = ["--wind-speed-mps", "4", "--wind-from-deg", "60", "--turbulence", "light", "--seed", "11",
+            "--no-figures"]
+    first = subprocess.run([sys.executable, "-m", "ae2ctl", "land", *args, "--out", str(tmp_path / "a")],
+                           capture_output=True, text=True, timeout=300)
+    assert first.returncode in (0, 1), first.stderr
+    text = (tmp_path / "a" / "scenario.toml").read_text()
+    assert "seed = 11" in text and "turbulence = 'light'" in text and "speed_mps = 4.0" in text
+    again = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(tmp_path / "a" / "scenario.toml"),
+                            "--no-figures", "--out", str(tmp_path / "b")], capture_output=True, text=True, timeout=300)
+    assert again.returncode == first.returncode, again.stderr
+    a = pd.read_csv(tmp_path / "a" / "log.csv")
+    b = pd.read_csv(tmp_path / "b" / "log.csv")
+    assert a.shape == b.shape and a.drop(columns="phase").equals(b.drop(columns="phase"))  # bit for bit
+    sa = json.loads((tmp_path / "a" / "summary.json").read_text())
+    sb = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert sa["touchdown_x_m"] == sb["touchdown_x_m"]
+
+
+def test_gusts_and_a_downburst_in_the_scenario_file_are_flown(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text("[wind]\nspeed_mps = 2.0\nfrom_deg = 30.0\n\n[[wind.gusts]]\nstart_x_m = -900.0\nspeed_mps = 3.0\n"
+                    "from_deg = 90.0\n\n[wind.downburst]\nx_m = -1500.0\nmax_outflow_mps = 3.0\nradius_m = 300.0\n")
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(path), "--no-figures", "--out",
+                          str(tmp_path / "o")], capture_output=True, text=True, timeout=300)
+    assert out.returncode in (0, 1), out.stderr
+    log = pd.read_csv(tmp_path / "o" / "log.csv")
+    near_gust = log[(log["x_m"] > -880) & (log["x_m"] < -860)]
+    assert (near_gust["wind_east_mps"] < -1.0).any()  # the gust from the east blows west
+    near_burst = log[(log["x_m"] > -1510) & (log["x_m"] < -1490)]
+    assert (near_burst["wind_up_mps"] < -0.3).all()  # the downdraft at the downburst's centre
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["scenario"]["wind"]["gusts"][0]["start_x_m"] == -900.0
+
+
+@pytest.mark.parametrize("args, words", [
+    (("--wind-speed-mps", "-1"), "argument --wind-speed-mps: -1 is out of range; expected 0..25 m/s"),
+    (("--wind-from-deg", "400"), "argument --wind-from-deg: 400 is out of range; expected 0..360 deg"),
+    (("--turbulence", "wild"), "argument --turbulence: invalid choice: 'wild'"),
+    (("--seed", "-3"), "argument --seed: -3 is out of range"),
+])
+def test_bad_wind_flags_are_one_line_before_anything_runs(tmp_path, args, words):
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", *args, "--out", str(tmp_path / "o")],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and words in out.stderr, out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
+
+
+def test_a_bad_wind_table_names_its_key(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text("[wind]\nspeed_mps = 3\n[[wind.gusts]]\nstart_x_m = -500\nhold_s = -2\n")
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(path), "--out", str(tmp_path / "o")],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and "wind.gusts[0].hold_s = -2: expected 0..600" in out.stderr, out.stderr
