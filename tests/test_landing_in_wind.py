@@ -4,7 +4,6 @@ the approach from above, the throttle off its limits, and the scenario file repl
 from __future__ import annotations
 
 import json
-import math
 import subprocess
 import sys
 from dataclasses import replace
@@ -13,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ae2ctl.environment.wind import Gust, WindConfig, shear_speed_mps
+from ae2ctl.environment.wind import WindConfig, shear_speed_mps
 from ae2ctl.guidance.landing_laws import LandingGains
 from ae2ctl.scenarios.landing import LandingCriteria, Scenario, run_landing
 
