@@ -85,7 +85,7 @@ def test_inner_loop_rate_error_decays_with_its_gain(model, trimmed, index, k):
     for _ in range(int(1.2 / DT)):
         s = plant.state()
         aero = model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
-        ctrl._d_rate[index].reset(ctrl_rates[index])  # a constant rate command: its derivative is zero
+        ctrl._d_rate.reset()  # constant rate commands: their derivatives are zero
         demand, failed = ctrl.inner_loop(s, aero, *ctrl_rates, trim.throttle * model.max_thrust_N)
         assert not failed
         t.append(s.t)
@@ -130,7 +130,7 @@ def test_actuator_controller_makes_the_servo_first_order_with_k_delta(model):
     t, err = [], []
     sub = 10  # integrate the servo (2.46) finely between controller steps
     for k in range(int(0.4 / DT)):
-        ctrl._d_surface[0].reset(target * 180 / math.pi)  # a held command: zero derivative
+        ctrl._d_single[0].reset(target * 180 / math.pi)  # a held command: zero derivative
         u = ctrl.actuator(0, delta, target)
         t.append(k * DT)
         err.append(delta - target)

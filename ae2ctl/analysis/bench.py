@@ -20,6 +20,7 @@ import time
 
 from ..airframe.model import load_model
 from ..control.ndi import NdiController
+from ..environment.wind import WindConfig, WindField
 from ..estimation.truth import FullStatePassThrough
 from ..guidance.sequence_3211 import ManeuverGuidance, Sequence3211
 from ..scenarios.common import initial_from_trim, inputs_from_trim
@@ -32,13 +33,20 @@ TARGET_RATIO = 0.25
 LOOPS = ("landing", "maneuver")
 
 
-def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str = "ae2", loop: str = "landing") -> dict:
-    """Steps per second, raw and closed loop, and their ratio (``loop``: which closed loop is timed)."""
+def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str = "ae2", loop: str = "landing",
+              wind: WindConfig = WindConfig()) -> dict:
+    """Steps per second, raw and closed loop, and their ratio (``loop``: which closed loop is timed).
+
+    With ``wind`` (landing loop only) the closed loop includes the wind update every step, and the raw
+    blocks run JSBSim with the same turbulence; a landing that fails in it is still timed (and said).
+    """
+    from dataclasses import replace
+
     from ..scenarios.landing import Scenario, landing_loop, prepare
 
     fdm = Fdm(aircraft)
     model = load_model(aircraft, fdm.root)
-    scenario = Scenario()
+    scenario = replace(Scenario(), wind=wind)
     trim = trim_jsbsim(fdm, scenario.airspeed_mps if loop == "landing" else 20.0, 100.0)
     inputs = inputs_from_trim(trim, model)
 
@@ -58,7 +66,7 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
             result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller,
                               seconds_per_block, model=model)
         elapsed = time.perf_counter() - t0
-        if not result.success:
+        if not result.success and wind.calm:
             raise RuntimeError(f"benchmark run failed: {result.failure_reasons}")
         return result, elapsed
 
@@ -69,6 +77,8 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
         closed.append(steps / elapsed)
 
         fdm.initialize(initial_from_trim(trim), inputs)
+        if not wind.calm:  # the same JSBSim work in the raw blocks: its turbulence on, the mean wind set once
+            WindField(wind, scenario.seed).start(fdm)
         run = fdm.exec.run
         t0 = time.perf_counter()
         for _ in range(steps):
@@ -77,7 +87,11 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
     best_raw, best_closed = max(raw), max(closed)
     what = ("the default landing (ae2ctl land), start to end of rollout" if loop == "landing"
             else f"3-2-1-1 bank sequence, {seconds_per_block:g} s")
+    if not wind.calm:
+        what += (f", in wind {wind.speed_mps:g} m/s from {wind.from_deg:g} deg, turbulence {wind.turbulence}"
+                 f" (landing {'succeeded' if result.success else 'failed: ' + '; '.join(result.failure_reasons)})")
     return {"aircraft": aircraft, "loop": loop, "loop_description": what, "dt_s": fdm.dt_s,
+            "wind": {"speed_mps": wind.speed_mps, "from_deg": wind.from_deg, "turbulence": wind.turbulence},
             "control_rate_hz": 1.0 / fdm.dt_s, "steps_per_block": steps, "repeats": repeats,
             "raw_steps_per_s": best_raw, "closed_loop_steps_per_s": best_closed,
             "ratio": best_closed / best_raw, "target_ratio": TARGET_RATIO,

@@ -159,6 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seconds", type=_ranged("seconds", 0.5, 600.0, "s"), default=20.0,
                    help="simulated seconds per maneuver block (default 20; the landing block is the whole landing)")
     p.add_argument("--repeats", type=_count("repeats", 1, 50), default=5, help="timed blocks, best kept (default 5)")
+    _add_wind_flags(p)
     p.add_argument("--json", action="store_true", help="print JSON")
 
     p = sub.add_parser("zero-dynamics", help="eigenvalues of the v, w internal dynamics (chapter 3 appendix)")
@@ -298,7 +299,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     from ..analysis.bench import benchmark
-    figures = benchmark(args.seconds, args.repeats, args.aircraft, args.loop)
+    from ..environment.wind import parse_wind
+    table = {k: v for k, v in (("speed_mps", args.wind_speed_mps), ("from_deg", args.wind_from_deg),
+                               ("turbulence", args.turbulence), ("turbulence_w20_mps", args.turbulence_w20_mps))
+             if v is not None}
+    wind = parse_wind(table, where="--wind: ")
+    if args.loop != "landing" and not wind.calm:
+        raise UserError("bench: wind flags apply to --loop landing only")
+    figures = benchmark(args.seconds, args.repeats, args.aircraft, args.loop, wind)
     if args.json:
         print(json.dumps(figures, indent=2))
     else:

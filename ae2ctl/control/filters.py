@@ -44,3 +44,34 @@ class FirstOrderLag:
     def __call__(self, target: float) -> float:
         self.value += self._k * (target - self.value)
         return self.value
+
+
+class DirtyDerivative3:
+    """Three :class:`DirtyDerivative` channels in one call (the per-step path: one call, not three).
+
+    Each channel's arithmetic is that of :class:`DirtyDerivative`; the first call returns zeros.
+    """
+
+    __slots__ = ("_a", "_b", "_previous", "v0", "v1", "v2")
+
+    def __init__(self, tau_s: float, dt_s: float) -> None:
+        self._a = tau_s / (tau_s + dt_s)
+        self._b = 1.0 / (tau_s + dt_s)
+        self._previous: tuple[float, float, float] | None = None
+        self.v0 = self.v1 = self.v2 = 0.0
+
+    def reset(self) -> None:
+        """Forget the history: the next call returns zeros."""
+        self._previous = None
+        self.v0 = self.v1 = self.v2 = 0.0
+
+    def __call__(self, s0: float, s1: float, s2: float) -> tuple[float, float, float]:
+        p = self._previous
+        self._previous = (s0, s1, s2)
+        if p is None:
+            return 0.0, 0.0, 0.0
+        a, b = self._a, self._b
+        v0 = self.v0 = a * self.v0 + b * (s0 - p[0])
+        v1 = self.v1 = a * self.v1 + b * (s1 - p[1])
+        v2 = self.v2 = a * self.v2 + b * (s2 - p[2])
+        return v0, v1, v2

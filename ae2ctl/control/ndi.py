@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from ..airframe.model import Aero, AircraftModel
 from ..core.types import Command, Inputs, Setpoint, State
 from ..core.units import R2D
-from .filters import DirtyDerivative, FirstOrderLag
+from .filters import DirtyDerivative, DirtyDerivative3, FirstOrderLag
 
 TWO_PI = 2.0 * math.pi
 
@@ -72,9 +72,10 @@ class NdiController:
         self._throttle_lim = model.limits.throttle
         self._max_psi_rate = math.radians(gains.max_heading_rate_dps)
         tau = gains.rate_cmd_derivative_tau_s
-        self._d_rate = [DirtyDerivative(tau, dt_s) for _ in range(3)]
+        self._d_rate = DirtyDerivative3(tau, dt_s)
         tau = gains.surface_cmd_derivative_tau_s
-        self._d_surface = [DirtyDerivative(tau, dt_s) for _ in range(3)]
+        self._d_surface = DirtyDerivative3(tau, dt_s)
+        self._d_single = [DirtyDerivative(tau, dt_s) for _ in range(3)]  # for actuator(), one surface at a time
         self._thrust = FirstOrderLag(model.thrust_lag_s, dt_s)
         self._d_thrust = DirtyDerivative(gains.thrust_cmd_derivative_tau_s, dt_s)
         self._a_act, self._b_act = model.servo_a_per_s, model.servo_b_per_s
@@ -84,7 +85,9 @@ class NdiController:
 
     def reset(self, state: State, throttle: float) -> None:
         """Start from a (trimmed) state flying with ``throttle``: the thrust estimate and filters settle."""
-        for f in self._d_rate + self._d_surface:
+        self._d_rate.reset()
+        self._d_surface.reset()
+        for f in self._d_single:
             f.reset()
         self._d_thrust.reset()
         self._thrust.value = throttle * self.model.max_thrust_N
@@ -119,9 +122,10 @@ class NdiController:
         L0, N0 = aero.L0, aero.N0
         # b_r - f_r of (3.24); the p^2 - r^2 term carries -c6 (Iyy q_dot = (Izz - Ixx) p r - Ixz (p^2 - r^2) + M,
         # the rigid body JSBSim integrates; the thesis's (3.22) prints +c6, a sign slip)
-        b1 = self._d_rate[0](p_cmd) - g.k_p * (p - p_cmd) - (c1 * r * q + c2 * p * q + c3 * L0 + c4 * N0)
-        b2 = self._d_rate[1](q_cmd) - g.k_q * (q - q_cmd) - (c5 * p * r - c6 * (p * p - r * r) + c7 * (aero.M0 + Mt))
-        b3 = self._d_rate[2](r_cmd) - g.k_r * (r - r_cmd) - (c8 * p * q - c2 * r * q + c4 * L0 + c9 * N0)
+        dp_cmd, dq_cmd, dr_cmd = self._d_rate(p_cmd, q_cmd, r_cmd)
+        b1 = dp_cmd - g.k_p * (p - p_cmd) - (c1 * r * q + c2 * p * q + c3 * L0 + c4 * N0)
+        b2 = dq_cmd - g.k_q * (q - q_cmd) - (c5 * p * r - c6 * (p * p - r * r) + c7 * (aero.M0 + Mt))
+        b3 = dr_cmd - g.k_r * (r - r_cmd) - (c8 * p * q - c2 * r * q + c4 * L0 + c9 * N0)
         (dL1, dL2, dL3), (dM1, dM2, dM3), (dN1, dN2, dN3) = aero.dL, aero.dM, aero.dN
         # g_r: rows are the roll, pitch, yaw accelerations per unit (de, da, dr)
         a11, a12, a13 = c3 * dL1 + c4 * dN1, c3 * dL2 + c4 * dN2, c3 * dL3 + c4 * dN3
@@ -149,7 +153,7 @@ class NdiController:
 
     def actuator(self, i: int, measured_rad: float, demand_rad: float) -> float:
         """Servo PWM command for surface i (0 elevator, 1 aileron, 2 rudder) (3.31-3.32), servo units (deg)."""
-        rate = self._d_surface[i](demand_rad * R2D)
+        rate = self._d_single[i](demand_rad * R2D)
         delta_deg = measured_rad * R2D
         return (-self._b_act * delta_deg + rate - self.gains.k_delta * (delta_deg - demand_rad * R2D)) / self._a_act
 
@@ -186,14 +190,15 @@ class NdiController:
         delta_cmd = self._delta_cmd
         delta_cmd[0], delta_cmd[1], delta_cmd[2] = ce, ca, cr
         b_act, a_act, k_delta = self._b_act, self._a_act, g.k_delta
-        d_e, d_a, d_r = self._d_surface
         inputs = self._inputs
-        x, m = ce * R2D, s.elevator * R2D
-        inputs.elevator_pwm = (-b_act * m + d_e(x) - k_delta * (m - x)) / a_act
-        x, m = ca * R2D, s.aileron * R2D
-        inputs.aileron_pwm = (-b_act * m + d_a(x) - k_delta * (m - x)) / a_act
-        x, m = cr * R2D, s.rudder * R2D
-        inputs.rudder_pwm = (-b_act * m + d_r(x) - k_delta * (m - x)) / a_act
+        xe, xa, xr = ce * R2D, ca * R2D, cr * R2D
+        de_dot, da_dot, dr_dot = self._d_surface(xe, xa, xr)
+        m = s.elevator * R2D
+        inputs.elevator_pwm = (-b_act * m + de_dot - k_delta * (m - xe)) / a_act
+        m = s.aileron * R2D
+        inputs.aileron_pwm = (-b_act * m + da_dot - k_delta * (m - xa)) / a_act
+        m = s.rudder * R2D
+        inputs.rudder_pwm = (-b_act * m + dr_dot - k_delta * (m - xr)) / a_act
         inputs.throttle = throttle
         cmd = self._command
         cmd.p_cmd, cmd.q_cmd, cmd.r_cmd = p_cmd, q_cmd, r_cmd

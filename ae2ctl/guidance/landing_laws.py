@@ -26,7 +26,7 @@ import math
 from dataclasses import dataclass, replace
 
 from ..airframe.model import Aero, AircraftModel
-from ..control.filters import DirtyDerivative, FirstOrderLag
+from ..control.filters import DirtyDerivative3, FirstOrderLag
 from ..core.types import Setpoint, State
 from ..core.errors import UserError
 from ..environment.wind import shear_speed_mps
@@ -69,15 +69,15 @@ class LandingGuidance:
         self.touchdown_airspeed_mps = touchdown_airspeed_mps
         self.flare_ground_speed_mps = touchdown_airspeed_mps
         self.flare_problem: str | None = None
-        self._wind_x = FirstOrderLag(gains.wind_filter_tau_s, dt_s)
-        self._wind_x_started = False
         self._replan_every = max(1, int(round(gains.flare_replan_period_s / dt_s)))
+        self._wind_x = FirstOrderLag(gains.wind_filter_tau_s, dt_s * self._replan_every)  # updated at each replan
+        self._wind_x_started = False
         self._steps = 0
         self.u_approach, self.u_touchdown = u_approach_mps, u_touchdown_mps
         # the path is the wheels' (h* = 0 at the touchdown point); the CG flies this much higher
         self.wheel_height_m = wheel_height_m
         tau = gains.command_derivative_tau_s
-        self._d_phi, self._d_theta, self._d_psi = (DirtyDerivative(tau, dt_s) for _ in range(3))
+        self._d_attitude = DirtyDerivative3(tau, dt_s)  # phi*, theta*, psi* derivatives
         self._sp = Setpoint()
         self._sin_bank = math.sin(math.radians(gains.max_bank_deg))
         self._sin_decrab_bank = math.sin(math.radians(gains.decrab_max_bank_deg))
@@ -99,9 +99,6 @@ class LandingGuidance:
         if not self._wind_x_started:
             self._wind_x.value, self._wind_x_started = s.wind_x, True
         wind_x = self._wind_x(s.wind_x)
-        self._steps += 1
-        if self._steps % self._replan_every:
-            return
         at_touchdown = wind_x * shear_speed_mps(1.0, self.wheel_height_m) / shear_speed_mps(1.0, s.h)
         ground_speed = self.touchdown_airspeed_mps + at_touchdown
         if ground_speed == self.flare_ground_speed_mps:
@@ -137,8 +134,7 @@ class LandingGuidance:
         phi = math.asin(_clip(arg, self._sin_decrab_bank))
         u_cmd, du_dx = self._speed(s.x)
         sp.phi, sp.theta, sp.psi = phi, theta, psi_track
-        sp.phi_dot, sp.theta_dot = self._d_phi(phi), self._d_theta(theta)
-        sp.psi_dot = self._d_psi(psi_track)
+        sp.phi_dot, sp.theta_dot, sp.psi_dot = self._d_attitude(phi, theta, psi_track)
         sp.u, sp.u_dot = u_cmd, du_dx * x_dot
         sp.h_cmd, sp.y_cmd, sp.phase, sp.throttle_idle = h_cmd, y_cmd, "decrab", False
         return sp
@@ -166,7 +162,8 @@ class LandingGuidance:
             sp.h_cmd, sp.y_cmd = self.wheel_height_m, 0.0
             return sp
         x, x_dot = s.x, s.x_dot
-        if self.touchdown_airspeed_mps is not None and x < path.flare.xf:
+        self._steps += 1
+        if self._steps % self._replan_every == 0 and self.touchdown_airspeed_mps is not None and x < path.flare.xf:
             self._replan_flare(s)
             path = self.path
         sphi, cphi, stheta, ctheta = math.sin(s.phi), math.cos(s.phi), math.sin(s.theta), math.cos(s.theta)
@@ -204,8 +201,7 @@ class LandingGuidance:
 
         u_cmd, du_dx = self._speed(x)
         sp.phi, sp.theta, sp.psi = phi, theta, psi
-        sp.phi_dot, sp.theta_dot = self._d_phi(phi), self._d_theta(theta)
-        sp.psi_dot = self._d_psi(psi)
+        sp.phi_dot, sp.theta_dot, sp.psi_dot = self._d_attitude(phi, theta, psi)
         sp.u, sp.u_dot = u_cmd, du_dx * x_dot
         sp.h_cmd, sp.y_cmd, sp.phase, sp.throttle_idle = h_cmd, y_cmd, phase, False
         return sp

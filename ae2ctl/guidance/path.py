@@ -133,7 +133,8 @@ class LandingPath:
         f = self.flare
         if x < f.xf:
             h, slope = self._polyline(x)
-            for xc, delta, a in self.corners():  # h += delta (|x - xc| - a)^2 / (4a) within a of the corner
+            corners = self.__dict__.get("_corners") or self.corners()
+            for xc, delta, a in corners:  # h += delta (|x - xc| - a)^2 / (4a) within a of the corner
                 d = x - xc
                 if -a < d < a:
                     e = (d + a) if d < 0.0 else (d - a)
