@@ -209,3 +209,14 @@ def test_a_structure_contact_at_touchdown_fails_the_criteria():
     criteria = LandingCriteria()
     assert criteria.failures(perfect, 100.0, ()) == []
     assert criteria.failures(perfect, 100.0, ("TAIL",)) == ["structure contact at touchdown: TAIL"]
+
+
+def test_the_below_10_deg_polynomials_are_the_full_ones_bit_for_bit(model):
+    from ae2ctl.airframe.polynomials import compile_coefficients
+    full = compile_coefficients(dict(model.data.coefficients))
+    low = compile_coefficients(dict(model.data.coefficients), below_10_deg=True)
+    rng = np.random.default_rng(2)
+    for _ in range(500):
+        a = rng.uniform(-6.0, 10.0)
+        args = (a, 0.0, *rng.uniform(-10, 10, 4), *rng.uniform(-0.1, 0.1, 3))
+        assert full(*args) == low(*args)

@@ -140,17 +140,22 @@ class PolynomialAircraft:
         )
         self.alpha_range_rad = (math.radians(data.alpha_min_deg), math.radians(data.alpha_max_deg))
         self._coefficients = compile_coefficients(dict(data.coefficients))
+        self._coefficients_below_10 = compile_coefficients(dict(data.coefficients), below_10_deg=True)
 
     def aero(self, Vt, alpha, beta, p, q, r, de, da, dr, rho) -> Aero:  # noqa: D102 - see protocol
         a = alpha * _R2D
+        coefficients = self._coefficients
         if type(a) is float or np.ndim(a) == 0:
-            a10 = a - 10.0 if a > 10.0 else 0.0
+            if a > 10.0:
+                a10 = a - 10.0
+            else:
+                a10, coefficients = 0.0, self._coefficients_below_10  # the same numbers, fewer operations
         else:
             a10 = np.maximum(0.0, a - 10.0)
         half_b_v = self.span_m / (2.0 * Vt)
         (CX, CY, CZ, CY0, Cl0, Cl_de, Cl_da, Cl_dr, Cm0, Cm_de, Cm_da, Cm_dr, Cn0, Cn_de, Cn_da, Cn_dr) = \
-            self._coefficients(a, a10, -beta * _R2D, de * _R2D, da * _R2D, dr * _R2D,
-                               half_b_v * p, self.chord_m / (2.0 * Vt) * q, half_b_v * r)
+            coefficients(a, a10, -beta * _R2D, de * _R2D, da * _R2D, dr * _R2D,
+                         half_b_v * p, self.chord_m / (2.0 * Vt) * q, half_b_v * r)
         qS = 0.5 * rho * Vt * Vt * self.wing_area_m2
         qSb, qSc = qS * self.span_m, qS * self.chord_m
         dL = (qSb * _R2D * Cl_de, qSb * _R2D * Cl_da, qSb * _R2D * Cl_dr)

@@ -110,7 +110,7 @@ def _monomial(term: Term, values: dict[str, float]) -> str:
 CONTROLS = ("de", "da", "dr")
 
 
-def compile_coefficients(coefficients: dict[str, float]) -> Callable[..., tuple]:
+def compile_coefficients(coefficients: dict[str, float], below_10_deg: bool = False) -> Callable[..., tuple]:
     """Python function evaluating every coefficient, split into free and control parts.
 
     ``f(a, a10, bt, de, da, dr, pb, qb, rb)`` returns
@@ -121,13 +121,18 @@ def compile_coefficients(coefficients: dict[str, float]) -> Callable[..., tuple]
     deflections' moment terms, which is what makes the inversion of eq. 3.25 exact).
     The polynomials are written out with the coefficient values as literals: one call costs a
     few microseconds on floats and works unchanged on numpy arrays (only + and * are used).
+
+    ``below_10_deg``: the same function for a10 = 0 (alpha <= 10 deg, most of a flight), without the
+    a10 terms. Every a10 term comes after its group's other terms, so leaving them out drops only
+    additions of zero: the results are bit for bit those of the full function.
     """
     values = dict(coefficients)
     lines = ["def coefficients(a, a10, bt, de, da, dr, pb, qb, rb):", "    zero = 0.0 * a"]
-    for var in ("a", "a10", "bt"):
+    for var in ("a", "bt") if below_10_deg else ("a", "a10", "bt"):
         lines.append(f"    {var}2 = {var}*{var}; {var}3 = {var}2*{var}; {var}4 = {var}3*{var}")
     for group in GROUPS:
-        poly = " + ".join(_monomial(t, values) for t in group.terms)
+        terms = [t for t in group.terms if not (below_10_deg and t.a10_pow)]
+        poly = " + ".join(_monomial(t, values) for t in terms)
         lines.append(f"    {group.name} = {poly}")
 
     def total(coefficient: str, factors: tuple[str | None, ...]) -> str:
