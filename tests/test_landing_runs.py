@@ -40,6 +40,12 @@ def test_every_table_start_lands_within_the_criteria(tmp_path):
         assert c.pitch_range_deg[0] <= r["touchdown_theta_deg"] <= c.pitch_range_deg[1]
         assert abs(r["touchdown_phi_deg"]) <= c.max_abs_bank_deg
     assert len(pd.read_csv(tmp_path / "table.csv")) == len(TABLE_STARTS)
+    for i in range(1, len(TABLE_STARTS) + 1):  # the throttle off its limits outside the flare (speed managed)
+        log = pd.read_csv(tmp_path / f"{i:02d}" / "log.csv")
+        pinned = ((log["throttle_cmd"] <= 0.0) | (log["throttle_cmd"] >= 1.0)) & log["phase"].isin(
+            ["approach", "glideslope"])
+        runs = pinned.astype(int).groupby((~pinned).cumsum()).sum()
+        assert runs.max() * (log["t_s"].iloc[1] - log["t_s"].iloc[0]) <= 2.0, (i, runs.max())
 
 
 def test_land_default_writes_everything(tmp_path):
