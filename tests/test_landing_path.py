@@ -104,3 +104,10 @@ def test_a_start_above_the_glideslope_descends_levels_off_and_meets_it():
     slopes = np.array([path.height(x)[1] for x in np.linspace(path.x0, path.xg + 2 * a, 40001)])
     assert np.abs(np.diff(slopes)).max() < 1e-4  # every corner rounded
     assert path.xg < path.flare.xf - 50.0
+
+
+def test_at_is_the_three_queries_in_one():
+    for args in ((-2000.0, 150.0, 100.0), (-3000.0, -200.0, 220.0)):
+        path = plan_landing(*args, 4.0, 60.0, 100.0, 0.3, 16.0)
+        for x in np.linspace(path.x0, path.x_td + 20.0, 2001):
+            assert path.at(x) == (*path.cross_track(x), *path.height(x), path.phase(x))

@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 
 
-@dataclass
+@dataclass(slots=True)
 class State:
     """The airplane's true state, SI, runway frame (x along, y right, h up), body axes.
 
@@ -73,7 +73,7 @@ class InitialState:
     r: float = 0.0
 
 
-@dataclass
+@dataclass(slots=True)
 class Inputs:
     """JSBSim inputs: throttle command 0..1 and servo PWM commands (eq. 2.46 units)."""
 
@@ -83,7 +83,7 @@ class Inputs:
     rudder_pwm: float = 0.0
 
 
-@dataclass
+@dataclass(slots=True)
 class Contacts:
     """Ground contact at this step: wheels carrying weight, structure points touching."""
 
@@ -91,7 +91,7 @@ class Contacts:
     struck: tuple[str, ...] = field(default_factory=tuple)
 
 
-@dataclass
+@dataclass(slots=True)
 class Setpoint:
     """Guidance -> control: attitude and speed commands with their time derivatives (rad, rad/s, m/s).
 
@@ -113,7 +113,7 @@ class Setpoint:
     throttle_idle: bool = False
 
 
-@dataclass
+@dataclass(slots=True)
 class Command:
     """Controller -> JSBSim: the inputs, and the loop internals the log shows (rad, rad/s)."""
 
@@ -128,7 +128,7 @@ class Command:
     saturated: bool = False
 
 
-@dataclass
+@dataclass(slots=True)
 class Measurements:
     """Sensors -> estimator: what the sensors report at one step.
 

@@ -176,6 +176,7 @@ class WindField:
         ex["atmosphere/turbulence/milspec/severity"] = float(index)
         pm = ex.get_property_manager()
         self._nodes = tuple(pm.get_node(f"atmosphere/wind-{a}-fps", True) for a in ("north", "east", "down"))
+        fdm.windy = True  # the state now reads the air-relative velocities and the wind
         self._pending = sorted(self.config.gusts, key=lambda g: g.start_x_m)
 
     def mean_wind_ned(self, x_m: float, y_m: float, h_m: float) -> tuple[float, float, float]:

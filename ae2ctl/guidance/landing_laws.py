@@ -170,19 +170,17 @@ class LandingGuidance:
         u, v, w = s.u, s.v, s.w
 
         # heading from cross-track (4.10-4.12)
-        y_cmd, dy_dx = path.cross_track(x)
+        y_cmd, dy_dx, h_cmd, dh_dx, phase = path.at(x)
         a_y = u * ctheta + v * sphi * stheta + w * cphi * stheta
         b_y = v * cphi - w * sphi
         arg = _clip((dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(a_y, b_y), 1.0)
         psi = math.asin(arg) - math.atan2(b_y, a_y)
 
         # pitch from height (4.13-4.16)
-        h_cmd, dh_dx = path.height(x)
         h_cmd += self.wheel_height_m
         a_h, b_h = u, v * sphi + w * cphi
         arg = _clip((dh_dx * x_dot - gains.k_h * (s.h - h_cmd)) / math.hypot(a_h, b_h), 1.0)
         theta = math.asin(arg) + math.atan2(b_h, a_h)
-        phase = path.phase(x)
         lo, hi = self._flare_pitch if phase == "flare" else self._pitch
         theta = lo if theta < lo else hi if theta > hi else theta
         if phase == "flare" and x >= self._decrab_x():

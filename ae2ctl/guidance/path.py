@@ -144,6 +144,15 @@ class LandingPath:
         decay = math.exp(-f.kx * (x - f.xf))
         return f.hc + (f.hf - f.hc) * decay, -f.kx * (f.hf - f.hc) * decay  # (4.4)
 
+    def at(self, x: float) -> tuple[float, float, float, float, str]:
+        """(y*, dy*/dx, h*, dh*/dx, phase) at x: the three queries of guidance in one call (the per-step path)."""
+        if x < self.xg:
+            y, dy = self.cross_track(x)
+            h, dh = self.height(x)
+            return y, dy, h, dh, "approach"
+        h, dh = self.height(x)
+        return 0.0, 0.0, h, dh, "glideslope" if x < self.flare.xf else "flare"
+
     def cross_track(self, x: float) -> tuple[float, float]:
         """Planned cross-track position y*(x) (m) and its slope dy*/dx (4.1; 0 after the entry)."""
         if x < self.xg:

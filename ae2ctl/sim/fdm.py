@@ -43,6 +43,8 @@ _STATE_PROPERTIES = {
     "wind_n": "atmosphere/total-wind-north-fps", "wind_e": "atmosphere/total-wind-east-fps",
     "wind_d": "atmosphere/total-wind-down-fps",
 }
+_AIR_AND_WIND = ("u_air", "v_air", "w_air", "wind_n", "wind_e", "wind_d")  # the last entries above, in order
+assert tuple(_STATE_PROPERTIES)[-len(_AIR_AND_WIND):] == _AIR_AND_WIND
 # JSBSim's standard atmosphere (ISA troposphere), to give the air at ground level the runway's elevation
 _LAPSE_R_PER_FT = 0.00356616
 _T0_R, _P0_PSF = 518.67, 2116.228
@@ -109,6 +111,10 @@ class Fdm:
         pm = self.exec.get_property_manager()
         self._state_nodes = {key: pm.get_node(name, True) for key, name in _STATE_PROPERTIES.items()}
         self._state_getters = [node.get_double_value for node in self._state_nodes.values()]
+        self._calm_getters = self._state_getters[:-len(_AIR_AND_WIND)]
+        # True once a wind has been set (initialize with a wind, or an environment's start): until then the air
+        # is calm and the state's air-relative velocities are the ground ones, not read (six reads a step saved)
+        self.windy = False
         self._input_nodes = [pm.get_node(name, True) for name in _INPUT_PROPERTIES]
         self._wheels: list[tuple[str, object]] = []
         self._structure: list[tuple[str, object]] = []
@@ -168,6 +174,7 @@ class Fdm:
         self.set_inputs(inputs)
         self._settle_lags(inputs)
         ex.run_ic()  # clears the atmosphere's wind (to the initial condition's: none)
+        self.windy = any(wind_ned_mps)
         for axis, value in zip(("north", "east", "down"), wind_ned_mps):
             ex[f"atmosphere/wind-{axis}-fps"] = value * M_TO_FT
         if any(wind_ned_mps):  # one pass of every model without integrating: airspeed, alpha, beta in the wind
@@ -202,8 +209,13 @@ class Fdm:
         The runway-frame conversions of :class:`~ae2ctl.runway.Runway` are inlined here: this
         runs every step.
         """
-        (t, lat, lon, h_agl, u, v, w, p, q, r, phi, theta, psi, Vt, alpha, beta, de, da, dr, thrust, rho,
-         h_dot, v_north, v_east, u_air, v_air, w_air, wind_n, wind_e, wind_d) = map(call, self._state_getters)  # the getters called in C, not a Python loop
+        if self.windy:
+            (t, lat, lon, h_agl, u, v, w, p, q, r, phi, theta, psi, Vt, alpha, beta, de, da, dr, thrust, rho,
+             h_dot, v_north, v_east, u_air, v_air, w_air, wind_n, wind_e, wind_d) = map(call, self._state_getters)
+        else:  # calm (see __init__); the getters called in C, not a Python loop
+            (t, lat, lon, h_agl, u, v, w, p, q, r, phi, theta, psi, Vt, alpha, beta, de, da, dr, thrust, rho,
+             h_dot, v_north, v_east) = map(call, self._calm_getters)
+            u_air, v_air, w_air, wind_n, wind_e, wind_d = u, v, w, 0.0, 0.0, 0.0
         lat0, lon0, M, N_cos, ch, sh, heading = self._frame
         s = out or State()
         s.t = t
