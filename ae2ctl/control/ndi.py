@@ -77,6 +77,8 @@ class NdiController:
         self._d_surface = DirtyDerivative3(tau, dt_s)
         self._d_single = [DirtyDerivative(tau, dt_s) for _ in range(3)]  # for actuator(), one surface at a time
         self._thrust = FirstOrderLag(model.thrust_lag_s, dt_s)
+        self._thrust_k = 1.0 - math.exp(-dt_s / model.thrust_lag_s)  # FirstOrderLag's constant
+        self._max_thrust = model.max_thrust_N
         self._d_thrust = DirtyDerivative(gains.thrust_cmd_derivative_tau_s, dt_s)
         self._a_act, self._b_act = model.servo_a_per_s, model.servo_b_per_s
         self._delta_cmd = [0.0, 0.0, 0.0]
@@ -174,10 +176,14 @@ class NdiController:
             # (3.30) gives the thrust wanted now; lead it through the lag T_dot = (T* - T)/tau
             throttle_demand += self.model.thrust_lag_s * self._d_thrust(throttle_demand)
         lo, hi = self._throttle_lim
-        throttle = min(hi, max(lo, throttle_demand)) if math.isfinite(throttle_demand) else self._inputs.throttle
+        if throttle_demand == throttle_demand and -math.inf < throttle_demand < math.inf:  # finite
+            throttle = hi if throttle_demand > hi else lo if throttle_demand < lo else throttle_demand
+        else:
+            throttle = self._inputs.throttle
         if throttle != throttle_demand:
             saturated = True
-        self._thrust(throttle * self.model.max_thrust_N)
+        lag = self._thrust  # the thrust lag model (2.47), its update written out
+        lag.value += self._thrust_k * (throttle * self._max_thrust - lag.value)
 
         # surface limits, then the actuator controller (3.31-3.32), written out per surface (the per-step path)
         de, da, dr = demand
