@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+from math import atan2, hypot
 from operator import call
 import sys
 from typing import Iterator
@@ -129,6 +130,7 @@ class Fdm:
         self.exec["ic/terrain-elevation-ft"] = 0.0
         self._servo_gain = servo_dc_gain(self.root, aircraft)
         self._frame = self.runway.frame_constants()
+        self.row: tuple[float, ...] = ()  # the last state read as a log row (see state)
 
     def __getitem__(self, name: str) -> float:
         return self.exec[name]
@@ -218,25 +220,36 @@ class Fdm:
             u_air, v_air, w_air, wind_n, wind_e, wind_d = u, v, w, 0.0, 0.0, 0.0
         lat0, lon0, M, N_cos, ch, sh, heading = self._frame
         s = out or State()
-        s.t = t
         north, east = (lat - lat0) * M, (lon - lon0) * N_cos
-        s.x, s.y, s.h = north * ch + east * sh, -north * sh + east * ch, h_agl * FT_TO_M
-        s.u, s.v, s.w = u * FT_TO_M, v * FT_TO_M, w * FT_TO_M
+        s.t = t
+        s.x = x = north * ch + east * sh
+        s.y = y = -north * sh + east * ch
+        s.h = h = h_agl * FT_TO_M
+        s.u = u = u * FT_TO_M
+        s.v = v = v * FT_TO_M
+        s.w = w = w * FT_TO_M
         s.p, s.q, s.r = p, q, r
         s.phi, s.theta = phi, theta
         psi -= heading
-        s.psi = psi if -math.pi < psi <= math.pi else math.atan2(math.sin(psi), math.cos(psi))
-        s.Vt, s.alpha, s.beta = Vt * FT_TO_M, alpha, beta
-        s.elevator, s.aileron, s.rudder = de * DEG, da * DEG, dr * DEG
+        s.psi = psi = psi if -math.pi < psi <= math.pi else math.atan2(math.sin(psi), math.cos(psi))
+        s.Vt = Vt = Vt * FT_TO_M
+        s.alpha, s.beta = alpha, beta
+        s.elevator = de = de * DEG
+        s.aileron = da = da * DEG
+        s.rudder = dr = dr * DEG
         s.thrust_N = thrust
         s.rho = rho * SLUGFT3_TO_KGM3
-        s.h_dot = h_dot * FT_TO_M
+        s.h_dot = h_dot = h_dot * FT_TO_M
         v_north, v_east = v_north * FT_TO_M, v_east * FT_TO_M
-        s.x_dot, s.y_dot = v_north * ch + v_east * sh, -v_north * sh + v_east * ch
+        s.x_dot = x_dot = v_north * ch + v_east * sh
+        s.y_dot = y_dot = -v_north * sh + v_east * ch
         s.u_air, s.v_air, s.w_air = u_air * FT_TO_M, v_air * FT_TO_M, w_air * FT_TO_M
-        wind_n, wind_e = wind_n * FT_TO_M, wind_e * FT_TO_M
-        s.wind_north, s.wind_east, s.wind_down = wind_n, wind_e, wind_d * FT_TO_M
+        wind_n, wind_e, wind_d = wind_n * FT_TO_M, wind_e * FT_TO_M, wind_d * FT_TO_M
+        s.wind_north, s.wind_east, s.wind_down = wind_n, wind_e, wind_d
         s.wind_x, s.wind_y = wind_n * ch + wind_e * sh, -wind_n * sh + wind_e * ch
+        # the log's row (ae2ctl.sim.log.LOG_STATE_ORDER), from the locals: nothing read twice
+        self.row = (t, x, y, h, Vt, alpha, beta, p, q, r, phi, theta, psi, u, v, w, thrust, de, da, dr, h_dot,
+                    wind_n, wind_e, -wind_d, hypot(x_dot, y_dot), atan2(y_dot, x_dot))
         return s
 
     def contacts(self) -> Contacts:

@@ -7,13 +7,11 @@ the run fails, so that a failed run keeps its log).
 from __future__ import annotations
 
 from array import array
-from math import atan2, hypot
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from ..core.types import State
 from ..core.units import R2D
 
 STATE_COLUMNS: tuple[tuple[str, str], ...] = (
@@ -69,11 +67,9 @@ GUIDANCE_COLUMNS: tuple[tuple[str, str], ...] = (
 )
 
 
-def state_row(s: State, throttle: float) -> tuple[float, ...]:
-    """The STATE_COLUMNS values of one state, SI (the log converts ``_deg``/``_dps`` columns when read)."""
-    return (s.t, s.x, s.y, s.h, s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.phi, s.theta, s.psi, s.u, s.v, s.w,
-            throttle, s.thrust_N, s.elevator, s.aileron, s.rudder, s.h_dot, s.wind_north, s.wind_east, -s.wind_down,
-            hypot(s.x_dot, s.y_dot), atan2(s.y_dot, s.x_dot))
+# The order in which the loop stores a row: the state as Fdm.state builds it (``Fdm.row``), then the throttle
+# command and the loop's other columns; the log hands the columns out in the declared order.
+LOG_STATE_ORDER = tuple(c for c, _ in STATE_COLUMNS if c != "throttle") + ("throttle",)
 
 
 def _scale(column: str) -> float:
@@ -89,10 +85,16 @@ class RunLog:
     each column in the unit its name carries.
     """
 
-    def __init__(self, columns: Sequence[str], text_columns: Sequence[str] = ()) -> None:
+    def __init__(self, columns: Sequence[str], text_columns: Sequence[str] = (),
+                 stored_order: Sequence[str] | None = None) -> None:
+        """``stored_order``: the order in which rows are appended (default: ``columns``')."""
         self.columns = tuple(columns)
         self.text_columns = tuple(text_columns)
         self._width = len(self.columns)
+        stored = tuple(stored_order) if stored_order is not None else self.columns
+        if sorted(stored) != sorted(self.columns):
+            raise ValueError("stored_order must name the same columns")
+        self._index = [stored.index(c) for c in self.columns]  # where each column sits in a stored row
         self._scales = np.array([_scale(c) for c in self.columns])
         self._flat = array("d")
         self._text: list[tuple[str, ...]] = []
@@ -110,28 +112,24 @@ class RunLog:
         if self.text_columns:
             self._text.append(text)
 
-    def append_row(self, first: Sequence[float], second: Sequence[float], text: tuple[str, ...] = ()) -> None:
-        """Add one row given in two parts (saves joining them on the per-step path)."""
-        if len(first) + len(second) != self._width:
-            raise ValueError(f"log row has {len(first) + len(second)} values for {self._width} columns")
-        self._flat.extend(first)
-        self._flat.extend(second)
-        if self.text_columns:
-            self._text.append(text)
+    def writers(self):
+        """(extend, append_text) for the per-step path: ``extend(values)`` adds numbers in the stored order
+        (a row may come in several calls; every row must be complete), ``append_text(tuple)`` a row's text."""
+        return self._flat.extend, self._text.append
 
     def array(self) -> np.ndarray:
         """The numeric rows so far, rows x columns, in the columns' units (a new array)."""
-        return np.frombuffer(self._flat, dtype=float).reshape(-1, self._width) * self._scales
+        return np.frombuffer(self._flat, dtype=float).reshape(-1, self._width)[:, self._index] * self._scales
 
     def column(self, name: str) -> np.ndarray:
         """One numeric column in its unit."""
         i = self.columns.index(name)
-        return np.frombuffer(self._flat, dtype=float)[i::self._width] * self._scales[i]
+        return np.frombuffer(self._flat, dtype=float)[self._index[i]::self._width] * self._scales[i]
 
     def last(self, name: str) -> float:
         """The latest value of a numeric column, in its unit."""
         i = self.columns.index(name)
-        return float(self._flat[len(self._flat) - self._width + i] * self._scales[i])
+        return float(self._flat[len(self._flat) - self._width + self._index[i]] * self._scales[i])
 
     def text(self, name: str) -> list[str]:
         """One text column."""

@@ -25,7 +25,7 @@ from ..core.roles import Controller, Environment, Estimator, Guidance, Sensors
 from ..core.types import State
 from ..core.units import R2D
 from .fdm import Fdm
-from .log import CONTROL_COLUMNS, GUIDANCE_COLUMNS, STATE_COLUMNS, RunLog, state_row
+from .log import CONTROL_COLUMNS, GUIDANCE_COLUMNS, LOG_STATE_ORDER, STATE_COLUMNS, RunLog
 
 
 @dataclass(frozen=True)
@@ -99,7 +99,7 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
         columns += [c for c, _ in GUIDANCE_COLUMNS if c != "phase"]
     text_columns = ("phase",) if closed_loop else ()
     n_steps = int(round(duration_s / fdm.dt_s))
-    log = RunLog(columns, text_columns)
+    log = RunLog(columns, text_columns, stored_order=LOG_STATE_ORDER + tuple(columns[len(STATE_COLUMNS):]))
     result = RunResult(log, success=True)
     touchdown_step: int | None = None
     rollout_steps = int(round(rollout_s / fdm.dt_s))
@@ -112,7 +112,7 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
     truth = State()
     setpoint_of = guidance.setpoint if guidance is not None else None
     wheels_on_ground, set_inputs, run = fdm.wheels_on_ground, fdm.set_inputs, fdm.exec.run
-    append, append_row = log.append, log.append_row
+    extend, append_text = log.writers()
     reach_m = fdm.contact_reach_m + 0.5  # above this height of the CG no contact point can touch the ground
     for step in range(n_steps + 1):
         truth = truth_of(truth)
@@ -137,14 +137,15 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
         sp = setpoint_of(state, aero) if setpoint_of is not None else None
         command = command_of(state, sp, aero)
         if step % log_every == 0 or problem is not None:
-            row = state_row(truth, command.inputs.throttle)
+            extend(fdm.row)  # the state's row, built by Fdm.state from what it read (LOG_STATE_ORDER)
             if sp is not None:
                 c = command
-                append_row(row, (sp.phi, sp.theta, sp.psi, c.p_cmd, c.q_cmd, c.r_cmd, sp.u, c.elevator_cmd,
-                                 c.aileron_cmd, c.rudder_cmd, c.throttle_cmd, 1.0 if c.saturated else 0.0,
-                                 sp.h_cmd, sp.y_cmd), (sp.phase,))
+                extend((c.inputs.throttle, sp.phi, sp.theta, sp.psi, c.p_cmd, c.q_cmd, c.r_cmd, sp.u,
+                        c.elevator_cmd, c.aileron_cmd, c.rudder_cmd, c.throttle_cmd, 1.0 if c.saturated else 0.0,
+                        sp.h_cmd, sp.y_cmd))
+                append_text((sp.phase,))
             else:
-                append(row)
+                extend((command.inputs.throttle,))
         if problem is not None:
             result.success = False
             result.failure_reasons.append(problem)
