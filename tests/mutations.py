@@ -53,7 +53,7 @@ def main() -> int:
             survived += 1
             continue
         try:
-            path.write_text(original.replace(old, new, 1))
+            path.write_text(original.replace(old, new))  # every occurrence (a law written in two places)
             if regenerate:
                 _generate()
             out = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *FAST_TESTS],

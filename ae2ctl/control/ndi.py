@@ -103,7 +103,8 @@ class NdiController:
         q, r = s.q, s.r
         p_cmd = sp.phi_dot - g.k_phi * (s.phi - sp.phi) - (q * sphi + r * cphi) * ttheta
         q_cmd = (sp.theta_dot - g.k_theta * (s.theta - sp.theta) + r * sphi) / cphi
-        psi_rate = sp.psi_dot - g.k_psi * wrap_angle(s.psi - sp.psi)  # (3.16)
+        error = (s.psi - sp.psi + math.pi) % TWO_PI - math.pi  # wrap_angle, written out
+        psi_rate = sp.psi_dot - g.k_psi * error  # (3.16)
         if psi_rate > self._max_psi_rate:
             psi_rate = self._max_psi_rate
         elif psi_rate < -self._max_psi_rate:

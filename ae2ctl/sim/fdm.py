@@ -117,6 +117,7 @@ class Fdm:
         # is calm and the state's air-relative velocities are the ground ones, not read (six reads a step saved)
         self.windy = False
         self._input_nodes = [pm.get_node(name, True) for name in _INPUT_PROPERTIES]
+        self._input_setters = tuple(node.set_double_value for node in self._input_nodes)
         self._wheels: list[tuple[str, object]] = []
         self._structure: list[tuple[str, object]] = []
         contacts = contact_list(self.root, aircraft)
@@ -195,11 +196,11 @@ class Fdm:
 
     def set_inputs(self, inputs: Inputs) -> None:
         """Write throttle and PWM commands; they act on the next ``step``'s forces."""
-        n = self._input_nodes
-        n[0].set_double_value(inputs.throttle)
-        n[1].set_double_value(inputs.elevator_pwm)
-        n[2].set_double_value(inputs.aileron_pwm)
-        n[3].set_double_value(inputs.rudder_pwm)
+        throttle, elevator, aileron, rudder = self._input_setters
+        throttle(inputs.throttle)
+        elevator(inputs.elevator_pwm)
+        aileron(inputs.aileron_pwm)
+        rudder(inputs.rudder_pwm)
 
     def step(self) -> bool:
         """Advance one time step; False when JSBSim says it should stop."""
