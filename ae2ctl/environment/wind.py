@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from ..core.errors import UserError
 from ..core.units import M_TO_FT
 
 Z0_M = 0.046  # MIL-F-8785C surface roughness for the terminal flight phase (0.15 ft)
@@ -236,7 +237,6 @@ DOWNBURST_REQUIRED = ("x_m",)
 
 
 def _number(where: str, key: str, value: object, lo: float, hi: float) -> float:
-    from ..core.errors import UserError
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise UserError(f"{where}{key} = {value!r}: expected a number in {lo:g}..{hi:g}")
     if not lo <= value <= hi:
@@ -245,7 +245,6 @@ def _number(where: str, key: str, value: object, lo: float, hi: float) -> float:
 
 
 def _table(where: str, table: object, ranges: dict[str, tuple[float, float]], required: tuple[str, ...]) -> dict:
-    from ..core.errors import UserError
     if not isinstance(table, dict):
         raise UserError(f"{where.rstrip('.')} must be a table")
     unknown = sorted(set(table) - set(ranges))
@@ -260,7 +259,6 @@ def _table(where: str, table: object, ranges: dict[str, tuple[float, float]], re
 
 def parse_wind(table: object, where: str = "wind.") -> WindConfig:
     """A ``[wind]`` table (with ``[[wind.gusts]]`` and ``[wind.downburst]``) -> WindConfig; errors name the key."""
-    from ..core.errors import UserError
     if not isinstance(table, dict):
         raise UserError(f"{where.rstrip('.')} must be a table ([wind])")
     table = dict(table)

@@ -24,7 +24,7 @@ def _serve(conn, parent_end) -> None:
         from . import figures
         figures.warm_up()
         job = conn.recv()
-    except (EOFError, KeyboardInterrupt, BaseException):
+    except BaseException:  # the parent went away (EOF), or was interrupted: nothing to draw for
         return
     try:
         name, args, folder = job
