@@ -7,6 +7,7 @@ import math
 import subprocess
 import sys
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -143,3 +144,21 @@ def test_touchdown_is_jsbsim_weight_on_wheels(root):
     first_rollout = phase.index("rollout")
     assert log.column("t_s")[first_rollout] == pytest.approx(td.state.t)
     assert log.column("throttle")[first_rollout + 1:].max() == 0.0  # idle on the rollout
+
+
+def test_the_autopilot_at_a_lower_rate_holds_its_inputs_between_its_steps_and_lands():
+    from dataclasses import replace
+    run = run_landing(replace(Scenario(), control_rate_hz=40.0), None, figures=False)
+    assert run.summary["success"], run.summary["failure_reasons"]
+    p_cmd = run.result.log.column("p_cmd_dps")[:300]
+    changes = np.flatnonzero(np.diff(p_cmd) != 0.0) + 1  # rows where a new command appears
+    assert len(changes) > 50 and set(np.diff(changes)) == {3}  # every third JSBSim step: 40 Hz of 120 Hz
+    assert run.summary["scenario"]["control_rate_hz"] == 40.0
+
+
+@pytest.mark.parametrize("rate", ["50", "7", "200"])
+def test_a_control_rate_that_does_not_divide_jsbsims_is_refused(tmp_path, rate):
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--control-rate-hz", rate, "--out", str(tmp_path / "o")],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and "--control-rate-hz" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()

@@ -34,7 +34,7 @@ LOOPS = ("landing", "maneuver")
 
 
 def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str = "ae2", loop: str = "landing",
-              wind: WindConfig = WindConfig()) -> dict:
+              wind: WindConfig = WindConfig(), control_rate_hz: float = 120.0) -> dict:
     """Steps per second, raw and closed loop, and their ratio (``loop``: which closed loop is timed).
 
     With ``wind`` (landing loop only) the closed loop includes the wind update every step, and the raw
@@ -46,7 +46,7 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
 
     fdm = Fdm(aircraft)
     model = load_model(aircraft, fdm.root)
-    scenario = replace(Scenario(), wind=wind)
+    scenario = replace(Scenario(), wind=wind, control_rate_hz=control_rate_hz).validated()
     trim = trim_jsbsim(fdm, scenario.airspeed_mps if loop == "landing" else 20.0, 100.0)
     inputs = inputs_from_trim(trim, model)
 
@@ -92,7 +92,8 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
                  f" (landing {'succeeded' if result.success else 'failed: ' + '; '.join(result.failure_reasons)})")
     return {"aircraft": aircraft, "loop": loop, "loop_description": what, "dt_s": fdm.dt_s,
             "wind": {"speed_mps": wind.speed_mps, "from_deg": wind.from_deg, "turbulence": wind.turbulence},
-            "control_rate_hz": 1.0 / fdm.dt_s, "steps_per_block": steps, "repeats": repeats,
+            "control_rate_hz": control_rate_hz if loop == "landing" else 1.0 / fdm.dt_s, "steps_per_block": steps,
+            "repeats": repeats,
             "raw_steps_per_s": best_raw, "closed_loop_steps_per_s": best_closed,
             "ratio": best_closed / best_raw, "target_ratio": TARGET_RATIO,
             "autopilot_cost_in_fdm_steps": best_raw / best_closed - 1.0,

@@ -160,6 +160,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="simulated seconds per maneuver block (default 20; the landing block is the whole landing)")
     p.add_argument("--repeats", type=_count("repeats", 1, 50), default=5, help="timed blocks, best kept (default 5)")
     _add_wind_flags(p)
+    p.add_argument("--control-rate-hz", type=_ranged("--control-rate-hz", 10.0, 120.0, "Hz"), default=120.0,
+                   help="the autopilot's rate in the landing loop, dividing JSBSim's 120 Hz (default 120)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
     p = sub.add_parser("zero-dynamics", help="eigenvalues of the v, w internal dynamics (chapter 3 appendix)")
@@ -198,9 +200,10 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
                             ("--touchdown-sink-mps", "touchdown sink rate, m/s (default 0.3)"),
                             ("--glideslope-deg", "glideslope angle, 3..5 deg (default 4)"),
                             ("--aim-point-x-m", "glideslope ground intercept, m (default 60)"),
-                            ("--touchdown-pitch-deg", "touchdown pitch; the touchdown speed is its trim (default 6)")):
+                            ("--touchdown-pitch-deg", "touchdown pitch; the touchdown speed is its trim (default 6)"),
+                            ("--control-rate-hz", "the autopilot's rate, dividing JSBSim's 120 Hz (default 120)")):
         lo, hi = SCENARIO_RANGES[flag[2:].replace("-", "_")]
-        unit = flag.rsplit("-", 1)[1].replace("mps", "m/s")
+        unit = flag.rsplit("-", 1)[1].replace("mps", "m/s").replace("hz", "Hz")
         p.add_argument(flag, type=_ranged(flag, lo, hi, unit), default=None, help=f"{help_text}; {lo:g}..{hi:g}")
     _add_wind_flags(p)
     p.add_argument("--seed", type=_count("seed", 0, 2**31 - 1), default=None,
@@ -215,7 +218,8 @@ def _cmd_land(args: argparse.Namespace) -> int:
     from ..scenarios.landing_scenario import WIND_FLAGS, with_overrides
     overrides = {name: getattr(args, name) for name in ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps",
                                                         "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
-                                                        "aim_point_x_m", "touchdown_pitch_deg", "seed", *WIND_FLAGS)
+                                                        "aim_point_x_m", "touchdown_pitch_deg", "control_rate_hz",
+                                                        "seed", *WIND_FLAGS)
                  if getattr(args, name) is not None}
     scenario = load_scenario(args.scenario, overrides) if args.scenario else with_overrides(Scenario(), overrides)
     criteria = load_criteria(args.scenario) if args.scenario else LandingCriteria()
@@ -306,7 +310,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     wind = parse_wind(table, where="--wind: ")
     if args.loop != "landing" and not wind.calm:
         raise UserError("bench: wind flags apply to --loop landing only")
-    figures = benchmark(args.seconds, args.repeats, args.aircraft, args.loop, wind)
+    if args.loop != "landing" and args.control_rate_hz != 120.0:
+        raise UserError("bench: --control-rate-hz applies to --loop landing only")
+    figures = benchmark(args.seconds, args.repeats, args.aircraft, args.loop, wind, args.control_rate_hz)
     if args.json:
         print(json.dumps(figures, indent=2))
     else:

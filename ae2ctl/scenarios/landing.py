@@ -142,12 +142,14 @@ class LandingLoop:
     controller: NdiController
     limit_s: float
     environment: WindField | None = None  # None: calm air
+    control_every: int = 1  # JSBSim steps per autopilot step
 
     def fly(self, fdm: Fdm, model: AircraftModel, rollout_s: float) -> RunResult:
         """The landing's simulation loop: perfect sensors, pass-through estimator, landing guidance, NDI."""
         return simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), self.guidance, self.controller,
                         self.limit_s, model=model, landing=True, rollout_s=rollout_s,
-                        on_touchdown=self.guidance.touchdown, environment=self.environment)
+                        on_touchdown=self.guidance.touchdown, environment=self.environment,
+                        control_every=self.control_every)
 
 
 def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim, path: LandingPath, V_td: float,
@@ -158,12 +160,15 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
     wind = WindField(scenario.wind, scenario.seed, fdm.runway.heading_deg)
     start = fdm.initialize(initial, inputs_from_trim(trim, model), wind.mean_wind_ned(initial.x, initial.y, initial.h))
     alpha_td = math.radians(scenario.touchdown_pitch_deg)
-    guidance = LandingGuidance(path, model, start.u_air, V_td * math.cos(alpha_td), fdm.dt_s, guidance_gains,
+    every = int(round(1.0 / (fdm.dt_s * scenario.control_rate_hz)))  # JSBSim steps per autopilot step
+    period = fdm.dt_s * every
+    guidance = LandingGuidance(path, model, start.u_air, V_td * math.cos(alpha_td), period, guidance_gains,
                                trim.gravity_mps2, model.wheel_height_m(alpha_td), touchdown_airspeed_mps=V_td)
-    controller = NdiController(model, fdm.dt_s, ndi_gains, gravity_mps2=trim.gravity_mps2)
+    controller = NdiController(model, period, ndi_gains, gravity_mps2=trim.gravity_mps2)
     controller.reset(start, trim.throttle)
     return LandingLoop(guidance, controller, duration_limit_s(scenario, path, V_td, guidance_gains,
-                                                              trim.gravity_mps2), None if scenario.wind.calm else wind)
+                                                              trim.gravity_mps2), None if scenario.wind.calm else wind,
+                       every)
 
 
 def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, model: AircraftModel,

@@ -22,9 +22,10 @@ SCENARIO_RANGES: dict[str, tuple[float, float]] = {
     "x0_m": (-20000.0, -100.0), "y0_m": (-5000.0, 5000.0), "h0_m": (1.0, 2000.0), "psi0_deg": (-180.0, 180.0),
     "airspeed_mps": (12.0, 28.0), "touchdown_x_m": (0.0, 2000.0), "touchdown_sink_mps": (0.0, 5.0),
     "glideslope_deg": GLIDESLOPE_RANGE_DEG, "aim_point_x_m": (-2000.0, 2000.0), "touchdown_pitch_deg": (2.0, 8.0),
-    "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0),
+    "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0), "control_rate_hz": (10.0, 120.0),
 }
 SEED_RANGE = (0, 2**31 - 1)
+FDM_RATE_HZ = 120.0  # JSBSim's rate (ae2ctl.sim.fdm.DEFAULT_DT_S): the autopilot's rate divides it
 
 
 @dataclass(frozen=True)
@@ -44,6 +45,7 @@ class Scenario:
     rollout_s: float = 3.0
     max_duration_s: float = 0.0  # 0: sized from the path (see duration_limit_s)
     seed: int = 1  # turbulence's random seed: the same seed, the same run, bit for bit
+    control_rate_hz: float = 120.0  # the autopilot's rate (sensors to inputs); 120: every JSBSim step
     wind: WindConfig = WindConfig()  # the [wind] table (ae2ctl.environment.wind)
 
     def validated(self) -> "Scenario":
@@ -53,6 +55,11 @@ class Scenario:
             raise UserError(f"--seed {self.seed!r}: expected a whole number in {SEED_RANGE[0]}..{SEED_RANGE[1]}")
         if not isinstance(self.wind, WindConfig):
             raise UserError(f"wind {self.wind!r}: expected a [wind] table")
+        every = FDM_RATE_HZ / self.control_rate_hz if isinstance(self.control_rate_hz, (int, float)) else math.nan
+        if not (every == every and abs(every - round(every)) < 1e-9):
+            rates = ", ".join(f"{FDM_RATE_HZ / n:g}" for n in range(1, 13) if FDM_RATE_HZ % n == 0 and FDM_RATE_HZ / n >= 10)
+            raise UserError(f"--control-rate-hz {self.control_rate_hz!r}: expected a rate that divides JSBSim's "
+                            f"{FDM_RATE_HZ:g} Hz: {rates}")
         for f in fields(self):
             if f.name not in ranges:
                 continue

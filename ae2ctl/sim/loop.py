@@ -81,10 +81,13 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
              duration_s: float, model: AircraftModel | None = None, log_every: int = 1, landing: bool = False,
              rollout_s: float = 0.0, envelope: Envelope = Envelope(),
              on_touchdown: Callable[[State], None] | None = None,
-             environment: Environment | None = None) -> RunResult:
+             environment: Environment | None = None, control_every: int = 1) -> RunResult:
     """Fly ``fdm`` (already initialised) for ``duration_s`` with the given roles.
 
     ``environment`` (None: calm air) is started here and updated before every step.
+    ``control_every``: sensors, estimator, guidance and controller run every this many FDM steps (the
+    autopilot's rate is the FDM's divided by it; its filters must be built for that period); between
+    them the last inputs are held. JSBSim, the wind, the checks and the log run every step.
     ``model`` is the on-board aircraft model that guidance and control share: its aerodynamics
     are evaluated once per step at the estimated state and handed to both (None: not evaluated).
     ``landing``: ground contact by the wheels is the touchdown (recorded, then ``rollout_s``
@@ -92,6 +95,8 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
     A structure contact (wing tip, tail, nose) is always a failure. Failure checks and the log
     use JSBSim's true state, whatever the estimator says.
     """
+    if not (isinstance(control_every, int) and control_every >= 1):
+        raise ValueError(f"control_every {control_every!r}: expected a whole number >= 1")
     closed_loop = guidance is not None
     columns = [c for c, _ in STATE_COLUMNS]
     if closed_loop:
@@ -131,11 +136,12 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
                 problem = f"structure contact ({', '.join(struck)}) at t = {truth.t:.2f} s"
         if wind_of is not None:
             wind_of(fdm, truth)
-        state = estimate(measure(fdm, truth))
-        aero = aero_of(state.Vt, state.alpha, state.beta, state.p, state.q, state.r, state.elevator, state.aileron,
-                       state.rudder, state.rho) if aero_of is not None else None
-        sp = setpoint_of(state, aero) if setpoint_of is not None else None
-        command = command_of(state, sp, aero)
+        if step % control_every == 0:
+            state = estimate(measure(fdm, truth))
+            aero = aero_of(state.Vt, state.alpha, state.beta, state.p, state.q, state.r, state.elevator,
+                           state.aileron, state.rudder, state.rho) if aero_of is not None else None
+            sp = setpoint_of(state, aero) if setpoint_of is not None else None
+            command = command_of(state, sp, aero)
         if step % log_every == 0 or problem is not None:
             extend(fdm.row)  # the state's row, built by Fdm.state from what it read (LOG_STATE_ORDER)
             if sp is not None:
