@@ -21,6 +21,7 @@ from ..core.units import R2D
 
 ArrayLike = float | np.ndarray
 _R2D = R2D
+_new_aero = tuple.__new__
 
 
 class Aero(NamedTuple):
@@ -163,13 +164,13 @@ class PolynomialAircraft:
         dN = (qSb * _R2D * Cn_de, qSb * _R2D * Cn_da, qSb * _R2D * Cn_dr)
         L0, M0, N0 = qSb * Cl0, qSc * Cm0, qSb * Cn0
         # DATASHEET section 2: CX is positive aft and CZ positive up (wind-tunnel axial/normal).
-        return Aero(
+        return _new_aero(Aero, (  # Aero(...) without NamedTuple's Python-level __new__ (the per-step path)
             -qS * CX, qS * CY, -qS * CZ,
             L0 + dL[0] * de + dL[1] * da + dL[2] * dr,
             M0 + dM[0] * de + dM[1] * da + dM[2] * dr,
             N0 + dN[0] * de + dN[1] * da + dN[2] * dr,
             qS * CY0, L0, M0, N0, dL, dM, dN,
-        )
+        ))
 
     def wheel_height_m(self, theta: float) -> float:  # noqa: D102 - see protocol
         return _wheel_height(self.data, theta)
