@@ -1,18 +1,39 @@
-"""How strong a Dryden turbulence the AE-2 lands in: the default start, W20 of the turbulence 1-4 m/s,
-four seeds each (true state). MIL-F-8785C's light turbulence is W20 = 7.7 m/s (15 kt).
+"""How strong a Dryden turbulence the AE-2 lands in: the default start, turbulence W20 of 1-4 m/s and
+MIL-F-8785C's light (7.7 m/s), four seeds each (true state). Per landing: within the criteria or not, the
+touchdown sink and bank, and on the glideslope the share of steps with the throttle demand beyond 0..1 and
+the bank command's range.
 
     python benchmarks/turbulence_limit.py
 """
 
+from __future__ import annotations
+
 from dataclasses import replace
-from ae2ctl.scenarios.landing import Scenario, run_landing
-from ae2ctl.environment.wind import WindConfig
-from ae2ctl.sim.fdm import Fdm
+
+import numpy as np
+
 from ae2ctl.airframe.model import load_model
-fdm = Fdm(); model = load_model()
-for w20 in (1.0, 2.0, 3.0, 4.0):
-    res = []
-    for seed in (1, 2, 3, 4):
-        s = run_landing(replace(Scenario(wind=WindConfig(turbulence="light", turbulence_w20_mps=w20)), seed=seed), None, fdm=fdm, model=model, figures=False).summary
-        res.append(f"{'ok' if s['success'] else 'NO'} sink {s['touchdown_sink_mps']:.2f} phi {s['touchdown_phi_deg']:+.1f} dx {s['touchdown_x_m']-100:+.1f}")
-    print(w20, " | ".join(res), flush=True)
+from ae2ctl.environment.wind import TURBULENCE_LEVELS, WindConfig
+from ae2ctl.scenarios.landing import Scenario, run_landing
+from ae2ctl.sim.fdm import Fdm
+
+
+def main() -> None:
+    fdm, model = Fdm(), load_model()
+    for w20 in (1.0, 2.0, 3.0, 4.0, TURBULENCE_LEVELS["light"][0]):
+        cells = []
+        for seed in (1, 2, 3, 4):
+            wind = WindConfig(turbulence="light", turbulence_w20_mps=w20)
+            run = run_landing(replace(Scenario(wind=wind), seed=seed), None, fdm=fdm, model=model, figures=False)
+            s, log = run.summary, run.result.log
+            on_glideslope = np.array(log.text("phase")) == "glideslope"
+            throttle = log.column("throttle_cmd")[on_glideslope]
+            phi_cmd = log.column("phi_cmd_deg")[on_glideslope]
+            cells.append(f"{'ok' if s['success'] else 'NO'} sink {s['touchdown_sink_mps']:.2f} bank "
+                         f"{s['touchdown_phi_deg']:+.1f}, throttle pinned {np.mean((throttle < 0) | (throttle > 1)):.0%}"
+                         f", phi* {phi_cmd.min():+.0f}..{phi_cmd.max():+.0f}")
+        print(f"W20 {w20:.1f} m/s: " + " | ".join(cells), flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -77,8 +77,6 @@ class NdiController:
         self._d_surface = DirtyDerivative3(tau, dt_s)
         self._d_single = [DirtyDerivative(tau, dt_s) for _ in range(3)]  # for actuator(), one surface at a time
         self._thrust = FirstOrderLag(model.thrust_lag_s, dt_s)
-        self._thrust_k = 1.0 - math.exp(-dt_s / model.thrust_lag_s)  # FirstOrderLag's constant
-        self._max_thrust = model.max_thrust_N
         self._d_thrust = DirtyDerivative(gains.thrust_cmd_derivative_tau_s, dt_s)
         self._a_act, self._b_act = model.servo_a_per_s, model.servo_b_per_s
         self._delta_cmd = [0.0, 0.0, 0.0]
@@ -103,8 +101,7 @@ class NdiController:
         q, r = s.q, s.r
         p_cmd = sp.phi_dot - g.k_phi * (s.phi - sp.phi) - (q * sphi + r * cphi) * ttheta
         q_cmd = (sp.theta_dot - g.k_theta * (s.theta - sp.theta) + r * sphi) / cphi
-        error = (s.psi - sp.psi + math.pi) % TWO_PI - math.pi  # wrap_angle, written out
-        psi_rate = sp.psi_dot - g.k_psi * error  # (3.16)
+        psi_rate = sp.psi_dot - g.k_psi * wrap_angle(s.psi - sp.psi)  # (3.16)
         if psi_rate > self._max_psi_rate:
             psi_rate = self._max_psi_rate
         elif psi_rate < -self._max_psi_rate:
@@ -154,11 +151,15 @@ class NdiController:
         f_u = s.r * s.v_air - s.q * s.w_air - self.g * math.sin(s.theta) + aero.X / self._mass
         return (sp.u_dot - self.gains.k_u * (s.u_air - sp.u) - f_u) * self._mass / self.model.max_thrust_N
 
-    def actuator(self, i: int, measured_rad: float, demand_rad: float) -> float:
-        """Servo PWM command for surface i (0 elevator, 1 aileron, 2 rudder) (3.31-3.32), servo units (deg)."""
-        rate = self._d_single[i](demand_rad * R2D)
+    def servo_pwm(self, measured_rad: float, demand_rad: float, demand_rate_dps: float) -> float:
+        """The actuator controller (3.31-3.32): the PWM command (servo units, deg) that makes a servo first order."""
         delta_deg = measured_rad * R2D
-        return (-self._b_act * delta_deg + rate - self.gains.k_delta * (delta_deg - demand_rad * R2D)) / self._a_act
+        return (-self._b_act * delta_deg + demand_rate_dps
+                - self.gains.k_delta * (delta_deg - demand_rad * R2D)) / self._a_act
+
+    def actuator(self, i: int, measured_rad: float, demand_rad: float) -> float:
+        """Servo PWM command for surface i (0 elevator, 1 aileron, 2 rudder), its demand's derivative taken here."""
+        return self.servo_pwm(measured_rad, demand_rad, self._d_single[i](demand_rad * R2D))
 
     def command(self, s: State, sp: Setpoint | None, aero: Aero | None = None) -> Command:
         """One step of the autopilot: the JSBSim inputs for state ``s`` and setpoint ``sp``.
@@ -177,16 +178,12 @@ class NdiController:
             # (3.30) gives the thrust wanted now; lead it through the lag T_dot = (T* - T)/tau
             throttle_demand += self.model.thrust_lag_s * self._d_thrust(throttle_demand)
         lo, hi = self._throttle_lim
-        if throttle_demand == throttle_demand and -math.inf < throttle_demand < math.inf:  # finite
-            throttle = hi if throttle_demand > hi else lo if throttle_demand < lo else throttle_demand
-        else:
-            throttle = self._inputs.throttle
+        throttle = min(hi, max(lo, throttle_demand)) if math.isfinite(throttle_demand) else self._inputs.throttle
         if throttle != throttle_demand:
             saturated = True
-        lag = self._thrust  # the thrust lag model (2.47), its update written out
-        lag.value += self._thrust_k * (throttle * self._max_thrust - lag.value)
+        self._thrust(throttle * self.model.max_thrust_N)
 
-        # surface limits, then the actuator controller (3.31-3.32), written out per surface (the per-step path)
+        # surface limits, then the actuator controller (3.31-3.32); the demands' derivatives in one call
         de, da, dr = demand
         (lo_e, hi_e), (lo_a, hi_a), (lo_r, hi_r) = self._lim
         ce = hi_e if de > hi_e else lo_e if de < lo_e else de
@@ -196,16 +193,11 @@ class NdiController:
             saturated = True
         delta_cmd = self._delta_cmd
         delta_cmd[0], delta_cmd[1], delta_cmd[2] = ce, ca, cr
-        b_act, a_act, k_delta = self._b_act, self._a_act, g.k_delta
-        inputs = self._inputs
-        xe, xa, xr = ce * R2D, ca * R2D, cr * R2D
-        de_dot, da_dot, dr_dot = self._d_surface(xe, xa, xr)
-        m = s.elevator * R2D
-        inputs.elevator_pwm = (-b_act * m + de_dot - k_delta * (m - xe)) / a_act
-        m = s.aileron * R2D
-        inputs.aileron_pwm = (-b_act * m + da_dot - k_delta * (m - xa)) / a_act
-        m = s.rudder * R2D
-        inputs.rudder_pwm = (-b_act * m + dr_dot - k_delta * (m - xr)) / a_act
+        inputs, pwm = self._inputs, self.servo_pwm
+        de_dot, da_dot, dr_dot = self._d_surface(ce * R2D, ca * R2D, cr * R2D)
+        inputs.elevator_pwm = pwm(s.elevator, ce, de_dot)
+        inputs.aileron_pwm = pwm(s.aileron, ca, da_dot)
+        inputs.rudder_pwm = pwm(s.rudder, cr, dr_dot)
         inputs.throttle = throttle
         cmd = self._command
         cmd.p_cmd, cmd.q_cmd, cmd.r_cmd = p_cmd, q_cmd, r_cmd

@@ -86,7 +86,7 @@ class LandingGuidance:
         # the speed falls to the touchdown speed on the approach, before the glideslope: on it the throttle is
         # near idle already (the glideslope's weight component nearly balances the drag) and cannot slow it
         self._ramp_end = path.xg
-        self._ramp_start = max(path.xd if path.xd == path.xd else path.x0, path.xg - gains.speed_ramp_m)
+        self._ramp_start = max(path.x0 if math.isnan(path.xd) else path.xd, path.xg - gains.speed_ramp_m)
         self.rolling_out = False
 
     def _replan_flare(self, s: State) -> None:
@@ -173,15 +173,13 @@ class LandingGuidance:
         y_cmd, dy_dx, h_cmd, dh_dx, phase = path.at(x)
         a_y = u * ctheta + v * sphi * stheta + w * cphi * stheta
         b_y = v * cphi - w * sphi
-        arg = (dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(a_y, b_y)
-        arg = 1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg  # (clipping written out: the per-step path)
+        arg = _clip((dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(a_y, b_y), 1.0)
         psi = math.asin(arg) - math.atan2(b_y, a_y)
 
         # pitch from height (4.13-4.16)
         h_cmd += self.wheel_height_m
         a_h, b_h = u, v * sphi + w * cphi
-        arg = (dh_dx * x_dot - gains.k_h * (s.h - h_cmd)) / math.hypot(a_h, b_h)
-        arg = 1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg
+        arg = _clip((dh_dx * x_dot - gains.k_h * (s.h - h_cmd)) / math.hypot(a_h, b_h), 1.0)
         theta = math.asin(arg) + math.atan2(b_h, a_h)
         lo, hi = self._flare_pitch if phase == "flare" else self._pitch
         theta = lo if theta < lo else hi if theta > hi else theta
@@ -197,15 +195,9 @@ class LandingGuidance:
         # loop aileron -> phi* -> p* -> aileron that the guidance has no business in
         arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y0 / self.model.inertia.mass_kg) / \
             (self.g * ctheta)
-        limit = self._sin_bank
-        phi = math.asin(limit if arg > limit else -limit if arg < -limit else arg)
+        phi = math.asin(_clip(arg, self._sin_bank))
 
-        if x <= self._ramp_start:  # the speed schedule (see _speed), written out
-            u_cmd, du_dx = self.u_approach, 0.0
-        elif x >= self._ramp_end or self._ramp_end <= self._ramp_start:
-            u_cmd, du_dx = self.u_touchdown, 0.0
-        else:
-            u_cmd, du_dx = self._speed(x)
+        u_cmd, du_dx = self._speed(x)
         sp.phi, sp.theta, sp.psi = phi, theta, psi
         sp.phi_dot, sp.theta_dot, sp.psi_dot = self._d_attitude(phi, theta, psi)
         sp.u, sp.u_dot = u_cmd, du_dx * x_dot

@@ -150,21 +150,8 @@ class LandingPath:
             y, dy = self.cross_track(x)
             h, dh = self.height(x)
             return y, dy, h, dh, "approach"
-        f = self.flare
-        if x >= f.xf:
-            h, dh = self.height(x)
-            return 0.0, 0.0, h, dh, "flare"
-        # on the glideslope: its line (4.3) and, near the entry, the entry corner's parabola (as height())
-        corners = self.__dict__.get("_corners") or self.corners()
-        tan_g = math.tan(self.gamma)
-        h, dh = (self.x_aim - x) * tan_g, -tan_g
-        xc, delta, a = corners[-1]
-        d = x - xc
-        if d < a:
-            e = (d + a) if d < 0.0 else (d - a)
-            h += delta * e * e / (4.0 * a)
-            dh += delta * e / (2.0 * a)
-        return 0.0, 0.0, h, dh, "glideslope"
+        h, dh = self.height(x)
+        return 0.0, 0.0, h, dh, "glideslope" if x < self.flare.xf else "flare"
 
     def cross_track(self, x: float) -> tuple[float, float]:
         """Planned cross-track position y*(x) (m) and its slope dy*/dx (4.1; 0 after the entry)."""

@@ -180,6 +180,10 @@ def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, mod
     path = loop.guidance.path  # the path flown: its flare solved again for the ground speed the wind gave
     summary = landing_summary(scenario, path, V_td, result, criteria, trim, loop.limit_s,
                               loop.guidance.flare_ground_speed_mps)
+    problem = loop.guidance.flare_problem  # the last replan found no flare: the run flew the one before
+    summary["path"]["flare_replan_problem"] = problem
+    if problem and not summary["success"]:
+        summary["failure_reasons"].append(problem)
     if run_dir is not None:
         if figures is not None:
             write_run(run_dir, result.log, summary, ("landing_figures", (result.log, path)), worker=figures[0])
