@@ -55,6 +55,13 @@ class NdiGains:
                 raise ValueError(f"NDI gain {name} = {value}: expected a positive number")
 
 
+def servo_pwm(b_act: float, a_act: float, k_delta: float, measured_deg: float, demand_deg: float,
+              demand_rate_dps: float) -> float:
+    """The actuator controller (3.31-3.32): the PWM command (servo units) that makes the servo
+    ``delta_dot = b_act delta + a_act u`` first order with ``k_delta`` towards the demand (deg, deg/s)."""
+    return (-b_act * measured_deg + demand_rate_dps - k_delta * (measured_deg - demand_deg)) / a_act
+
+
 def wrap_angle(angle: float) -> float:
     """Angle wrapped to [-pi, pi)."""
     return (angle + math.pi) % TWO_PI - math.pi
@@ -77,6 +84,9 @@ class NdiController:
         self._d_surface = DirtyDerivative3(tau, dt_s)
         self._d_single = [DirtyDerivative(tau, dt_s) for _ in range(3)]  # for actuator(), one surface at a time
         self._thrust = FirstOrderLag(model.thrust_lag_s, dt_s)
+        # the model's constants the per-step path uses, read once
+        self._max_thrust, self._thrust_lag_s = model.max_thrust_N, model.thrust_lag_s
+        self._thrust_arm = model.thrust_offset_above_cg_m
         self._d_thrust = DirtyDerivative(gains.thrust_cmd_derivative_tau_s, dt_s)
         self._a_act, self._b_act = model.servo_a_per_s, model.servo_b_per_s
         self._delta_cmd = [0.0, 0.0, 0.0]
@@ -118,7 +128,7 @@ class NdiController:
         g = self.gains
         _, c1, c2, c3, c4, c5, c6, c7, c8, c9 = self._c
         p, q, r = s.p, s.q, s.r
-        Mt = -self.model.thrust_offset_above_cg_m * thrust_N  # (2.45)
+        Mt = -self._thrust_arm * thrust_N  # (2.45)
         L0, N0 = aero.L0, aero.N0
         # b_r - f_r of (3.24); the p^2 - r^2 term carries -c6 (Iyy q_dot = (Izz - Ixx) p r - Ixz (p^2 - r^2) + M,
         # the rigid body JSBSim integrates; the thesis's (3.22) prints +c6, a sign slip)
@@ -149,17 +159,13 @@ class NdiController:
         u, v, w relative to the air: the loop holds the airspeed's body-x part, not the ground speed.
         """
         f_u = s.r * s.v_air - s.q * s.w_air - self.g * math.sin(s.theta) + aero.X / self._mass
-        return (sp.u_dot - self.gains.k_u * (s.u_air - sp.u) - f_u) * self._mass / self.model.max_thrust_N
-
-    def servo_pwm(self, measured_rad: float, demand_rad: float, demand_rate_dps: float) -> float:
-        """The actuator controller (3.31-3.32): the PWM command (servo units, deg) that makes a servo first order."""
-        delta_deg = measured_rad * R2D
-        return (-self._b_act * delta_deg + demand_rate_dps
-                - self.gains.k_delta * (delta_deg - demand_rad * R2D)) / self._a_act
+        return (sp.u_dot - self.gains.k_u * (s.u_air - sp.u) - f_u) * self._mass / self._max_thrust
 
     def actuator(self, i: int, measured_rad: float, demand_rad: float) -> float:
-        """Servo PWM command for surface i (0 elevator, 1 aileron, 2 rudder), its demand's derivative taken here."""
-        return self.servo_pwm(measured_rad, demand_rad, self._d_single[i](demand_rad * R2D))
+        """Servo PWM command for surface i (0 elevator, 1 aileron, 2 rudder) by :func:`servo_pwm`, the demand's
+        derivative taken here."""
+        return servo_pwm(self._b_act, self._a_act, self.gains.k_delta, measured_rad * R2D, demand_rad * R2D,
+                         self._d_single[i](demand_rad * R2D))
 
     def command(self, s: State, sp: Setpoint | None, aero: Aero | None = None) -> Command:
         """One step of the autopilot: the JSBSim inputs for state ``s`` and setpoint ``sp``.
@@ -176,12 +182,12 @@ class NdiController:
         throttle_demand = 0.0 if sp.throttle_idle else self.velocity_loop(s, aero, sp)
         if g.compensate_thrust_lag and not sp.throttle_idle:
             # (3.30) gives the thrust wanted now; lead it through the lag T_dot = (T* - T)/tau
-            throttle_demand += self.model.thrust_lag_s * self._d_thrust(throttle_demand)
+            throttle_demand += self._thrust_lag_s * self._d_thrust(throttle_demand)
         lo, hi = self._throttle_lim
         throttle = min(hi, max(lo, throttle_demand)) if math.isfinite(throttle_demand) else self._inputs.throttle
         if throttle != throttle_demand:
             saturated = True
-        self._thrust(throttle * self.model.max_thrust_N)
+        self._thrust(throttle * self._max_thrust)
 
         # surface limits, then the actuator controller (3.31-3.32); the demands' derivatives in one call
         de, da, dr = demand
@@ -193,11 +199,12 @@ class NdiController:
             saturated = True
         delta_cmd = self._delta_cmd
         delta_cmd[0], delta_cmd[1], delta_cmd[2] = ce, ca, cr
-        inputs, pwm = self._inputs, self.servo_pwm
-        de_dot, da_dot, dr_dot = self._d_surface(ce * R2D, ca * R2D, cr * R2D)
-        inputs.elevator_pwm = pwm(s.elevator, ce, de_dot)
-        inputs.aileron_pwm = pwm(s.aileron, ca, da_dot)
-        inputs.rudder_pwm = pwm(s.rudder, cr, dr_dot)
+        inputs, b, a, k = self._inputs, self._b_act, self._a_act, g.k_delta
+        xe, xa, xr = ce * R2D, ca * R2D, cr * R2D
+        de_dot, da_dot, dr_dot = self._d_surface(xe, xa, xr)
+        inputs.elevator_pwm = servo_pwm(b, a, k, s.elevator * R2D, xe, de_dot)
+        inputs.aileron_pwm = servo_pwm(b, a, k, s.aileron * R2D, xa, da_dot)
+        inputs.rudder_pwm = servo_pwm(b, a, k, s.rudder * R2D, xr, dr_dot)
         inputs.throttle = throttle
         cmd = self._command
         cmd.p_cmd, cmd.q_cmd, cmd.r_cmd = p_cmd, q_cmd, r_cmd

@@ -173,14 +173,14 @@ class LandingGuidance:
         y_cmd, dy_dx, h_cmd, dh_dx, phase = path.at(x)
         a_y = u * ctheta + v * sphi * stheta + w * cphi * stheta
         b_y = v * cphi - w * sphi
-        arg = _clip((dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(a_y, b_y), 1.0)
-        psi = math.asin(arg) - math.atan2(b_y, a_y)
+        arg = (dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(a_y, b_y)
+        psi = math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) - math.atan2(b_y, a_y)
 
         # pitch from height (4.13-4.16)
         h_cmd += self.wheel_height_m
         a_h, b_h = u, v * sphi + w * cphi
-        arg = _clip((dh_dx * x_dot - gains.k_h * (s.h - h_cmd)) / math.hypot(a_h, b_h), 1.0)
-        theta = math.asin(arg) + math.atan2(b_h, a_h)
+        arg = (dh_dx * x_dot - gains.k_h * (s.h - h_cmd)) / math.hypot(a_h, b_h)
+        theta = math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) + math.atan2(b_h, a_h)
         lo, hi = self._flare_pitch if phase == "flare" else self._pitch
         theta = lo if theta < lo else hi if theta > hi else theta
         if phase == "flare" and x >= self._decrab_x():
@@ -195,7 +195,8 @@ class LandingGuidance:
         # loop aileron -> phi* -> p* -> aileron that the guidance has no business in
         arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y0 / self.model.inertia.mass_kg) / \
             (self.g * ctheta)
-        phi = math.asin(_clip(arg, self._sin_bank))
+        limit = self._sin_bank
+        phi = math.asin(limit if arg > limit else -limit if arg < -limit else arg)
 
         u_cmd, du_dx = self._speed(x)
         sp.phi, sp.theta, sp.psi = phi, theta, psi

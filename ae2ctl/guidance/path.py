@@ -123,7 +123,7 @@ class LandingPath:
             tan_d = (self.h0 - self.hg) / (self.xd - self.x0)
             a_d = min(FILLET_HALF_LENGTH_M, (self.xd - self.x0) / 2.0, (self.xg - self.xd) / 2.0)
             out += [(self.x0, -tan_d, a_d), (self.xd, tan_d, a_d)]
-            room = min(room, (self.xg - self.xd) / 2.0 + (self.xg - self.xd) / 2.0 - a_d)
+            room = min(room, self.xg - self.xd - a_d)  # the entry's corner may not reach the descent's end
         out.append((self.xg, -tan_g, max(0.0, min(FILLET_HALF_LENGTH_M, room / 2.0))))
         object.__setattr__(self, "_corners", tuple(out))
         return self.__dict__["_corners"]
