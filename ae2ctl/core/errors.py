@@ -10,3 +10,7 @@ class UserError(Exception):
 
 class NoTrimError(UserError):
     """No trimmed level flight exists for the requested condition."""
+
+
+class EstimationFailed(RuntimeError):
+    """The estimator diverged (a covariance not positive definite, a NaN): the run ends as a recorded failure."""

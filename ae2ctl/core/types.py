@@ -129,6 +129,16 @@ class Command:
 
 
 @dataclass(slots=True)
+class Reading:
+    """One sensor's report: ``kind`` (``imu``, ``gnss_position``, ``baro``, ...), the time it is valid for
+    (s; earlier than the step's time when the sensor is late) and its values (SI, the sensor's frame)."""
+
+    kind: str
+    t_valid_s: float
+    values: tuple[float, ...]
+
+
+@dataclass(slots=True)
 class Measurements:
     """Sensors -> estimator: what the sensors report at one step.
 

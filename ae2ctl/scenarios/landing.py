@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from ..airframe.model import AircraftModel, load_model
 from ..analysis.trim import Trim, level_throttle, trim_airspeed_for_alpha, trim_jsbsim
 from ..control.ndi import NdiController, NdiGains
 from ..core.errors import UserError
+from ..core.roles import Estimator, Sensors
 from ..core.types import InitialState, State
 from ..core.units import R2D
 from ..environment.wind import WindField
@@ -143,10 +144,12 @@ class LandingLoop:
     limit_s: float
     environment: WindField | None = None  # None: calm air
     control_every: int = 1  # JSBSim steps per autopilot step
+    sensors: Sensors = field(default_factory=PerfectStateSensor)
+    estimator: Estimator = field(default_factory=FullStatePassThrough)
 
     def fly(self, fdm: Fdm, model: AircraftModel, rollout_s: float) -> RunResult:
-        """The landing's simulation loop: perfect sensors, pass-through estimator, landing guidance, NDI."""
-        return simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), self.guidance, self.controller,
+        """The landing's simulation loop: sensors, estimator, landing guidance, NDI."""
+        return simulate(fdm, self.sensors, self.estimator, self.guidance, self.controller,
                         self.limit_s, model=model, landing=True, rollout_s=rollout_s,
                         on_touchdown=self.guidance.touchdown, environment=self.environment,
                         control_every=self.control_every)
@@ -166,9 +169,27 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
                                trim.gravity_mps2, model.wheel_height_m(alpha_td), touchdown_airspeed_mps=V_td)
     controller = NdiController(model, period, ndi_gains, gravity_mps2=trim.gravity_mps2)
     controller.reset(start, trim.throttle)
-    return LandingLoop(guidance, controller, duration_limit_s(scenario, path, V_td, guidance_gains,
+    loop = LandingLoop(guidance, controller, duration_limit_s(scenario, path, V_td, guidance_gains,
                                                               trim.gravity_mps2), None if scenario.wind.calm else wind,
                        every)
+    if scenario.estimator == "ekf":
+        loop.sensors, loop.estimator = ekf_roles(scenario, fdm, start, trim.gravity_mps2, period)
+    return loop
+
+
+def ekf_roles(scenario: Scenario, fdm: Fdm, start: State, gravity_mps2: float, period_s: float):
+    """The sensor suite of the airplane's sensors.toml and the EKF on it, seeded from the scenario's seed."""
+    import numpy as np
+
+    from ..estimation.ekf import EkfEstimator, EkfTuning, initial_state
+    from ..sensors.config import load_sensor_config, sensor_file
+    from ..sensors.suite import SensorSuite
+
+    config = load_sensor_config(sensor_file(fdm.aircraft, fdm.root), 1.0 / period_s)
+    sensors = SensorSuite(config, scenario.seed, gravity_mps2)
+    tuning = EkfTuning()
+    x0 = initial_state(start, config, tuning, np.random.default_rng([scenario.seed, 0xE4F]))
+    return sensors, EkfEstimator(config, x0, gravity_mps2, period_s, fdm.runway.heading_deg, tuning)
 
 
 def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, model: AircraftModel,

@@ -25,6 +25,7 @@ SCENARIO_RANGES: dict[str, tuple[float, float]] = {
     "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0), "control_rate_hz": (10.0, 120.0),
 }
 SEED_RANGE = (0, 2**31 - 1)
+ESTIMATORS = ("truth", "ekf")  # what the autopilot flies on: the true state, or the EKF on the sensor suite
 FDM_RATE_HZ = 120.0  # JSBSim's rate (ae2ctl.sim.fdm.DEFAULT_DT_S): the autopilot's rate divides it
 
 
@@ -46,6 +47,7 @@ class Scenario:
     max_duration_s: float = 0.0  # 0: sized from the path (see duration_limit_s)
     seed: int = 1  # turbulence's random seed: the same seed, the same run, bit for bit
     control_rate_hz: float = 120.0  # the autopilot's rate (sensors to inputs); 120: every JSBSim step
+    estimator: str = "truth"  # "truth": the true state; "ekf": the sensors of aircraft/<name>/sensors.toml and the EKF
     wind: WindConfig = WindConfig()  # the [wind] table (ae2ctl.environment.wind)
 
     def validated(self) -> "Scenario":
@@ -53,6 +55,8 @@ class Scenario:
         ranges = SCENARIO_RANGES
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not SEED_RANGE[0] <= self.seed <= SEED_RANGE[1]:
             raise UserError(f"--seed {self.seed!r}: expected a whole number in {SEED_RANGE[0]}..{SEED_RANGE[1]}")
+        if self.estimator not in ESTIMATORS:
+            raise UserError(f"--estimator {self.estimator!r}: expected one of {', '.join(ESTIMATORS)}")
         if not isinstance(self.wind, WindConfig):
             raise UserError(f"wind {self.wind!r}: expected a [wind] table")
         every = FDM_RATE_HZ / self.control_rate_hz if isinstance(self.control_rate_hz, (int, float)) else math.nan
@@ -116,6 +120,10 @@ def load_scenario(path: Path, overrides: dict[str, float] | None = None) -> Scen
             if isinstance(value, bool) or not isinstance(value, int):
                 raise UserError(f"--scenario {path}: seed = {value!r}: expected a whole number")
             values["seed"] = value
+        elif key == "estimator":
+            if value not in ESTIMATORS:
+                raise UserError(f"--scenario {path}: estimator = {value!r}: expected one of {', '.join(ESTIMATORS)}")
+            values["estimator"] = value
         elif isinstance(value, bool) or not isinstance(value, (int, float)):
             raise UserError(f"--scenario {path}: {key} = {value!r}: expected a number")
         else:

@@ -22,6 +22,7 @@ from typing import Callable
 
 from ..airframe.model import AircraftModel
 from ..core.roles import Controller, Environment, Estimator, Guidance, Sensors
+from ..core.errors import EstimationFailed
 from ..core.types import State
 from ..core.units import R2D
 from .fdm import Fdm
@@ -137,7 +138,12 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
         if wind_of is not None:
             wind_of(fdm, truth)
         if step % control_every == 0:
-            state = estimate(measure(fdm, truth))
+            try:
+                state = estimate(measure(fdm, truth))
+            except EstimationFailed as exc:
+                result.success = False
+                result.failure_reasons.append(str(exc))
+                break
             aero = aero_of(state.Vt, state.alpha, state.beta, state.p, state.q, state.r, state.elevator,
                            state.aileron, state.rudder, state.rho) if aero_of is not None else None
             sp = setpoint_of(state, aero) if setpoint_of is not None else None

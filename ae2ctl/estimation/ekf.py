@@ -1,0 +1,316 @@
+"""A continuous-discrete extended Kalman filter for the landing (the ``Estimator`` role).
+
+Between measurements the state propagates with the nonlinear kinematic model of
+:mod:`ae2ctl.estimation.kinematics`, driven by the IMU (one Euler step per IMU sample), and the
+covariance with its Jacobian: Phi = I + F dt, Qd = G Qc G^T dt (first order in dt; at 120 Hz it
+matches filterpy's ``van_loan_discretization`` to a part in a thousand, see the tests). Each
+other sensor updates the filter when its report arrives, against the state at the report's time of
+validity (a ring of the last second's states: GNSS arrives 0.15 s late), with filterpy's
+``ExtendedKalmanFilter.update`` (Joseph form). filterpy's ``predict`` is linear, so
+:class:`ContinuousDiscreteEKF` overrides the state's prediction and hands filterpy F and Q.
+
+Innovation gate: a report whose normalised innovation squared exceeds the chi-square 99.99 %
+point of its dimension is rejected and counted (a rangefinder spike, a frozen airspeed once it
+has drifted from the truth); GNSS dropouts are coasted through on the IMU.
+
+Tuning (thesis section 5.2.4 is missing; chosen here, each a field of :class:`EkfTuning`):
+R from the sensor data file (each sensor's noise at its rate; the GNSS position's correlated error
+is a state, so its white part is small); Q from the IMU's noise densities and bias walks, the
+barometer's drift and the GNSS error's Gauss-Markov process (the same data file), and for the
+wind a random walk whose density covers the mean wind's shear on the glideslope and the slow part
+of light turbulence; P0 from the start's uncertainty (an in-flight alignment) and the sensors'
+turn-on biases. A synthetic sideslip measurement (the body-y air velocity is ~0 because the
+guidance's eq. 4.19 flies coordinated, as PX4's EKF2 does for fixed wings) makes the crosswind
+observable from the pitot.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from filterpy.kalman import ExtendedKalmanFilter
+
+from ..core.errors import EstimationFailed
+from ..core.types import Measurements, Reading, State
+from ..sensors.config import SensorSuiteConfig
+from . import kinematics as K
+
+# chi-square 99.99 % points for 1, 2, 3 degrees of freedom (scipy.stats.chi2.ppf(0.9999, k); tested)
+CHI2_GATE = {1: 15.136705, 2: 18.420681, 3: 21.107576}
+
+
+@dataclass(frozen=True)
+class EkfTuning:
+    """The filter's choices beyond the sensor data file (SI)."""
+
+    wind_horizontal_walk_mps_rts: float = 0.3  # random-walk density of the horizontal wind states
+    wind_vertical_sd_mps: float = 0.1  # Gauss-Markov vertical wind: steady-state sd and time constant
+    wind_vertical_tau_s: float = 2.0
+    sideslip_sd_mps: float = 0.5  # synthetic measurement: body-y air velocity = 0 +- this
+    gnss_white_sd_m: float = 0.1  # white part of a GNSS position fix (the correlated part is a state)
+    p0_position_sd_m: float = 3.0
+    p0_height_sd_m: float = 3.0
+    p0_velocity_sd_mps: float = 0.5
+    p0_attitude_sd_deg: float = 2.0
+    p0_heading_sd_deg: float = 5.0
+    p0_wind_sd_mps: float = 2.0
+    p0_baro_bias_sd_m: float = 1.0
+
+
+class ContinuousDiscreteEKF(ExtendedKalmanFilter):
+    """filterpy's EKF with the nonlinear prediction of :class:`~ae2ctl.estimation.kinematics.ProcessModel`."""
+
+    def __init__(self, process: K.ProcessModel, x0: np.ndarray, P0: np.ndarray, Qc: np.ndarray) -> None:
+        super().__init__(dim_x=K.N_STATES, dim_z=1)
+        self.process = process
+        self.x = np.array(x0, dtype=float)
+        self.P = np.array(P0, dtype=float)
+        self.Qc = Qc  # continuous process-noise spectral density of the noise inputs (see noise_input_matrix)
+        self._eye = np.eye(K.N_STATES)
+
+    def predict_with_imu(self, gyro: np.ndarray, accel: np.ndarray, dt_s: float) -> None:
+        """Propagate x by one Euler step of the nonlinear model and P with Phi = I + F dt, Qd = G Qc G^T dt."""
+        F = self.process.jacobian(self.x, gyro)
+        G = noise_input_matrix(self.x)
+        self.F = self._eye + F * dt_s
+        self.Q = G @ self.Qc @ G.T * dt_s
+        self._imu = (gyro, accel, dt_s)
+        self.predict()
+
+    def predict_x(self, u=0) -> None:  # filterpy calls this from predict(): the nonlinear state prediction
+        gyro, accel, dt_s = self._imu
+        self.x = self.x + self.process.derivative(self.x, gyro, accel) * dt_s
+        self.x[K.PSI] = (self.x[K.PSI] + math.pi) % (2 * math.pi) - math.pi
+
+
+# noise inputs: gyro noise (3), accel noise (3), gyro bias walk (3), accel bias walk (3), horizontal wind (2),
+# vertical wind (1), baro drift (1), GNSS error (3)
+N_NOISE = 19
+
+
+def noise_input_matrix(x: np.ndarray) -> np.ndarray:
+    """G: how each continuous noise input enters x' (N_STATES x N_NOISE)."""
+    G = np.zeros((K.N_STATES, N_NOISE))
+    u, v, w = x[K.U], x[K.V], x[K.W]
+    # omega = gyro - bg - n_g: Euler rates -E n_g, velocity (v x omega) -> -[v]x n_g;  v' gets -n_a
+    G[K.PHI:K.PSI + 1, 0:3] = -K.euler_rates_matrix(x[K.PHI], x[K.THETA])
+    G[K.U:K.W + 1, 0:3] = -np.array([[0.0, w, -v], [-w, 0.0, u], [v, -u, 0.0]])
+    G[K.U:K.W + 1, 3:6] = -np.eye(3)
+    G[K.BG, 6:9] = np.eye(3)
+    G[K.BA, 9:12] = np.eye(3)
+    G[K.WX, 12] = G[K.WY, 13] = G[K.WD, 14] = 1.0
+    G[K.BBARO, 15] = 1.0
+    G[K.EX, 16] = G[K.EY, 17] = G[K.EH, 18] = 1.0
+    return G
+
+
+def spectral_densities(config: SensorSuiteConfig, tuning: EkfTuning) -> np.ndarray:
+    """Qc: the noise inputs' spectral densities (diagonal), from the sensor data file and the tuning."""
+    imu, gnss = config.imu, config.gnss
+    tau_g = gnss.position_correlation_time_s
+    q = ([imu.gyro_noise_density_rps_rthz ** 2] * 3 + [imu.accel_noise_density_mps2_rthz ** 2] * 3
+         + [imu.gyro_bias_walk_rps_rts ** 2] * 3 + [imu.accel_bias_walk_mps2_rts ** 2] * 3
+         + [tuning.wind_horizontal_walk_mps_rts ** 2] * 2
+         + [2.0 * tuning.wind_vertical_sd_mps ** 2 / tuning.wind_vertical_tau_s]
+         + [config.baro.drift_walk_m_rts ** 2]
+         + [2.0 * gnss.position_sd_horizontal_m ** 2 / tau_g] * 2 + [2.0 * gnss.position_sd_vertical_m ** 2 / tau_g])
+    return np.diag(q)
+
+
+def initial_covariance(config: SensorSuiteConfig, tuning: EkfTuning) -> np.ndarray:
+    """P0 (diagonal): the start's uncertainty and the sensors' turn-on biases (uniform: sd = max/sqrt 3)."""
+    t, imu, gnss = tuning, config.imu, config.gnss
+    sd = np.zeros(K.N_STATES)
+    sd[K.X] = sd[K.Y] = t.p0_position_sd_m
+    sd[K.H] = t.p0_height_sd_m
+    sd[K.U:K.W + 1] = t.p0_velocity_sd_mps
+    sd[K.PHI] = sd[K.THETA] = math.radians(t.p0_attitude_sd_deg)
+    sd[K.PSI] = math.radians(t.p0_heading_sd_deg)
+    sd[K.BG] = math.radians(imu.gyro_turn_on_bias_max_dps) / math.sqrt(3.0)
+    sd[K.BA] = imu.accel_turn_on_bias_max_mps2 / math.sqrt(3.0)
+    sd[K.WX] = sd[K.WY] = t.p0_wind_sd_mps
+    sd[K.WD] = t.wind_vertical_sd_mps
+    sd[K.BBARO] = t.p0_baro_bias_sd_m
+    sd[K.EX] = sd[K.EY] = gnss.position_sd_horizontal_m
+    sd[K.EH] = gnss.position_sd_vertical_m
+    return np.diag(sd ** 2)
+
+
+def _wrap_residual(wrapped: tuple[int, ...]):
+    def residual(z: np.ndarray, hx: np.ndarray) -> np.ndarray:
+        y = z - hx
+        for i in wrapped:
+            y[i] = (y[i] + math.pi) % (2 * math.pi) - math.pi
+        return y
+    return residual
+
+
+class EkfEstimator:
+    """The ``Estimator`` role on the sensor suite's readings (:mod:`ae2ctl.sensors.suite`).
+
+    ``x0``: the filter's initial state (an in-flight alignment: the caller draws it around the truth
+    from P0, see :func:`initial_state`); ``runway_heading_deg`` turns the wind estimate to north/east.
+    """
+
+    def __init__(self, config: SensorSuiteConfig, x0: np.ndarray, gravity_mps2: float, dt_s: float,
+                 runway_heading_deg: float = 0.0, tuning: EkfTuning = EkfTuning()) -> None:
+        self.config, self.tuning, self.dt_s = config, tuning, dt_s
+        process = K.ProcessModel(gravity_mps2, tuning.wind_vertical_tau_s, config.gnss.position_correlation_time_s)
+        self.filter = ContinuousDiscreteEKF(process, x0, initial_covariance(config, tuning),
+                                            spectral_densities(config, tuning))
+        c = config
+        self._R = {
+            "gnss_position": np.diag([tuning.gnss_white_sd_m ** 2] * 3),
+            "gnss_velocity": np.diag([c.gnss.velocity_sd_mps ** 2] * 3),
+            "baro": np.array([[c.baro.noise_sd_m ** 2]]),
+            "pitot": np.array([[c.pitot.noise_sd_mps ** 2]]),
+            "sideslip": np.array([[tuning.sideslip_sd_mps ** 2]]),
+            "magnetometer": np.array([[math.radians(c.magnetometer.noise_sd_deg) ** 2]]),
+        }
+        self._residuals = {kind: _wrap_residual(wrapped) for kind, (_h, _H, wrapped) in K.MEASUREMENTS.items()}
+        self._history: deque[tuple[float, np.ndarray]] = deque(maxlen=int(math.ceil(1.0 / dt_s)) + 2)  # (t, dx)
+        self._gyro = np.zeros(3)
+        self._last_t: float | None = None
+        self._state = State()
+        self._servos = (0.0, 0.0, 0.0)
+        self._rho = 1.225
+        heading = math.radians(runway_heading_deg)
+        self._ch, self._sh = math.cos(heading), math.sin(heading)
+        self.rejected: dict[str, int] = {kind: 0 for kind in K.MEASUREMENTS}
+        self.accepted: dict[str, int] = {kind: 0 for kind in K.MEASUREMENTS}
+        self.last_nis: dict[str, float] = {}
+        self.nis_history: list[tuple[str, float, int]] = []  # (kind, NIS, dimension) of every update made
+
+    # -- the role -------------------------------------------------------------------------------------
+    def estimate(self, measurements: Measurements) -> State:  # noqa: D102 - see Estimator
+        t = measurements.t
+        f = self.filter
+        for reading in measurements.readings:
+            if reading.kind == "imu":
+                gyro = np.array(reading.values[0:3])
+                accel = np.array(reading.values[3:6])
+                if self._last_t is not None:
+                    before = f.x
+                    f.predict_with_imu(gyro, accel, reading.t_valid_s - self._last_t)
+                    self._history.append((reading.t_valid_s, f.x - before))  # this step's propagation
+                self._last_t = reading.t_valid_s
+                self._gyro = gyro
+            elif reading.kind == "servos":
+                self._servos = reading.values
+            elif reading.kind == "air":
+                self._rho = reading.values[0]
+        for reading in measurements.readings:
+            if reading.kind == "rangefinder":
+                R = self.config.rangefinder.noise_sd_m + self.config.rangefinder.noise_fraction_of_range * \
+                    reading.values[0]
+                self._update(reading, np.array([[R * R]]))
+            elif reading.kind in self._R:
+                self._update(reading, self._R[reading.kind])
+                if reading.kind == "pitot":  # the synthetic sideslip rides on the air data
+                    self._update(Reading("sideslip", reading.t_valid_s, (0.0,)), self._R["sideslip"])
+        self._check()
+        return self._fill_state(t)
+
+    # -- internals -----------------------------------------------------------------------------------
+    def _state_at(self, t_valid: float) -> np.ndarray:
+        """The current estimate moved back to a past time along the prediction (the propagation steps since
+        then undone; every correction made since kept), for a late report."""
+        x = self.filter.x
+        back = None
+        for t, increment in reversed(self._history):
+            if t <= t_valid + 1e-9:
+                break
+            back = increment if back is None else back + increment
+        return x if back is None else x - back
+
+    def _update(self, reading: Reading, R: np.ndarray) -> None:
+        h, Hj, _wrapped = K.MEASUREMENTS[reading.kind]
+        f = self.filter
+        past = self._state_at(reading.t_valid_s)
+        z = np.array(reading.values, dtype=float)
+        Hm = Hj(past)
+        residual = self._residuals[reading.kind]
+        y = residual(z, h(past))
+        S = Hm @ f.P @ Hm.T + R
+        try:
+            nis = float(y @ np.linalg.solve(S, y))
+        except np.linalg.LinAlgError:
+            raise EstimationFailed(f"EKF: singular innovation covariance for {reading.kind} at "
+                                   f"t = {reading.t_valid_s:.2f} s") from None
+        self.last_nis[reading.kind] = nis
+        if not nis <= CHI2_GATE[len(z)]:
+            self.rejected[reading.kind] += 1
+            return
+        self.accepted[reading.kind] += 1
+        self.nis_history.append((reading.kind, nis, len(z)))
+        # the innovation is formed at the time of validity; the correction applies to the state now
+        # (the estimate's error taken as unchanged over the report's delay)
+        f.dim_z = len(z)
+        predicted = h(past)
+        f.update(z, lambda _x: Hm, lambda _x: predicted, R=R, residual=residual)
+
+    def _check(self) -> None:
+        f = self.filter
+        if not (np.all(np.isfinite(f.x)) and np.all(np.isfinite(f.P))):
+            raise EstimationFailed(f"EKF diverged: NaN in the state or covariance at t = {self._last_t:.2f} s")
+        if np.any(np.diag(f.P) <= 0.0):
+            raise EstimationFailed(f"EKF diverged: covariance not positive definite at t = {self._last_t:.2f} s")
+
+    def _fill_state(self, t: float) -> State:
+        x = self.filter.x
+        s = self._state
+        s.t = t
+        s.x, s.y, s.h = x[K.X], x[K.Y], x[K.H]
+        s.u, s.v, s.w = x[K.U], x[K.V], x[K.W]
+        s.p, s.q, s.r = (float(v) for v in self._gyro - x[K.BG])
+        s.phi, s.theta, s.psi = x[K.PHI], x[K.THETA], x[K.PSI]
+        s.elevator, s.aileron, s.rudder = self._servos
+        s.rho = self._rho
+        R = K.rotation(s.phi, s.theta, s.psi)
+        vl = R @ x[K.U:K.W + 1]
+        s.x_dot, s.y_dot, s.h_dot = float(vl[0]), float(vl[1]), float(-vl[2])
+        ua, va, wa = (float(v) for v in x[K.U:K.W + 1] - R.T @ x[K.WX:K.WD + 1])
+        s.u_air, s.v_air, s.w_air = ua, va, wa
+        s.Vt = math.sqrt(ua * ua + va * va + wa * wa)
+        s.alpha = math.atan2(wa, ua)
+        s.beta = math.asin(max(-1.0, min(1.0, va / s.Vt))) if s.Vt > 0 else 0.0
+        s.wind_x, s.wind_y, s.wind_down = float(x[K.WX]), float(x[K.WY]), float(x[K.WD])
+        s.wind_north = s.wind_x * self._ch - s.wind_y * self._sh
+        s.wind_east = s.wind_x * self._sh + s.wind_y * self._ch
+        return s
+
+    def standard_deviations(self) -> np.ndarray:
+        """sqrt of the covariance's diagonal, in the state's order (:data:`~ae2ctl.estimation.kinematics.STATE_NAMES`)."""
+        return np.sqrt(np.diag(self.filter.P))
+
+
+def true_state_vector(truth: State, sensors) -> np.ndarray:
+    """The filter's state vector of the truth (the sensor suite's biases and errors included)."""
+    x = np.zeros(K.N_STATES)
+    x[K.X], x[K.Y], x[K.H] = truth.x, truth.y, truth.h
+    x[K.U], x[K.V], x[K.W] = truth.u, truth.v, truth.w
+    x[K.PHI], x[K.THETA], x[K.PSI] = truth.phi, truth.theta, truth.psi
+    x[K.BG] = sensors.gyro_bias
+    x[K.BA] = sensors.accel_bias
+    x[K.WX], x[K.WY], x[K.WD] = truth.wind_x, truth.wind_y, truth.wind_down
+    x[K.BBARO] = sensors.baro_drift
+    x[K.EX:K.EH + 1] = sensors.gnss_error
+    return x
+
+
+def initial_state(truth: State, config: SensorSuiteConfig, tuning: EkfTuning, rng: np.random.Generator) -> np.ndarray:
+    """An in-flight alignment: the rigid-body and wind states drawn around the truth from P0; biases,
+    barometer and GNSS errors start at 0 (their P0 is their prior spread)."""
+    P0 = initial_covariance(config, tuning)
+    x = np.zeros(K.N_STATES)
+    x[K.X], x[K.Y], x[K.H] = truth.x, truth.y, truth.h
+    x[K.U], x[K.V], x[K.W] = truth.u, truth.v, truth.w
+    x[K.PHI], x[K.THETA], x[K.PSI] = truth.phi, truth.theta, truth.psi
+    x[K.WX], x[K.WY], x[K.WD] = truth.wind_x, truth.wind_y, truth.wind_down
+    drawn = slice(0, K.PSI + 1)
+    x[drawn] += rng.standard_normal(K.PSI + 1) * np.sqrt(np.diag(P0)[drawn])
+    x[K.WX:K.WD + 1] += rng.standard_normal(3) * np.sqrt(np.diag(P0)[K.WX:K.WD + 1])
+    return x

@@ -1,0 +1,151 @@
+"""The sensor data file of an airplane (``aircraft/<name>/sensors.toml``): loading and validation.
+
+One table per sensor (``imu``, ``gnss``, ``baro``, ``pitot``, ``magnetometer``, ``rangefinder``),
+each with its rate, delay and noise; every problem is one :class:`~ae2ctl.core.errors.UserError`
+naming the file, the entry and what is expected, before anything runs.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+from ..core.errors import UserError
+from ..core.paths import aircraft_dir
+
+
+@dataclass(frozen=True)
+class ImuConfig:
+    """Gyros (rad/s) and accelerometers (m/s^2) at the CG; densities per sqrt(Hz), walks per sqrt(s)."""
+
+    rate_hz: float
+    delay_s: float
+    gyro_noise_density_rps_rthz: float
+    gyro_turn_on_bias_max_dps: float
+    gyro_bias_walk_rps_rts: float
+    accel_noise_density_mps2_rthz: float
+    accel_turn_on_bias_max_mps2: float
+    accel_bias_walk_mps2_rts: float
+
+
+@dataclass(frozen=True)
+class GnssConfig:
+    """Position (runway frame, h up) with a Gauss-Markov error, and velocity over the ground."""
+
+    rate_hz: float
+    delay_s: float
+    position_sd_horizontal_m: float
+    position_sd_vertical_m: float
+    position_correlation_time_s: float
+    velocity_sd_mps: float
+
+
+@dataclass(frozen=True)
+class BaroConfig:
+    """Barometric height above the runway: white noise plus a random-walk drift."""
+
+    rate_hz: float
+    delay_s: float
+    noise_sd_m: float
+    drift_walk_m_rts: float
+
+
+@dataclass(frozen=True)
+class PitotConfig:
+    """True airspeed from the pitot-static system."""
+
+    rate_hz: float
+    delay_s: float
+    noise_sd_mps: float
+
+
+@dataclass(frozen=True)
+class MagnetometerConfig:
+    """Heading relative to the runway (declination known)."""
+
+    rate_hz: float
+    delay_s: float
+    noise_sd_deg: float
+
+
+@dataclass(frozen=True)
+class RangefinderConfig:
+    """Downward slant range to the ground; nothing above ``max_range_m``."""
+
+    rate_hz: float
+    delay_s: float
+    noise_sd_m: float
+    noise_fraction_of_range: float
+    max_range_m: float
+
+
+SENSOR_TABLES = {"imu": ImuConfig, "gnss": GnssConfig, "baro": BaroConfig, "pitot": PitotConfig,
+                 "magnetometer": MagnetometerConfig, "rangefinder": RangefinderConfig}
+_POSITIVE = {"rate_hz", "position_correlation_time_s", "max_range_m"}  # must be > 0; the rest >= 0
+
+
+@dataclass(frozen=True)
+class SensorSuiteConfig:
+    """Every sensor of an airplane (see ``aircraft/ae2/sensors.toml`` for the figures and their sources)."""
+
+    source: Path
+    imu: ImuConfig
+    gnss: GnssConfig
+    baro: BaroConfig
+    pitot: PitotConfig
+    magnetometer: MagnetometerConfig
+    rangefinder: RangefinderConfig
+
+
+def sensor_file(aircraft: str, root: Path | None = None) -> Path:
+    """``aircraft/<name>/sensors.toml`` under the JSBSim root."""
+    return aircraft_dir(aircraft, root) / "sensors.toml"
+
+
+def load_sensor_config(path: Path, sim_rate_hz: float) -> SensorSuiteConfig:
+    """Read and check a sensor data file; ``sim_rate_hz``: no sensor may sample faster."""
+    try:
+        table = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise UserError(f"{path}: no such sensor data file: expected one table per sensor "
+                        f"({', '.join(SENSOR_TABLES)})") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UserError(f"{path}: cannot be read ({exc.__class__.__name__}): expected a TOML text file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"{path}: not valid TOML ({exc}): fix the syntax at that line") from None
+    unknown = sorted(set(table) - set(SENSOR_TABLES))
+    if unknown:
+        raise UserError(f"{path}: unknown sensor [{unknown[0]}]: expected one of {', '.join(SENSOR_TABLES)}")
+    configs = {}
+    for name, cls in SENSOR_TABLES.items():
+        entry = table.get(name)
+        if not isinstance(entry, dict):
+            raise UserError(f"{path}: [{name}] is missing: expected a table with "
+                            f"{', '.join(f.name for f in fields(cls))}")
+        names = [f.name for f in fields(cls)]
+        extra = sorted(set(entry) - set(names))
+        if extra:
+            raise UserError(f"{path}: entry '{name}.{extra[0]}' is unknown: expected {', '.join(names)}")
+        values = {}
+        for key in names:
+            where = f"{path}: entry '{name}.{key}'"
+            if key not in entry:
+                raise UserError(f"{where} is missing: expected a number")
+            value = entry[key]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise UserError(f"{where} is {value!r}: expected a finite number")
+            if key in _POSITIVE and value <= 0:
+                raise UserError(f"{where} is {value}: expected a positive number")
+            if value < 0:
+                raise UserError(f"{where} is {value}: expected a number >= 0 (a noise, a delay or a bias "
+                                f"cannot be negative)")
+            values[key] = float(value)
+        if values["rate_hz"] > sim_rate_hz * (1 + 1e-9):
+            raise UserError(f"{path}: entry '{name}.rate_hz' is {values['rate_hz']:g}: expected at most the "
+                            f"simulation's rate, {sim_rate_hz:g} Hz")
+        if values["delay_s"] > 1.0:
+            raise UserError(f"{path}: entry '{name}.delay_s' is {values['delay_s']:g}: expected at most 1 s")
+        configs[name] = cls(**values)
+    return SensorSuiteConfig(path, **configs)

@@ -1,0 +1,201 @@
+"""The sensor suite of a small UAV: IMU, GNSS, barometer, pitot, magnetometer, laser rangefinder.
+
+Each sensor reads JSBSim's truth (the loop's true state, and the specific force JSBSim computes at
+the eyepoint, which the AE-2's XML puts at the CG) and reports at its own rate, with its own noise,
+bias and delay (:mod:`ae2ctl.sensors.config`). Noise is drawn from one generator per sensor, all
+derived from the scenario's seed: the same seed, the same readings. Besides the sensors the suite
+reports each step the servo positions (the potentiometer feedback the actuator controller of
+eq. 3.31 uses; taken exact) and the air density (from the air data computer; taken exact).
+
+Readings (:class:`~ae2ctl.core.types.Reading`), SI, runway frame (x along, y right, h up):
+``imu`` (p, q, r, fx, fy, fz: body rates and specific force, body axes), ``gnss_position`` (x, y, h),
+``gnss_velocity`` (x_dot, y_dot, h_dot), ``baro`` (h), ``pitot`` (Vt), ``magnetometer`` (psi),
+``rangefinder`` (slant range), ``servos`` (elevator, aileron, rudder, rad), ``air`` (rho, kg/m^3).
+A GNSS receiver reports latitude, longitude and altitude; converting them to the runway frame is
+exact arithmetic (:class:`~ae2ctl.sim.runway.Runway`) and is left out here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..core.types import Measurements, Reading, State
+from ..core.units import FT_TO_M
+from .config import SensorSuiteConfig
+
+_SENSORS = ("imu", "gnss", "baro", "pitot", "magnetometer", "rangefinder")
+_BLOCK = 2048
+
+
+class _Normals:
+    """Standard normal draws from one generator, a block at a time (one numpy call per block)."""
+
+    def __init__(self, rng: np.random.Generator, width: int) -> None:
+        self._rng, self._width = rng, width
+        self._rows: list[list[float]] = []
+
+    def __call__(self) -> list[float]:
+        if not self._rows:
+            self._rows = self._rng.standard_normal((_BLOCK, self._width)).tolist()
+            self._rows.reverse()
+        return self._rows.pop()
+
+
+@dataclass
+class SensorFaults:
+    """Faults injected into the readings (times in s of simulation time; None: no such fault).
+
+    ``gnss_dropout``: (start, end) with no GNSS report; ``rangefinder_dropout``: (start, end) with no
+    range; ``rangefinder_spike``: (time, metres added to one reading); ``pitot_frozen_from_s``: the
+    airspeed reading stays at its value from that time on.
+    """
+
+    gnss_dropout: tuple[float, float] | None = None
+    rangefinder_dropout: tuple[float, float] | None = None
+    rangefinder_spike: tuple[float, float] | None = None
+    pitot_frozen_from_s: float | None = None
+
+
+@dataclass
+class _Schedule:
+    period_s: float
+    next_t: float = 0.0
+    queue: deque = field(default_factory=deque)
+
+    def due(self, t: float) -> bool:
+        if t + 1e-9 >= self.next_t:
+            self.next_t += self.period_s
+            if self.next_t <= t:  # a long pause (or the first call after a late start): no backlog
+                self.next_t = t + self.period_s
+            return True
+        return False
+
+
+class SensorSuite:
+    """The ``Sensors`` role with real sensors (see the module docstring); one instance per run."""
+
+    def __init__(self, config: SensorSuiteConfig, seed: int, gravity_mps2: float = 9.80665,
+                 faults: SensorFaults | None = None) -> None:
+        self.config, self.faults = config, faults or SensorFaults()
+        streams = np.random.SeedSequence([int(seed), 0x5E45]).spawn(len(_SENSORS))
+        rngs = {name: np.random.default_rng(s) for name, s in zip(_SENSORS, streams)}
+        c = config
+        self._schedules = {name: _Schedule(1.0 / getattr(c, name).rate_hz) for name in _SENSORS}
+        imu = c.imu
+        rng = rngs["imu"]
+        self.gyro_bias = list(rng.uniform(-1.0, 1.0, 3) * math.radians(imu.gyro_turn_on_bias_max_dps))
+        self.accel_bias = list(rng.uniform(-1.0, 1.0, 3) * imu.accel_turn_on_bias_max_mps2)
+        self._imu_noise = _Normals(rng, 12)
+        dt = 1.0 / imu.rate_hz
+        self._gyro_sd = imu.gyro_noise_density_rps_rthz * math.sqrt(imu.rate_hz)
+        self._accel_sd = imu.accel_noise_density_mps2_rthz * math.sqrt(imu.rate_hz)
+        self._gyro_walk = imu.gyro_bias_walk_rps_rts * math.sqrt(dt)
+        self._accel_walk = imu.accel_bias_walk_mps2_rts * math.sqrt(dt)
+        g = c.gnss
+        rng = rngs["gnss"]
+        self._gnss_sd = (g.position_sd_horizontal_m, g.position_sd_horizontal_m, g.position_sd_vertical_m)
+        self.gnss_error = [sd * n for sd, n in zip(self._gnss_sd, rng.standard_normal(3))]  # stationary start
+        self._gnss_a = math.exp(-1.0 / (g.rate_hz * g.position_correlation_time_s))
+        self._gnss_noise = _Normals(rng, 6)
+        self._baro_noise = _Normals(rngs["baro"], 2)
+        self.baro_drift = 0.0
+        self._pitot_noise = _Normals(rngs["pitot"], 1)
+        self._mag_noise = _Normals(rngs["magnetometer"], 1)
+        self._range_noise = _Normals(rngs["rangefinder"], 1)
+        self._pitot_frozen: float | None = None
+        self._accel_getters = None
+        self._measurements = Measurements()
+
+    def _release(self, name: str, t: float, reading: Reading | None, out: list[Reading]) -> None:
+        """Queue a reading for its delay; hand over those whose time has come."""
+        schedule = self._schedules[name]
+        if reading is not None:
+            schedule.queue.append((reading.t_valid_s + getattr(self.config, name).delay_s, reading))
+        queue = schedule.queue
+        while queue and queue[0][0] <= t + 1e-9:
+            out.append(queue.popleft()[1])
+
+    def measure(self, fdm, truth: State) -> Measurements:  # noqa: D102 - see Sensors
+        if self._accel_getters is None:
+            pm = fdm.exec.get_property_manager()
+            self._accel_getters = [pm.get_node(f"accelerations/a-pilot-{a}-ft_sec2", True).get_double_value
+                                   for a in "xyz"]
+        t, s, c, faults = truth.t, truth, self.config, self.faults
+        out: list[Reading] = [Reading("servos", t, (s.elevator, s.aileron, s.rudder)), Reading("air", t, (s.rho,))]
+        sch = self._schedules
+        reading = None
+        if sch["imu"].due(t):
+            n = self._imu_noise()
+            bg, ba = self.gyro_bias, self.accel_bias
+            for i in range(3):
+                bg[i] += self._gyro_walk * n[6 + i]
+                ba[i] += self._accel_walk * n[9 + i]
+            fx, fy, fz = (get() * FT_TO_M for get in self._accel_getters)
+            gs, as_ = self._gyro_sd, self._accel_sd
+            reading = Reading("imu", t, (s.p + bg[0] + gs * n[0], s.q + bg[1] + gs * n[1], s.r + bg[2] + gs * n[2],
+                                         fx + ba[0] + as_ * n[3], fy + ba[1] + as_ * n[4], fz + ba[2] + as_ * n[5]))
+        self._release("imu", t, reading, out)
+
+        position = velocity = None
+        if sch["gnss"].due(t):
+            n = self._gnss_noise()
+            a = self._gnss_a
+            b = math.sqrt(1.0 - a * a)
+            e = self.gnss_error
+            for i in range(3):
+                e[i] = a * e[i] + b * self._gnss_sd[i] * n[i]
+            sv = c.gnss.velocity_sd_mps
+            dropped = faults.gnss_dropout is not None and faults.gnss_dropout[0] <= t < faults.gnss_dropout[1]
+            if not dropped:
+                position = Reading("gnss_position", t, (s.x + e[0], s.y + e[1], s.h + e[2]))
+                velocity = Reading("gnss_velocity", t, (s.x_dot + sv * n[3], s.y_dot + sv * n[4], s.h_dot + sv * n[5]))
+        self._release("gnss", t, position, out)
+        if velocity is not None:
+            self._schedules["gnss"].queue.append((t + c.gnss.delay_s, velocity))
+            self._release("gnss", t, None, out)
+
+        reading = None
+        if sch["baro"].due(t):
+            n = self._baro_noise()
+            self.baro_drift += c.baro.drift_walk_m_rts * math.sqrt(1.0 / c.baro.rate_hz) * n[1]
+            reading = Reading("baro", t, (s.h + self.baro_drift + c.baro.noise_sd_m * n[0],))
+        self._release("baro", t, reading, out)
+
+        reading = None
+        if sch["pitot"].due(t):
+            value = s.Vt + c.pitot.noise_sd_mps * self._pitot_noise()[0]
+            if faults.pitot_frozen_from_s is not None and t >= faults.pitot_frozen_from_s:
+                if self._pitot_frozen is None:
+                    self._pitot_frozen = value
+                value = self._pitot_frozen
+            reading = Reading("pitot", t, (value,))
+        self._release("pitot", t, reading, out)
+
+        reading = None
+        if sch["magnetometer"].due(t):
+            psi = s.psi + math.radians(c.magnetometer.noise_sd_deg) * self._mag_noise()[0]
+            reading = Reading("magnetometer", t, ((psi + math.pi) % (2 * math.pi) - math.pi,))
+        self._release("magnetometer", t, reading, out)
+
+        reading = None
+        if sch["rangefinder"].due(t):
+            n = self._range_noise()[0]
+            slant = s.h / (math.cos(s.phi) * math.cos(s.theta))
+            rf = c.rangefinder
+            dropped = (faults.rangefinder_dropout is not None
+                       and faults.rangefinder_dropout[0] <= t < faults.rangefinder_dropout[1])
+            if 0.0 < slant <= rf.max_range_m and not dropped:
+                value = slant + (rf.noise_sd_m + rf.noise_fraction_of_range * slant) * n
+                spike = faults.rangefinder_spike
+                if spike is not None and spike[0] <= t < spike[0] + 1.0 / rf.rate_hz:
+                    value += spike[1]
+                reading = Reading("rangefinder", t, (value,))
+        self._release("rangefinder", t, reading, out)
+
+        m = self._measurements
+        m.t, m.full_state, m.readings = t, None, out
+        return m
