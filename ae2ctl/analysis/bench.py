@@ -34,7 +34,7 @@ LOOPS = ("landing", "maneuver")
 
 
 def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str = "ae2", loop: str = "landing",
-              wind: WindConfig = WindConfig(), control_rate_hz: float = 120.0) -> dict:
+              wind: WindConfig = WindConfig(), control_rate_hz: float = 120.0, estimator: str = "truth") -> dict:
     """Steps per second, raw and closed loop, and their ratio (``loop``: which closed loop is timed).
 
     With ``wind`` (landing loop only) the closed loop includes the wind update every step, and the raw
@@ -46,7 +46,7 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
 
     fdm = Fdm(aircraft)
     model = load_model(aircraft, fdm.root)
-    scenario = replace(Scenario(), wind=wind, control_rate_hz=control_rate_hz).validated()
+    scenario = replace(Scenario(), wind=wind, control_rate_hz=control_rate_hz, estimator=estimator).validated()
     trim = trim_jsbsim(fdm, scenario.airspeed_mps if loop == "landing" else 20.0, 100.0)
     inputs = inputs_from_trim(trim, model)
 
@@ -66,7 +66,7 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
             result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller,
                               seconds_per_block, model=model)
         elapsed = time.perf_counter() - t0
-        if not result.success and wind.calm:
+        if not result.success and wind.calm and estimator == "truth":
             raise RuntimeError(f"benchmark run failed: {result.failure_reasons}")
         return result, elapsed
 
@@ -87,10 +87,12 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
     best_raw, best_closed = max(raw), max(closed)
     what = ("the default landing (ae2ctl land), start to end of rollout" if loop == "landing"
             else f"3-2-1-1 bank sequence, {seconds_per_block:g} s")
+    if estimator != "truth":
+        what += f", flown on the {estimator} estimator (landing {'succeeded' if result.success else 'failed'})"
     if not wind.calm:
         what += (f", in wind {wind.speed_mps:g} m/s from {wind.from_deg:g} deg, turbulence {wind.turbulence}"
                  f" (landing {'succeeded' if result.success else 'failed: ' + '; '.join(result.failure_reasons)})")
-    return {"aircraft": aircraft, "loop": loop, "loop_description": what, "dt_s": fdm.dt_s,
+    return {"aircraft": aircraft, "loop": loop, "loop_description": what, "dt_s": fdm.dt_s, "estimator": estimator,
             "wind": {"speed_mps": wind.speed_mps, "from_deg": wind.from_deg, "turbulence": wind.turbulence},
             "control_rate_hz": control_rate_hz if loop == "landing" else 1.0 / fdm.dt_s, "steps_per_block": steps,
             "repeats": repeats,

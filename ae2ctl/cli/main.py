@@ -146,6 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "[criteria])")
     _add_wind_flags(p)
     p.add_argument("--seed", type=_count("seed", 0, 2**31 - 1), default=None, help="turbulence seed (default 1)")
+    _add_estimator_flag(p)
     p.add_argument("--out", type=_out_dir, default=None, metavar="DIR", help="also write each run and table.csv here")
 
     p = sub.add_parser("bench", help="raw JSBSim steps/s beside closed-loop steps/s, in one run",
@@ -162,6 +163,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_wind_flags(p)
     p.add_argument("--control-rate-hz", type=_ranged("--control-rate-hz", 10.0, 120.0, "Hz"), default=120.0,
                    help="the autopilot's rate in the landing loop, dividing JSBSim's 120 Hz (default 120)")
+    _add_estimator_flag(p, "truth")
     p.add_argument("--json", action="store_true", help="print JSON")
 
     p = sub.add_parser("zero-dynamics", help="eigenvalues of the v, w internal dynamics (chapter 3 appendix)")
@@ -183,6 +185,13 @@ def _add_wind_flags(p: argparse.ArgumentParser) -> None:
     lo, hi = WIND_RANGES["turbulence_w20_mps"]
     p.add_argument("--turbulence-w20-mps", type=_ranged("--turbulence-w20-mps", lo, hi, "m/s"), default=None,
                    help="another W20 for the turbulence's intensity, m/s")
+
+
+def _add_estimator_flag(p: argparse.ArgumentParser, default: str | None = None) -> None:
+    from ..scenarios.landing_scenario import ESTIMATORS
+    p.add_argument("--estimator", choices=ESTIMATORS, default=default,
+                   help="what the autopilot flies on: truth (JSBSim's true state, the default) or ekf (the sensors "
+                        "of aircraft/<name>/sensors.toml and the EKF)")
 
 
 def _add_landing_flags(p: argparse.ArgumentParser) -> None:
@@ -207,7 +216,8 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
         p.add_argument(flag, type=_ranged(flag, lo, hi, unit), default=None, help=f"{help_text}; {lo:g}..{hi:g}")
     _add_wind_flags(p)
     p.add_argument("--seed", type=_count("seed", 0, 2**31 - 1), default=None,
-                   help="random seed of the turbulence (default 1): the same seed, the same run")
+                   help="random seed of the turbulence and the sensor noise (default 1): the same seed, the same run")
+    _add_estimator_flag(p)
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--out", type=_out_dir, default="runs/land", metavar="DIR",
                    help="output folder (default runs/land)")
@@ -219,7 +229,7 @@ def _cmd_land(args: argparse.Namespace) -> int:
     overrides = {name: getattr(args, name) for name in ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps",
                                                         "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
                                                         "aim_point_x_m", "touchdown_pitch_deg", "control_rate_hz",
-                                                        "seed", *WIND_FLAGS)
+                                                        "seed", "estimator", *WIND_FLAGS)
                  if getattr(args, name) is not None}
     scenario = load_scenario(args.scenario, overrides) if args.scenario else with_overrides(Scenario(), overrides)
     criteria = load_criteria(args.scenario) if args.scenario else LandingCriteria()
@@ -233,7 +243,8 @@ def _cmd_landing_table(args: argparse.Namespace) -> int:
     from ..scenarios.landing import LandingCriteria, Scenario, load_criteria, load_scenario
     from ..scenarios.landing_scenario import WIND_FLAGS, with_overrides
     from ..scenarios.landing_table import landing_table, table_markdown
-    overrides = {name: getattr(args, name) for name in ("seed", *WIND_FLAGS) if getattr(args, name) is not None}
+    overrides = {name: getattr(args, name) for name in ("seed", "estimator", *WIND_FLAGS)
+                 if getattr(args, name) is not None}
     base = load_scenario(args.scenario, overrides) if args.scenario else with_overrides(Scenario(), overrides)
     criteria = load_criteria(args.scenario) if args.scenario else LandingCriteria()
     rows = landing_table(base=base, out_dir=args.out, aircraft=args.aircraft, criteria=criteria)
@@ -312,7 +323,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         raise UserError("bench: wind flags apply to --loop landing only")
     if args.loop != "landing" and args.control_rate_hz != 120.0:
         raise UserError("bench: --control-rate-hz applies to --loop landing only")
-    figures = benchmark(args.seconds, args.repeats, args.aircraft, args.loop, wind, args.control_rate_hz)
+    if args.loop != "landing" and args.estimator != "truth":
+        raise UserError("bench: --estimator applies to --loop landing only")
+    figures = benchmark(args.seconds, args.repeats, args.aircraft, args.loop, wind, args.control_rate_hz,
+                        args.estimator)
     if args.json:
         print(json.dumps(figures, indent=2))
     else:
@@ -320,7 +334,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
               f"best of {figures['repeats']} blocks of {figures['steps_per_block']} steps")
         print(f"  loop timed: {figures['loop_description']}")
         print(f"  raw JSBSim          {figures['raw_steps_per_s']:12,.0f} steps/s")
-        print(f"  closed loop (NDI)   {figures['closed_loop_steps_per_s']:12,.0f} steps/s "
+        print(f"  closed loop ({figures['estimator']:5s}) {figures['closed_loop_steps_per_s']:12,.0f} steps/s "
               f"({figures['realtime_factor_closed_loop']:.0f}x real time)")
         print(f"  ratio               {figures['ratio']:12.3f}   (target >= {figures['target_ratio']})")
         print(f"  autopilot cost      {figures['autopilot_cost_in_fdm_steps']:12.2f} FDM steps per step")

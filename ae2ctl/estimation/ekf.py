@@ -3,7 +3,7 @@
 Between measurements the state propagates with the nonlinear kinematic model of
 :mod:`ae2ctl.estimation.kinematics`, driven by the IMU (one Euler step per IMU sample), and the
 covariance with its Jacobian: Phi = I + F dt, Qd = G Qc G^T dt (first order in dt; at 120 Hz it
-matches filterpy's ``van_loan_discretization`` to a part in a thousand, see the tests). Each
+agrees with filterpy's ``van_loan_discretization`` to within 2 %, see the tests). Each
 other sensor updates the filter when its report arrives, against the state at the report's time of
 validity (a ring of the last second's states: GNSS arrives 0.15 s late), with filterpy's
 ``ExtendedKalmanFilter.update`` (Joseph form). filterpy's ``predict`` is linear, so
@@ -39,7 +39,7 @@ from ..sensors.config import SensorSuiteConfig
 from . import kinematics as K
 
 # chi-square 99.99 % points for 1, 2, 3 degrees of freedom (scipy.stats.chi2.ppf(0.9999, k); tested)
-CHI2_GATE = {1: 15.136705, 2: 18.420681, 3: 21.107576}
+CHI2_GATE = {1: 15.136705, 2: 18.420681, 3: 21.107513}
 
 
 @dataclass(frozen=True)
@@ -146,6 +146,27 @@ def _wrap_residual(wrapped: tuple[int, ...]):
             y[i] = (y[i] + math.pi) % (2 * math.pi) - math.pi
         return y
     return residual
+
+
+LOG_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("x_est_m", "EKF estimate of x_m"), ("y_est_m", "EKF estimate of y_m"), ("h_est_m", "EKF estimate of h_m"),
+    ("u_est_mps", "EKF estimate of u_mps"), ("v_est_mps", "EKF estimate of v_mps"),
+    ("w_est_mps", "EKF estimate of w_mps"), ("phi_est_deg", "EKF estimate of phi_deg"),
+    ("theta_est_deg", "EKF estimate of theta_deg"), ("psi_est_deg", "EKF estimate of psi_deg"),
+    ("p_est_dps", "gyro minus the EKF's bias estimate, deg/s"), ("q_est_dps", "the same, pitch"),
+    ("r_est_dps", "the same, yaw"), ("Vt_est_mps", "airspeed from the EKF's velocity and wind"),
+    ("alpha_est_deg", "angle of attack from the EKF"), ("beta_est_deg", "sideslip from the EKF"),
+    ("wind_north_est_mps", "EKF wind estimate, towards north"), ("wind_east_est_mps", "towards east"),
+    ("wind_up_est_mps", "upwards"),
+    ("x_sd_m", "EKF standard deviation of x"), ("y_sd_m", "of y"), ("h_sd_m", "of h"), ("u_sd_mps", "of u"),
+    ("v_sd_mps", "of v"), ("w_sd_mps", "of w"), ("phi_sd_deg", "of phi"), ("theta_sd_deg", "of theta"),
+    ("psi_sd_deg", "of psi"), ("wind_x_sd_mps", "of the wind along the runway"),
+    ("wind_y_sd_mps", "of the wind right of the runway"), ("wind_down_sd_mps", "of the vertical wind"),
+    ("gyro_bias_x_est_dps", "EKF gyro bias estimate, body x"), ("gyro_bias_y_est_dps", "body y"),
+    ("gyro_bias_z_est_dps", "body z"), ("accel_bias_x_est_mps2", "EKF accelerometer bias estimate, body x"),
+    ("accel_bias_y_est_mps2", "body y"), ("accel_bias_z_est_mps2", "body z"),
+    ("baro_bias_est_m", "EKF barometer bias estimate"),
+)
 
 
 class EkfEstimator:
@@ -281,6 +302,17 @@ class EkfEstimator:
         s.wind_north = s.wind_x * self._ch - s.wind_y * self._sh
         s.wind_east = s.wind_x * self._sh + s.wind_y * self._ch
         return s
+
+    log_columns = LOG_COLUMNS
+
+    def log_row(self) -> tuple[float, ...]:
+        """This step's estimate and standard deviations in :data:`LOG_COLUMNS`' order (SI, rad)."""
+        s, x = self._state, self.filter.x
+        sd = np.sqrt(np.diag(self.filter.P))
+        return (s.x, s.y, s.h, s.u, s.v, s.w, s.phi, s.theta, s.psi, s.p, s.q, s.r, s.Vt, s.alpha, s.beta,
+                s.wind_north, s.wind_east, -s.wind_down,
+                *sd[[K.X, K.Y, K.H, K.U, K.V, K.W, K.PHI, K.THETA, K.PSI, K.WX, K.WY, K.WD]],
+                *x[K.BG], *x[K.BA], x[K.BBARO])
 
     def standard_deviations(self) -> np.ndarray:
         """sqrt of the covariance's diagonal, in the state's order (:data:`~ae2ctl.estimation.kinematics.STATE_NAMES`)."""

@@ -103,6 +103,9 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
     if closed_loop:
         columns += [c for c, _ in CONTROL_COLUMNS]
         columns += [c for c, _ in GUIDANCE_COLUMNS if c != "phase"]
+    estimator_columns = tuple(getattr(estimator, "log_columns", ()))  # (name, description) pairs
+    columns += [c for c, _ in estimator_columns]
+    estimator_row = estimator.log_row if estimator_columns else None  # type: ignore[attr-defined]
     text_columns = ("phase",) if closed_loop else ()
     n_steps = int(round(duration_s / fdm.dt_s))
     log = RunLog(columns, text_columns, stored_order=LOG_STATE_ORDER + tuple(columns[len(STATE_COLUMNS):]))
@@ -158,6 +161,8 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
                 append_text((sp.phase,))
             else:
                 extend((command.inputs.throttle,))
+            if estimator_row is not None:
+                extend(estimator_row())
         if problem is not None:
             result.success = False
             result.failure_reasons.append(problem)

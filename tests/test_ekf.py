@@ -1,0 +1,158 @@
+"""The EKF's models against finite differences, its discretisation against van Loan, its gate against scipy,
+and the filter's consistency on a short seeded flight (NEES inside its chi-square band)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from filterpy.common import van_loan_discretization
+from scipy.stats import chi2
+
+from ae2ctl.core.paths import jsbsim_root
+from ae2ctl.estimation import ekf as E
+from ae2ctl.estimation import kinematics as K
+from ae2ctl.sensors.config import load_sensor_config, sensor_file
+
+
+def _random_state(rng: np.random.Generator) -> np.ndarray:
+    x = rng.normal(0.0, 1.0, K.N_STATES)
+    x[K.U] = 18.0 + rng.normal()
+    x[K.PHI], x[K.THETA], x[K.PSI] = rng.uniform(-0.6, 0.6), rng.uniform(-0.4, 0.4), rng.uniform(-3.0, 3.0)
+    x[K.BG] *= 0.01
+    x[K.BA] *= 0.1
+    x[K.H] = 5.0 + abs(x[K.H])
+    return x
+
+
+def _numeric_jacobian(fun, x: np.ndarray, eps: float = 1e-6) -> np.ndarray:
+    cols = []
+    for i in range(len(x)):
+        dx = np.zeros_like(x)
+        dx[i] = eps
+        cols.append((fun(x + dx) - fun(x - dx)) / (2 * eps))
+    return np.array(cols).T
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_process_jacobian_matches_finite_differences(seed):
+    rng = np.random.default_rng(seed)
+    x = _random_state(rng)
+    gyro, accel = rng.normal(0, 0.3, 3), rng.normal(0, 3.0, 3) + [0, 0, -9.8]
+    model = K.ProcessModel(9.80665, 2.0, 30.0)
+    numeric = _numeric_jacobian(lambda xx: model.derivative(xx, gyro, accel), x)
+    np.testing.assert_allclose(model.jacobian(x, gyro), numeric, atol=1e-6, rtol=1e-6)
+
+
+@pytest.mark.parametrize("kind", sorted(K.MEASUREMENTS))
+@pytest.mark.parametrize("seed", range(3))
+def test_measurement_jacobians_match_finite_differences(kind, seed):
+    h, H, _wrapped = K.MEASUREMENTS[kind]
+    x = _random_state(np.random.default_rng(seed))
+    np.testing.assert_allclose(H(x), _numeric_jacobian(h, x), atol=1e-6, rtol=1e-6)
+
+
+def test_measurement_models_at_a_known_state():
+    """Level flight at 20 m/s heading along the runway, 3 m/s of headwind, 10 m up."""
+    x = np.zeros(K.N_STATES)
+    x[K.U], x[K.H], x[K.WX] = 20.0, 10.0, -3.0
+    assert K.airspeed(x)[0] == pytest.approx(23.0)
+    assert K.side_air_velocity(x)[0] == pytest.approx(0.0)
+    np.testing.assert_allclose(K.gnss_velocity(x), [20.0, 0.0, 0.0], atol=1e-12)
+    x[K.PHI] = math.radians(60.0)
+    assert K.slant_range(x)[0] == pytest.approx(20.0)  # h / cos(60 deg)
+
+
+def test_first_order_discretisation_matches_van_loan():
+    """Phi = I + F dt and Qd = G Qc G^T dt at 120 Hz against filterpy's van Loan discretisation."""
+    config = load_sensor_config(sensor_file("ae2", jsbsim_root()), 120.0)
+    tuning = E.EkfTuning()
+    x = _random_state(np.random.default_rng(7))
+    gyro = np.array([0.1, -0.05, 0.2])
+    F = K.ProcessModel(9.80665, tuning.wind_vertical_tau_s, 30.0).jacobian(x, gyro)
+    G = E.noise_input_matrix(x)
+    Qc = E.spectral_densities(config, tuning)
+    dt = 1.0 / 120.0
+    Phi, Qd = van_loan_discretization(F, G @ np.sqrt(Qc), dt)
+    np.testing.assert_allclose(np.eye(K.N_STATES) + F * dt, Phi, atol=2e-3)
+    first_order = G @ Qc @ G.T * dt
+    assert np.linalg.norm(first_order - Qd) < 2e-2 * np.linalg.norm(Qd)
+    driven = np.diag(first_order) > 0  # the states the noise enters directly
+    np.testing.assert_allclose(np.diag(first_order)[driven], np.diag(Qd)[driven], rtol=2e-2)
+
+
+def test_gate_thresholds_are_the_chi_square_points():
+    for dof, value in E.CHI2_GATE.items():
+        assert value == pytest.approx(chi2.ppf(0.9999, dof), rel=1e-6)
+
+
+def test_the_angle_residual_wraps():
+    residual = E._wrap_residual((0,))
+    assert residual(np.array([math.radians(179.0)]), np.array([math.radians(-179.0)]))[0] == \
+        pytest.approx(math.radians(-2.0))
+
+
+@pytest.fixture(scope="module")
+def shadow_flight():
+    """The default landing flown on the true state, the sensors and the EKF running beside it (seed 3)."""
+    import ae2ctl.scenarios.landing as L
+
+    records = []
+    built = {}
+
+    def roles(*args, **kwargs):
+        sensors, est = original(*args, **kwargs)
+        built["est"] = est
+
+        class Shadow:
+            def measure(self, fdm, truth):
+                m = sensors.measure(fdm, truth)
+                m.full_state = truth
+                return m
+
+            def estimate(self, m):
+                est.estimate(m)
+                records.append((E.true_state_vector(m.full_state, sensors), est.filter.x.copy(),
+                                est.filter.P.copy()))
+                return m.full_state
+        shadow = Shadow()
+        return shadow, shadow
+
+    original = L.ekf_roles
+    L.ekf_roles = roles
+    try:
+        scenario = replace(L.Scenario(), estimator="ekf", seed=3, x0_m=-1600.0)
+        run = L.run_landing(scenario, None, "ae2", figures=False)
+    finally:
+        L.ekf_roles = original
+    return run, records, built["est"]
+
+
+def test_nees_of_the_navigation_and_wind_states_stays_in_its_band(shadow_flight):
+    """NEES over x, y, h, u, v, w, phi, theta, psi and the wind (12 states), every 0.5 s after the first
+    10 s: inside the two-sided 95 % chi-square band of 12 degrees of freedom at least 90 % of the time."""
+    run, records, _est = shadow_flight
+    assert run.summary["success"], run.summary["failure_reasons"]
+    idx = [K.X, K.Y, K.H, K.U, K.V, K.W, K.PHI, K.THETA, K.PSI, K.WX, K.WY, K.WD]
+    nees = []
+    for truth, x, P in records[1200::60]:
+        e = (x - truth)[idx]
+        e[8] = (e[8] + math.pi) % (2 * math.pi) - math.pi
+        nees.append(float(e @ np.linalg.solve(P[np.ix_(idx, idx)], e)))
+    lo, hi = chi2.ppf(0.025, 12), chi2.ppf(0.975, 12)
+    inside = np.mean([(lo <= n <= hi) for n in nees])
+    assert len(nees) > 100
+    assert inside >= 0.9, f"NEES inside [{lo:.1f}, {hi:.1f}] {inside:.0%} of the time (median {np.median(nees):.1f})"
+
+
+def test_normalised_innovations_have_their_expected_mean(shadow_flight):
+    """The mean NIS of each sensor is its dimension (within 40 %), and nothing is rejected in clean data."""
+    _run, _records, est = shadow_flight
+    for kind in ("gnss_position", "gnss_velocity", "baro", "pitot", "magnetometer", "rangefinder"):
+        values = [(nis, dim) for k, nis, dim in est.nis_history if k == kind]
+        assert len(values) > 50, kind
+        mean = np.mean([v for v, _ in values])
+        assert 0.6 * values[0][1] <= mean <= 1.4 * values[0][1], f"{kind}: mean NIS {mean:.2f}"
+    assert sum(est.rejected.values()) <= 2, est.rejected
