@@ -148,11 +148,15 @@ def test_nees_of_the_navigation_and_wind_states_stays_in_its_band(shadow_flight)
 
 
 def test_normalised_innovations_have_their_expected_mean(shadow_flight):
-    """The mean NIS of each sensor is its dimension (within 40 %), and nothing is rejected in clean data."""
+    """The mean NIS of each real sensor is its dimension (within 40 %), and nothing is rejected in clean data.
+
+    The air data's NIS is only bounded above: its synthetic sideslip's R covers the sideslip turbulence
+    gives, so in calm air it is conservative by design."""
     _run, _records, est = shadow_flight
-    for kind in ("gnss_position", "gnss_velocity", "baro", "pitot", "magnetometer", "rangefinder"):
+    for kind in ("gnss_position", "gnss_velocity", "baro", "air_data", "magnetometer", "rangefinder"):
         values = [(nis, dim) for k, nis, dim in est.nis_history if k == kind]
         assert len(values) > 50, kind
         mean = np.mean([v for v, _ in values])
-        assert 0.6 * values[0][1] <= mean <= 1.4 * values[0][1], f"{kind}: mean NIS {mean:.2f}"
+        low = 0.0 if kind == "air_data" else 0.6 * values[0][1]
+        assert low <= mean <= 1.4 * values[0][1], f"{kind}: mean NIS {mean:.2f}"
     assert sum(est.rejected.values()) <= 2, est.rejected

@@ -69,6 +69,7 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         self.x = np.array(x0, dtype=float)
         self.P = np.array(P0, dtype=float)
         self.Qc = Qc  # continuous process-noise spectral density of the noise inputs (see noise_input_matrix)
+        self._qc = np.diag(Qc).copy()  # Qc is diagonal
         self._eye = np.eye(K.N_STATES)
 
     def predict_with_imu(self, gyro: np.ndarray, accel: np.ndarray, dt_s: float) -> None:
@@ -76,7 +77,7 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         F = self.process.jacobian(self.x, gyro)
         G = noise_input_matrix(self.x)
         self.F = self._eye + F * dt_s
-        self.Q = G @ self.Qc @ G.T * dt_s
+        self.Q = (G * (self._qc * dt_s)) @ G.T
         self._imu = (gyro, accel, dt_s)
         self.predict()
 
@@ -91,19 +92,33 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
 N_NOISE = 19
 
 
-def noise_input_matrix(x: np.ndarray) -> np.ndarray:
-    """G: how each continuous noise input enters x' (N_STATES x N_NOISE)."""
+def _noise_input_template() -> tuple[np.ndarray, np.ndarray]:
     G = np.zeros((K.N_STATES, N_NOISE))
-    u, v, w = x[K.U], x[K.V], x[K.W]
-    # omega = gyro - bg - n_g: Euler rates -E n_g, velocity (v x omega) -> -[v]x n_g;  v' gets -n_a
-    G[K.PHI:K.PSI + 1, 0:3] = -K.euler_rates_matrix(x[K.PHI], x[K.THETA])
-    G[K.U:K.W + 1, 0:3] = -np.array([[0.0, w, -v], [-w, 0.0, u], [v, -u, 0.0]])
     G[K.U:K.W + 1, 3:6] = -np.eye(3)
     G[K.BG, 6:9] = np.eye(3)
     G[K.BA, 9:12] = np.eye(3)
     G[K.WX, 12] = G[K.WY, 13] = G[K.WD, 14] = 1.0
     G[K.BBARO, 15] = 1.0
     G[K.EX, 16] = G[K.EY, 17] = G[K.EH, 18] = 1.0
+    cells = [i * N_NOISE + j for i in (K.U, K.V, K.W, K.PHI, K.THETA, K.PSI) for j in (0, 1, 2)]
+    return G, np.array(cells)
+
+
+_G0, _G_CELLS = _noise_input_template()
+
+
+def noise_input_matrix(x: np.ndarray) -> np.ndarray:
+    """G: how each continuous noise input enters x' (N_STATES x N_NOISE).
+
+    omega = gyro - bg - n_g: the Euler rates get -E n_g and the velocity's -omega x v gets -[v]x n_g;
+    v' gets -n_a; the biases, the wind, the barometer's and the GNSS's errors are driven by their own.
+    """
+    u, v, w, phi, theta = x[K.U], x[K.V], x[K.W], x[K.PHI], x[K.THETA]
+    sf, cf, ct = math.sin(phi), math.cos(phi), math.cos(theta)
+    tt = math.tan(theta)
+    G = _G0.copy()
+    G.flat[_G_CELLS] = [0.0, -w, v, w, 0.0, -u, -v, u, 0.0,
+                        -1.0, -sf * tt, -cf * tt, 0.0, -cf, sf, 0.0, -sf / ct, -cf / ct]
     return G
 
 
@@ -187,8 +202,7 @@ class EkfEstimator:
             "gnss_position": np.diag([tuning.gnss_white_sd_m ** 2] * 3),
             "gnss_velocity": np.diag([c.gnss.velocity_sd_mps ** 2] * 3),
             "baro": np.array([[c.baro.noise_sd_m ** 2]]),
-            "pitot": np.array([[c.pitot.noise_sd_mps ** 2]]),
-            "sideslip": np.array([[tuning.sideslip_sd_mps ** 2]]),
+            "air_data": np.diag([c.pitot.noise_sd_mps ** 2, tuning.sideslip_sd_mps ** 2]),
             "magnetometer": np.array([[math.radians(c.magnetometer.noise_sd_deg) ** 2]]),
         }
         self._residuals = {kind: _wrap_residual(wrapped) for kind, (_h, _H, wrapped) in K.MEASUREMENTS.items()}
@@ -228,10 +242,10 @@ class EkfEstimator:
                 R = self.config.rangefinder.noise_sd_m + self.config.rangefinder.noise_fraction_of_range * \
                     reading.values[0]
                 self._update(reading, np.array([[R * R]]))
+            elif reading.kind == "pitot":  # with the synthetic sideslip: (airspeed, body-y air velocity = 0)
+                self._update(Reading("air_data", reading.t_valid_s, (reading.values[0], 0.0)), self._R["air_data"])
             elif reading.kind in self._R:
                 self._update(reading, self._R[reading.kind])
-                if reading.kind == "pitot":  # the synthetic sideslip rides on the air data
-                    self._update(Reading("sideslip", reading.t_valid_s, (0.0,)), self._R["sideslip"])
         self._check()
         return self._fill_state(t)
 
@@ -275,32 +289,37 @@ class EkfEstimator:
 
     def _check(self) -> None:
         f = self.filter
-        if not (np.all(np.isfinite(f.x)) and np.all(np.isfinite(f.P))):
+        if not math.isfinite(float(f.x.sum()) + float(f.P.sum())):  # one NaN or inf anywhere makes a sum non-finite
             raise EstimationFailed(f"EKF diverged: NaN in the state or covariance at t = {self._last_t:.2f} s")
-        if np.any(np.diag(f.P) <= 0.0):
+        if not float(np.diagonal(f.P).min()) > 0.0:
             raise EstimationFailed(f"EKF diverged: covariance not positive definite at t = {self._last_t:.2f} s")
 
     def _fill_state(self, t: float) -> State:
-        x = self.filter.x
+        (x, y, h, u, v, w, phi, theta, psi, bgx, bgy, bgz, _bax, _bay, _baz, wx, wy, wd) = self.filter.x[:18].tolist()
         s = self._state
         s.t = t
-        s.x, s.y, s.h = x[K.X], x[K.Y], x[K.H]
-        s.u, s.v, s.w = x[K.U], x[K.V], x[K.W]
-        s.p, s.q, s.r = (float(v) for v in self._gyro - x[K.BG])
-        s.phi, s.theta, s.psi = x[K.PHI], x[K.THETA], x[K.PSI]
+        s.x, s.y, s.h, s.u, s.v, s.w, s.phi, s.theta, s.psi = x, y, h, u, v, w, phi, theta, psi
+        gyro = self._gyro
+        s.p, s.q, s.r = float(gyro[0]) - bgx, float(gyro[1]) - bgy, float(gyro[2]) - bgz
         s.elevator, s.aileron, s.rudder = self._servos
         s.rho = self._rho
-        R = K.rotation(s.phi, s.theta, s.psi)
-        vl = R @ x[K.U:K.W + 1]
-        s.x_dot, s.y_dot, s.h_dot = float(vl[0]), float(vl[1]), float(-vl[2])
-        ua, va, wa = (float(v) for v in x[K.U:K.W + 1] - R.T @ x[K.WX:K.WD + 1])
+        sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
+        r00, r01, r02 = ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp  # R: body -> L
+        r10, r11, r12 = ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp
+        r20, r21, r22 = -st, sf * ct, cf * ct
+        s.x_dot = r00 * u + r01 * v + r02 * w
+        s.y_dot = r10 * u + r11 * v + r12 * w
+        s.h_dot = -(r20 * u + r21 * v + r22 * w)
+        ua = u - (r00 * wx + r10 * wy + r20 * wd)  # minus R^T wind
+        va = v - (r01 * wx + r11 * wy + r21 * wd)
+        wa = w - (r02 * wx + r12 * wy + r22 * wd)
         s.u_air, s.v_air, s.w_air = ua, va, wa
-        s.Vt = math.sqrt(ua * ua + va * va + wa * wa)
+        s.Vt = Vt = math.sqrt(ua * ua + va * va + wa * wa)
         s.alpha = math.atan2(wa, ua)
-        s.beta = math.asin(max(-1.0, min(1.0, va / s.Vt))) if s.Vt > 0 else 0.0
-        s.wind_x, s.wind_y, s.wind_down = float(x[K.WX]), float(x[K.WY]), float(x[K.WD])
-        s.wind_north = s.wind_x * self._ch - s.wind_y * self._sh
-        s.wind_east = s.wind_x * self._sh + s.wind_y * self._ch
+        s.beta = math.asin(max(-1.0, min(1.0, va / Vt))) if Vt > 0 else 0.0
+        s.wind_x, s.wind_y, s.wind_down = wx, wy, wd
+        s.wind_north = wx * self._ch - wy * self._sh
+        s.wind_east = wx * self._sh + wy * self._ch
         return s
 
     log_columns = LOG_COLUMNS

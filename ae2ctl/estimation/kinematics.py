@@ -78,64 +78,86 @@ def euler_rates_matrix(phi: float, theta: float) -> np.ndarray:
     return np.array([[1.0, sf * tt, cf * tt], [0.0, cf, -sf], [0.0, sf / ct, cf / ct]])
 
 
+def _jacobian_template(tau_wd: float, tau_gnss: float) -> tuple[np.ndarray, np.ndarray]:
+    """F's constant entries, and the flat indices of the entries :meth:`ProcessModel.jacobian` fills."""
+    F = np.zeros((N_STATES, N_STATES))
+    F[U:W + 1, BA] = -np.eye(3)
+    F[WD, WD] = -1.0 / tau_wd
+    for i in (EX, EY, EH):
+        F[i, i] = -1.0 / tau_gnss
+    cells = ([(i, j) for i in (X, Y, H) for j in (U, V, W, PHI, THETA, PSI)]
+             + [(i, j) for i in (U, V, W) for j in (U, V, W, PHI, THETA, 9, 10, 11)]
+             + [(i, j) for i in (PHI, THETA, PSI) for j in (PHI, THETA, 9, 10, 11)])
+    return F, np.array([i * N_STATES + j for i, j in cells])
+
+
 class ProcessModel:
-    """f(x, u) and its Jacobians; ``gravity_mps2``, ``tau_wd_s`` (vertical wind), ``tau_gnss_s``."""
+    """f(x, u) and its Jacobian; ``gravity_mps2``, ``tau_wd_s`` (vertical wind), ``tau_gnss_s``.
+
+    Written out in scalars (the per-step path: numpy's small-array calls cost more than the arithmetic).
+    """
 
     def __init__(self, gravity_mps2: float, tau_wd_s: float, tau_gnss_s: float) -> None:
         self.g, self.tau_wd, self.tau_gnss = gravity_mps2, tau_wd_s, tau_gnss_s
+        self._F0, self._cells = _jacobian_template(tau_wd_s, tau_gnss_s)
 
-    def derivative(self, x: np.ndarray, gyro: np.ndarray, accel: np.ndarray) -> np.ndarray:
+    def derivative(self, x: np.ndarray, gyro, accel) -> np.ndarray:
         """x' = f(x, u)."""
-        phi, theta, psi = x[PHI], x[THETA], x[PSI]
-        vel = x[U:W + 1]
-        omega = gyro - x[BG]
-        R = rotation(phi, theta, psi)
-        E = euler_rates_matrix(phi, theta)
+        (_x, _y, _h, u, v, w, phi, theta, psi, bgx, bgy, bgz, bax, bay, baz, _wx, _wy, wd, _bb, ex, ey, eh) = \
+            x.tolist()
+        p, q, r = gyro[0] - bgx, gyro[1] - bgy, gyro[2] - bgz
+        sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
         g = self.g
-        gravity_b = np.array([-g * math.sin(theta), g * math.sin(phi) * math.cos(theta),
-                              g * math.cos(phi) * math.cos(theta)])
-        dx = np.zeros(N_STATES)
-        pos_rate = R @ vel
-        dx[X], dx[Y], dx[H] = pos_rate[0], pos_rate[1], -pos_rate[2]
-        dx[U:W + 1] = accel - x[BA] + gravity_b - np.cross(omega, vel)
-        dx[PHI:PSI + 1] = E @ omega
-        dx[WD] = -x[WD] / self.tau_wd
-        dx[EX:EH + 1] = -x[EX:EH + 1] / self.tau_gnss
-        return dx
-
-    def jacobian(self, x: np.ndarray, gyro: np.ndarray) -> np.ndarray:
-        """F = df/dx at (x, u) (analytic; tests compare it with finite differences)."""
-        phi, theta, psi = x[PHI], x[THETA], x[PSI]
-        u, v, w = x[U], x[V], x[W]
-        p, q, r = gyro - x[BG]
-        sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
-        tt = st / ct
-        g = self.g
-        F = np.zeros((N_STATES, N_STATES))
-        R = rotation(phi, theta, psi)
-        dR = rotation_derivatives(phi, theta, psi)
-        vel = x[U:W + 1]
-        F[X:H + 1, U:W + 1] = R
-        for j, d in zip(ANGLES, dR):
-            F[X:H + 1, j] = d @ vel
-        F[H, :] *= -1.0  # h = -z
-        # v' = f - ba + g_b - omega x v
-        F[U:W + 1, U:W + 1] = [[0.0, r, -q], [-r, 0.0, p], [q, -p, 0.0]]
-        F[U:W + 1, PHI] = [0.0, g * cf * ct, -g * sf * ct]
-        F[U:W + 1, THETA] = [-g * ct, -g * sf * st, -g * cf * st]
-        F[U:W + 1, BA] = -np.eye(3)
-        F[U:W + 1, BG] = [[0.0, w, -v], [-w, 0.0, u], [v, -u, 0.0]]  # d(-omega x v)/d(bg) = [v]x
-        # Theta' = E(phi, theta) omega
+        xd = ct * cp * u + (sf * st * cp - cf * sp) * v + (cf * st * cp + sf * sp) * w
+        yd = ct * sp * u + (sf * st * sp + cf * cp) * v + (cf * st * sp - sf * cp) * w
+        zd = -st * u + sf * ct * v + cf * ct * w
         a = q * sf + r * cf
-        F[PHI, PHI] = (q * cf - r * sf) * tt
-        F[PHI, THETA] = a / (ct * ct)
-        F[THETA, PHI] = -q * sf - r * cf
-        F[PSI, PHI] = (q * cf - r * sf) / ct
-        F[PSI, THETA] = a * st / (ct * ct)
-        F[PHI:PSI + 1, BG] = -euler_rates_matrix(phi, theta)
-        F[WD, WD] = -1.0 / self.tau_wd
-        for i in (EX, EY, EH):
-            F[i, i] = -1.0 / self.tau_gnss
+        k_wd, k_e = 1.0 / self.tau_wd, 1.0 / self.tau_gnss
+        return np.array([
+            xd, yd, -zd,
+            accel[0] - bax - g * st + r * v - q * w,
+            accel[1] - bay + g * sf * ct + p * w - r * u,
+            accel[2] - baz + g * cf * ct + q * u - p * v,
+            p + a * st / ct, q * cf - r * sf, a / ct,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -wd * k_wd, 0.0, -ex * k_e, -ey * k_e, -eh * k_e])
+
+    def jacobian(self, x: np.ndarray, gyro) -> np.ndarray:
+        """F = df/dx at (x, u) (analytic; tests compare it with finite differences)."""
+        (_x, _y, _h, u, v, w, phi, theta, psi, bgx, bgy, bgz) = x[:12].tolist()
+        p, q, r = gyro[0] - bgx, gyro[1] - bgy, gyro[2] - bgz
+        sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
+        tt, g = st / ct, self.g
+        # R (body -> L) and its derivatives applied to v
+        r00, r01, r02 = ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp
+        r10, r11, r12 = ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp
+        r20, r21, r22 = -st, sf * ct, cf * ct
+        dphi = ((cf * st * cp + sf * sp) * v + (-sf * st * cp + cf * sp) * w,
+                (cf * st * sp - sf * cp) * v + (-sf * st * sp - cf * cp) * w,
+                cf * ct * v - sf * ct * w)
+        dtheta = (-st * cp * u + sf * ct * cp * v + cf * ct * cp * w,
+                  -st * sp * u + sf * ct * sp * v + cf * ct * sp * w,
+                  -ct * u - sf * st * v - cf * st * w)
+        dpsi = (-ct * sp * u + (-sf * st * sp - cf * cp) * v + (-cf * st * sp + sf * cp) * w,
+                ct * cp * u + (sf * st * cp - cf * sp) * v + (cf * st * cp + sf * sp) * w,
+                0.0)
+        a = q * sf + r * cf
+        b = q * cf - r * sf
+        values = [
+            # x, y: d/d(u, v, w, phi, theta, psi); h = -z
+            r00, r01, r02, dphi[0], dtheta[0], dpsi[0],
+            r10, r11, r12, dphi[1], dtheta[1], dpsi[1],
+            -r20, -r21, -r22, -dphi[2], -dtheta[2], -dpsi[2],
+            # u, v, w: d/d(u, v, w, phi, theta, bg); -omega x v with omega = gyro - bg
+            0.0, r, -q, 0.0, -g * ct, 0.0, w, -v,
+            -r, 0.0, p, g * cf * ct, -g * sf * st, -w, 0.0, u,
+            q, -p, 0.0, -g * sf * ct, -g * cf * st, v, -u, 0.0,
+            # phi, theta, psi: d/d(phi, theta, bg); Theta' = E omega
+            b * tt, a / (ct * ct), -1.0, -sf * tt, -cf * tt,
+            -a, 0.0, 0.0, -cf, sf,
+            b / ct, a * st / (ct * ct), 0.0, -sf / ct, -cf / ct,
+        ]
+        F = self._F0.copy()
+        F.flat[self._cells] = values
         return F
 
 
@@ -217,6 +239,18 @@ def side_air_velocity_jacobian(x: np.ndarray) -> np.ndarray:
     return air_velocity_jacobian(x)[1:2, :]
 
 
+def air_data(x: np.ndarray) -> np.ndarray:
+    """(true airspeed, body-y air velocity): the pitot's reading and the synthetic sideslip's, fused together."""
+    a = air_velocity(x)
+    return np.array([float(np.linalg.norm(a)), a[1]])
+
+
+def air_data_jacobian(x: np.ndarray) -> np.ndarray:
+    a = air_velocity(x)
+    J = air_velocity_jacobian(x)
+    return np.vstack([(a / np.linalg.norm(a)) @ J, J[1]])
+
+
 def heading(x: np.ndarray) -> np.ndarray:
     """Magnetic heading, relative to the runway (rad; declination known)."""
     return np.array([x[PSI]])
@@ -249,6 +283,7 @@ MEASUREMENTS = {  # sensor kind -> (h, H, indices of angle components in z that 
     "baro": (baro_height, baro_height_jacobian, ()),
     "pitot": (airspeed, airspeed_jacobian, ()),
     "sideslip": (side_air_velocity, side_air_velocity_jacobian, ()),
+    "air_data": (air_data, air_data_jacobian, ()),
     "magnetometer": (heading, heading_jacobian, (0,)),
     "rangefinder": (slant_range, slant_range_jacobian, ()),
 }

@@ -114,6 +114,9 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
     scenario.validated()
     model = model or load_model(aircraft, fdm.root if fdm else None)
     prepare(scenario, model, 1.225, 9.81, guidance_gains)  # the geometry's errors before anything runs
+    if scenario.estimator == "ekf":  # the sensor data file's errors before the run directory is touched
+        from ..sensors.config import load_sensor_config, sensor_file
+        load_sensor_config(sensor_file(aircraft, fdm.root if fdm else None), scenario.control_rate_hz)
     run_dir = RunDirectory(out_dir) if out_dir is not None else None
     if run_dir is None:
         fdm = fdm or Fdm(aircraft)

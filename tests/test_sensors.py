@@ -1,0 +1,151 @@
+"""The sensor suite's statistics (mean, standard deviation, rate, delay) and its data file's checks."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ae2ctl.core.errors import UserError
+from ae2ctl.core.paths import jsbsim_root
+from ae2ctl.core.types import State
+from ae2ctl.sensors.config import load_sensor_config, sensor_file
+from ae2ctl.sensors.suite import SensorFaults, SensorSuite
+
+DT = 1.0 / 120.0
+REFERENCE = sensor_file("ae2", jsbsim_root())
+
+
+class _FakeFdm:
+    """What the suite reads from an FDM besides the true state: the specific force (ft/s^2)."""
+
+    class _Node:
+        def __init__(self, value):
+            self._value = value
+
+        def get_double_value(self):
+            return self._value
+
+    class _PM:
+        def get_node(self, name, _create):
+            return _FakeFdm._Node({"x": 1.0, "y": 0.0, "z": -32.174}[name.split("-")[2]])
+
+    class _Exec:
+        def get_property_manager(self):
+            return _FakeFdm._PM()
+
+    exec = _Exec()
+
+
+def _fly(seconds: float, seed: int = 4, faults: SensorFaults | None = None, h: float = 20.0):
+    config = load_sensor_config(REFERENCE, 120.0)
+    suite = SensorSuite(config, seed, faults=faults)
+    fdm = _FakeFdm()
+    readings = []
+    for k in range(int(round(seconds / DT))):
+        truth = State(t=k * DT, x=10.0, y=-2.0, h=h, Vt=17.0, p=0.01, q=-0.02, r=0.03, phi=0.0, theta=0.0, psi=0.3,
+                      x_dot=17.0, y_dot=0.5, h_dot=-1.0, rho=1.2)
+        readings += [(k * DT, r) for r in suite.measure(fdm, truth).readings]
+    return config, suite, readings
+
+
+def _of(readings, kind):
+    return [(t, r) for t, r in readings if r.kind == kind]
+
+
+def test_rates_and_delays_are_those_of_the_data_file():
+    config, _suite, readings = _fly(20.0)
+    for kind, c in (("imu", config.imu), ("gnss_position", config.gnss), ("baro", config.baro),
+                    ("pitot", config.pitot), ("magnetometer", config.magnetometer), ("rangefinder", config.rangefinder)):
+        got = _of(readings, kind)
+        assert len(got) == pytest.approx(20.0 * c.rate_hz, abs=2), kind
+        delays = [t - r.t_valid_s for t, r in got]
+        assert np.allclose(delays, c.delay_s, atol=DT + 1e-9), kind
+
+
+def test_noise_has_the_configured_standard_deviation_and_no_mean_error():
+    config, suite, readings = _fly(60.0)
+    pitot = np.array([r.values[0] for _t, r in _of(readings, "pitot")])
+    assert pitot.mean() == pytest.approx(17.0, abs=4 * config.pitot.noise_sd_mps / math.sqrt(len(pitot)))
+    assert pitot.std() == pytest.approx(config.pitot.noise_sd_mps, rel=0.1)
+    mag = np.degrees(np.array([r.values[0] for _t, r in _of(readings, "magnetometer")]) - 0.3)
+    assert mag.std() == pytest.approx(config.magnetometer.noise_sd_deg, rel=0.1)
+    gyro = np.array([r.values[0] for _t, r in _of(readings, "imu")]) - 0.01 - suite.gyro_bias[0]
+    expected = config.imu.gyro_noise_density_rps_rthz * math.sqrt(config.imu.rate_hz)
+    assert gyro.std() == pytest.approx(expected, rel=0.15)  # the bias walks a little during the minute
+    rng = np.array([r.values[0] for _t, r in _of(readings, "rangefinder")])
+    expected = config.rangefinder.noise_sd_m + config.rangefinder.noise_fraction_of_range * 20.0
+    assert rng.std() == pytest.approx(expected, rel=0.15)
+
+
+def test_gnss_position_error_is_correlated_not_white():
+    config, _suite, readings = _fly(120.0)
+    e = np.array([r.values[0] - 10.0 for _t, r in _of(readings, "gnss_position")])
+    lag = int(config.gnss.rate_hz * 5)  # 5 s apart: exp(-5/30) = 0.85 for a Gauss-Markov error
+    corr = np.corrcoef(e[:-lag], e[lag:])[0, 1]
+    assert corr > 0.5
+
+
+def test_the_same_seed_gives_the_same_readings_and_another_seed_others():
+    a = [r.values for _t, r in _fly(2.0, seed=9)[2]]
+    b = [r.values for _t, r in _fly(2.0, seed=9)[2]]
+    c = [r.values for _t, r in _fly(2.0, seed=10)[2]]
+    assert a == b and a != c
+
+
+def test_the_rangefinder_reads_nothing_out_of_range():
+    _config, _suite, readings = _fly(2.0, h=60.0)
+    assert not _of(readings, "rangefinder")
+
+
+def test_faults_are_injected():
+    faults = SensorFaults(gnss_dropout=(1.0, 3.0), rangefinder_spike=(2.0, 5.0), pitot_frozen_from_s=1.0)
+    _config, _suite, readings = _fly(4.0, faults=faults)
+    assert not [1 for _t, r in _of(readings, "gnss_position") if 1.0 <= r.t_valid_s < 3.0]
+    assert max(r.values[0] for _t, r in _of(readings, "rangefinder")) > 24.0
+    frozen = {r.values[0] for _t, r in _of(readings, "pitot") if r.t_valid_s >= 1.0}
+    assert len(frozen) == 1
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "sensors.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda t: t.replace("noise_sd_mps = 0.7", "noise_sd_mps = -0.7"), "entry 'pitot.noise_sd_mps' is -0.7"),
+    (lambda t: t.replace("rate_hz = 20.0\ndelay_s = 0.0\nnoise_sd_m = 0.5", "rate_hz = 500.0\ndelay_s = 0.0\nnoise_sd_m = 0.5"),
+     "entry 'baro.rate_hz' is 500: expected at most the simulation's rate"),
+    (lambda t: t + "\n[lidar]\nrate_hz = 5.0\n", "unknown sensor [lidar]"),
+    (lambda t: t.replace("noise_sd_deg = 1.5", "noise_sd_deg = 'big'"), "expected a finite number"),
+    (lambda t: t.replace("[imu]", "[imu"), "not valid TOML"),
+    (lambda t: t.replace("max_range_m = 40.0", "max_range_m = 0.0"), "expected a positive number"),
+    (lambda t: t.replace("velocity_sd_mps = 0.2", "velocity_sd = 0.2"), "entry 'gnss.velocity_sd' is unknown"),
+])
+def test_a_bad_sensor_file_is_one_clear_error(tmp_path, edit, message):
+    path = _write(tmp_path, edit(REFERENCE.read_text()))
+    with pytest.raises(UserError, match=None) as info:
+        load_sensor_config(path, 120.0)
+    assert message in str(info.value) and str(path) in str(info.value)
+
+
+def test_a_bad_sensor_file_stops_the_cli_before_anything_runs(tmp_path):
+    """The JSBSim root copied with a broken sensors.toml: one line, exit 2."""
+    import shutil
+    root = tmp_path / "root"
+    for sub in ("aircraft", "systems", "scripts"):
+        shutil.copytree(jsbsim_root() / sub, root / sub)
+    bad = root / "aircraft" / "ae2" / "sensors.toml"
+    bad.write_text(bad.read_text().replace("noise_sd_m = 0.5", "noise_sd_m = -1"))
+    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--estimator", "ekf", "--no-figures", "--out",
+                          str(tmp_path / "run")], capture_output=True, text=True, env={"AE2CTL_ROOT": str(root),
+                                                                                         "PATH": "/usr/bin:/bin"})
+    assert out.returncode == 2, out.stderr
+    assert "baro.noise_sd_m" in out.stderr and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "run" / "summary.json").exists()
