@@ -160,3 +160,29 @@ def test_normalised_innovations_have_their_expected_mean(shadow_flight):
         low = 0.0 if kind == "air_data" else 0.6 * values[0][1]
         assert low <= mean <= 1.4 * values[0][1], f"{kind}: mean NIS {mean:.2f}"
     assert sum(est.rejected.values()) <= 2, est.rejected
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_lift_measurement_jacobian_matches_finite_differences(seed):
+    from ae2ctl.airframe.model import load_model
+    lift = K.LiftMeasurement(load_model("ae2", jsbsim_root()))
+    rng = np.random.default_rng(seed)
+    x = _random_state(rng)
+    x[K.WX:K.WD + 1] = rng.normal(0.0, 1.0, 3)
+    lift.inputs = (0.05, -0.1, 0.02, -0.03, 0.01, 0.02, 1.2)
+    np.testing.assert_allclose(lift.H(x), _numeric_jacobian(lift.h, x, eps=1e-5), atol=1e-4, rtol=1e-4)
+
+
+def test_lift_measurement_is_the_model_normal_force_over_the_mass():
+    """In trimmed level flight at 20 m/s (no wind, no bias) the measurement is -g cos(theta) to 1 %."""
+    from ae2ctl.airframe.model import load_model
+    from ae2ctl.analysis.trim import trim_jsbsim
+    from ae2ctl.sim.fdm import Fdm
+    fdm = Fdm("ae2")
+    trim = trim_jsbsim(fdm, 20.0, 100.0)
+    model = load_model("ae2", fdm.root)
+    lift = K.LiftMeasurement(model)
+    x = np.zeros(K.N_STATES)
+    x[K.U], x[K.W], x[K.THETA], x[K.H] = 20.0 * math.cos(trim.alpha), 20.0 * math.sin(trim.alpha), trim.theta, 100.0
+    lift.inputs = (0.0, 0.0, 0.0, trim.elevator, 0.0, 0.0, trim.density_kgpm3)
+    assert lift.h(x)[0] == pytest.approx(-trim.gravity_mps2 * math.cos(trim.theta), rel=0.01)

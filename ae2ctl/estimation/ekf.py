@@ -51,6 +51,9 @@ class EkfTuning:
     wind_vertical_tau_s: float = 2.0
     sideslip_sd_mps: float = 0.5  # synthetic measurement: body-y air velocity = 0 +- this
     gnss_white_sd_m: float = 0.1  # white part of a GNSS position fix (the correlated part is a state)
+    lift_sd_mps2: float = 0.1  # the lift measurement (accelerometer z against the model's Z/m): IMU noise and model error
+    lift_rate_hz: float = 20.0  # how often the lift measurement is made (from that step's IMU sample)
+    lift_min_height_m: float = 1.0  # below this estimated height the gear may carry weight: no lift measurement
     p0_position_sd_m: float = 3.0
     p0_height_sd_m: float = 3.0
     p0_velocity_sd_mps: float = 0.5
@@ -192,7 +195,9 @@ class EkfEstimator:
     """
 
     def __init__(self, config: SensorSuiteConfig, x0: np.ndarray, gravity_mps2: float, dt_s: float,
-                 runway_heading_deg: float = 0.0, tuning: EkfTuning = EkfTuning()) -> None:
+                 runway_heading_deg: float = 0.0, tuning: EkfTuning = EkfTuning(), model=None) -> None:
+        """``model``: the on-board :class:`~ae2ctl.airframe.model.AircraftModel`; with it the accelerometer's z
+        reading also measures the angle of attack (:class:`~ae2ctl.estimation.kinematics.LiftMeasurement`)."""
         self.config, self.tuning, self.dt_s = config, tuning, dt_s
         process = K.ProcessModel(gravity_mps2, tuning.wind_vertical_tau_s, config.gnss.position_correlation_time_s)
         self.filter = ContinuousDiscreteEKF(process, x0, initial_covariance(config, tuning),
@@ -205,7 +210,14 @@ class EkfEstimator:
             "air_data": np.diag([c.pitot.noise_sd_mps ** 2, tuning.sideslip_sd_mps ** 2]),
             "magnetometer": np.array([[math.radians(c.magnetometer.noise_sd_deg) ** 2]]),
         }
-        self._residuals = {kind: _wrap_residual(wrapped) for kind, (_h, _H, wrapped) in K.MEASUREMENTS.items()}
+        self._lift = K.LiftMeasurement(model) if model is not None else None
+        self._lift_every = max(1, int(round(1.0 / (tuning.lift_rate_hz * dt_s))))
+        self._imu_count = 0
+        self._measurements = dict(K.MEASUREMENTS)
+        if self._lift is not None:
+            self._measurements["lift"] = (self._lift.h, self._lift.H, ())
+            self._R["lift"] = np.array([[tuning.lift_sd_mps2 ** 2]])
+        self._residuals = {kind: _wrap_residual(wrapped) for kind, (_h, _H, wrapped) in self._measurements.items()}
         self._history: deque[tuple[float, np.ndarray]] = deque(maxlen=int(math.ceil(1.0 / dt_s)) + 2)  # (t, dx)
         self._gyro = np.zeros(3)
         self._last_t: float | None = None
@@ -214,8 +226,8 @@ class EkfEstimator:
         self._rho = 1.225
         heading = math.radians(runway_heading_deg)
         self._ch, self._sh = math.cos(heading), math.sin(heading)
-        self.rejected: dict[str, int] = {kind: 0 for kind in K.MEASUREMENTS}
-        self.accepted: dict[str, int] = {kind: 0 for kind in K.MEASUREMENTS}
+        self.rejected: dict[str, int] = {kind: 0 for kind in self._measurements}
+        self.accepted: dict[str, int] = {kind: 0 for kind in self._measurements}
         self.last_nis: dict[str, float] = {}
         self.nis_history: list[tuple[str, float, int]] = []  # (kind, NIS, dimension) of every update made
 
@@ -237,8 +249,11 @@ class EkfEstimator:
                 self._servos = reading.values
             elif reading.kind == "air":
                 self._rho = reading.values[0]
+        imu = None
         for reading in measurements.readings:
-            if reading.kind == "rangefinder":
+            if reading.kind == "imu":
+                imu = reading
+            elif reading.kind == "rangefinder":
                 R = self.config.rangefinder.noise_sd_m + self.config.rangefinder.noise_fraction_of_range * \
                     reading.values[0]
                 self._update(reading, np.array([[R * R]]))
@@ -246,6 +261,11 @@ class EkfEstimator:
                 self._update(Reading("air_data", reading.t_valid_s, (reading.values[0], 0.0)), self._R["air_data"])
             elif reading.kind in self._R:
                 self._update(reading, self._R[reading.kind])
+        if imu is not None and self._lift is not None:
+            self._imu_count += 1
+            if self._imu_count % self._lift_every == 0 and f.x[K.H] > self.tuning.lift_min_height_m:
+                self._lift.inputs = (*imu.values[0:3], *self._servos, self._rho)
+                self._update(Reading("lift", imu.t_valid_s, (imu.values[5],)), self._R["lift"])
         self._check()
         return self._fill_state(t)
 
@@ -262,7 +282,7 @@ class EkfEstimator:
         return x if back is None else x - back
 
     def _update(self, reading: Reading, R: np.ndarray) -> None:
-        h, Hj, _wrapped = K.MEASUREMENTS[reading.kind]
+        h, Hj, _wrapped = self._measurements[reading.kind]
         f = self.filter
         past = self._state_at(reading.t_valid_s)
         z = np.array(reading.values, dtype=float)

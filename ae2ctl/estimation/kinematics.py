@@ -277,6 +277,55 @@ def slant_range_jacobian(x: np.ndarray) -> np.ndarray:
     return Hm
 
 
+class LiftMeasurement:
+    """The accelerometer's z reading as a measurement of the angle of attack (model-aided).
+
+    In flight the body-z specific force is the aerodynamic normal force over the mass:
+    f_z = Z(Vt, alpha, beta, p, q, r, surfaces, rho) / m + baz, with Z from the on-board
+    :class:`~ae2ctl.airframe.model.AircraftModel` (the one the controller inverts). A kinematic filter
+    alone cannot tell a pitch error from an accelerometer bias or a vertical wind (they give the same
+    accelerations in steady flight); the lift curve can: ~1.3 m/s^2 of f_z per degree of alpha at 16 m/s.
+    H: analytic through the air velocity; the model's partials dZ/d(Vt, alpha, beta, q) by central
+    differences (the model interface gives forces, not their derivatives).
+    """
+
+    def __init__(self, model) -> None:
+        self.model, self.mass = model, model.inertia.mass_kg
+        self.inputs = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.225)  # gyro p, q, r (bias not removed), surfaces, rho
+
+    def _z(self, Vt: float, alpha: float, beta: float, x: np.ndarray, dq: float = 0.0) -> float:
+        gp, gq, gr, de, da, dr, rho = self.inputs
+        p, q, r = gp - x[9], gq - x[10] + dq, gr - x[11]
+        return float(self.model.aero(Vt, alpha, beta, p, q, r, de, da, dr, rho).Z) / self.mass
+
+    @staticmethod
+    def _air(x: np.ndarray) -> tuple[float, float, float]:
+        ua, va, wa = air_velocity(x).tolist()
+        Vt = math.sqrt(ua * ua + va * va + wa * wa)
+        return Vt, math.atan2(wa, ua), math.asin(va / Vt)
+
+    def h(self, x: np.ndarray) -> np.ndarray:
+        Vt, alpha, beta = self._air(x)
+        return np.array([self._z(Vt, alpha, beta, x) + x[BA][2]])
+
+    def H(self, x: np.ndarray) -> np.ndarray:
+        Vt, alpha, beta = self._air(x)
+        ua, va, wa = air_velocity(x).tolist()
+        J = air_velocity_jacobian(x)
+        dVt = np.array([ua, va, wa]) / Vt @ J
+        dalpha = (ua * J[2] - wa * J[0]) / (ua * ua + wa * wa)
+        dbeta = (J[1] - va / Vt * dVt) / (Vt * math.sqrt(1.0 - (va / Vt) ** 2))
+        e = 1e-4
+        z_V = (self._z(Vt + e, alpha, beta, x) - self._z(Vt - e, alpha, beta, x)) / (2 * e)
+        z_a = (self._z(Vt, alpha + e, beta, x) - self._z(Vt, alpha - e, beta, x)) / (2 * e)
+        z_b = (self._z(Vt, alpha, beta + e, x) - self._z(Vt, alpha, beta - e, x)) / (2 * e)
+        z_q = (self._z(Vt, alpha, beta, x, e) - self._z(Vt, alpha, beta, x, -e)) / (2 * e)
+        row = z_V * dVt + z_a * dalpha + z_b * dbeta
+        row[10] -= z_q  # q = gyro q - bgy
+        row[14] += 1.0  # baz
+        return row[None, :]
+
+
 MEASUREMENTS = {  # sensor kind -> (h, H, indices of angle components in z that wrap)
     "gnss_position": (gnss_position, gnss_position_jacobian, ()),
     "gnss_velocity": (gnss_velocity, gnss_velocity_jacobian, ()),

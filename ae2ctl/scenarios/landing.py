@@ -176,11 +176,12 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
                                                               trim.gravity_mps2), None if scenario.wind.calm else wind,
                        every)
     if scenario.estimator == "ekf":
-        loop.sensors, loop.estimator = ekf_roles(scenario, fdm, start, trim.gravity_mps2, period)
+        loop.sensors, loop.estimator = ekf_roles(scenario, fdm, start, trim.gravity_mps2, period, model)
     return loop
 
 
-def ekf_roles(scenario: Scenario, fdm: Fdm, start: State, gravity_mps2: float, period_s: float):
+def ekf_roles(scenario: Scenario, fdm: Fdm, start: State, gravity_mps2: float, period_s: float,
+              model: AircraftModel | None = None):
     """The sensor suite of the airplane's sensors.toml and the EKF on it, seeded from the scenario's seed."""
     import numpy as np
 
@@ -192,7 +193,7 @@ def ekf_roles(scenario: Scenario, fdm: Fdm, start: State, gravity_mps2: float, p
     sensors = SensorSuite(config, scenario.seed, gravity_mps2)
     tuning = EkfTuning()
     x0 = initial_state(start, config, tuning, np.random.default_rng([scenario.seed, 0xE4F]))
-    return sensors, EkfEstimator(config, x0, gravity_mps2, period_s, fdm.runway.heading_deg, tuning)
+    return sensors, EkfEstimator(config, x0, gravity_mps2, period_s, fdm.runway.heading_deg, tuning, model)
 
 
 def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, model: AircraftModel,
