@@ -103,7 +103,8 @@ def test_the_rangefinder_reads_nothing_out_of_range():
 
 
 def test_faults_are_injected():
-    faults = SensorFaults(gnss_dropout=(1.0, 3.0), rangefinder_spike=(2.0, 5.0), pitot_frozen_from_s=1.0)
+    faults = SensorFaults(gnss_dropout_s=(1.0, 3.0), rangefinder_spike_t_s=2.0, rangefinder_spike_m=5.0,
+                          pitot_frozen_from_s=1.0)
     _config, _suite, readings = _fly(4.0, faults=faults)
     assert not [1 for _t, r in _of(readings, "gnss_position") if 1.0 <= r.t_valid_s < 3.0]
     assert max(r.values[0] for _t, r in _of(readings, "rangefinder")) > 24.0

@@ -54,6 +54,8 @@ class EkfTuning:
     lift_sd_mps2: float = 0.1  # the lift measurement (accelerometer z against the model's Z/m): IMU noise and model error
     lift_rate_hz: float = 20.0  # how often the lift measurement is made (from that step's IMU sample)
     lift_min_height_m: float = 1.0  # below this estimated height the gear may carry weight: no lift measurement
+    frozen_after_repeats: int = 5  # an airspeed reading repeated bit for bit this many times is a frozen sensor
+    wind_walk_without_airspeed_mps_rts: float = 0.02  # the horizontal wind's walk once the airspeed is lost
     p0_position_sd_m: float = 3.0
     p0_height_sd_m: float = 3.0
     p0_velocity_sd_mps: float = 0.5
@@ -208,8 +210,11 @@ class EkfEstimator:
             "gnss_velocity": np.diag([c.gnss.velocity_sd_mps ** 2] * 3),
             "baro": np.array([[c.baro.noise_sd_m ** 2]]),
             "air_data": np.diag([c.pitot.noise_sd_mps ** 2, tuning.sideslip_sd_mps ** 2]),
+            "sideslip": np.array([[tuning.sideslip_sd_mps ** 2]]),
             "magnetometer": np.array([[math.radians(c.magnetometer.noise_sd_deg) ** 2]]),
         }
+        self._pitot_last, self._pitot_repeats = math.nan, 0
+        self.airspeed_failed_at_s: float | None = None  # when the airspeed reading was found frozen
         self._lift = K.LiftMeasurement(model) if model is not None else None
         self._lift_every = max(1, int(round(1.0 / (tuning.lift_rate_hz * dt_s))))
         self._imu_count = 0
@@ -258,7 +263,10 @@ class EkfEstimator:
                     reading.values[0]
                 self._update(reading, np.array([[R * R]]))
             elif reading.kind == "pitot":  # with the synthetic sideslip: (airspeed, body-y air velocity = 0)
-                self._update(Reading("air_data", reading.t_valid_s, (reading.values[0], 0.0)), self._R["air_data"])
+                if self._pitot_frozen(reading.values[0]):
+                    self._update(Reading("sideslip", reading.t_valid_s, (0.0,)), self._R["sideslip"])
+                else:
+                    self._update(Reading("air_data", reading.t_valid_s, (reading.values[0], 0.0)), self._R["air_data"])
             elif reading.kind in self._R:
                 self._update(reading, self._R[reading.kind])
         if imu is not None and self._lift is not None:
@@ -270,6 +278,23 @@ class EkfEstimator:
         return self._fill_state(t)
 
     # -- internals -----------------------------------------------------------------------------------
+    def _pitot_frozen(self, value: float) -> bool:
+        """True once the airspeed has repeated bit for bit ``frozen_after_repeats`` times (noise never does):
+        from then on it is not used, and the wind, no longer observable along the track, is held nearly still."""
+        if self.airspeed_failed_at_s is not None:
+            self.rejected["pitot"] += 1
+            return True
+        self._pitot_repeats = self._pitot_repeats + 1 if value == self._pitot_last else 0
+        self._pitot_last = value
+        if self._pitot_repeats < self.tuning.frozen_after_repeats:
+            return False
+        self.airspeed_failed_at_s = self._last_t
+        walk = self.tuning.wind_walk_without_airspeed_mps_rts ** 2
+        self.filter._qc[12] = self.filter._qc[13] = walk
+        self.rejected["pitot"] += 1
+        return True
+
+
     def _state_at(self, t_valid: float) -> np.ndarray:
         """The current estimate moved back to a past time along the prediction (the propagation steps since
         then undone; every correction made since kept), for a late report."""

@@ -190,7 +190,7 @@ def ekf_roles(scenario: Scenario, fdm: Fdm, start: State, gravity_mps2: float, p
     from ..sensors.suite import SensorSuite
 
     config = load_sensor_config(sensor_file(fdm.aircraft, fdm.root), 1.0 / period_s)
-    sensors = SensorSuite(config, scenario.seed, gravity_mps2)
+    sensors = SensorSuite(config, scenario.seed, gravity_mps2, scenario.sensor_faults)
     tuning = EkfTuning()
     x0 = initial_state(start, config, tuning, np.random.default_rng([scenario.seed, 0xE4F]))
     return sensors, EkfEstimator(config, x0, gravity_mps2, period_s, fdm.runway.heading_deg, tuning, model)

@@ -15,6 +15,7 @@ from ..core.types import State
 from ..core.units import R2D
 from ..environment.wind import WindConfig, parse_wind, wind_toml
 from ..guidance.path import GLIDESLOPE_RANGE_DEG
+from ..sensors.suite import SensorFaults, parse_sensor_faults, sensor_faults_toml
 
 
 # Where each scenario value must lie (in its key's unit); the CLI's flags take the same ranges.
@@ -49,6 +50,7 @@ class Scenario:
     control_rate_hz: float = 120.0  # the autopilot's rate (sensors to inputs); 120: every JSBSim step
     estimator: str = "truth"  # "truth": the true state; "ekf": the sensors of aircraft/<name>/sensors.toml and the EKF
     wind: WindConfig = WindConfig()  # the [wind] table (ae2ctl.environment.wind)
+    sensor_faults: SensorFaults = SensorFaults()  # the [sensor_faults] table (ae2ctl.sensors.suite), for the EKF
 
     def validated(self) -> "Scenario":
         """This scenario, or a UserError naming the first value out of its range."""
@@ -57,6 +59,8 @@ class Scenario:
             raise UserError(f"--seed {self.seed!r}: expected a whole number in {SEED_RANGE[0]}..{SEED_RANGE[1]}")
         if self.estimator not in ESTIMATORS:
             raise UserError(f"--estimator {self.estimator!r}: expected one of {', '.join(ESTIMATORS)}")
+        if self.sensor_faults.any and self.estimator != "ekf":
+            raise UserError("[sensor_faults] act on the sensor suite: set estimator = 'ekf' (or --estimator ekf)")
         if not isinstance(self.wind, WindConfig):
             raise UserError(f"wind {self.wind!r}: expected a [wind] table")
         every = FDM_RATE_HZ / self.control_rate_hz if isinstance(self.control_rate_hz, (int, float)) else math.nan
@@ -120,6 +124,8 @@ def load_scenario(path: Path, overrides: dict[str, float] | None = None) -> Scen
             if isinstance(value, bool) or not isinstance(value, int):
                 raise UserError(f"--scenario {path}: seed = {value!r}: expected a whole number")
             values["seed"] = value
+        elif key == "sensor_faults":
+            values["sensor_faults"] = parse_sensor_faults(value, where=f"--scenario {path}: ")
         elif key == "estimator":
             if value not in ESTIMATORS:
                 raise UserError(f"--scenario {path}: estimator = {value!r}: expected one of {', '.join(ESTIMATORS)}")
@@ -153,11 +159,13 @@ def with_overrides(scenario: Scenario, overrides: dict) -> Scenario:
 def scenario_toml(s: Scenario, criteria: "LandingCriteria | None" = None) -> str:
     """The scenario (and its success criteria) as a TOML file a user can edit and pass back with --scenario."""
     lines = ["# ae2ctl landing scenario (ae2ctl land --scenario FILE); units in the key names"]
-    lines += [f"{f.name} = {getattr(s, f.name)!r}" for f in fields(s) if f.name != "wind"]
+    lines += [f"{f.name} = {getattr(s, f.name)!r}" for f in fields(s) if f.name not in ("wind", "sensor_faults")]
     c = criteria or LandingCriteria()
     lines += ["", "[criteria]  # what counts as a successful touchdown"]
     lines += [f"{k} = {list(v) if isinstance(v, tuple) else v!r}" for k, v in asdict(c).items()]
     lines += [""] + wind_toml(s.wind)
+    faults = sensor_faults_toml(s.sensor_faults)
+    lines += ([""] + faults) if faults else []
     return "\n".join(lines) + "\n"
 
 

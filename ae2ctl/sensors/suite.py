@@ -45,19 +45,63 @@ class _Normals:
         return self._rows.pop()
 
 
-@dataclass
+@dataclass(frozen=True)
 class SensorFaults:
     """Faults injected into the readings (times in s of simulation time; None: no such fault).
 
-    ``gnss_dropout``: (start, end) with no GNSS report; ``rangefinder_dropout``: (start, end) with no
-    range; ``rangefinder_spike``: (time, metres added to one reading); ``pitot_frozen_from_s``: the
-    airspeed reading stays at its value from that time on.
+    ``gnss_dropout_s``: (start, end) with no GNSS report; ``rangefinder_dropout_s``: (start, end) with
+    no range; ``rangefinder_spike_t_s`` and ``rangefinder_spike_m``: metres added to the one reading at
+    that time; ``pitot_frozen_from_s``: the airspeed reading stays at its value from that time on.
+    The scenario file's ``[sensor_faults]`` table takes the same keys.
     """
 
-    gnss_dropout: tuple[float, float] | None = None
-    rangefinder_dropout: tuple[float, float] | None = None
-    rangefinder_spike: tuple[float, float] | None = None
+    gnss_dropout_s: tuple[float, float] | None = None
+    rangefinder_dropout_s: tuple[float, float] | None = None
+    rangefinder_spike_t_s: float | None = None
+    rangefinder_spike_m: float = 0.0
     pitot_frozen_from_s: float | None = None
+
+    @property
+    def any(self) -> bool:
+        return any(v is not None for v in (self.gnss_dropout_s, self.rangefinder_dropout_s,
+                                           self.rangefinder_spike_t_s, self.pitot_frozen_from_s))
+
+
+def parse_sensor_faults(table: object, where: str = "") -> SensorFaults:
+    """A ``[sensor_faults]`` table, or a UserError naming the key and what is expected."""
+    from ..core.errors import UserError
+    if not isinstance(table, dict):
+        raise UserError(f"{where}sensor_faults must be a table ([sensor_faults])")
+    known = [f for f in SensorFaults.__dataclass_fields__]
+    values: dict = {}
+    for key, value in table.items():
+        if key not in known:
+            raise UserError(f"{where}sensor_faults.{key} is unknown: expected some of {', '.join(known)}")
+        if key.endswith("dropout_s"):
+            if (not isinstance(value, list) or len(value) != 2
+                    or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0
+                               for v in value) or value[0] >= value[1]):
+                raise UserError(f"{where}sensor_faults.{key} = {value!r}: expected [start, end] s, 0 <= start < end")
+            values[key] = (float(value[0]), float(value[1]))
+        else:
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or \
+                    (key != "rangefinder_spike_m" and value < 0):
+                raise UserError(f"{where}sensor_faults.{key} = {value!r}: expected a finite number"
+                                + ("" if key == "rangefinder_spike_m" else " >= 0 (s)"))
+            values[key] = float(value)
+    return SensorFaults(**values)
+
+
+def sensor_faults_toml(faults: SensorFaults) -> list[str]:
+    """The ``[sensor_faults]`` table's lines (none when there is no fault)."""
+    if not faults.any:
+        return []
+    lines = ["[sensor_faults]  # faults injected into the sensor readings (estimator = 'ekf')"]
+    for key, value in vars(faults).items():
+        if value is None or (key == "rangefinder_spike_m" and faults.rangefinder_spike_t_s is None):
+            continue
+        lines.append(f"{key} = {list(value) if isinstance(value, tuple) else value!r}")
+    return lines
 
 
 @dataclass
@@ -149,7 +193,7 @@ class SensorSuite:
             for i in range(3):
                 e[i] = a * e[i] + b * self._gnss_sd[i] * n[i]
             sv = c.gnss.velocity_sd_mps
-            dropped = faults.gnss_dropout is not None and faults.gnss_dropout[0] <= t < faults.gnss_dropout[1]
+            dropped = faults.gnss_dropout_s is not None and faults.gnss_dropout_s[0] <= t < faults.gnss_dropout_s[1]
             if not dropped:
                 position = Reading("gnss_position", t, (s.x + e[0], s.y + e[1], s.h + e[2]))
                 velocity = Reading("gnss_velocity", t, (s.x_dot + sv * n[3], s.y_dot + sv * n[4], s.h_dot + sv * n[5]))
@@ -186,13 +230,13 @@ class SensorSuite:
             n = self._range_noise()[0]
             slant = s.h / (math.cos(s.phi) * math.cos(s.theta))
             rf = c.rangefinder
-            dropped = (faults.rangefinder_dropout is not None
-                       and faults.rangefinder_dropout[0] <= t < faults.rangefinder_dropout[1])
+            dropped = (faults.rangefinder_dropout_s is not None
+                       and faults.rangefinder_dropout_s[0] <= t < faults.rangefinder_dropout_s[1])
             if 0.0 < slant <= rf.max_range_m and not dropped:
                 value = slant + (rf.noise_sd_m + rf.noise_fraction_of_range * slant) * n
-                spike = faults.rangefinder_spike
-                if spike is not None and spike[0] <= t < spike[0] + 1.0 / rf.rate_hz:
-                    value += spike[1]
+                spike_t = faults.rangefinder_spike_t_s
+                if spike_t is not None and spike_t <= t < spike_t + 1.0 / rf.rate_hz:
+                    value += faults.rangefinder_spike_m
                 reading = Reading("rangefinder", t, (value,))
         self._release("rangefinder", t, reading, out)
 

@@ -1,0 +1,65 @@
+"""Sensor faults the EKF survives: each injected into the default landing flown on the EKF (seeded),
+which must still meet every touchdown criterion (or end as a recorded failure with its reason)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+
+from ae2ctl.core.errors import UserError
+from ae2ctl.scenarios.landing import Scenario, run_landing
+from ae2ctl.sensors.suite import SensorFaults, parse_sensor_faults
+
+# the default landing: glideslope from t ~ 33 s to the flare at t ~ 118 s, touchdown at t ~ 123 s
+FAULTS = {
+    "gnss_dropout_10s_on_the_glideslope": SensorFaults(gnss_dropout_s=(80.0, 90.0)),
+    "gnss_dropout_into_the_flare": SensorFaults(gnss_dropout_s=(110.0, 120.0)),
+    "rangefinder_spike_in_the_flare": SensorFaults(rangefinder_spike_t_s=119.0, rangefinder_spike_m=3.0),
+    "rangefinder_spike_reading_zero": SensorFaults(rangefinder_spike_t_s=117.0, rangefinder_spike_m=-2.5),
+    "airspeed_frozen_on_the_glideslope": SensorFaults(pitot_frozen_from_s=60.0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(FAULTS))
+def test_the_landing_on_the_ekf_survives(name):
+    run = run_landing(replace(Scenario(), estimator="ekf", sensor_faults=FAULTS[name]), None, figures=False)
+    s = run.summary
+    assert s["success"], s["failure_reasons"]
+
+
+def test_a_rejected_spike_is_counted():
+    """The spike is rejected by the innovation gate, not fused."""
+    import ae2ctl.scenarios.landing as L
+    built = {}
+    original = L.ekf_roles
+
+    def roles(*args, **kwargs):
+        sensors, est = original(*args, **kwargs)
+        built["est"] = est
+        return sensors, est
+    L.ekf_roles = roles
+    try:
+        run_landing(replace(Scenario(), estimator="ekf",
+                            sensor_faults=SensorFaults(rangefinder_spike_t_s=119.0, rangefinder_spike_m=3.0)),
+                    None, figures=False)
+    finally:
+        L.ekf_roles = original
+    assert built["est"].rejected["rangefinder"] >= 1
+
+
+@pytest.mark.parametrize("table, message", [
+    ({"gnss_dropout_s": [10.0, 5.0]}, "expected [start, end] s, 0 <= start < end"),
+    ({"gnss_dropout_s": 3.0}, "expected [start, end]"),
+    ({"pitot_frozen_from_s": -1.0}, "expected a finite number >= 0"),
+    ({"lidar_dropout_s": [1.0, 2.0]}, "sensor_faults.lidar_dropout_s is unknown"),
+])
+def test_bad_fault_tables_are_one_clear_error(table, message):
+    with pytest.raises(UserError) as info:
+        parse_sensor_faults(table)
+    assert message in str(info.value)
+
+
+def test_faults_without_the_ekf_are_refused():
+    with pytest.raises(UserError, match="estimator = 'ekf'"):
+        replace(Scenario(), sensor_faults=SensorFaults(pitot_frozen_from_s=1.0)).validated()
