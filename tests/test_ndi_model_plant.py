@@ -9,6 +9,7 @@ at once (ideal servos) for the rate and attitude loops; the actuator loop is che
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -22,7 +23,8 @@ from ae2ctl.core.types import State
 from ae2ctl.analysis.trim import trim_model
 
 DT = 1.0 / 1000.0
-GAINS = NdiGains(rate_cmd_derivative_tau_s=0.002, surface_cmd_derivative_tau_s=0.002)
+# the laws as the thesis prints them (first-order error dynamics); the rate integral is tested on its own below
+GAINS = NdiGains(rate_cmd_derivative_tau_s=0.002, surface_cmd_derivative_tau_s=0.002, k_rate_integral=0.0)
 
 
 def fitted_rate(t: np.ndarray, error: np.ndarray, t0: float, t1: float) -> float:
@@ -142,3 +144,33 @@ def test_actuator_controller_makes_the_servo_first_order_with_k_delta(model):
     assert rate == pytest.approx(20.0, rel=0.10), f"servo: fitted {rate:.3f} 1/s, designed k_delta = 20"
     # Fig. 3.4: a 1 deg command reaches about 0.99 deg at 0.22 s
     assert 1.0 + np.interp(0.22, t, err) / target == pytest.approx(0.9931, abs=0.01)
+
+
+@pytest.mark.parametrize("index", [0, 1, 2])
+def test_with_the_rate_integral_the_error_follows_its_second_order_dynamics(model, trimmed, index):
+    """e'' + k e' + k_i e = 0 with e(0) = e0, e'(0) = -k e0 (the integral starts at zero), to 3 % of e0."""
+    trim, s0 = trimmed
+    gains = replace(GAINS, k_rate_integral=2.0)
+    ctrl_rates = [0.0, 0.0, 0.0]
+    ctrl_rates[index] = math.radians(5.0)
+    plant = ModelPlant(model, DT, ideal_servos=True)
+    plant.set_state(s0, trim.throttle * model.max_thrust_N)
+    ctrl = NdiController(model, DT, gains)
+    ctrl.reset(s0, trim.throttle)
+    k, ki = 5.0, 2.0
+    r1, r2 = np.roots([1.0, k, ki])
+    e0 = -ctrl_rates[index]
+    # e = A exp(r1 t) + B exp(r2 t), A + B = e0, A r1 + B r2 = -k e0
+    B = (-k * e0 - r1 * e0) / (r2 - r1)
+    A = e0 - B
+    worst = 0.0
+    for _ in range(int(3.0 / DT)):
+        s = plant.state()
+        aero = model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
+        ctrl._d_rate.reset()
+        demand, failed = ctrl.inner_loop(s, aero, *ctrl_rates, trim.throttle * model.max_thrust_N)
+        assert not failed
+        e = (s.p, s.q, s.r)[index] - ctrl_rates[index]
+        worst = max(worst, abs(e - (A * math.exp(r1 * s.t) + B * math.exp(r2 * s.t))))
+        plant.step(Inputs(trim.throttle), tuple(demand))
+    assert worst < 0.03 * abs(e0)

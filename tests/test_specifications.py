@@ -123,7 +123,7 @@ def test_the_inversion_gives_the_angular_accelerations_jsbsim_computes(model, p,
     start = InitialState(x=0.0, h=200.0, Vt=20.0, alpha=math.radians(4), beta=math.radians(2), theta=0.07, phi=0.3,
                          p=p, q=q, r=r)
     s = fdm.initialize(start, Inputs(0.4))
-    controller = NdiController(model, fdm.dt_s)
+    controller = NdiController(model, fdm.dt_s, NdiGains(k_rate_integral=0.0))  # (3.24) as printed
     controller.reset(s, 0.4)
     aero = model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
     wanted = (p + dp, q - 0.3, r + 0.2)

@@ -5,12 +5,19 @@ Beyond the thesis: the throttle leads the first-order thrust lag (2.47) that eq.
 (``NdiGains.compensate_thrust_lag``), so the speed error decays at k_u and not at
 k_u/(1 - k_u tau); set it False for the law as printed.
 Inner loop (3.19-3.25): p*, q*, r* -> elevator, aileron, rudder by inverting the moment
-equations with the aircraft model. Velocity loop (3.26-3.30): u* -> throttle. Actuator
+equations with the aircraft model. Beyond the thesis: the rate error's integral is added to its
+error dynamics (``NdiGains.k_rate_integral``, 2 1/s^2 with k_p = k_q = k_r = 5 1/s: the rate error's
+poles at -0.44 and -4.56 1/s, s^2 + k s + k_i = 0, so the fast decay stays; the integral is bounded by ``rate_integral_limit_dps``). An inversion is exact only
+with the exact state and model: flown on the EKF, an angle-of-attack estimate 0.15 deg off leaves a
+steady pitch-rate error that the error dynamics alone never remove (the airplane held the flare
+1 deg nose-high and landed 10-23 m long); the integral takes it out. On the true state it changes
+the touchdowns by millimetres. Velocity loop (3.26-3.30): u* -> throttle. Actuator
 controller (3.31-3.32): surface demands -> servo PWM commands, making each servo first order
 with k_delta.
 
 The controller knows the airplane only through :class:`~ae2ctl.airframe.model.AircraftModel`.
-There are no integrators, so nothing winds up: a demand beyond a surface's or the throttle's
+The one integrator (the rate errors') is bounded and holds still while a demand is clipped, so it
+does not wind up: a demand beyond a surface's or the throttle's
 range is clipped, flagged (``Command.saturated``), and the next step starts again from the
 measured state. Demands stay finite: a singular control matrix or a non-finite result keeps
 the previous demand and is flagged too.
@@ -46,10 +53,12 @@ class NdiGains:
     thrust_cmd_derivative_tau_s: float = 0.02  # T*-dot for the thrust-lag compensation
     compensate_thrust_lag: bool = True  # throttle leads the thrust lag (2.47); False: eq. 3.30 as printed
     max_heading_rate_dps: float = 15.0  # |psi_dot| asked of (3.18): ~ a 30 deg coordinated turn at 20 m/s
+    k_rate_integral: float = 2.0  # 1/s^2: integral of the body-rate errors in (3.24); 0: the thesis's law (see above)
+    rate_integral_limit_dps: float = 10.0  # bound on each integral of the rate error (rate error x time), deg
 
     def __post_init__(self) -> None:
         for name, value in vars(self).items():
-            if isinstance(value, bool):
+            if isinstance(value, bool) or (name == "k_rate_integral" and value == 0.0):
                 continue
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"NDI gain {name} = {value}: expected a positive number")
@@ -90,6 +99,8 @@ class NdiController:
         self._d_thrust = DirtyDerivative(gains.thrust_cmd_derivative_tau_s, dt_s)
         self._a_act, self._b_act = model.servo_a_per_s, model.servo_b_per_s
         self._delta_cmd = [0.0, 0.0, 0.0]
+        self._rate_integral = [0.0, 0.0, 0.0]  # integral of (rate - rate*), rad
+        self._integral_limit = math.radians(gains.rate_integral_limit_dps)
         self._inputs = Inputs()
         self._command = Command(self._inputs)
 
@@ -102,6 +113,7 @@ class NdiController:
         self._d_thrust.reset()
         self._thrust.value = throttle * self.model.max_thrust_N
         self._delta_cmd = [state.elevator, state.aileron, state.rudder]
+        self._rate_integral = [0.0, 0.0, 0.0]
 
     def outer_loop(self, s: State, sp: Setpoint) -> tuple[float, float, float]:
         """Body-rate commands p*, q*, r* (rad/s) from the attitude setpoint (3.10, 3.14, 3.18)."""
@@ -136,6 +148,15 @@ class NdiController:
         b1 = dp_cmd - g.k_p * (p - p_cmd) - (c1 * r * q + c2 * p * q + c3 * L0 + c4 * N0)
         b2 = dq_cmd - g.k_q * (q - q_cmd) - (c5 * p * r - c6 * (p * p - r * r) + c7 * (aero.M0 + Mt))
         b3 = dr_cmd - g.k_r * (r - r_cmd) - (c8 * p * q - c2 * r * q + c4 * L0 + c9 * N0)
+        ki = g.k_rate_integral
+        if ki and not self._command.saturated:  # the integral takes out what the model's moments miss
+            I, lim, dt = self._rate_integral, self._integral_limit, self.dt_s
+            for i, e in enumerate((p - p_cmd, q - q_cmd, r - r_cmd)):
+                v = I[i] + e * dt
+                I[i] = lim if v > lim else -lim if v < -lim else v
+            b1 -= ki * I[0]
+            b2 -= ki * I[1]
+            b3 -= ki * I[2]
         (dL1, dL2, dL3), (dM1, dM2, dM3), (dN1, dN2, dN3) = aero.dL, aero.dM, aero.dN
         # g_r: rows are the roll, pitch, yaw accelerations per unit (de, da, dr)
         a11, a12, a13 = c3 * dL1 + c4 * dN1, c3 * dL2 + c4 * dN2, c3 * dL3 + c4 * dN3
