@@ -186,3 +186,17 @@ def test_lift_measurement_is_the_model_normal_force_over_the_mass():
     x[K.U], x[K.W], x[K.THETA], x[K.H] = 20.0 * math.cos(trim.alpha), 20.0 * math.sin(trim.alpha), trim.theta, 100.0
     lift.inputs = (0.0, 0.0, 0.0, trim.elevator, 0.0, 0.0, trim.density_kgpm3)
     assert lift.h(x)[0] == pytest.approx(-trim.gravity_mps2 * math.cos(trim.theta), rel=0.01)
+
+
+def test_the_nees_band_is_the_chi_square_band_of_12_degrees_of_freedom():
+    from ae2ctl.analysis.consistency import NEES_BAND_12, NEES_STATES
+    assert len(NEES_STATES) == 12
+    assert NEES_BAND_12 == pytest.approx((chi2.ppf(0.025, 12), chi2.ppf(0.975, 12)), rel=1e-6)
+
+
+def test_turbulence_raises_the_wind_process_noise_and_calm_keeps_the_base():
+    base = E.EkfTuning()
+    assert E.tuning_for_turbulence(0.0) == base
+    light = E.tuning_for_turbulence(7.7)
+    assert light.wind_vertical_sd_mps == pytest.approx(0.77)
+    assert light.wind_horizontal_walk_mps_rts > base.wind_horizontal_walk_mps_rts

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from filterpy.kalman import ExtendedKalmanFilter
@@ -63,6 +63,24 @@ class EkfTuning:
     p0_heading_sd_deg: float = 5.0
     p0_wind_sd_mps: float = 2.0
     p0_baro_bias_sd_m: float = 1.0
+
+
+def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfTuning:
+    """The wind's process noise for a forecast turbulence intensity (W20, m/s; 0: calm), as an operator sets it.
+
+    MIL-F-8785C at low altitude: sigma_w = 0.1 W20, sigma_u = sigma_v ~ 1.7 sigma_w at 30 m, length scales
+    of tens of metres (a few seconds at 16 m/s). The vertical wind's Gauss-Markov process gets sigma_w and
+    1 s; the horizontal random walk sigma_u sqrt(2/tau) with tau ~ 4 s; the synthetic sideslip's noise the
+    side gusts' 1.5 sigma_w. Calm air keeps the base tuning (the floor of each).
+    """
+    if w20_mps <= 0.0:
+        return base
+    sigma_w = 0.1 * w20_mps
+    return replace(base,
+                   wind_vertical_sd_mps=max(base.wind_vertical_sd_mps, sigma_w),
+                   wind_vertical_tau_s=min(base.wind_vertical_tau_s, 1.0),
+                   wind_horizontal_walk_mps_rts=max(base.wind_horizontal_walk_mps_rts, 1.7 * sigma_w * math.sqrt(0.5)),
+                   sideslip_sd_mps=max(base.sideslip_sd_mps, 1.5 * sigma_w))
 
 
 class ContinuousDiscreteEKF(ExtendedKalmanFilter):

@@ -185,13 +185,14 @@ def ekf_roles(scenario: Scenario, fdm: Fdm, start: State, gravity_mps2: float, p
     """The sensor suite of the airplane's sensors.toml and the EKF on it, seeded from the scenario's seed."""
     import numpy as np
 
-    from ..estimation.ekf import EkfEstimator, EkfTuning, initial_state
+    from ..estimation.ekf import EkfEstimator, initial_state, tuning_for_turbulence
     from ..sensors.config import load_sensor_config, sensor_file
     from ..sensors.suite import SensorSuite
 
     config = load_sensor_config(sensor_file(fdm.aircraft, fdm.root), 1.0 / period_s)
     sensors = SensorSuite(config, scenario.seed, gravity_mps2, scenario.sensor_faults)
-    tuning = EkfTuning()
+    w20 = scenario.wind.turbulence_setting()[0] if scenario.wind.turbulence != "none" else 0.0
+    tuning = tuning_for_turbulence(w20)  # the operator's setting for the forecast turbulence
     x0 = initial_state(start, config, tuning, np.random.default_rng([scenario.seed, 0xE4F]))
     return sensors, EkfEstimator(config, x0, gravity_mps2, period_s, fdm.runway.heading_deg, tuning, model)
 

@@ -1,0 +1,126 @@
+"""The EKF's consistency on landings flown on it: NEES, NIS, RMS errors (thesis section 5.2.4's checks).
+
+:func:`record_landing` flies one landing of a scenario on the EKF and samples, every ``every_s``,
+the truth (the filter's state vector of it: :func:`~ae2ctl.estimation.ekf.true_state_vector`), the
+estimate and its covariance; :func:`consistency` turns samples into the figures
+``benchmarks/ekf_consistency.py`` prints.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..estimation import kinematics as K
+from ..estimation.ekf import true_state_vector
+
+# the states the NEES is taken over: position, velocity, attitude and the wind (the rigid body's and the air's)
+NEES_STATES = (K.X, K.Y, K.H, K.U, K.V, K.W, K.PHI, K.THETA, K.PSI, K.WX, K.WY, K.WD)
+# chi-square 2.5 % and 97.5 % points of 12 degrees of freedom (scipy.stats.chi2.ppf; tested)
+NEES_BAND_12 = (4.403789, 23.336664)
+
+
+@dataclass
+class RecordedLanding:
+    """One landing's summary and its samples: times (s), truth and estimate (N x 22), covariances (N x 22 x 22)."""
+
+    summary: dict
+    t: np.ndarray
+    truth: np.ndarray
+    estimate: np.ndarray
+    covariance: np.ndarray
+    nis: list  # (kind, NIS, dimension) of every update the filter made
+    rejected: dict
+
+
+def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s: float = 10.0) -> RecordedLanding:
+    """Fly ``scenario`` on the EKF and sample truth, estimate and covariance every ``every_s`` after ``skip_s``."""
+    from ..airframe.model import load_model
+    from ..analysis.trim import trim_jsbsim
+    from ..scenarios.landing import LandingCriteria, landing_loop, landing_summary, prepare
+    from ..sim.fdm import Fdm
+
+    scenario = replace(scenario, estimator="ekf").validated()
+    fdm = Fdm(aircraft)
+    model = load_model(aircraft, fdm.root)
+    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
+    path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
+    loop = landing_loop(scenario, fdm, model, trim, path, V_td)
+    sensors, estimator = loop.sensors, loop.estimator
+    samples: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
+    next_t = [skip_s]
+    last_truth = {}
+
+    class RecordingSensors:
+        def measure(self, fdm_, truth):
+            last_truth["state"] = truth
+            return sensors.measure(fdm_, truth)
+
+    class RecordingEstimator:
+        def estimate(self, measurements):
+            state = estimator.estimate(measurements)
+            truth = last_truth["state"]
+            if truth.t + 1e-9 >= next_t[0] and truth.h > 1.0:  # in flight: the gear carries no weight
+                next_t[0] += every_s
+                samples.append((truth.t, true_state_vector(truth, sensors), estimator.filter.x.copy(),
+                                estimator.filter.P.copy()))
+            return state
+
+    loop.sensors, loop.estimator = RecordingSensors(), RecordingEstimator()
+    result = loop.fly(fdm, model, scenario.rollout_s)
+    summary = landing_summary(scenario, loop.guidance.path, V_td, result, LandingCriteria(), trim, loop.limit_s)
+    t = np.array([s[0] for s in samples])
+    return RecordedLanding(summary, t, np.array([s[1] for s in samples]), np.array([s[2] for s in samples]),
+                           np.array([s[3] for s in samples]), list(estimator.nis_history), dict(estimator.rejected))
+
+
+def errors(run: RecordedLanding) -> np.ndarray:
+    """Estimate minus truth (heading wrapped), N x 22."""
+    e = run.estimate - run.truth
+    e[:, K.PSI] = (e[:, K.PSI] + math.pi) % (2 * math.pi) - math.pi
+    return e
+
+
+def nees(run: RecordedLanding, states=NEES_STATES) -> np.ndarray:
+    """Normalised estimation error squared over ``states`` at each sample."""
+    idx = list(states)
+    e = errors(run)[:, idx]
+    P = run.covariance[:, idx][:, :, idx]
+    return np.einsum("ni,ni->n", e, np.linalg.solve(P, e[:, :, None])[:, :, 0])
+
+
+def consistency(runs: list[RecordedLanding]) -> dict:
+    """The figures of a batch: NEES inside its band, mean NIS per sensor and its lag-1 autocorrelation,
+    RMS error per state, and how many landings met the criteria."""
+    lo, hi = NEES_BAND_12
+    values = np.concatenate([nees(r) for r in runs])
+    e = np.concatenate([errors(r) for r in runs])
+    nis: dict[str, list[tuple[float, int]]] = {}
+    whiteness: dict[str, list[float]] = {}
+    for r in runs:
+        per_kind: dict[str, list[float]] = {}
+        for kind, value, dim in r.nis:
+            nis.setdefault(kind, []).append((value, dim))
+            per_kind.setdefault(kind, []).append(value / dim)
+        for kind, series in per_kind.items():
+            x = np.array(series) - 1.0
+            if len(x) > 20 and np.std(x) > 0:
+                whiteness.setdefault(kind, []).append(float(np.corrcoef(x[:-1], x[1:])[0, 1]))
+    scale = {K.PHI: 180 / math.pi, K.THETA: 180 / math.pi, K.PSI: 180 / math.pi}
+    units = {K.PHI: "deg", K.THETA: "deg", K.PSI: "deg"}
+    rms = {f"{K.STATE_NAMES[i]}_{units.get(i, 'si')}": float(np.sqrt(np.mean(e[:, i] ** 2)) * scale.get(i, 1.0))
+           for i in range(K.N_STATES)}
+    wind = e[:, [K.WX, K.WY, K.WD]]
+    return {
+        "landings": len(runs), "landings_within_criteria": sum(bool(r.summary["success"]) for r in runs),
+        "samples": int(len(values)), "nees_band_12_dof": [lo, hi],
+        "nees_inside_band_fraction": float(np.mean((values >= lo) & (values <= hi))),
+        "nees_median": float(np.median(values)),
+        "nis_mean_over_dimension": {k: float(np.mean([v / d for v, d in vals])) for k, vals in sorted(nis.items())},
+        "nis_lag1_autocorrelation": {k: float(np.mean(v)) for k, v in sorted(whiteness.items())},
+        "rms_error": rms,
+        "wind_error_rms_mps": float(np.sqrt(np.mean(np.sum(wind ** 2, axis=1)))),
+        "rejected": {k: sum(r.rejected.get(k, 0) for r in runs) for k in runs[0].rejected} if runs else {},
+    }

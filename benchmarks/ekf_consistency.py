@@ -1,0 +1,60 @@
+"""The EKF's consistency over seeded landings flown on it (issue 9, point 3): NEES, NIS, RMS errors.
+
+    python benchmarks/ekf_consistency.py [--landings 30] [--turbulence light] [--wind-speed-mps 0] [--json]
+
+Each landing is the default scenario with seed 1..N (turbulence and sensor noise from the seed), flown on
+the EKF; the truth, the estimate and the covariance are sampled every 0.5 s in flight after the first
+10 s. Prints the fraction of samples whose NEES (position, velocity, attitude, wind: 12 states) lies in
+the two-sided 95 % chi-square band, the mean NIS of each sensor over its dimension (1 when consistent),
+the innovations' lag-1 autocorrelation (0 when white), the RMS error of each state and of the wind.
+Not a test: it takes minutes (two processes) and reports what it measures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+
+from ae2ctl.analysis.consistency import consistency, record_landing
+from ae2ctl.environment.wind import WindConfig
+from ae2ctl.scenarios.landing import Scenario
+
+
+def _one(args):
+    seed, turbulence, wind_speed = args
+    scenario = replace(Scenario(), seed=seed, estimator="ekf",
+                       wind=WindConfig(speed_mps=wind_speed, from_deg=30.0, turbulence=turbulence))
+    return record_landing(scenario)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--landings", type=int, default=30)
+    parser.add_argument("--turbulence", default="light", choices=("none", "light", "moderate", "severe"))
+    parser.add_argument("--wind-speed-mps", type=float, default=0.0)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    with ProcessPoolExecutor(2) as pool:
+        runs = list(pool.map(_one, [(seed, args.turbulence, args.wind_speed_mps)
+                                    for seed in range(1, args.landings + 1)]))
+    figures = consistency(runs)
+    if args.json:
+        print(json.dumps(figures, indent=2))
+        return
+    print(f"{figures['landings']} landings on the EKF, turbulence {args.turbulence}, mean wind {args.wind_speed_mps:g} m/s: "
+          f"{figures['landings_within_criteria']} within the criteria; {figures['samples']} samples")
+    lo, hi = figures["nees_band_12_dof"]
+    print(f"NEES (12 states) inside [{lo:.2f}, {hi:.2f}]: {figures['nees_inside_band_fraction']:.1%} "
+          f"(median {figures['nees_median']:.1f}; consistent: 12)")
+    print("NIS / dimension (1 when consistent):  " + "  ".join(
+        f"{k} {v:.2f}" for k, v in figures["nis_mean_over_dimension"].items()))
+    print("innovation lag-1 autocorrelation:      " + "  ".join(
+        f"{k} {v:+.2f}" for k, v in figures["nis_lag1_autocorrelation"].items()))
+    print("RMS error: " + "  ".join(f"{k} {v:.3g}" for k, v in figures["rms_error"].items()))
+    print(f"wind estimate error (RMS of the vector): {figures['wind_error_rms_mps']:.2f} m/s; rejected: {figures['rejected']}")
+
+
+if __name__ == "__main__":
+    main()
