@@ -177,6 +177,20 @@ def initial_covariance(config: SensorSuiteConfig, tuning: EkfTuning) -> np.ndarr
     return np.diag(sd ** 2)
 
 
+_ZERO = np.zeros(64)
+
+
+def _block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:
+    n = sum(len(b) for b in blocks)
+    out = np.zeros((n, n))
+    i = 0
+    for b in blocks:
+        k = len(b)
+        out[i:i + k, i:i + k] = b
+        i += k
+    return out
+
+
 def _wrap_residual(wrapped: tuple[int, ...]):
     def residual(z: np.ndarray, hx: np.ndarray) -> np.ndarray:
         y = z - hx
@@ -273,25 +287,29 @@ class EkfEstimator:
             elif reading.kind == "air":
                 self._rho = reading.values[0]
         imu = None
+        gated: list[tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []  # (kind, y, H, R) accepted
         for reading in measurements.readings:
             if reading.kind == "imu":
                 imu = reading
             elif reading.kind == "rangefinder":
                 R = self.config.rangefinder.noise_sd_m + self.config.rangefinder.noise_fraction_of_range * \
                     reading.values[0]
-                self._update(reading, np.array([[R * R]]))
+                self._gate(reading, np.array([[R * R]]), gated)
             elif reading.kind == "pitot":  # with the synthetic sideslip: (airspeed, body-y air velocity = 0)
                 if self._pitot_frozen(reading.values[0]):
-                    self._update(Reading("sideslip", reading.t_valid_s, (0.0,)), self._R["sideslip"])
+                    self._gate(Reading("sideslip", reading.t_valid_s, (0.0,)), self._R["sideslip"], gated)
                 else:
-                    self._update(Reading("air_data", reading.t_valid_s, (reading.values[0], 0.0)), self._R["air_data"])
+                    self._gate(Reading("air_data", reading.t_valid_s, (reading.values[0], 0.0)), self._R["air_data"],
+                               gated)
             elif reading.kind in self._R:
-                self._update(reading, self._R[reading.kind])
+                self._gate(reading, self._R[reading.kind], gated)
         if imu is not None and self._lift is not None:
             self._imu_count += 1
             if self._imu_count % self._lift_every == 0 and f.x[K.H] > self.tuning.lift_min_height_m:
                 self._lift.inputs = (*imu.values[0:3], *self._servos, self._rho)
-                self._update(Reading("lift", imu.t_valid_s, (imu.values[5],)), self._R["lift"])
+                self._gate(Reading("lift", imu.t_valid_s, (imu.values[5],)), self._R["lift"], gated)
+        if gated:
+            self._update(gated)
         self._check()
         return self._fill_state(t)
 
@@ -324,14 +342,15 @@ class EkfEstimator:
             back = increment if back is None else back + increment
         return x if back is None else x - back
 
-    def _update(self, reading: Reading, R: np.ndarray) -> None:
+    def _gate(self, reading: Reading, R: np.ndarray, accepted: list) -> None:
+        """Form the reading's innovation against the estimate at its time of validity and gate it: appended to
+        ``accepted`` as (kind, innovation, H, R) when its NIS is within the chi-square gate, else counted."""
         h, Hj, _wrapped = self._measurements[reading.kind]
         f = self.filter
         past = self._state_at(reading.t_valid_s)
         z = np.array(reading.values, dtype=float)
         Hm = Hj(past)
-        residual = self._residuals[reading.kind]
-        y = residual(z, h(past))
+        y = self._residuals[reading.kind](z, h(past))
         S = Hm @ f.P @ Hm.T + R
         try:
             nis = float(y @ np.linalg.solve(S, y))
@@ -344,11 +363,25 @@ class EkfEstimator:
             return
         self.accepted[reading.kind] += 1
         self.nis_history.append((reading.kind, nis, len(z)))
-        # the innovation is formed at the time of validity; the correction applies to the state now
-        # (the estimate's error taken as unchanged over the report's delay)
-        f.dim_z = len(z)
-        predicted = h(past)
-        f.update(z, lambda _x: Hm, lambda _x: predicted, R=R, residual=residual)
+        accepted.append((reading.kind, y, Hm, R))
+
+    def _update(self, gated: list) -> None:
+        """One filterpy update (Joseph form) with every accepted reading of this step stacked.
+
+        Each innovation was formed at its reading's time of validity; the correction applies to the state
+        now (the estimate's error taken as unchanged over a report's delay). The readings' noises are
+        independent, so one stacked update equals updating with each in turn.
+        """
+        f = self.filter
+        if len(gated) == 1:
+            _kind, y, Hm, R = gated[0]
+        else:
+            y = np.concatenate([g[1] for g in gated])
+            Hm = np.vstack([g[2] for g in gated])
+            R = _block_diagonal([g[3] for g in gated])
+        f.dim_z = len(y)
+        # filterpy forms z - h(x) with its residual: hand it z = y and h(x) = 0, the innovations already formed
+        f.update(y, lambda _x: Hm, lambda _x: _ZERO[:len(y)], R=R)
 
     def _check(self) -> None:
         f = self.filter

@@ -153,4 +153,52 @@ def landing_figures(log: RunLog, path, run_dir: RunDirectory) -> list[Path]:
                          (("q_dps", "p_dps", "r_dps"), "rates (deg/s)")])
     paths.append(_save(fig, run_dir, "states.png"))
     paths.append(controls_figure(log, run_dir))
+    if "x_est_m" in log.columns:
+        paths += estimation_figures(log, run_dir)
+    return paths
+
+
+# (estimate column, truth column, standard deviation column or None, label)
+_ESTIMATION_PANELS = (
+    ("x_est_m", "x_m", "x_sd_m", "x (m)"), ("y_est_m", "y_m", "y_sd_m", "y (m)"),
+    ("h_est_m", "h_m", "h_sd_m", "h (m)"), ("u_est_mps", "u_mps", "u_sd_mps", "u (m/s)"),
+    ("w_est_mps", "w_mps", "w_sd_mps", "w (m/s)"), ("phi_est_deg", "phi_deg", "phi_sd_deg", "phi (deg)"),
+    ("theta_est_deg", "theta_deg", "theta_sd_deg", "theta (deg)"), ("psi_est_deg", "psi_deg", "psi_sd_deg", "psi (deg)"),
+    ("Vt_est_mps", "Vt_mps", None, "Vt (m/s)"), ("alpha_est_deg", "alpha_deg", None, "alpha (deg)"),
+)
+
+
+def estimation_figures(log: RunLog, run_dir: RunDirectory) -> list[Path]:
+    """Like the thesis's Figs. 5.1-5.7: each estimate's error with its +-3 sigma band, the wind estimate."""
+    import numpy as np
+
+    t = log.column("t_s")
+    fig = plt.figure(figsize=(9, 13))
+    axes = fig.subplots(len(_ESTIMATION_PANELS), 1, sharex=True)
+    for ax, (est, truth, sd, label) in zip(axes, _ESTIMATION_PANELS):
+        error = log.column(est) - log.column(truth)
+        if truth == "psi_deg":
+            error = (error + 180.0) % 360.0 - 180.0
+        ax.plot(t, error, linewidth=0.8, label="estimate - truth")
+        if sd is not None:
+            band = 3.0 * log.column(sd)
+            ax.fill_between(t, -band, band, color="grey", alpha=0.25, linewidth=0, label="+-3 sigma")
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=7)
+    axes[0].set_title("estimation errors (EKF)")
+    axes[-1].set_xlabel("time (s)")
+    paths = [_save(fig, run_dir, "estimation_errors.png")]
+
+    fig = plt.figure(figsize=(9, 7))
+    axes = fig.subplots(3, 1, sharex=True)
+    for ax, (name, label) in zip(axes, (("north", "north"), ("east", "east"), ("up", "up"))):
+        ax.plot(t, log.column(f"wind_{name}_mps"), linewidth=0.8, label="true")
+        ax.plot(t, log.column(f"wind_{name}_est_mps"), linewidth=1.0, label="estimated")
+        ax.set_ylabel(f"wind {label} (m/s)")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=7)
+    axes[-1].set_xlabel("time (s)")
+    paths.append(_save(fig, run_dir, "wind_estimate.png"))
+    del np
     return paths

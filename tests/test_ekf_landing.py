@@ -1,0 +1,68 @@
+"""The landing flown on the EKF from the command line: the estimate's columns, its figures, a replay."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+
+def _land(out, *flags):
+    return subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--estimator", "ekf", "--out", str(out), *flags],
+                          capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def ekf_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ekf") / "run"
+    done = _land(out)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return out
+
+
+def test_the_default_landing_on_the_ekf_meets_the_criteria(ekf_run):
+    summary = json.loads((ekf_run / "summary.json").read_text())
+    assert summary["success"], summary["failure_reasons"]
+    assert summary["scenario"]["estimator"] == "ekf"
+
+
+def test_the_log_has_each_estimate_and_its_standard_deviation(ekf_run):
+    log = pd.read_csv(ekf_run / "log.csv")
+    for column in ("x_est_m", "h_est_m", "theta_est_deg", "wind_north_est_mps", "h_sd_m", "theta_sd_deg",
+                   "alpha_est_deg", "Vt_est_mps"):
+        assert column in log.columns
+    flying = log[log.h_m > 1.0]
+    # what the controller flew on is close to the truth: height to decimetres once the rangefinder reads
+    near = flying[flying.h_m < 30.0]
+    assert (near.h_est_m - near.h_m).abs().max() < 0.3
+    assert (flying.theta_est_deg - flying.theta_deg).abs().iloc[600:].max() < 1.5
+    # and the filter's sigma covers its error most of the time
+    inside = ((flying.h_est_m - flying.h_m).abs() <= 3 * flying.h_sd_m).mean()
+    assert inside > 0.95
+
+
+def test_the_figures_show_the_estimation_errors_and_the_wind_estimate(ekf_run):
+    summary = json.loads((ekf_run / "summary.json").read_text())
+    names = {p.rsplit("/", 1)[-1] for p in summary["figures"]}
+    assert {"estimation_errors.png", "wind_estimate.png"} <= names
+    assert (ekf_run / "estimation_errors.png").stat().st_size > 10_000
+
+
+def test_the_written_scenario_replays_the_run_exactly(ekf_run, tmp_path):
+    again = tmp_path / "again"
+    done = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(ekf_run / "scenario.toml"),
+                           "--no-figures", "--out", str(again)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert (again / "log.csv").read_bytes() == (ekf_run / "log.csv").read_bytes()
+
+
+def test_another_seed_gives_other_sensor_noise(ekf_run, tmp_path):
+    other = tmp_path / "other"
+    done = _land(other, "--seed", "2", "--no-figures")
+    assert done.returncode in (0, 1), done.stderr
+    a = pd.read_csv(ekf_run / "log.csv").h_est_m.iloc[:100]
+    b = pd.read_csv(other / "log.csv").h_est_m.iloc[:100]
+    assert not a.equals(b)
