@@ -174,3 +174,20 @@ def test_with_the_rate_integral_the_error_follows_its_second_order_dynamics(mode
         worst = max(worst, abs(e - (A * math.exp(r1 * s.t) + B * math.exp(r2 * s.t))))
         plant.step(Inputs(trim.throttle), tuple(demand))
     assert worst < 0.03 * abs(e0)
+
+
+def test_the_rate_integral_is_bounded_and_holds_while_a_demand_is_clipped(model, trimmed):
+    trim, s0 = trimmed
+    ctrl = NdiController(model, DT, replace(GAINS, k_rate_integral=2.0, rate_integral_limit_dps=1.0))
+    ctrl.reset(s0, trim.throttle)
+    aero = model.aero(s0.Vt, s0.alpha, s0.beta, s0.p, s0.q, s0.r, s0.elevator, s0.aileron, s0.rudder, s0.rho)
+    for _ in range(5000):  # a 1 rad/s pitch-rate error held for 5 s: far beyond the bound
+        ctrl.inner_loop(s0, aero, 0.0, -1.0, 0.0, trim.throttle * model.max_thrust_N)
+    assert ctrl._rate_integral[1] == pytest.approx(math.radians(1.0))
+    ctrl._command.saturated = True
+    held = list(ctrl._rate_integral)
+    with_integral, _ = ctrl.inner_loop(s0, aero, 0.0, 1.0, 0.0, trim.throttle * model.max_thrust_N)
+    assert ctrl._rate_integral == held  # clipped last step: the integral does not move
+    ctrl._rate_integral = [0.0, 0.0, 0.0]
+    without, _ = ctrl.inner_loop(s0, aero, 0.0, 1.0, 0.0, trim.throttle * model.max_thrust_N)
+    assert with_integral[0] != without[0]  # but it still acts

@@ -163,7 +163,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_wind_flags(p)
     p.add_argument("--control-rate-hz", type=_ranged("--control-rate-hz", 10.0, 120.0, "Hz"), default=120.0,
                    help="the autopilot's rate in the landing loop, dividing JSBSim's 120 Hz (default 120)")
-    _add_estimator_flag(p, "truth")
+    _add_estimator_flag(p, "truth", sensor_file=False)
     p.add_argument("--json", action="store_true", help="print JSON")
 
     p = sub.add_parser("zero-dynamics", help="eigenvalues of the v, w internal dynamics (chapter 3 appendix)")
@@ -187,11 +187,14 @@ def _add_wind_flags(p: argparse.ArgumentParser) -> None:
                    help="another W20 for the turbulence's intensity, m/s")
 
 
-def _add_estimator_flag(p: argparse.ArgumentParser, default: str | None = None) -> None:
+def _add_estimator_flag(p: argparse.ArgumentParser, default: str | None = None, sensor_file: bool = True) -> None:
     from ..scenarios.landing_scenario import ESTIMATORS
     p.add_argument("--estimator", choices=ESTIMATORS, default=default,
                    help="what the autopilot flies on: truth (JSBSim's true state, the default) or ekf (the sensors "
                         "of aircraft/<name>/sensors.toml and the EKF)")
+    if sensor_file:
+        p.add_argument("--sensor-file", type=str, default=None, metavar="FILE",
+                       help="another sensor data file for --estimator ekf (default aircraft/<name>/sensors.toml)")
 
 
 def _add_landing_flags(p: argparse.ArgumentParser) -> None:
@@ -229,7 +232,7 @@ def _cmd_land(args: argparse.Namespace) -> int:
     overrides = {name: getattr(args, name) for name in ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps",
                                                         "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
                                                         "aim_point_x_m", "touchdown_pitch_deg", "control_rate_hz",
-                                                        "seed", "estimator", *WIND_FLAGS)
+                                                        "seed", "estimator", "sensor_file", *WIND_FLAGS)
                  if getattr(args, name) is not None}
     scenario = load_scenario(args.scenario, overrides) if args.scenario else with_overrides(Scenario(), overrides)
     criteria = load_criteria(args.scenario) if args.scenario else LandingCriteria()
@@ -243,7 +246,7 @@ def _cmd_landing_table(args: argparse.Namespace) -> int:
     from ..scenarios.landing import LandingCriteria, Scenario, load_criteria, load_scenario
     from ..scenarios.landing_scenario import WIND_FLAGS, with_overrides
     from ..scenarios.landing_table import landing_table, table_markdown
-    overrides = {name: getattr(args, name) for name in ("seed", "estimator", *WIND_FLAGS)
+    overrides = {name: getattr(args, name) for name in ("seed", "estimator", "sensor_file", *WIND_FLAGS)
                  if getattr(args, name) is not None}
     base = load_scenario(args.scenario, overrides) if args.scenario else with_overrides(Scenario(), overrides)
     criteria = load_criteria(args.scenario) if args.scenario else LandingCriteria()

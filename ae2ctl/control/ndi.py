@@ -151,9 +151,12 @@ class NdiController:
         ki = g.k_rate_integral
         if ki and not self._command.saturated:  # the integral takes out what the model's moments miss
             I, lim, dt = self._rate_integral, self._integral_limit, self.dt_s
-            for i, e in enumerate((p - p_cmd, q - q_cmd, r - r_cmd)):
-                v = I[i] + e * dt
-                I[i] = lim if v > lim else -lim if v < -lim else v
+            i0, i1, i2 = I[0] + (p - p_cmd) * dt, I[1] + (q - q_cmd) * dt, I[2] + (r - r_cmd) * dt
+            I[0] = lim if i0 > lim else -lim if i0 < -lim else i0
+            I[1] = lim if i1 > lim else -lim if i1 < -lim else i1
+            I[2] = lim if i2 > lim else -lim if i2 < -lim else i2
+        if ki:
+            I = self._rate_integral
             b1 -= ki * I[0]
             b2 -= ki * I[1]
             b3 -= ki * I[2]

@@ -115,8 +115,8 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
     model = model or load_model(aircraft, fdm.root if fdm else None)
     prepare(scenario, model, 1.225, 9.81, guidance_gains)  # the geometry's errors before anything runs
     if scenario.estimator == "ekf":  # the sensor data file's errors before the run directory is touched
-        from ..sensors.config import load_sensor_config, sensor_file
-        load_sensor_config(sensor_file(aircraft, fdm.root if fdm else None), scenario.control_rate_hz)
+        from ..sensors.config import load_sensor_config
+        load_sensor_config(scenario_sensor_file(scenario, aircraft, fdm.root if fdm else None), scenario.control_rate_hz)
     run_dir = RunDirectory(out_dir) if out_dir is not None else None
     if run_dir is None:
         fdm = fdm or Fdm(aircraft)
@@ -180,16 +180,22 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
     return loop
 
 
+def scenario_sensor_file(scenario: Scenario, aircraft: str, root: Path | None) -> Path:
+    """The scenario's sensor data file: its ``sensor_file``, else ``aircraft/<name>/sensors.toml``."""
+    from ..sensors.config import sensor_file
+    return Path(scenario.sensor_file).expanduser() if scenario.sensor_file else sensor_file(aircraft, root)
+
+
 def ekf_roles(scenario: Scenario, fdm: Fdm, start: State, gravity_mps2: float, period_s: float,
               model: AircraftModel | None = None):
     """The sensor suite of the airplane's sensors.toml and the EKF on it, seeded from the scenario's seed."""
     import numpy as np
 
     from ..estimation.ekf import EkfEstimator, initial_state, tuning_for_turbulence
-    from ..sensors.config import load_sensor_config, sensor_file
+    from ..sensors.config import load_sensor_config
     from ..sensors.suite import SensorSuite
 
-    config = load_sensor_config(sensor_file(fdm.aircraft, fdm.root), 1.0 / period_s)
+    config = load_sensor_config(scenario_sensor_file(scenario, fdm.aircraft, fdm.root), 1.0 / period_s)
     sensors = SensorSuite(config, scenario.seed, gravity_mps2, scenario.sensor_faults)
     w20 = scenario.wind.turbulence_setting()[0] if scenario.wind.turbulence != "none" else 0.0
     tuning = tuning_for_turbulence(w20)  # the operator's setting for the forecast turbulence

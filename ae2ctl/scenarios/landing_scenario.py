@@ -49,6 +49,7 @@ class Scenario:
     seed: int = 1  # turbulence's random seed: the same seed, the same run, bit for bit
     control_rate_hz: float = 120.0  # the autopilot's rate (sensors to inputs); 120: every JSBSim step
     estimator: str = "truth"  # "truth": the true state; "ekf": the sensors of aircraft/<name>/sensors.toml and the EKF
+    sensor_file: str = ""  # another sensor data file for the EKF ("": aircraft/<name>/sensors.toml)
     wind: WindConfig = WindConfig()  # the [wind] table (ae2ctl.environment.wind)
     sensor_faults: SensorFaults = SensorFaults()  # the [sensor_faults] table (ae2ctl.sensors.suite), for the EKF
 
@@ -59,6 +60,8 @@ class Scenario:
             raise UserError(f"--seed {self.seed!r}: expected a whole number in {SEED_RANGE[0]}..{SEED_RANGE[1]}")
         if self.estimator not in ESTIMATORS:
             raise UserError(f"--estimator {self.estimator!r}: expected one of {', '.join(ESTIMATORS)}")
+        if self.sensor_file and self.estimator != "ekf":
+            raise UserError("--sensor-file is the EKF's sensor suite: set estimator = 'ekf' (or --estimator ekf)")
         if self.sensor_faults.any and self.estimator != "ekf":
             raise UserError("[sensor_faults] act on the sensor suite: set estimator = 'ekf' (or --estimator ekf)")
         if not isinstance(self.wind, WindConfig):
@@ -126,6 +129,10 @@ def load_scenario(path: Path, overrides: dict[str, float] | None = None) -> Scen
             values["seed"] = value
         elif key == "sensor_faults":
             values["sensor_faults"] = parse_sensor_faults(value, where=f"--scenario {path}: ")
+        elif key == "sensor_file":
+            if not isinstance(value, str):
+                raise UserError(f"--scenario {path}: sensor_file = {value!r}: expected a path (a string)")
+            values["sensor_file"] = value
         elif key == "estimator":
             if value not in ESTIMATORS:
                 raise UserError(f"--scenario {path}: estimator = {value!r}: expected one of {', '.join(ESTIMATORS)}")
