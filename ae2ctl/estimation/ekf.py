@@ -221,6 +221,10 @@ LOG_COLUMNS: tuple[tuple[str, str], ...] = (
 )
 
 
+_LOGGED_SD = np.array([K.X, K.Y, K.H, K.U, K.V, K.W, K.PHI, K.THETA, K.PSI, K.WX, K.WY, K.WD])
+_LOG_BIASES = np.array([*range(K.BG.start, K.BA.stop), K.BBARO])  # gyro, accelerometer, barometer
+
+
 class EkfEstimator:
     """The ``Estimator`` role on the sensor suite's readings (:mod:`ae2ctl.sensors.suite`).
 
@@ -422,12 +426,10 @@ class EkfEstimator:
 
     def log_row(self) -> tuple[float, ...]:
         """This step's estimate and standard deviations in :data:`LOG_COLUMNS`' order (SI, rad)."""
-        s, x = self._state, self.filter.x
-        sd = np.sqrt(np.diag(self.filter.P))
+        s = self._state
+        sd = np.sqrt(np.diagonal(self.filter.P)[_LOGGED_SD]).tolist()
         return (s.x, s.y, s.h, s.u, s.v, s.w, s.phi, s.theta, s.psi, s.p, s.q, s.r, s.Vt, s.alpha, s.beta,
-                s.wind_north, s.wind_east, -s.wind_down,
-                *sd[[K.X, K.Y, K.H, K.U, K.V, K.W, K.PHI, K.THETA, K.PSI, K.WX, K.WY, K.WD]],
-                *x[K.BG], *x[K.BA], x[K.BBARO])
+                s.wind_north, s.wind_east, -s.wind_down, *sd, *self.filter.x[_LOG_BIASES].tolist())
 
     def standard_deviations(self) -> np.ndarray:
         """sqrt of the covariance's diagonal, in the state's order (:data:`~ae2ctl.estimation.kinematics.STATE_NAMES`)."""
