@@ -63,3 +63,35 @@ def test_bad_fault_tables_are_one_clear_error(table, message):
 def test_faults_without_the_ekf_are_refused():
     with pytest.raises(UserError, match="estimator = 'ekf'"):
         replace(Scenario(), sensor_faults=SensorFaults(pitot_frozen_from_s=1.0)).validated()
+
+
+def test_a_diverged_filter_ends_the_run_as_a_recorded_failure_with_its_log():
+    """An IMU that starts reporting NaN makes the state NaN: the run ends, failed, with the reason, log kept."""
+    import math as _math
+
+    from ae2ctl.airframe.model import load_model
+    from ae2ctl.analysis.trim import trim_jsbsim
+    from ae2ctl.core.types import Reading
+    from ae2ctl.scenarios.landing import landing_loop, prepare
+    from ae2ctl.sim.fdm import Fdm
+
+    scenario = replace(Scenario(), estimator="ekf").validated()
+    fdm = Fdm("ae2")
+    model = load_model("ae2", fdm.root)
+    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
+    path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
+    loop = landing_loop(scenario, fdm, model, trim, path, V_td)
+    sensors = loop.sensors
+
+    class BrokenImu:
+        def measure(self, fdm_, truth):
+            m = sensors.measure(fdm_, truth)
+            if truth.t > 5.0:
+                m.readings = [Reading("imu", r.t_valid_s, (_math.nan,) * 6) if r.kind == "imu" else r
+                              for r in m.readings]
+            return m
+    loop.sensors = BrokenImu()
+    result = loop.fly(fdm, model, scenario.rollout_s)
+    assert not result.success
+    assert any("EKF diverged" in reason for reason in result.failure_reasons), result.failure_reasons
+    assert 5.0 < result.log.last("t_s") < 6.0 and result.log.rows > 600

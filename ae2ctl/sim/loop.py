@@ -119,6 +119,7 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
         environment.start(fdm)
     wind_of = environment.update if environment is not None else None
     truth = State()
+    sp = command = None
     setpoint_of = guidance.setpoint if guidance is not None else None
     wheels_on_ground, set_inputs, run = fdm.wheels_on_ground, fdm.set_inputs, fdm.exec.run
     extend, append_text = log.writers()
@@ -143,14 +144,17 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
         if step % control_every == 0:
             try:
                 state = estimate(measure(fdm, truth))
-            except EstimationFailed as exc:
-                result.success = False
-                result.failure_reasons.append(str(exc))
-                break
-            aero = aero_of(state.Vt, state.alpha, state.beta, state.p, state.q, state.r, state.elevator,
-                           state.aileron, state.rudder, state.rho) if aero_of is not None else None
-            sp = setpoint_of(state, aero) if setpoint_of is not None else None
-            command = command_of(state, sp, aero)
+            except EstimationFailed as exc:  # this step is logged with the last commands, then the run ends
+                problem, state = problem or str(exc), None
+                if command is None:  # on the first step: nothing to log
+                    result.success = False
+                    result.failure_reasons.append(problem)
+                    break
+            if state is not None:
+                aero = aero_of(state.Vt, state.alpha, state.beta, state.p, state.q, state.r, state.elevator,
+                               state.aileron, state.rudder, state.rho) if aero_of is not None else None
+                sp = setpoint_of(state, aero) if setpoint_of is not None else None
+                command = command_of(state, sp, aero)
         if step % log_every == 0 or problem is not None:
             extend(fdm.row)  # the state's row, built by Fdm.state from what it read (LOG_STATE_ORDER)
             if sp is not None:
