@@ -198,5 +198,6 @@ def test_turbulence_raises_the_wind_process_noise_and_calm_keeps_the_base():
     base = E.EkfTuning()
     assert E.tuning_for_turbulence(0.0) == base
     light = E.tuning_for_turbulence(7.7)
-    assert light.wind_vertical_sd_mps == pytest.approx(0.77)
+    assert light.wind_vertical_sd_mps == pytest.approx(1.5 * 0.77)
+    assert light.accel_noise_scale > 1.0 and light.gyro_noise_scale > 1.0
     assert light.wind_horizontal_walk_mps_rts > base.wind_horizontal_walk_mps_rts

@@ -51,6 +51,8 @@ class EkfTuning:
     wind_vertical_tau_s: float = 2.0
     sideslip_sd_mps: float = 0.5  # synthetic measurement: body-y air velocity = 0 +- this
     gnss_white_sd_m: float = 0.1  # white part of a GNSS position fix (the correlated part is a state)
+    accel_noise_scale: float = 1.0  # Q's accelerometer density over the sensor's (covers the Euler step's errors)
+    gyro_noise_scale: float = 1.0  # the same for the gyros
     lift_sd_mps2: float = 0.1  # the lift measurement (accelerometer z against the model's Z/m): IMU noise and model error
     lift_rate_hz: float = 20.0  # how often the lift measurement is made (from that step's IMU sample)
     lift_min_height_m: float = 1.0  # below this estimated height the gear may carry weight: no lift measurement
@@ -66,21 +68,27 @@ class EkfTuning:
 
 
 def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfTuning:
-    """The wind's process noise for a forecast turbulence intensity (W20, m/s; 0: calm), as an operator sets it.
+    """The process noise for a forecast turbulence intensity (W20, m/s; 0: calm), as an operator sets it.
 
     MIL-F-8785C at low altitude: sigma_w = 0.1 W20, sigma_u = sigma_v ~ 1.7 sigma_w at 30 m, length scales
-    of tens of metres (a few seconds at 16 m/s). The vertical wind's Gauss-Markov process gets sigma_w and
-    1 s; the horizontal random walk sigma_u sqrt(2/tau) with tau ~ 4 s; the synthetic sideslip's noise the
-    side gusts' 1.5 sigma_w. Calm air keeps the base tuning (the floor of each).
+    of tens of metres (a few seconds at 16 m/s). The vertical wind's Gauss-Markov process gets 1.5 sigma_w
+    and 1 s; the horizontal random walk sigma_u sqrt(2/tau) with tau ~ 4 s; the synthetic sideslip's noise
+    the side gusts' 2.6 sigma_w (the airplane weathervanes into a side gust in about a second, so the body-y
+    air velocity is not zero meanwhile). The IMU's densities in Q grow by 1 + 0.9 W20 (accelerometers) and
+    1 + 0.5 W20 (gyros): in turbulence the specific force changes within a 1/120 s step and one Euler step of
+    the kinematics misses what JSBSim's integrator sees (measured: with the sensors' own densities the
+    velocity and attitude errors were 1.5-2 times their sigmas). Calm air keeps the base tuning.
     """
     if w20_mps <= 0.0:
         return base
     sigma_w = 0.1 * w20_mps
     return replace(base,
-                   wind_vertical_sd_mps=max(base.wind_vertical_sd_mps, sigma_w),
+                   wind_vertical_sd_mps=max(base.wind_vertical_sd_mps, 1.5 * sigma_w),
                    wind_vertical_tau_s=min(base.wind_vertical_tau_s, 1.0),
                    wind_horizontal_walk_mps_rts=max(base.wind_horizontal_walk_mps_rts, 1.7 * sigma_w * math.sqrt(0.5)),
-                   sideslip_sd_mps=max(base.sideslip_sd_mps, 1.5 * sigma_w))
+                   sideslip_sd_mps=max(base.sideslip_sd_mps, 2.6 * sigma_w),
+                   accel_noise_scale=base.accel_noise_scale * (1.0 + 0.9 * w20_mps),
+                   gyro_noise_scale=base.gyro_noise_scale * (1.0 + 0.5 * w20_mps))
 
 
 class ContinuousDiscreteEKF(ExtendedKalmanFilter):
@@ -149,7 +157,8 @@ def spectral_densities(config: SensorSuiteConfig, tuning: EkfTuning) -> np.ndarr
     """Qc: the noise inputs' spectral densities (diagonal), from the sensor data file and the tuning."""
     imu, gnss = config.imu, config.gnss
     tau_g = gnss.position_correlation_time_s
-    q = ([imu.gyro_noise_density_rps_rthz ** 2] * 3 + [imu.accel_noise_density_mps2_rthz ** 2] * 3
+    q = ([(tuning.gyro_noise_scale * imu.gyro_noise_density_rps_rthz) ** 2] * 3
+         + [(tuning.accel_noise_scale * imu.accel_noise_density_mps2_rthz) ** 2] * 3
          + [imu.gyro_bias_walk_rps_rts ** 2] * 3 + [imu.accel_bias_walk_mps2_rts ** 2] * 3
          + [tuning.wind_horizontal_walk_mps_rts ** 2] * 2
          + [2.0 * tuning.wind_vertical_sd_mps ** 2 / tuning.wind_vertical_tau_s]
