@@ -149,6 +149,26 @@ def build_parser() -> argparse.ArgumentParser:
     _add_estimator_flag(p)
     p.add_argument("--out", type=_out_dir, default=None, metavar="DIR", help="also write each run and table.csv here")
 
+    p = sub.add_parser("batch", help="a Monte Carlo batch of landings on Dask (resumable)",
+                       description="Flies the runs of a batch configuration (TOML: runs, seed, [scenario], [vary], "
+                                   "[criteria]) on a Dask cluster and appends each finished run to DIR/results.csv; "
+                                   "the same command on the same DIR flies only the runs not yet there. Writes "
+                                   "DIR/report.md and figures at the end.")
+    p.add_argument("config", type=Path, help="batch configuration file (TOML)")
+    p.add_argument("--out", type=Path, default=None, metavar="DIR", help="the batch's folder (required to run)")
+    p.add_argument("--workers", type=_count("workers", 1, 256), default=None,
+                   help="local worker processes (default: the cores)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="an existing Dask scheduler (tcp://HOST:PORT) instead of a local cluster")
+    p.add_argument("--limit", type=_count("limit", 1, 10**6), default=None, help="stop after this many more runs")
+    p.add_argument("--keep-logs", action="store_true", help="keep each run's folder (log.csv, scenario.toml) in DIR/runs/")
+    p.add_argument("--scenario-of", type=_count("scenario-of", 0, 10**6), default=None, metavar="N",
+                   help="print run N's scenario file (replay it with `ae2ctl land --scenario FILE`) and exit")
+    _add_aircraft(p)
+
+    p = sub.add_parser("report", help="redraw a batch's report.md and figures from its results.csv")
+    p.add_argument("dir", type=Path, help="the batch's folder")
+
     p = sub.add_parser("bench", help="raw JSBSim steps/s beside closed-loop steps/s, in one run",
                        description="Times FGFDMExec.run() alone and the whole closed-loop step (state, sensors, "
                                    "estimator, guidance, NDI, inputs, run, checks, log) of the chosen loop, in "
@@ -363,7 +383,38 @@ def _cmd_zero_dynamics(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"generate": _cmd_generate, "trim": _cmd_trim, "run": _cmd_run, "bench": _cmd_bench,
+def _cmd_batch(args: argparse.Namespace) -> int:
+    from ..batch.config import load_config
+    from ..batch.report import write_report
+    from ..batch.runner import run, summary_json
+    from ..scenarios.landing_scenario import scenario_toml
+    config = load_config(args.config)
+    if args.scenario_of is not None:
+        if args.scenario_of >= config.runs:
+            raise UserError(f"--scenario-of {args.scenario_of}: the batch has runs 0..{config.runs - 1}")
+        scenario, _drawn = config.run_scenario(args.scenario_of)
+        print(scenario_toml(scenario, config.criteria_object()), end="")
+        return 0
+    if args.out is None:
+        raise UserError("batch: --out DIR is required: the folder the results go to (and resume from)")
+    frame = run(config, args.out, args.workers, args.scheduler, args.limit, args.aircraft, args.keep_logs)
+    report = write_report(args.out, config.criteria_object())
+    print(summary_json(frame))
+    print(f"wrote {args.out}/results.csv and {report}")
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from ..batch.config import load_config
+    from ..batch.report import write_report
+    saved = args.dir / "batch.toml"
+    criteria = load_config(saved).criteria_object() if saved.exists() else None
+    path = write_report(args.dir, criteria) if criteria else write_report(args.dir)
+    print(f"wrote {path}")
+    return 0
+
+
+COMMANDS = {"batch": _cmd_batch, "report": _cmd_report, "generate": _cmd_generate, "trim": _cmd_trim, "run": _cmd_run, "bench": _cmd_bench,
             "zero-dynamics": _cmd_zero_dynamics, "land": _cmd_land, "landing-table": _cmd_landing_table}
 
 

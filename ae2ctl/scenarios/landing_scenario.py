@@ -112,37 +112,41 @@ def load_scenario(path: Path, overrides: dict[str, float] | None = None) -> Scen
     """
     raw = _read_toml(path)
     raw.pop("criteria", None)
+    return with_overrides(scenario_from_table(raw, f"--scenario {path}: "), overrides or {})
+
+
+def scenario_from_table(raw: dict, where: str = "") -> Scenario:
+    """A Scenario from a scenario file's table (its top-level keys, ``[wind]``...); ``where`` prefixes errors."""
     known = {f.name for f in fields(Scenario)}
     unknown = sorted(set(raw) - known)
     if unknown:
-        raise UserError(f"--scenario {path}: unknown keys {', '.join(unknown)}; expected some of {', '.join(sorted(known))}")
+        raise UserError(f"{where}unknown keys {', '.join(unknown)}; expected some of {', '.join(sorted(known))}")
     values: dict = {}
     for key, value in raw.items():
         if key == "wind":
             try:
                 values["wind"] = parse_wind(value)
             except UserError as exc:
-                raise UserError(f"--scenario {path}: {exc}") from None
+                raise UserError(f"{where}{exc}") from None
         elif key == "seed":
             if isinstance(value, bool) or not isinstance(value, int):
-                raise UserError(f"--scenario {path}: seed = {value!r}: expected a whole number")
+                raise UserError(f"{where}seed = {value!r}: expected a whole number")
             values["seed"] = value
         elif key == "sensor_faults":
-            values["sensor_faults"] = parse_sensor_faults(value, where=f"--scenario {path}: ")
+            values["sensor_faults"] = parse_sensor_faults(value, where=where)
         elif key == "sensor_file":
             if not isinstance(value, str):
-                raise UserError(f"--scenario {path}: sensor_file = {value!r}: expected a path (a string)")
+                raise UserError(f"{where}sensor_file = {value!r}: expected a path (a string)")
             values["sensor_file"] = value
         elif key == "estimator":
             if value not in ESTIMATORS:
-                raise UserError(f"--scenario {path}: estimator = {value!r}: expected one of {', '.join(ESTIMATORS)}")
+                raise UserError(f"{where}estimator = {value!r}: expected one of {', '.join(ESTIMATORS)}")
             values["estimator"] = value
         elif isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise UserError(f"--scenario {path}: {key} = {value!r}: expected a number")
+            raise UserError(f"{where}{key} = {value!r}: expected a number")
         else:
             values[key] = float(value)
-    scenario = Scenario(**values)
-    return with_overrides(scenario, overrides or {})
+    return Scenario(**values)
 
 
 WIND_FLAGS = ("wind_speed_mps", "wind_from_deg", "turbulence", "turbulence_w20_mps")
@@ -178,13 +182,17 @@ def scenario_toml(s: Scenario, criteria: "LandingCriteria | None" = None) -> str
 
 def load_criteria(path: Path) -> "LandingCriteria":
     """The ``[criteria]`` table of a scenario file over the defaults (no table: the defaults)."""
-    table = _read_toml(path).get("criteria", {})
+    return criteria_from_table(_read_toml(path).get("criteria", {}), f"--scenario {path}: ")
+
+
+def criteria_from_table(table: object, where: str = "") -> "LandingCriteria":
+    """The criteria of a ``[criteria]`` table over the defaults; ``where`` prefixes errors."""
     if not isinstance(table, dict):
-        raise UserError(f"--scenario {path}: criteria must be a table ([criteria])")
+        raise UserError(f"{where}criteria must be a table ([criteria])")
     known = {f.name for f in fields(LandingCriteria)}
     unknown = sorted(set(table) - known)
     if unknown:
-        raise UserError(f"--scenario {path}: unknown criteria {', '.join(unknown)}; expected some of "
+        raise UserError(f"{where}unknown criteria {', '.join(unknown)}; expected some of "
                         f"{', '.join(sorted(known))}")
     values: dict = {}
     for key, value in table.items():
@@ -193,12 +201,12 @@ def load_criteria(path: Path) -> "LandingCriteria":
                     or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
                                for v in value)
                     or value[0] >= value[1]):
-                raise UserError(f"--scenario {path}: criteria.pitch_range_deg = {value!r}: expected [min, max] deg, "
+                raise UserError(f"{where}criteria.pitch_range_deg = {value!r}: expected [min, max] deg, "
                                 f"finite, min < max")
             values[key] = (float(value[0]), float(value[1]))
         elif (isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value)
               or not value > 0):
-            raise UserError(f"--scenario {path}: criteria.{key} = {value!r}: expected a positive finite number "
+            raise UserError(f"{where}criteria.{key} = {value!r}: expected a positive finite number "
                             f"(for no limit, a large one such as 1e6)")
         else:
             values[key] = float(value)

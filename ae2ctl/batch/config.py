@@ -1,0 +1,201 @@
+"""A batch's configuration (``ae2ctl batch CONFIG.toml``): its runs, master seed, scenario and dispersions.
+
+    runs = 1000
+    seed = 1                               # the master seed
+    [scenario]                             # a landing scenario, as in a scenario file ([scenario.wind] too)
+    h0_m = 100
+    [vary]                                 # any scenario key; dotted keys reach into tables
+    x0_m = {uniform = [-3000, -1500]}
+    psi0_deg = {choice = [-90, 0, 90]}
+    "wind.speed_mps" = {normal = [4, 1.5], min = 0}
+
+Run i's values and its scenario seed come from ``numpy.random.default_rng([seed, i])`` alone (the keys of
+``[vary]`` drawn in sorted order), so a batch gives the same runs whatever the number or kind of workers.
+Every problem is one :class:`~ae2ctl.core.errors.UserError` naming the key, before any run starts.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..core.errors import UserError
+from ..scenarios.landing_scenario import LandingCriteria, Scenario, scenario_from_table
+
+DISTRIBUTIONS = ("uniform", "normal", "choice")
+TOP_KEYS = ("runs", "seed", "scenario", "vary", "criteria", "uncertainty")
+MAX_RUNS = 1_000_000
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """One ``[vary]`` entry: ``kind`` uniform (low, high), normal (mean, sd) or choice (values); optional bounds."""
+
+    key: str
+    kind: str
+    args: tuple
+    low: float | None = None
+    high: float | None = None
+
+    def draw(self, rng: np.random.Generator):
+        if self.kind == "uniform":
+            value = float(rng.uniform(*self.args))
+        elif self.kind == "normal":
+            value = float(rng.normal(*self.args))
+        else:
+            value = self.args[int(rng.integers(len(self.args)))]
+            return value
+        if self.low is not None:
+            value = max(self.low, value)
+        if self.high is not None:
+            value = min(self.high, value)
+        return value
+
+
+@dataclass(frozen=True)
+class BatchConfig:
+    """A parsed batch configuration; ``text`` is the file's content (a results folder keeps a copy)."""
+
+    runs: int
+    seed: int
+    scenario: dict
+    vary: tuple[Dispersion, ...]
+    criteria: dict
+    text: str
+    source: Path | None = None
+
+    def run_scenario(self, index: int) -> tuple[Scenario, dict]:
+        """Run ``index``'s scenario and the values drawn for it (named as in ``[vary]``)."""
+        rng = np.random.default_rng([self.seed, index])
+        table = copy.deepcopy(self.scenario)
+        drawn = {}
+        for d in self.vary:
+            value = d.draw(rng)
+            drawn[d.key] = value
+            _set_dotted(table, d.key, value)
+        table["seed"] = int(rng.integers(0, 2**31 - 1))
+        drawn["seed"] = table["seed"]
+        return scenario_from_table(table, f"run {index}: "), drawn
+
+    def criteria_object(self) -> LandingCriteria:
+        from ..scenarios.landing_scenario import criteria_from_table
+        return criteria_from_table(self.criteria, "[criteria]: ")
+
+
+def _set_dotted(table: dict, key: str, value) -> None:
+    parts = key.split(".")
+    for part in parts[:-1]:
+        table = table.setdefault(part, {})
+    table[parts[-1]] = value
+
+
+def _number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _dispersion(key: str, spec, where: str) -> Dispersion:
+    if not isinstance(spec, dict):
+        raise UserError(f"{where}[vary] {key} = {spec!r}: expected a table such as {{uniform = [low, high]}}, "
+                        f"{{normal = [mean, sd]}} or {{choice = [a, b, ...]}}")
+    kinds = [k for k in spec if k in DISTRIBUTIONS]
+    unknown = sorted(set(spec) - set(DISTRIBUTIONS) - {"min", "max"})
+    if unknown:
+        raise UserError(f"{where}[vary] {key}: unknown distribution or option {unknown[0]!r}: expected one of "
+                        f"{', '.join(DISTRIBUTIONS)} (and min, max)")
+    if len(kinds) != 1:
+        raise UserError(f"{where}[vary] {key}: expected exactly one of {', '.join(DISTRIBUTIONS)}")
+    kind, args = kinds[0], spec[kinds[0]]
+    if not isinstance(args, list) or not args:
+        raise UserError(f"{where}[vary] {key}: {kind} = {args!r}: expected a list")
+    low, high = spec.get("min"), spec.get("max")
+    for name, bound in (("min", low), ("max", high)):
+        if bound is not None and not _number(bound):
+            raise UserError(f"{where}[vary] {key}: {name} = {bound!r}: expected a finite number")
+    if low is not None and high is not None and not low < high:
+        raise UserError(f"{where}[vary] {key}: min {low} >= max {high}: expected min < max")
+    if kind == "choice":
+        return Dispersion(key, kind, tuple(args))
+    if len(args) != 2 or not all(_number(a) for a in args):
+        what = "[low, high]" if kind == "uniform" else "[mean, sd]"
+        raise UserError(f"{where}[vary] {key}: {kind} = {args!r}: expected {what}, two finite numbers")
+    if kind == "uniform" and not args[0] < args[1]:
+        raise UserError(f"{where}[vary] {key}: uniform = {args!r}: bounds reversed, expected low < high")
+    if kind == "normal" and args[1] < 0:
+        raise UserError(f"{where}[vary] {key}: normal = {args!r}: the sd is below zero, expected sd >= 0")
+    return Dispersion(key, kind, (float(args[0]), float(args[1])),
+                      None if low is None else float(low), None if high is None else float(high))
+
+
+def parse_config(text: str, source: Path | None = None) -> BatchConfig:
+    """Parse and check a batch configuration; each run's scenario is built once here to refuse bad keys early."""
+    where = f"{source}: " if source else ""
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"{where}not valid TOML ({exc}): fix the syntax at that line") from None
+    unknown = sorted(set(raw) - set(TOP_KEYS))
+    if unknown:
+        raise UserError(f"{where}unknown key {unknown[0]!r}: expected some of {', '.join(TOP_KEYS)}")
+    if "uncertainty" in raw:
+        raise UserError(f"{where}[uncertainty] (model uncertainty) is not implemented yet: remove the table")
+    runs = raw.get("runs")
+    if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= MAX_RUNS:
+        raise UserError(f"{where}runs = {runs!r}: expected a whole number in 1..{MAX_RUNS}")
+    seed = raw.get("seed", 1)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        raise UserError(f"{where}seed = {seed!r}: expected a whole number >= 0")
+    scenario = raw.get("scenario", {})
+    if not isinstance(scenario, dict):
+        raise UserError(f"{where}scenario must be a table ([scenario])")
+    if "seed" in scenario:
+        raise UserError(f"{where}[scenario] seed: each run's seed comes from the master seed; remove it")
+    vary_table = raw.get("vary", {})
+    if not isinstance(vary_table, dict):
+        raise UserError(f"{where}vary must be a table ([vary])")
+    vary = tuple(_dispersion(key, vary_table[key], where) for key in sorted(vary_table))
+    criteria = raw.get("criteria", {})
+    if not isinstance(criteria, dict):
+        raise UserError(f"{where}criteria must be a table ([criteria])")
+    config = BatchConfig(runs, seed, scenario, vary, criteria, text, source)
+    base = scenario_from_table(copy.deepcopy(scenario), f"{where}[scenario]: ")  # the fixed keys' errors
+    for d in vary:  # a varied key must be a scenario key: built once with a value of the right kind
+        table = copy.deepcopy(scenario)
+        _set_dotted(table, d.key, _probe_value(d, base))
+        try:
+            scenario_from_table(table, "")
+        except UserError as exc:
+            if "unknown" in str(exc):
+                raise UserError(f"{where}[vary] {d.key}: not a scenario key ({exc})") from None
+        except (TypeError, AttributeError):
+            raise UserError(f"{where}[vary] {d.key}: not a scenario key") from None
+    config.criteria_object()
+    return config
+
+
+def _probe_value(d: Dispersion, base: Scenario):
+    """A value of the right type for checking that ``d.key`` names a scenario key."""
+    if d.kind == "choice":
+        return d.args[0]
+    top = d.key.split(".")[0]
+    current = getattr(base, top, None)
+    if d.key.count(".") == 0 and isinstance(current, (int, float)):
+        return current
+    return d.args[0]
+
+
+def load_config(path: Path) -> BatchConfig:
+    """Read a batch configuration file; every problem is one UserError naming the file and the key."""
+    try:
+        text = Path(path).read_text()
+    except FileNotFoundError:
+        raise UserError(f"{path}: no such batch configuration file") from None
+    except IsADirectoryError:
+        raise UserError(f"{path}: is a folder, not a batch configuration file (TOML)") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UserError(f"{path}: cannot be read ({exc.__class__.__name__}): expected a TOML text file") from None
+    return parse_config(text, Path(path))

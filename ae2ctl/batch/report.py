@@ -1,0 +1,101 @@
+"""A batch's report (``DIR/report.md`` and figures), from ``results.csv`` alone (``ae2ctl report DIR``).
+
+Success rate with its 95 % Clopper-Pearson interval, the touchdown x-y scatter with the criteria's box
+(thesis Figs. 5.8, 5.11), pitch and sink-rate histograms (5.9-5.10, 5.12-5.13), touchdown-error
+statistics (mean, sd, 99th percentile) and the failure reasons counted.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from ..scenarios.landing_scenario import LandingCriteria
+
+
+def clopper_pearson(successes: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
+    """The exact (Clopper-Pearson) interval of a binomial proportion."""
+    from scipy.stats import beta
+    if trials == 0:
+        return 0.0, 1.0
+    a = 1.0 - confidence
+    low = 0.0 if successes == 0 else float(beta.ppf(a / 2, successes, trials - successes + 1))
+    high = 1.0 if successes == trials else float(beta.ppf(1 - a / 2, successes + 1, trials - successes))
+    return low, high
+
+
+def _reason_kind(reason: str) -> str:
+    """A failure reason without its numbers ("sink rate 0.62 m/s (limit 0.5 m/s)" -> "sink rate")."""
+    return re.split(r"[-+]?\d", reason, maxsplit=1)[0].strip(" :(") or reason
+
+
+def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -> Path:
+    """Write ``report.md`` and its figures into the batch folder; returns the report's path."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .runner import load
+
+    out_dir = Path(out_dir)
+    frame = load(out_dir)
+    refused = frame["refused"].astype(bool)
+    flown = frame[~refused]
+    touched = flown[np.isfinite(flown["touchdown_x_m"])]
+    n, ok = len(flown), int(flown["success"].astype(bool).sum())
+    low, high = clopper_pearson(ok, n)
+    target = float(touched["target_x_m"].iloc[0]) if len(touched) else 100.0
+
+    fig = plt.figure(figsize=(8, 5))
+    ax = fig.subplots()
+    good = touched["success"].astype(bool)
+    ax.plot(touched["touchdown_x_m"][good] - target, touched["touchdown_y_m"][good], ".", ms=3, label="within the criteria")
+    ax.plot(touched["touchdown_x_m"][~good] - target, touched["touchdown_y_m"][~good], "x", ms=4, label="outside")
+    ax.add_patch(plt.Rectangle((-criteria.max_along_error_m, -criteria.max_cross_error_m), 2 * criteria.max_along_error_m,
+                               2 * criteria.max_cross_error_m, fill=False, linestyle="--", label="criteria"))
+    ax.set_xlabel("touchdown x - target (m)")
+    ax.set_ylabel("touchdown y (m)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8)
+    fig.savefig(out_dir / "touchdown_scatter.png", dpi=90)
+    plt.close(fig)
+
+    fig = plt.figure(figsize=(9, 4))
+    ax1, ax2 = fig.subplots(1, 2)
+    ax1.hist(touched["touchdown_theta_deg"], bins=30)
+    ax1.set_xlabel("touchdown pitch (deg)")
+    ax2.hist(touched["touchdown_sink_mps"], bins=30)
+    ax2.axvline(criteria.max_sink_mps, linestyle="--", color="k")
+    ax2.set_xlabel("touchdown sink rate (m/s)")
+    fig.savefig(out_dir / "touchdown_histograms.png", dpi=90)
+    plt.close(fig)
+
+    def stats(values) -> str:
+        v = np.asarray(values, dtype=float)
+        v = v[np.isfinite(v)]
+        if not len(v):
+            return "| - | - | - |"
+        return f"| {v.mean():.2f} | {v.std():.2f} | {np.percentile(np.abs(v), 99):.2f} |"
+
+    reasons = Counter(_reason_kind(r) for rs in flown["failure_reasons"].dropna() for r in str(rs).split("; ") if r)
+    lines = [f"# Batch report ({out_dir})", "",
+             f"{len(frame)} runs finished; {int(refused.sum())} refused (scenarios that cannot be flown); "
+             f"{n} flown, {ok} within the criteria: **{ok / n:.1%}** (95 % Clopper-Pearson interval "
+             f"{low:.1%}-{high:.1%}).".replace("nan%", "-") if n else f"{len(frame)} runs finished, none flown.", "",
+             "| touchdown | mean | sd | 99th percentile of abs |", "|---|---|---|---|",
+             "| along-runway error (m) " + stats(touched["touchdown_x_m"] - target),
+             "| cross-track (m) " + stats(touched["touchdown_y_m"]),
+             "| sink rate (m/s) " + stats(touched["touchdown_sink_mps"]),
+             "| pitch (deg) " + stats(touched["touchdown_theta_deg"]),
+             "| bank (deg) " + stats(touched["touchdown_phi_deg"]), "",
+             "Failure reasons (a run may have several):", ""]
+    lines += [f"- {kind}: {count}" for kind, count in reasons.most_common()] or ["- none"]
+    lines += ["", "![touchdown scatter](touchdown_scatter.png)", "", "![histograms](touchdown_histograms.png)", ""]
+    path = out_dir / "report.md"
+    tmp = path.with_suffix(".md.tmp")
+    tmp.write_text("\n".join(lines))
+    tmp.replace(path)
+    return path

@@ -1,0 +1,192 @@
+"""Monte Carlo batches of landings on Dask distributed: deterministic, resumable, nothing finished lost.
+
+:func:`run` maps the runs of a :class:`~ae2ctl.batch.config.BatchConfig` onto a Dask cluster (a
+``LocalCluster`` of processes with one thread each, or an existing scheduler). Each worker process builds
+its JSBSim FDM once (JSBSim objects cannot be pickled) and reuses it for every run it gets. Tasks are
+submitted with ``pure=False`` (Dask would otherwise merge identical calls) and ``retries=1``: a run whose
+worker dies is flown again once, then recorded as failed with the reason. Each finished run is appended to
+``DIR/results.csv`` as one line in one ``write`` of a file opened for appending, flushed at once: an
+interrupted batch (Ctrl-C, a kill of the client or a worker) loses only the runs in flight, and the same
+command on the same folder flies only the runs not yet there.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import os
+import time
+from pathlib import Path
+
+from ..core.errors import UserError
+from .config import BatchConfig
+
+RESULT_KEYS = ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_phi_deg",
+               "touchdown_Vt_mps", "touchdown_psi_deg", "touchdown_drift_mps", "touchdown_crab_deg",
+               "touchdown_t_s", "target_x_m", "target_sink_mps")
+
+_WORKER_FDMS: dict = {}  # one FDM and model per aircraft in each worker process
+
+
+def fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | None = None) -> dict:
+    """One run of a batch, in a worker: its scenario from the config and its index, flown on this process's FDM.
+
+    A scenario that cannot be flown (a UserError: e.g. a start too close to the glideslope) is a refused
+    run with its reason, not an error.
+    """
+    from ..airframe.model import load_model
+    from ..scenarios.landing import run_landing
+    from ..sim.fdm import Fdm
+    from .config import parse_config
+
+    config = parse_config(config_text)
+    row: dict = {"run": index}
+    try:
+        scenario, drawn = config.run_scenario(index)
+    except UserError as exc:
+        row.update(success=False, refused=True, failure_reasons=str(exc))
+        return row
+    row.update(drawn)
+    if aircraft not in _WORKER_FDMS:
+        fdm = Fdm(aircraft)
+        _WORKER_FDMS[aircraft] = (fdm, load_model(aircraft, fdm.root))
+    fdm, model = _WORKER_FDMS[aircraft]
+    out = Path(keep_logs_dir) / f"{index:05d}" if keep_logs_dir else None
+    try:
+        landing = run_landing(scenario, out, aircraft, fdm=fdm, model=model, criteria=config.criteria_object(),
+                              figures=False)
+    except UserError as exc:
+        row.update(success=False, refused=True, failure_reasons=str(exc))
+        return row
+    s = landing.summary
+    row.update({k: s.get(k, math.nan) for k in RESULT_KEYS})
+    row.update(success=bool(s["success"]), refused=False, failure_reasons="; ".join(s["failure_reasons"]))
+    return row
+
+
+def _columns(config: BatchConfig) -> list[str]:
+    return (["run", "seed"] + [d.key for d in config.vary] + list(RESULT_KEYS)
+            + ["success", "refused", "failure_reasons"])
+
+
+def _line(columns: list[str], row: dict) -> str:
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerow(["" if row.get(c) is None else row.get(c, "") for c in columns])
+    return buffer.getvalue()
+
+
+def finished_runs(results: Path) -> set[int]:
+    """The run indices already in ``results.csv`` (a last line cut off by a kill is ignored)."""
+    if not results.exists():
+        return set()
+    text = results.read_text()
+    if text and not text.endswith("\n"):
+        text = text[:text.rfind("\n") + 1]  # the line being written when the batch was killed
+        results.write_text(text)
+    rows = list(csv.DictReader(io.StringIO(text)))
+    return {int(r["run"]) for r in rows}
+
+
+def prepare_folder(config: BatchConfig, out_dir: Path) -> Path:
+    """Make or check DIR: a folder of another configuration is refused, naming the first difference."""
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UserError(f"--out {out_dir}: is a file, not a folder: name a folder for the batch")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        probe = out_dir / ".ae2ctl-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise UserError(f"--out {out_dir}: cannot be written ({exc.strerror or exc}): choose another folder") from None
+    saved = out_dir / "batch.toml"
+    if saved.exists():
+        if saved.read_text() != config.text:
+            old, new = saved.read_text().splitlines(), config.text.splitlines()
+            first = next((f"line {i + 1}: {a!r} -> {b!r}" for i, (a, b) in enumerate(zip(old, new)) if a != b),
+                         f"{len(old)} lines -> {len(new)} lines")
+            raise UserError(f"--out {out_dir}: holds a batch of another configuration ({first}): use another "
+                            f"folder, or the same configuration to resume")
+    else:
+        tmp = saved.with_suffix(".toml.tmp")
+        tmp.write_text(config.text)
+        os.replace(tmp, saved)
+    return out_dir / "results.csv"
+
+
+def run(config: BatchConfig, out_dir: Path, workers: int | None = None, scheduler: str | None = None,
+        limit: int | None = None, aircraft: str = "ae2", keep_logs: bool = False, progress: bool = True):
+    """Fly the batch's runs not yet in ``out_dir/results.csv``; returns every finished row (pandas DataFrame)."""
+    import pandas as pd
+    from distributed import Client, LocalCluster, as_completed
+
+    results = prepare_folder(config, out_dir)
+    columns = _columns(config)
+    done = finished_runs(results)
+    todo = [i for i in range(config.runs) if i not in done]
+    if limit is not None:
+        todo = todo[:limit]
+    if not results.exists():
+        results.write_text(",".join(columns) + "\n")
+    cluster = None
+    if todo:
+        if scheduler:
+            try:
+                client = Client(scheduler, timeout="10s")
+            except OSError as exc:
+                raise UserError(f"--scheduler {scheduler}: no Dask scheduler answered within 10 s ({exc}): start "
+                                f"one (`dask scheduler`) or leave the flag out for a local cluster") from None
+        else:
+            n = workers or os.cpu_count() or 1
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+            client = Client(cluster)
+        try:
+            logs = str(Path(out_dir) / "runs") if keep_logs else None
+            futures = [client.submit(fly_run, i, config.text, aircraft, logs, pure=False, retries=1,
+                                     key=f"ae2ctl-run-{i}-{time.time_ns()}") for i in todo]
+            index_of = {f.key: i for f, i in zip(futures, todo)}
+            start, successes, finished = time.monotonic(), 0, 0
+            with results.open("a") as handle:
+                for future in as_completed(futures):
+                    try:
+                        row = future.result()
+                    except Exception as exc:  # the run raised twice, or its worker died twice
+                        row = {"run": index_of[future.key], "success": False, "refused": False,
+                               "failure_reasons": f"run crashed: {exc.__class__.__name__}: {exc}"}
+                    handle.write(_line(columns, row))  # one line, one write: appended whole
+                    handle.flush()
+                    os.fsync(handle.fileno())
+                    finished += 1
+                    successes += bool(row.get("success"))
+                    if progress:
+                        elapsed = time.monotonic() - start
+                        left = elapsed / finished * (len(todo) - finished)
+                        print(f"\r{finished}/{len(todo)} runs, {successes} within the criteria, "
+                              f"{left:.0f} s left", end="", flush=True)
+            if progress:
+                print()
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    return load(out_dir)
+
+
+def load(out_dir: Path):
+    """``results.csv`` of a batch folder as a DataFrame, one row per finished run, sorted by run."""
+    import pandas as pd
+    path = Path(out_dir) / "results.csv"
+    if not path.exists():
+        raise UserError(f"{out_dir}: no results.csv: not a batch folder (run `ae2ctl batch CONFIG --out {out_dir}`)")
+    finished_runs(path)  # drops a line cut off by a kill
+    frame = pd.read_csv(path)
+    return frame.sort_values("run").reset_index(drop=True)
+
+
+def summary_json(frame) -> str:
+    """A short JSON of a batch's results (for the CLI)."""
+    flown = frame[~frame["refused"].astype(bool)]
+    return json.dumps({"runs": int(len(frame)), "refused": int(frame["refused"].astype(bool).sum()),
+                       "within_criteria": int(flown["success"].astype(bool).sum())})

@@ -1,0 +1,166 @@
+"""Monte Carlo batches: determinism across worker counts and schedulers, resume, refusals, report, bad configs."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from ae2ctl.batch.config import parse_config
+from ae2ctl.batch.report import clopper_pearson
+from ae2ctl.core.errors import UserError
+
+SMALL = """runs = 4
+seed = 7
+[scenario]
+h0_m = 60
+[vary]
+x0_m = {uniform = [-1650, -1500]}
+"wind.speed_mps" = {normal = [2, 1], min = 0}
+"wind.from_deg" = {uniform = [0, 360]}
+"""
+
+
+def _batch(tmp_path: Path, out: str, *flags: str, config: str = SMALL, timeout: float = 300):
+    path = tmp_path / "batch.toml"
+    path.write_text(config)
+    return subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(path), "--out", str(tmp_path / out), *flags],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def _results(folder: Path) -> pd.DataFrame:
+    return pd.read_csv(folder / "results.csv").sort_values("run").reset_index(drop=True)
+
+
+@pytest.fixture(scope="module")
+def two_workers(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("batch")
+    done = _batch(tmp, "two", "--workers", "2")
+    assert done.returncode == 0, done.stderr
+    return tmp, _results(tmp / "two")
+
+
+def test_a_batch_lands_its_runs_and_writes_a_report(two_workers):
+    tmp, results = two_workers
+    assert list(results["run"]) == [0, 1, 2, 3]
+    assert results["success"].all(), results["failure_reasons"].tolist()
+    assert results["x0_m"].between(-1650, -1500).all() and (results["wind.speed_mps"] >= 0).all()
+    report = (tmp / "two" / "report.md").read_text()
+    assert "4 flown, 4 within the criteria" in report
+    assert (tmp / "two" / "touchdown_scatter.png").exists()
+
+
+def test_one_worker_gives_the_same_results_as_two(two_workers):
+    tmp, results = two_workers
+    done = _batch(tmp, "one", "--workers", "1")
+    assert done.returncode == 0, done.stderr
+    pd.testing.assert_frame_equal(_results(tmp / "one"), results)
+
+
+def test_a_resumed_batch_equals_an_uninterrupted_one_and_a_cut_line_is_dropped(two_workers):
+    tmp, results = two_workers
+    done = _batch(tmp, "resumed", "--workers", "1", "--limit", "2")
+    assert done.returncode == 0, done.stderr
+    assert len(_results(tmp / "resumed")) == 2
+    with (tmp / "resumed" / "results.csv").open("a") as handle:
+        handle.write("3,12345,1.0")  # a line cut off by a kill in mid-write
+    done = _batch(tmp, "resumed", "--workers", "2")
+    assert done.returncode == 0, done.stderr
+    pd.testing.assert_frame_equal(_results(tmp / "resumed"), results)
+
+
+def test_a_single_run_replays_alone_from_its_scenario(two_workers, tmp_path):
+    tmp, results = two_workers
+    text = subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(tmp / "batch.toml"), "--scenario-of", "2"],
+                          capture_output=True, text=True, check=True).stdout
+    (tmp_path / "run2.toml").write_text(text)
+    done = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(tmp_path / "run2.toml"),
+                           "--no-figures", "--out", str(tmp_path / "replay")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    import json
+    summary = json.loads((tmp_path / "replay" / "summary.json").read_text())
+    assert summary["touchdown_x_m"] == pytest.approx(results.loc[2, "touchdown_x_m"], abs=1e-9)
+
+
+def test_a_folder_of_another_configuration_is_refused(two_workers):
+    tmp, _results_ = two_workers
+    done = _batch(tmp, "two", "--workers", "1", config=SMALL.replace("seed = 7", "seed = 8"))
+    assert done.returncode == 2
+    assert "another configuration" in done.stderr and "seed = 7" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_an_impossible_sampled_scenario_is_a_refused_run(tmp_path):
+    config = SMALL.replace("runs = 4", "runs = 2").replace("x0_m = {uniform = [-1650, -1500]}",
+                                                          "x0_m = {choice = [-150]}")
+    done = _batch(tmp_path, "refused", "--workers", "1", config=config)
+    assert done.returncode == 0, done.stderr
+    results = _results(tmp_path / "refused")
+    assert results["refused"].all() and not results["success"].any()
+    assert results["failure_reasons"].str.contains("x0").all()
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda c: "colour = 3\n" + c, "unknown key 'colour'"),
+    (lambda c: c.replace("{uniform = [-1650, -1500]}", "{triangle = [1, 2]}"), "unknown distribution or option 'triangle'"),
+    (lambda c: c.replace("[-1650, -1500]", "[-1500, -1650]"), "bounds reversed"),
+    (lambda c: c.replace("{normal = [2, 1], min = 0}", "{normal = [2, -1]}"), "the sd is below zero"),
+    (lambda c: c.replace("runs = 4", "runs = 0"), "runs = 0: expected a whole number"),
+    (lambda c: c.replace("runs = 4", "runs = 2.5"), "runs = 2.5: expected a whole number"),
+    (lambda c: c + "[uncertainty]\naero_scale_sd = 0.1\n", "not implemented yet"),
+    (lambda c: c.replace('"wind.from_deg"', '"wind.colour"'), "not a scenario key"),
+    (lambda c: c.replace("x0_m = {", "x_start = {"), "not a scenario key"),
+])
+def test_a_bad_configuration_is_one_clear_error(edit, message):
+    with pytest.raises(UserError) as info:
+        parse_config(edit(SMALL))
+    assert message in str(info.value)
+
+
+def test_bad_batch_input_ends_in_one_line_before_any_run(tmp_path):
+    (tmp_path / "afile").write_text("")
+    done = _batch(tmp_path, "afile", "--workers", "1")
+    assert done.returncode == 2 and "is a file" in done.stderr and len(done.stderr.strip().splitlines()) == 1
+    start = time.monotonic()
+    done = _batch(tmp_path, "nowhere", "--scheduler", "tcp://127.0.0.1:1")
+    assert done.returncode == 2 and "no Dask scheduler answered" in done.stderr, done.stderr
+    assert time.monotonic() - start < 30
+
+
+def test_clopper_pearson_matches_its_known_values():
+    assert clopper_pearson(0, 10) == pytest.approx((0.0, 0.308497), abs=1e-6)
+    assert clopper_pearson(10, 10) == pytest.approx((0.691503, 1.0), abs=1e-6)
+    low, high = clopper_pearson(50, 100)
+    assert low == pytest.approx(0.398321, abs=1e-6) and high == pytest.approx(0.601679, abs=1e-6)
+
+
+def test_a_remote_scheduler_with_two_workers_gives_the_local_results(two_workers, tmp_path):
+    """A real `dask scheduler` and two `dask worker` processes on 127.0.0.1, reached through --scheduler."""
+    tmp, results = two_workers
+    scheduler_file = tmp_path / "scheduler.json"
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    procs = [subprocess.Popen(dask + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                                      "--scheduler-file", str(scheduler_file)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(300):
+            if scheduler_file.exists() and scheduler_file.stat().st_size:
+                break
+            time.sleep(0.1)
+        import json
+        address = json.loads(scheduler_file.read_text())["address"]
+        for _ in range(2):
+            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
+                                           "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        done = _batch(tmp, "remote", "--scheduler", address)
+        assert done.returncode == 0, done.stderr
+        pd.testing.assert_frame_equal(_results(tmp / "remote"), results)
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
