@@ -110,7 +110,9 @@ def test_an_impossible_sampled_scenario_is_a_refused_run(tmp_path):
     (lambda c: c.replace("{normal = [2, 1], min = 0}", "{normal = [2, -1]}"), "the sd is below zero"),
     (lambda c: c.replace("runs = 4", "runs = 0"), "runs = 0: expected a whole number"),
     (lambda c: c.replace("runs = 4", "runs = 2.5"), "runs = 2.5: expected a whole number"),
-    (lambda c: c + "[uncertainty]\naero_scale_sd = 0.1\n", "not implemented yet"),
+    (lambda c: c + "[uncertainty]\nmass_offset_sd = 0.1\n", "not built yet"),
+    (lambda c: c + "[uncertainty]\naero_scale_sd = -0.1\n", "aero_scale_sd = -0.1: expected a number >= 0"),
+    (lambda c: c + "[uncertainty]\naero_scale_sd = 0.1\naero_scale_groups = ['CZ_wing']\n", "unknown group 'CZ_wing'"),
     (lambda c: c.replace('"wind.from_deg"', '"wind.colour"'), "not a scenario key"),
     (lambda c: c.replace("x0_m = {", "x_start = {"), "not a scenario key"),
 ])
@@ -164,3 +166,46 @@ def test_a_remote_scheduler_with_two_workers_gives_the_local_results(two_workers
             p.terminate()
         for p in procs:
             p.wait(timeout=30)
+
+
+def test_the_model_scale_reaches_jsbsim_and_survives_its_reset():
+    """aero/ae2/scale/<group> multiplies that group in JSBSim's forces; 1 leaves them bit for bit unchanged."""
+    from ae2ctl.core.types import InitialState, Inputs
+    from ae2ctl.sim.fdm import Fdm
+
+    def normal_force(fdm):
+        fdm.initialize(InitialState(x=0.0, h=100.0, Vt=20.0, alpha=0.08), Inputs(0.3))
+        fdm.exec.suspend_integration()
+        fdm.exec.run()  # the forces at the initial state, nothing integrated
+        fdm.exec.resume_integration()
+        return fdm["aero/ae2/CZ-total"]
+
+    fdm = Fdm("ae2")
+    normal_force(fdm)  # the first initialisation after loading differs in the 13th digit
+    base = normal_force(fdm)
+    fdm.model_scale = {f"aero/ae2/scale/{g}": 1.0 for g in ("CZ_alpha", "CZ_beta", "CZ_de", "CZ_q")}
+    assert normal_force(fdm) == base
+    fdm.model_scale = {f"aero/ae2/scale/{g}": 1.2 for g in ("CZ_alpha", "CZ_beta", "CZ_de", "CZ_q")}
+    assert normal_force(fdm) == pytest.approx(1.2 * base, rel=1e-12)
+
+
+def test_model_uncertainty_changes_the_airplane_not_the_scenario():
+    config = parse_config(SMALL + "[uncertainty]\naero_scale_sd = 0.1\n")
+    plain = parse_config(SMALL)
+    assert config.run_scenario(1) == plain.run_scenario(1)  # the scenario's draws are the same
+    scales = config.run_model_scale(1)
+    from ae2ctl.airframe.polynomials import GROUPS
+    assert len(scales) == len(GROUPS) and 0.6 < min(scales.values()) and max(scales.values()) < 1.4
+    assert scales == config.run_model_scale(1) and scales != config.run_model_scale(2)
+
+
+def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(tmp_path):
+    config = SMALL.replace("runs = 4", "runs = 1") + "[uncertainty]\naero_scale_sd = 0.05\n"
+    done = _batch(tmp_path, "unc", "--workers", "1", config=config)
+    assert done.returncode == 0, done.stderr
+    with_scales = _results(tmp_path / "unc")
+    done = _batch(tmp_path, "nominal", "--workers", "1", config=SMALL.replace("runs = 4", "runs = 1"))
+    nominal = _results(tmp_path / "nominal")
+    assert "scale.CZ_alpha" in with_scales.columns
+    assert with_scales.loc[0, "x0_m"] == nominal.loc[0, "x0_m"]
+    assert abs(with_scales.loc[0, "touchdown_x_m"] - nominal.loc[0, "touchdown_x_m"]) > 0.05

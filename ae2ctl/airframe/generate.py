@@ -8,7 +8,8 @@
   function per term group of :mod:`ae2ctl.airframe.polynomials`;
 - ``aircraft/<name>/Engines/``: the 0 W electric engine and direct thruster that exist only
   so that ``fcs/throttle-cmd-norm`` exists and JSBSim can trim;
-- ``systems/<name>_servos.xml`` and ``systems/<name>_thrust_lag.xml``;
+- ``systems/<name>_servos.xml``, ``systems/<name>_thrust_lag.xml`` and ``systems/<name>_model_scale.xml`` (the
+  aerodynamic term groups' multipliers, 1 by default);
 - ``aircraft/<name>/cruise_<V>.xml`` initialisation files used by ``scripts/``.
 
 The files are committed; a test fails when they differ from a fresh generation.
@@ -135,8 +136,10 @@ def _aerodynamics(parent: ET.Element, data: AircraftData) -> None:
         if coefficient in LENGTH_OF:
             _el(prod, "p", LENGTH_OF[coefficient])
         total = _el(prod, "sum")
-        for group in groups:
-            _el(total, "p", f"aero/ae2/{group.name}")
+        for group in groups:  # each group times its scale (1 unless a batch's model uncertainty sets it)
+            scaled = _el(total, "product")
+            _el(scaled, "p", f"aero/ae2/{group.name}")
+            _el(scaled, "p", scale_property(group.name))
 
 
 def aircraft_xml(data: AircraftData) -> ET.Element:
@@ -209,6 +212,7 @@ def aircraft_xml(data: AircraftData) -> ET.Element:
 
     _el(root, "system", file=f"{data.name}_servos")
     _el(root, "system", file=f"{data.name}_thrust_lag")
+    _el(root, "system", file=f"{data.name}_model_scale")
     _aerodynamics(root, data)
     return root
 
@@ -281,6 +285,28 @@ def servos_xml(data: AircraftData) -> ET.Element:
     return root
 
 
+SCALE_PREFIX = "aero/ae2/scale/"
+
+
+def scale_property(group: str) -> str:
+    """The property that multiplies term group ``group`` in JSBSim's aerodynamics (default 1)."""
+    return SCALE_PREFIX + group
+
+
+def model_scale_xml(data: AircraftData) -> ET.Element:
+    """``systems/<name>_model_scale.xml``: one property per aerodynamic term group, 1 by default.
+
+    A batch's model uncertainty sets them per run (the airplane JSBSim flies differs from the model the
+    autopilot inverts) without regenerating anything; at 1 every force and moment is bit for bit the same.
+    """
+    root = ET.Element("system", name=f"{data.name} model scale")
+    root.append(ET.Comment(" " + HEADER.format(source=data.source.name, digest=data_digest(data.source)) + " "))
+    root.append(ET.Comment(" multipliers of the aerodynamic term groups (aero/ae2/<group>), for model uncertainty "))
+    for group in GROUPS:
+        _el(root, "property", scale_property(group.name), value="1")
+    return root
+
+
 def thrust_lag_xml(data: AircraftData) -> ET.Element:
     """First-order thrust lag (2.47, corrected sign) from fcs/throttle-cmd-norm to thrust in N."""
     root = ET.Element("system", name=f"{data.name} thrust lag")
@@ -328,7 +354,8 @@ def generated_files(data: AircraftData) -> dict[str, ET.Element]:
     """Every generated file, relative path -> XML element."""
     files = {f"aircraft/{data.name}/{data.name}.xml": aircraft_xml(data),
              f"systems/{data.name}_servos.xml": servos_xml(data),
-             f"systems/{data.name}_thrust_lag.xml": thrust_lag_xml(data)}
+             f"systems/{data.name}_thrust_lag.xml": thrust_lag_xml(data),
+             f"systems/{data.name}_model_scale.xml": model_scale_xml(data)}
     for stem, element in engine_files().items():
         files[f"aircraft/{data.name}/Engines/{stem}.xml"] = element
     for speed in CRUISE_SPEEDS_MPS:

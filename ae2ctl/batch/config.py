@@ -68,6 +68,8 @@ class BatchConfig:
     criteria: dict
     text: str
     source: Path | None = None
+    aero_scale_sd: float = 0.0  # [uncertainty]: each aerodynamic term group of JSBSim's airplane times N(1, sd)
+    aero_scale_groups: tuple[str, ...] = ()  # the groups scaled (all of them by default)
 
     def run_scenario(self, index: int) -> tuple[Scenario, dict]:
         """Run ``index``'s scenario and the values drawn for it (named as in ``[vary]``)."""
@@ -82,9 +84,41 @@ class BatchConfig:
         drawn["seed"] = table["seed"]
         return scenario_from_table(table, f"run {index}: "), drawn
 
+    def run_model_scale(self, index: int) -> dict[str, float]:
+        """Run ``index``'s aerodynamic scales, group -> factor (empty without ``[uncertainty]``), drawn from
+        their own stream of the master seed and the index (the scenario's draws stay as without them)."""
+        if not self.aero_scale_sd:
+            return {}
+        rng = np.random.default_rng([self.seed, index, 1])
+        return {g: max(0.0, float(rng.normal(1.0, self.aero_scale_sd))) for g in self.aero_scale_groups}
+
     def criteria_object(self) -> LandingCriteria:
         from ..scenarios.landing_scenario import criteria_from_table
         return criteria_from_table(self.criteria, "[criteria]: ")
+
+
+def _uncertainty(table, where: str) -> tuple[float, tuple[str, ...]]:
+    """``[uncertainty]``: ``aero_scale_sd`` (>= 0) and optionally ``aero_scale_groups`` (names of term groups)."""
+    from ..airframe.polynomials import GROUPS
+    if not isinstance(table, dict):
+        raise UserError(f"{where}uncertainty must be a table ([uncertainty])")
+    known = ("aero_scale_sd", "aero_scale_groups")
+    unknown = sorted(set(table) - set(known))
+    if unknown:
+        raise UserError(f"{where}[uncertainty] {unknown[0]}: unknown key, expected some of {', '.join(known)} "
+                        f"(mass, inertia and CG offsets are not built yet)")
+    sd = table.get("aero_scale_sd", 0.0)
+    if not _number(sd) or sd < 0:
+        raise UserError(f"{where}[uncertainty] aero_scale_sd = {sd!r}: expected a number >= 0")
+    names = [g.name for g in GROUPS]
+    groups = table.get("aero_scale_groups", names)
+    if not isinstance(groups, list) or not all(isinstance(g, str) for g in groups):
+        raise UserError(f"{where}[uncertainty] aero_scale_groups = {groups!r}: expected a list of term-group names")
+    bad = [g for g in groups if g not in names]
+    if bad:
+        raise UserError(f"{where}[uncertainty] aero_scale_groups: unknown group {bad[0]!r}: expected some of "
+                        f"{', '.join(names)}")
+    return float(sd), tuple(groups)
 
 
 def _set_dotted(table: dict, key: str, value) -> None:
@@ -141,8 +175,7 @@ def parse_config(text: str, source: Path | None = None) -> BatchConfig:
     unknown = sorted(set(raw) - set(TOP_KEYS))
     if unknown:
         raise UserError(f"{where}unknown key {unknown[0]!r}: expected some of {', '.join(TOP_KEYS)}")
-    if "uncertainty" in raw:
-        raise UserError(f"{where}[uncertainty] (model uncertainty) is not implemented yet: remove the table")
+    uncertainty = _uncertainty(raw.get("uncertainty", {}), where)
     runs = raw.get("runs")
     if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= MAX_RUNS:
         raise UserError(f"{where}runs = {runs!r}: expected a whole number in 1..{MAX_RUNS}")
@@ -161,7 +194,7 @@ def parse_config(text: str, source: Path | None = None) -> BatchConfig:
     criteria = raw.get("criteria", {})
     if not isinstance(criteria, dict):
         raise UserError(f"{where}criteria must be a table ([criteria])")
-    config = BatchConfig(runs, seed, scenario, vary, criteria, text, source)
+    config = BatchConfig(runs, seed, scenario, vary, criteria, text, source, *uncertainty)
     base = scenario_from_table(copy.deepcopy(scenario), f"{where}[scenario]: ")  # the fixed keys' errors
     for d in vary:  # a varied key must be a scenario key: built once with a value of the right kind
         table = copy.deepcopy(scenario)

@@ -36,6 +36,7 @@ def fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | No
     A scenario that cannot be flown (a UserError: e.g. a start too close to the glideslope) is a refused
     run with its reason, not an error.
     """
+    from ..airframe.generate import scale_property
     from ..airframe.model import load_model
     from ..scenarios.landing import run_landing
     from ..sim.fdm import Fdm
@@ -53,13 +54,19 @@ def fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | No
         fdm = Fdm(aircraft)
         _WORKER_FDMS[aircraft] = (fdm, load_model(aircraft, fdm.root))
     fdm, model = _WORKER_FDMS[aircraft]
+    scales = config.run_model_scale(index)
+    row.update({f"scale.{g}": v for g, v in scales.items()})
     out = Path(keep_logs_dir) / f"{index:05d}" if keep_logs_dir else None
+    # the airplane JSBSim flies differs from the model the autopilot inverts (which stays nominal)
+    fdm.model_scale = {scale_property(g): v for g, v in scales.items()}
     try:
         landing = run_landing(scenario, out, aircraft, fdm=fdm, model=model, criteria=config.criteria_object(),
                               figures=False)
     except UserError as exc:
         row.update(success=False, refused=True, failure_reasons=str(exc))
         return row
+    finally:
+        fdm.model_scale = {}
     s = landing.summary
     row.update({k: s.get(k, math.nan) for k in RESULT_KEYS})
     row.update(success=bool(s["success"]), refused=False, failure_reasons="; ".join(s["failure_reasons"]))
@@ -67,7 +74,8 @@ def fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | No
 
 
 def _columns(config: BatchConfig) -> list[str]:
-    return (["run", "seed"] + [d.key for d in config.vary] + list(RESULT_KEYS)
+    scales = [f"scale.{g}" for g in config.aero_scale_groups] if config.aero_scale_sd else []
+    return (["run", "seed"] + [d.key for d in config.vary] + scales + list(RESULT_KEYS)
             + ["success", "refused", "failure_reasons"])
 
 

@@ -168,6 +168,7 @@
   </propulsion>
   <system file="ae2_servos" />
   <system file="ae2_thrust_lag" />
+  <system file="ae2_model_scale" />
   <aerodynamics>
     <!-- Polynomial variables (degrees, as the wind-tunnel fits were made) -->
     <function name="aero/ae2/alpha10-deg">
@@ -776,9 +777,18 @@
         <product>
           <p> aero/qbar-area </p>
           <sum>
-            <p> aero/ae2/CX_alpha </p>
-            <p> aero/ae2/CX_de </p>
-            <p> aero/ae2/CX_q </p>
+            <product>
+              <p> aero/ae2/CX_alpha </p>
+              <p> aero/ae2/scale/CX_alpha </p>
+            </product>
+            <product>
+              <p> aero/ae2/CX_de </p>
+              <p> aero/ae2/scale/CX_de </p>
+            </product>
+            <product>
+              <p> aero/ae2/CX_q </p>
+              <p> aero/ae2/scale/CX_q </p>
+            </product>
           </sum>
         </product>
       </function>
@@ -789,11 +799,26 @@
         <product>
           <p> aero/qbar-area </p>
           <sum>
-            <p> aero/ae2/CY_beta </p>
-            <p> aero/ae2/CY_dr </p>
-            <p> aero/ae2/CY_da </p>
-            <p> aero/ae2/CY_p </p>
-            <p> aero/ae2/CY_r </p>
+            <product>
+              <p> aero/ae2/CY_beta </p>
+              <p> aero/ae2/scale/CY_beta </p>
+            </product>
+            <product>
+              <p> aero/ae2/CY_dr </p>
+              <p> aero/ae2/scale/CY_dr </p>
+            </product>
+            <product>
+              <p> aero/ae2/CY_da </p>
+              <p> aero/ae2/scale/CY_da </p>
+            </product>
+            <product>
+              <p> aero/ae2/CY_p </p>
+              <p> aero/ae2/scale/CY_p </p>
+            </product>
+            <product>
+              <p> aero/ae2/CY_r </p>
+              <p> aero/ae2/scale/CY_r </p>
+            </product>
           </sum>
         </product>
       </function>
@@ -804,10 +829,22 @@
         <product>
           <p> aero/qbar-area </p>
           <sum>
-            <p> aero/ae2/CZ_alpha </p>
-            <p> aero/ae2/CZ_beta </p>
-            <p> aero/ae2/CZ_de </p>
-            <p> aero/ae2/CZ_q </p>
+            <product>
+              <p> aero/ae2/CZ_alpha </p>
+              <p> aero/ae2/scale/CZ_alpha </p>
+            </product>
+            <product>
+              <p> aero/ae2/CZ_beta </p>
+              <p> aero/ae2/scale/CZ_beta </p>
+            </product>
+            <product>
+              <p> aero/ae2/CZ_de </p>
+              <p> aero/ae2/scale/CZ_de </p>
+            </product>
+            <product>
+              <p> aero/ae2/CZ_q </p>
+              <p> aero/ae2/scale/CZ_q </p>
+            </product>
           </sum>
         </product>
       </function>
@@ -819,10 +856,22 @@
           <p> aero/qbar-area </p>
           <p> metrics/bw-ft </p>
           <sum>
-            <p> aero/ae2/Cl_beta </p>
-            <p> aero/ae2/Cl_da </p>
-            <p> aero/ae2/Cl_p </p>
-            <p> aero/ae2/Cl_r </p>
+            <product>
+              <p> aero/ae2/Cl_beta </p>
+              <p> aero/ae2/scale/Cl_beta </p>
+            </product>
+            <product>
+              <p> aero/ae2/Cl_da </p>
+              <p> aero/ae2/scale/Cl_da </p>
+            </product>
+            <product>
+              <p> aero/ae2/Cl_p </p>
+              <p> aero/ae2/scale/Cl_p </p>
+            </product>
+            <product>
+              <p> aero/ae2/Cl_r </p>
+              <p> aero/ae2/scale/Cl_r </p>
+            </product>
           </sum>
         </product>
       </function>
@@ -834,11 +883,26 @@
           <p> aero/qbar-area </p>
           <p> metrics/cbarw-ft </p>
           <sum>
-            <p> aero/ae2/Cm_0 </p>
-            <p> aero/ae2/Cm_alpha </p>
-            <p> aero/ae2/Cm_beta </p>
-            <p> aero/ae2/Cm_de </p>
-            <p> aero/ae2/Cm_q </p>
+            <product>
+              <p> aero/ae2/Cm_0 </p>
+              <p> aero/ae2/scale/Cm_0 </p>
+            </product>
+            <product>
+              <p> aero/ae2/Cm_alpha </p>
+              <p> aero/ae2/scale/Cm_alpha </p>
+            </product>
+            <product>
+              <p> aero/ae2/Cm_beta </p>
+              <p> aero/ae2/scale/Cm_beta </p>
+            </product>
+            <product>
+              <p> aero/ae2/Cm_de </p>
+              <p> aero/ae2/scale/Cm_de </p>
+            </product>
+            <product>
+              <p> aero/ae2/Cm_q </p>
+              <p> aero/ae2/scale/Cm_q </p>
+            </product>
           </sum>
         </product>
       </function>
@@ -850,10 +914,22 @@
           <p> aero/qbar-area </p>
           <p> metrics/bw-ft </p>
           <sum>
-            <p> aero/ae2/Cn_beta </p>
-            <p> aero/ae2/Cn_dr </p>
-            <p> aero/ae2/Cn_p </p>
-            <p> aero/ae2/Cn_r </p>
+            <product>
+              <p> aero/ae2/Cn_beta </p>
+              <p> aero/ae2/scale/Cn_beta </p>
+            </product>
+            <product>
+              <p> aero/ae2/Cn_dr </p>
+              <p> aero/ae2/scale/Cn_dr </p>
+            </product>
+            <product>
+              <p> aero/ae2/Cn_p </p>
+              <p> aero/ae2/scale/Cn_p </p>
+            </product>
+            <product>
+              <p> aero/ae2/Cn_r </p>
+              <p> aero/ae2/scale/Cn_r </p>
+            </product>
           </sum>
         </product>
       </function>
