@@ -14,6 +14,10 @@ from ae2ctl.batch.config import parse_config
 from ae2ctl.batch.report import clopper_pearson
 from ae2ctl.core.errors import UserError
 
+# JSBSim keeps a little state across resets (the first initialisation after loading differs in the 13th digit,
+# a run after a landing in the 10th): a run's figures depend on what its worker flew before at the 1e-9 level
+RTOL, ATOL = 1e-8, 1e-6  # relative; absolute, in the columns' units (m, m/s, deg)
+
 SMALL = """runs = 4
 seed = 7
 [scenario]
@@ -25,11 +29,11 @@ x0_m = {uniform = [-1650, -1500]}
 """
 
 
-def _batch(tmp_path: Path, out: str, *flags: str, config: str = SMALL, timeout: float = 300):
+def _batch(tmp_path: Path, out: str, *flags: str, config: str = SMALL, timeout: float = 300, env=None):
     path = tmp_path / "batch.toml"
     path.write_text(config)
     return subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(path), "--out", str(tmp_path / out), *flags],
-                          capture_output=True, text=True, timeout=timeout)
+                          capture_output=True, text=True, timeout=timeout, env=env)
 
 
 def _results(folder: Path) -> pd.DataFrame:
@@ -58,7 +62,7 @@ def test_one_worker_gives_the_same_results_as_two(two_workers):
     tmp, results = two_workers
     done = _batch(tmp, "one", "--workers", "1")
     assert done.returncode == 0, done.stderr
-    pd.testing.assert_frame_equal(_results(tmp / "one"), results)
+    pd.testing.assert_frame_equal(_results(tmp / "one"), results, check_exact=False, rtol=RTOL, atol=ATOL)
 
 
 def test_a_resumed_batch_equals_an_uninterrupted_one_and_a_cut_line_is_dropped(two_workers):
@@ -70,7 +74,7 @@ def test_a_resumed_batch_equals_an_uninterrupted_one_and_a_cut_line_is_dropped(t
         handle.write("3,12345,1.0")  # a line cut off by a kill in mid-write
     done = _batch(tmp, "resumed", "--workers", "2")
     assert done.returncode == 0, done.stderr
-    pd.testing.assert_frame_equal(_results(tmp / "resumed"), results)
+    pd.testing.assert_frame_equal(_results(tmp / "resumed"), results, check_exact=False, rtol=RTOL, atol=ATOL)
 
 
 def test_a_single_run_replays_alone_from_its_scenario(two_workers, tmp_path):
@@ -160,7 +164,7 @@ def test_a_remote_scheduler_with_two_workers_gives_the_local_results(two_workers
                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         done = _batch(tmp, "remote", "--scheduler", address)
         assert done.returncode == 0, done.stderr
-        pd.testing.assert_frame_equal(_results(tmp / "remote"), results)
+        pd.testing.assert_frame_equal(_results(tmp / "remote"), results, check_exact=False, rtol=RTOL, atol=ATOL)
     finally:
         for p in procs:
             p.terminate()
@@ -209,3 +213,64 @@ def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(tmp_path):
     assert "scale.CZ_alpha" in with_scales.columns
     assert with_scales.loc[0, "x0_m"] == nominal.loc[0, "x0_m"]
     assert abs(with_scales.loc[0, "touchdown_x_m"] - nominal.loc[0, "touchdown_x_m"]) > 0.05
+
+
+def test_a_batch_killed_with_sigkill_resumes_and_loses_nothing_finished(two_workers, tmp_path):
+    """kill -9 of the whole batch (client, scheduler and workers) once two runs are in results.csv: the same
+    command flies only the rest, and the results equal an uninterrupted batch's."""
+    import os
+    import signal
+    tmp, results = two_workers
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-m", "ae2ctl", "batch", str(tmp / "batch.toml"), "--out", str(out),
+                             "--workers", "1"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline:
+            path = out / "results.csv"
+            if path.exists() and len(path.read_text().splitlines()) >= 3:  # the header and two runs
+                break
+            time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait(timeout=30)
+    kept = pd.read_csv(out / "results.csv")
+    assert 2 <= len(kept) < 4
+    done = subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(tmp / "batch.toml"), "--out", str(out),
+                           "--workers", "2"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    pd.testing.assert_frame_equal(_results(out), results, check_exact=False, rtol=RTOL, atol=ATOL)
+
+
+def test_a_run_that_raises_is_retried_then_recorded_and_the_batch_goes_on(two_workers, tmp_path):
+    import json
+    import os
+    tmp, results = two_workers
+    preload = Path(__file__).parent / "data" / "batch_faults_preload.py"
+    scheduler_file = tmp_path / "scheduler.json"
+    env = dict(os.environ)
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)], env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(300):
+            if scheduler_file.exists() and scheduler_file.stat().st_size:
+                break
+            time.sleep(0.1)
+        address = json.loads(scheduler_file.read_text())["address"]
+        procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "1",
+                                       "--nthreads", "1", "--no-dashboard", "--preload", str(preload)],
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        done = _batch(tmp, "faulty", "--scheduler", address, env=env)
+        assert done.returncode == 0, done.stderr
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
+    got = _results(tmp / "faulty")
+    assert list(got["run"]) == [0, 1, 2, 3]
+    assert "run crashed twice: RuntimeError: injected fault" in got.loc[1, "failure_reasons"]
+    for i in (0, 2, 3):
+        assert got.loc[i, "touchdown_x_m"] == pytest.approx(results.loc[i, "touchdown_x_m"], rel=RTOL, abs=ATOL)

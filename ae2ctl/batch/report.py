@@ -28,8 +28,12 @@ def clopper_pearson(successes: int, trials: int, confidence: float = 0.95) -> tu
 
 
 def _reason_kind(reason: str) -> str:
-    """A failure reason without its numbers ("sink rate 0.62 m/s (limit 0.5 m/s)" -> "sink rate")."""
-    return re.split(r"[-+]?\d", reason, maxsplit=1)[0].strip(" :(") or reason
+    """A failure reason without its numbers and limits: "touchdown +12.3 m from the target along the runway
+    (limit 10 m)" -> "touchdown m from the target along the runway"."""
+    text = re.sub(r"\(limit[^)]*\)", "", reason)
+    text = re.sub(r"[-+]?\d[\d.]*(e[-+]?\d+)?", "", text)
+    text = re.sub(r"at t = s|, x = m", "", text)
+    return " ".join(text.split()).strip(" :,") or reason
 
 
 def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -> Path:
@@ -81,6 +85,8 @@ def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -
         return f"| {v.mean():.2f} | {v.std():.2f} | {np.percentile(np.abs(v), 99):.2f} |"
 
     reasons = Counter(_reason_kind(r) for rs in flown["failure_reasons"].dropna() for r in str(rs).split("; ") if r)
+    refusals = Counter(_reason_kind(str(r).split(":")[1] if ":" in str(r) else str(r))
+                       for r in frame[refused]["failure_reasons"].dropna())
     lines = [f"# Batch report ({out_dir})", "",
              f"{len(frame)} runs finished; {int(refused.sum())} refused (scenarios that cannot be flown); "
              f"{n} flown, {ok} within the criteria: **{ok / n:.1%}** (95 % Clopper-Pearson interval "
@@ -93,6 +99,9 @@ def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -
              "| bank (deg) " + stats(touched["touchdown_phi_deg"]), "",
              "Failure reasons (a run may have several):", ""]
     lines += [f"- {kind}: {count}" for kind, count in reasons.most_common()] or ["- none"]
+    if refusals:
+        lines += ["", "Refused runs (their sampled scenario cannot be flown), by reason:", ""]
+        lines += [f"- {kind}: {count}" for kind, count in refusals.most_common()]
     lines += ["", "![touchdown scatter](touchdown_scatter.png)", "", "![histograms](touchdown_histograms.png)", ""]
     path = out_dir / "report.md"
     tmp = path.with_suffix(".md.tmp")

@@ -3,8 +3,9 @@
 :func:`run` maps the runs of a :class:`~ae2ctl.batch.config.BatchConfig` onto a Dask cluster (a
 ``LocalCluster`` of processes with one thread each, or an existing scheduler). Each worker process builds
 its JSBSim FDM once (JSBSim objects cannot be pickled) and reuses it for every run it gets. Tasks are
-submitted with ``pure=False`` (Dask would otherwise merge identical calls) and ``retries=1``: a run whose
-worker dies is flown again once, then recorded as failed with the reason. Each finished run is appended to
+submitted with ``pure=False`` (Dask would otherwise merge identical calls); a run that raises is flown once
+more in its worker, then recorded as crashed; a run whose worker dies is rescheduled by Dask (up to its
+``distributed.scheduler.allowed-failures``), then recorded as failed with the reason. Each finished run is appended to
 ``DIR/results.csv`` as one line in one ``write`` of a file opened for appending, flushed at once: an
 interrupted batch (Ctrl-C, a kill of the client or a worker) loses only the runs in flight, and the same
 command on the same folder flies only the runs not yet there.
@@ -31,7 +32,24 @@ _WORKER_FDMS: dict = {}  # one FDM and model per aircraft in each worker process
 
 
 def fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | None = None) -> dict:
-    """One run of a batch, in a worker: its scenario from the config and its index, flown on this process's FDM.
+    """One run of a batch, in a worker; a run that raises is flown once more, then recorded as crashed.
+
+    (Catching here rather than letting Dask retry an erred task: a task error's traceback travels to the
+    client, and a test that injected one hung the client in distributed's error handling.)
+    """
+    first = None
+    for _attempt in range(2):
+        try:
+            return _fly_run(index, config_text, aircraft, keep_logs_dir)
+        except Exception as exc:  # noqa: BLE001 - any failure of one run is that run's, not the batch's
+            first = first or exc
+            _WORKER_FDMS.clear()  # the next attempt starts from a fresh FDM
+    return {"run": index, "success": False, "refused": False,
+            "failure_reasons": f"run crashed twice: {first.__class__.__name__}: {first}"}
+
+
+def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | None = None) -> dict:
+    """One run: its scenario from the config and its index, flown on this process's FDM.
 
     A scenario that cannot be flown (a UserError: e.g. a start too close to the glideslope) is a refused
     run with its reason, not an error.
@@ -160,7 +178,7 @@ def run(config: BatchConfig, out_dir: Path, workers: int | None = None, schedule
                 for future in as_completed(futures):
                     try:
                         row = future.result()
-                    except Exception as exc:  # the run raised twice, or its worker died twice
+                    except Exception as exc:  # its workers died (Dask's KilledWorker)
                         row = {"run": index_of[future.key], "success": False, "refused": False,
                                "failure_reasons": f"run crashed: {exc.__class__.__name__}: {exc}"}
                     handle.write(_line(columns, row))  # one line, one write: appended whole
