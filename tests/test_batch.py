@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import json
 import subprocess
 import sys
 import time
@@ -34,6 +36,32 @@ def _batch(tmp_path: Path, out: str, *flags: str, config: str = SMALL, timeout: 
     path.write_text(config)
     return subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(path), "--out", str(tmp_path / out), *flags],
                           capture_output=True, text=True, timeout=timeout, env=env)
+
+
+@contextlib.contextmanager
+def _dask_cluster(folder: Path, workers: int, preload: Path | None = None):
+    """A real `dask scheduler` and ``workers`` `dask worker` processes on 127.0.0.1; yields the address."""
+    scheduler_file = folder / "scheduler.json"
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                               "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(300):
+            if scheduler_file.exists() and scheduler_file.stat().st_size:
+                break
+            time.sleep(0.1)
+        address = json.loads(scheduler_file.read_text())["address"]
+        extra = ["--preload", str(preload)] if preload else []
+        for _ in range(workers):
+            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers",
+                                           "1", "--nthreads", "1", "--no-dashboard", *extra],
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        yield address
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
 
 
 def _results(folder: Path) -> pd.DataFrame:
@@ -85,7 +113,6 @@ def test_a_single_run_replays_alone_from_its_scenario(two_workers, tmp_path):
     done = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(tmp_path / "run2.toml"),
                            "--no-figures", "--out", str(tmp_path / "replay")], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
-    import json
     summary = json.loads((tmp_path / "replay" / "summary.json").read_text())
     assert summary["touchdown_x_m"] == pytest.approx(results.loc[2, "touchdown_x_m"], abs=1e-9)
 
@@ -146,30 +173,10 @@ def test_clopper_pearson_matches_its_known_values():
 def test_a_remote_scheduler_with_two_workers_gives_the_local_results(two_workers, tmp_path):
     """A real `dask scheduler` and two `dask worker` processes on 127.0.0.1, reached through --scheduler."""
     tmp, results = two_workers
-    scheduler_file = tmp_path / "scheduler.json"
-    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
-    procs = [subprocess.Popen(dask + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-                                      "--scheduler-file", str(scheduler_file)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
-    try:
-        for _ in range(300):
-            if scheduler_file.exists() and scheduler_file.stat().st_size:
-                break
-            time.sleep(0.1)
-        import json
-        address = json.loads(scheduler_file.read_text())["address"]
-        for _ in range(2):
-            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
-                                           "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
-                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    with _dask_cluster(tmp_path, 2) as address:
         done = _batch(tmp, "remote", "--scheduler", address)
-        assert done.returncode == 0, done.stderr
-        pd.testing.assert_frame_equal(_results(tmp / "remote"), results, check_exact=False, rtol=RTOL, atol=ATOL)
-    finally:
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            p.wait(timeout=30)
+    assert done.returncode == 0, done.stderr
+    pd.testing.assert_frame_equal(_results(tmp / "remote"), results, check_exact=False, rtol=RTOL, atol=ATOL)
 
 
 def test_the_model_scale_reaches_jsbsim_and_survives_its_reset():
@@ -244,31 +251,10 @@ def test_a_batch_killed_with_sigkill_resumes_and_loses_nothing_finished(two_work
 
 
 def test_a_run_that_raises_is_retried_then_recorded_and_the_batch_goes_on(two_workers, tmp_path):
-    import json
-    import os
     tmp, results = two_workers
-    preload = Path(__file__).parent / "data" / "batch_faults_preload.py"
-    scheduler_file = tmp_path / "scheduler.json"
-    env = dict(os.environ)
-    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
-                               "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)], env=env,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
-    try:
-        for _ in range(300):
-            if scheduler_file.exists() and scheduler_file.stat().st_size:
-                break
-            time.sleep(0.1)
-        address = json.loads(scheduler_file.read_text())["address"]
-        procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers", "1",
-                                       "--nthreads", "1", "--no-dashboard", "--preload", str(preload)],
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-        done = _batch(tmp, "faulty", "--scheduler", address, env=env)
-        assert done.returncode == 0, done.stderr
-    finally:
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            p.wait(timeout=30)
+    with _dask_cluster(tmp_path, 1, preload=Path(__file__).parent / "data" / "batch_faults_preload.py") as address:
+        done = _batch(tmp, "faulty", "--scheduler", address)
+    assert done.returncode == 0, done.stderr
     got = _results(tmp / "faulty")
     assert list(got["run"]) == [0, 1, 2, 3]
     assert "run crashed twice: RuntimeError: injected fault" in got.loc[1, "failure_reasons"]

@@ -145,7 +145,6 @@ def prepare_folder(config: BatchConfig, out_dir: Path) -> Path:
 def run(config: BatchConfig, out_dir: Path, workers: int | None = None, scheduler: str | None = None,
         limit: int | None = None, aircraft: str = "ae2", keep_logs: bool = False, progress: bool = True):
     """Fly the batch's runs not yet in ``out_dir/results.csv``; returns every finished row (pandas DataFrame)."""
-    import pandas as pd
     from distributed import Client, LocalCluster, as_completed
 
     results = prepare_folder(config, out_dir)

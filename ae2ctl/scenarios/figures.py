@@ -170,8 +170,6 @@ _ESTIMATION_PANELS = (
 
 def estimation_figures(log: RunLog, run_dir: RunDirectory) -> list[Path]:
     """Like the thesis's Figs. 5.1-5.7: each estimate's error with its +-3 sigma band, the wind estimate."""
-    import numpy as np
-
     t = log.column("t_s")
     fig = plt.figure(figsize=(9, 13))
     axes = fig.subplots(len(_ESTIMATION_PANELS), 1, sharex=True)
@@ -200,5 +198,4 @@ def estimation_figures(log: RunLog, run_dir: RunDirectory) -> list[Path]:
     axes[0].legend(loc="upper right", fontsize=7)
     axes[-1].set_xlabel("time (s)")
     paths.append(_save(fig, run_dir, "wind_estimate.png"))
-    del np
     return paths
