@@ -65,7 +65,9 @@ def _dask_cluster(folder: Path, workers: int, preload: Path | None = None):
 
 
 def _results(folder: Path) -> pd.DataFrame:
-    return pd.read_csv(folder / "results.csv").sort_values("run").reset_index(drop=True)
+    """results.csv without ``worker_max_rss_mb`` (a measurement of the worker, not of the run)."""
+    frame = pd.read_csv(folder / "results.csv").sort_values("run").reset_index(drop=True)
+    return frame.drop(columns=["worker_max_rss_mb"])
 
 
 @pytest.fixture(scope="module")
@@ -81,6 +83,8 @@ def test_a_batch_lands_its_runs_and_writes_a_report(two_workers):
     assert list(results["run"]) == [0, 1, 2, 3]
     assert results["success"].all(), results["failure_reasons"].tolist()
     assert results["x0_m"].between(-1650, -1500).all() and (results["wind.speed_mps"] >= 0).all()
+    memory = pd.read_csv(tmp / "two" / "results.csv")["worker_max_rss_mb"]
+    assert memory.between(20, 2000).all()
     report = (tmp / "two" / "report.md").read_text()
     assert "4 flown, 4 within the criteria" in report
     assert (tmp / "two" / "touchdown_scatter.png").exists()
@@ -259,4 +263,17 @@ def test_a_run_that_raises_is_retried_then_recorded_and_the_batch_goes_on(two_wo
     assert list(got["run"]) == [0, 1, 2, 3]
     assert "run crashed twice: RuntimeError: injected fault" in got.loc[1, "failure_reasons"]
     for i in (0, 2, 3):
+        assert got.loc[i, "touchdown_x_m"] == pytest.approx(results.loc[i, "touchdown_x_m"], rel=RTOL, abs=ATOL)
+
+
+def test_a_run_that_kills_its_worker_is_recorded_as_failed_and_the_batch_goes_on(two_workers, tmp_path):
+    tmp, results = two_workers
+    preload = Path(__file__).parent / "data" / "batch_worker_death_preload.py"
+    with _dask_cluster(tmp_path, 2, preload=preload) as address:
+        done = _batch(tmp, "dying", "--scheduler", address, timeout=240)
+    assert done.returncode == 0, done.stderr
+    got = _results(tmp / "dying")
+    assert list(got["run"]) == [0, 1, 2, 3]
+    assert "KilledWorker" in got.loc[2, "failure_reasons"]
+    for i in (0, 1, 3):
         assert got.loc[i, "touchdown_x_m"] == pytest.approx(results.loc[i, "touchdown_x_m"], rel=RTOL, abs=ATOL)

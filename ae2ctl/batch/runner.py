@@ -4,8 +4,10 @@
 ``LocalCluster`` of processes with one thread each, or an existing scheduler). Each worker process builds
 its JSBSim FDM once (JSBSim objects cannot be pickled) and reuses it for every run it gets. Tasks are
 submitted with ``pure=False`` (Dask would otherwise merge identical calls); a run that raises is flown once
-more in its worker, then recorded as crashed; a run whose worker dies is rescheduled by Dask (up to its
-``distributed.scheduler.allowed-failures``), then recorded as failed with the reason. Each finished run is appended to
+more in its worker, then recorded as crashed; a run whose worker dies is rescheduled by Dask once (a local
+cluster's ``distributed.scheduler.allowed-failures`` is set to 1; a remote scheduler's own setting applies),
+then recorded as failed with the reason; ``worker_max_rss_mb`` records each run's worker's peak memory, so a
+batch shows whether it stays flat. Each finished run is appended to
 ``DIR/results.csv`` as one line in one ``write`` of a file opened for appending, flushed at once: an
 interrupted batch (Ctrl-C, a kill of the client or a worker) loses only the runs in flight, and the same
 command on the same folder flies only the runs not yet there.
@@ -18,6 +20,7 @@ import io
 import json
 import math
 import os
+import resource
 import time
 from pathlib import Path
 
@@ -88,13 +91,14 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
     s = landing.summary
     row.update({k: s.get(k, math.nan) for k in RESULT_KEYS})
     row.update(success=bool(s["success"]), refused=False, failure_reasons="; ".join(s["failure_reasons"]))
+    row["worker_max_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # Linux: kB
     return row
 
 
 def _columns(config: BatchConfig) -> list[str]:
     scales = [f"scale.{g}" for g in config.aero_scale_groups] if config.aero_scale_sd else []
     return (["run", "seed"] + [d.key for d in config.vary] + scales + list(RESULT_KEYS)
-            + ["success", "refused", "failure_reasons"])
+            + ["success", "refused", "failure_reasons", "worker_max_rss_mb"])
 
 
 def _line(columns: list[str], row: dict) -> str:
@@ -165,7 +169,9 @@ def run(config: BatchConfig, out_dir: Path, workers: int | None = None, schedule
                                 f"one (`dask scheduler`) or leave the flag out for a local cluster") from None
         else:
             n = workers or os.cpu_count() or 1
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+            import dask
+            with dask.config.set({"distributed.scheduler.allowed-failures": 1}):  # a dead worker's run: tried twice
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
             client = Client(cluster)
         try:
             logs = str(Path(out_dir) / "runs") if keep_logs else None
