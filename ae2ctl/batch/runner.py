@@ -189,6 +189,7 @@ def run(config: BatchConfig, out_dir: Path, workers: int | None = None, schedule
                     handle.write(_line(columns, row))  # one line, one write: appended whole
                     handle.flush()
                     os.fsync(handle.fileno())
+                    future.release()  # the worker may forget the result: memory stays flat over a batch
                     finished += 1
                     successes += bool(row.get("success"))
                     if progress:
