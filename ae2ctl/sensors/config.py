@@ -105,7 +105,8 @@ def sensor_file(aircraft: str, root: Path | None = None) -> Path:
 
 
 def load_sensor_config(path: Path, sim_rate_hz: float) -> SensorSuiteConfig:
-    """Read and check a sensor data file; ``sim_rate_hz``: no sensor may sample faster."""
+    """Read and check a sensor data file; ``sim_rate_hz``: the rate sensors are read at (the autopilot's),
+    no sensor may sample faster."""
     try:
         table = tomllib.loads(path.read_text())
     except FileNotFoundError:
@@ -144,7 +145,8 @@ def load_sensor_config(path: Path, sim_rate_hz: float) -> SensorSuiteConfig:
             values[key] = float(value)
         if values["rate_hz"] > sim_rate_hz * (1 + 1e-9):
             raise UserError(f"{path}: entry '{name}.rate_hz' is {values['rate_hz']:g}: expected at most the "
-                            f"simulation's rate, {sim_rate_hz:g} Hz")
+                            f"simulation's rate, {sim_rate_hz:g} Hz (sensors are read at each autopilot step: "
+                            f"--control-rate-hz)")
         if values["delay_s"] > 1.0:
             raise UserError(f"{path}: entry '{name}.delay_s' is {values['delay_s']:g}: expected at most 1 s")
         configs[name] = cls(**values)
