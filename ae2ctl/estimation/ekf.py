@@ -323,7 +323,7 @@ class EkfEstimator:
                 self._gate(Reading("lift", imu.t_valid_s, (imu.values[5],)), self._R["lift"], gated)
         if gated:
             self._update(gated)
-        self._check()
+        self._check(t)
         return self._fill_state(t)
 
     # -- internals -----------------------------------------------------------------------------------
@@ -396,12 +396,12 @@ class EkfEstimator:
         # filterpy forms z - h(x) with its residual: hand it z = y and h(x) = 0, the innovations already formed
         f.update(y, lambda _x: Hm, lambda _x: _ZERO[:len(y)], R=R)
 
-    def _check(self) -> None:
+    def _check(self, t: float) -> None:
         f = self.filter
         if not math.isfinite(float(f.x.sum()) + float(f.P.sum())):  # one NaN or inf anywhere makes a sum non-finite
-            raise EstimationFailed(f"EKF diverged: NaN in the state or covariance at t = {self._last_t:.2f} s")
+            raise EstimationFailed(f"EKF diverged: NaN in the state or covariance at t = {t:.2f} s")
         if not float(np.diagonal(f.P).min()) > 0.0:
-            raise EstimationFailed(f"EKF diverged: covariance not positive definite at t = {self._last_t:.2f} s")
+            raise EstimationFailed(f"EKF diverged: covariance not positive definite at t = {t:.2f} s")
 
     def _fill_state(self, t: float) -> State:
         (x, y, h, u, v, w, phi, theta, psi, bgx, bgy, bgz, _bax, _bay, _baz, wx, wy, wd) = self.filter.x[:18].tolist()
