@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import subprocess
 import sys
 import time
@@ -42,9 +43,11 @@ def _batch(tmp_path: Path, out: str, *flags: str, config: str = SMALL, timeout: 
 def _dask_cluster(folder: Path, workers: int, preload: Path | None = None):
     """A real `dask scheduler` and ``workers`` `dask worker` processes on 127.0.0.1; yields the address."""
     scheduler_file = folder / "scheduler.json"
+    # one run at a time on a worker (as ae2ctl's local cluster does): a dying worker takes no other run with it
+    env = dict(os.environ, DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION="1.0")
     procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                                "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)]
     try:
         for _ in range(300):
             if scheduler_file.exists() and scheduler_file.stat().st_size:

@@ -170,7 +170,9 @@ def run(config: BatchConfig, out_dir: Path, workers: int | None = None, schedule
         else:
             n = workers or os.cpu_count() or 1
             import dask
-            with dask.config.set({"distributed.scheduler.allowed-failures": 1}):  # a dead worker's run: tried twice
+            # a dead worker's run is tried twice; a worker holds one run at a time, so its death takes no other run
+            with dask.config.set({"distributed.scheduler.allowed-failures": 1,
+                                  "distributed.scheduler.worker-saturation": 1.0}):
                 cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
             client = Client(cluster)
         try:
