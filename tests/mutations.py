@@ -1,6 +1,6 @@
 """Break the code on purpose and show that a test that is not a golden file goes red.
 
-    python tests/mutations.py            # every mutation of issue 7, a line each
+    python tests/mutations.py            # every mutation of issues 7, 9 and 10, a line each
 
 Each mutation edits one file (a data-file change regenerates the JSBSim files), runs the
 specification, interface and data tests (the golden files deselected), and restores the file.
@@ -36,6 +36,22 @@ MUTATIONS = [
      "((1.2 * Iyy - Izz) * Izz - Ixz * Ixz) / gamma", False),
     ("JSBSim given +Ixz again (generator)", "ae2ctl/airframe/generate.py", '("ixz", -data.Ixz_kgm2)',
      '("ixz", data.Ixz_kgm2)', True),
+    # issues 9 and 10 (sixth field: the tests that must catch it)
+    ("late GNSS fused against the estimate now (no moving back)", "ae2ctl/estimation/ekf.py",
+     "return x if back is None else x - back", "return x", False, ["tests/test_ekf.py"]),
+    ("lift measurement without the accelerometer's bias", "ae2ctl/estimation/kinematics.py",
+     "row[14] += 1.0  # baz", "row[14] += 0.0  # baz", False, ["tests/test_ekf.py"]),
+    ("gyro noise not scaled by sqrt(rate)", "ae2ctl/sensors/suite.py",
+     "imu.gyro_noise_density_rps_rthz * math.sqrt(imu.rate_hz)", "imu.gyro_noise_density_rps_rthz", False,
+     ["tests/test_sensors.py"]),
+    ("NDI rate integral's sign flipped", "ae2ctl/control/ndi.py", "b2 -= ki * I[1]", "b2 += ki * I[1]", False,
+     ["tests/test_ndi_model_plant.py"]),
+    ("frozen airspeed not detected", "ae2ctl/estimation/ekf.py",
+     "if self._pitot_repeats < self.tuning.frozen_after_repeats:", "if True:", False,
+     ["tests/test_sensor_faults.py::test_the_landing_on_the_ekf_survives"]),
+    ("a resumed batch flies its finished runs again", "ae2ctl/batch/runner.py",
+     "todo = [i for i in range(config.runs) if i not in done]", "todo = list(range(config.runs))", False,
+     ["tests/test_batch.py::test_a_resumed_batch_equals_an_uninterrupted_one_and_a_cut_line_is_dropped"]),
 ]
 
 
@@ -45,7 +61,7 @@ def _generate() -> None:
 
 def main() -> int:
     survived = 0
-    for what, relative, old, new, regenerate in MUTATIONS:
+    for what, relative, old, new, regenerate, *tests in MUTATIONS:
         path = ROOT / relative
         original = path.read_text()
         if old not in original:
@@ -56,7 +72,8 @@ def main() -> int:
             path.write_text(original.replace(old, new))  # every occurrence (a law written in two places)
             if regenerate:
                 _generate()
-            out = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *FAST_TESTS],
+            out = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
+                                  *(tests[0] if tests else FAST_TESTS)],
                                  cwd=ROOT, capture_output=True, text=True)
         finally:
             path.write_text(original)
