@@ -148,7 +148,8 @@ def test_an_impossible_sampled_scenario_is_a_refused_run(tmp_path):
     (lambda c: c.replace("{normal = [2, 1], min = 0}", "{normal = [2, -1]}"), "the sd is below zero"),
     (lambda c: c.replace("runs = 4", "runs = 0"), "runs = 0: expected a whole number"),
     (lambda c: c.replace("runs = 4", "runs = 2.5"), "runs = 2.5: expected a whole number"),
-    (lambda c: c + "[uncertainty]\nmass_offset_sd = 0.1\n", "not built yet"),
+    (lambda c: c + "[uncertainty]\nmass_offset_sd = 0.1\n", "mass_offset_sd: unknown key"),
+    (lambda c: c + "[uncertainty]\npayload_mass_sd_kg = -1\n", "payload_mass_sd_kg = -1: expected a number >= 0"),
     (lambda c: c + "[uncertainty]\naero_scale_sd = -0.1\n", "aero_scale_sd = -0.1: expected a number >= 0"),
     (lambda c: c + "[uncertainty]\naero_scale_sd = 0.1\naero_scale_groups = ['CZ_wing']\n", "unknown group 'CZ_wing'"),
     (lambda c: c.replace('"wind.from_deg"', '"wind.colour"'), "not a scenario key"),
@@ -280,3 +281,28 @@ def test_a_run_that_kills_its_worker_is_recorded_as_failed_and_the_batch_goes_on
     assert "KilledWorker" in got.loc[2, "failure_reasons"]
     for i in (0, 1, 3):
         assert got.loc[i, "touchdown_x_m"] == pytest.approx(results.loc[i, "touchdown_x_m"], rel=RTOL, abs=ATOL)
+
+
+def test_an_unknown_payload_moves_jsbsims_mass_and_cg_not_the_models():
+    from ae2ctl.core.types import InitialState, Inputs
+    from ae2ctl.sim.fdm import Fdm
+    fdm = Fdm("ae2")
+    fdm.initialize(InitialState(x=0.0, h=100.0, Vt=20.0), Inputs(0.3))
+    assert fdm["inertia/mass-slugs"] * 14.593903 == pytest.approx(6.0, rel=1e-5)
+    fdm.model_scale = {"inertia/pointmass-weight-lbs": 1.0 / 0.45359237,
+                       "inertia/pointmass-location-X-inches": 0.1 / 0.0254}
+    fdm.initialize(InitialState(x=0.0, h=100.0, Vt=20.0), Inputs(0.3))
+    fdm.step()
+    assert fdm["inertia/mass-slugs"] * 14.593903 == pytest.approx(7.0, rel=1e-5)
+    assert fdm["inertia/cg-x-in"] * 0.0254 == pytest.approx(0.1 / 7.0, rel=1e-6)  # structural x, aft
+
+
+def test_a_batch_with_a_payload_logs_and_flies_it(tmp_path):
+    config = SMALL.replace("runs = 4", "runs = 1") + "[uncertainty]\npayload_mass_sd_kg = 1.0\npayload_x_sd_m = 0.05\n"
+    done = _batch(tmp_path, "payload", "--workers", "1", config=config)
+    assert done.returncode == 0, done.stderr
+    got = _results(tmp_path / "payload")
+    done = _batch(tmp_path, "nominal", "--workers", "1", config=SMALL.replace("runs = 4", "runs = 1"))
+    nominal = _results(tmp_path / "nominal")
+    assert got.loc[0, "payload_mass_kg"] > 0
+    assert abs(got.loc[0, "touchdown_x_m"] - nominal.loc[0, "touchdown_x_m"]) > 0.05

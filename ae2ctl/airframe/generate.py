@@ -169,6 +169,11 @@ def aircraft_xml(data: AircraftData) -> ET.Element:
         _el(mass, key, _num(value), unit="KG*M2")
     _el(mass, "emptywt", _num(data.mass_kg), unit="KG")
     _location(mass, origin, "CG")
+    mass.append(ET.Comment(" a payload of 0 kg at the CG: a batch's model uncertainty gives it a mass and a place "
+                           "(inertia/pointmass-weight-lbs, inertia/pointmass-location-X-inches) "))
+    payload = _el(mass, "pointmass", name="uncertainty payload")
+    _el(payload, "weight", _num(0.0), unit="KG")
+    _location(payload, origin)
 
     ground = _el(root, "ground_reactions")
     for contact in data.wheels:

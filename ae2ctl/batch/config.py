@@ -70,6 +70,8 @@ class BatchConfig:
     source: Path | None = None
     aero_scale_sd: float = 0.0  # [uncertainty]: each aerodynamic term group of JSBSim's airplane times N(1, sd)
     aero_scale_groups: tuple[str, ...] = ()  # the groups scaled (all of them by default)
+    payload_mass_sd_kg: float = 0.0  # [uncertainty]: a payload of |N(0, sd)| kg the autopilot does not know of
+    payload_x_sd_m: float = 0.0  # at structural x ~ N(0, sd) m from the CG (aft positive): the CG moves with it
 
     def run_scenario(self, index: int) -> tuple[Scenario, dict]:
         """Run ``index``'s scenario and the values drawn for it (named as in ``[vary]``)."""
@@ -84,6 +86,13 @@ class BatchConfig:
         drawn["seed"] = table["seed"]
         return scenario_from_table(table, f"run {index}: "), drawn
 
+    def run_payload(self, index: int) -> tuple[float, float] | None:
+        """Run ``index``'s unknown payload (mass kg, structural x m), None without one; its own stream."""
+        if not (self.payload_mass_sd_kg or self.payload_x_sd_m):
+            return None
+        rng = np.random.default_rng([self.seed, index, 2])
+        return abs(float(rng.normal(0.0, self.payload_mass_sd_kg))), float(rng.normal(0.0, self.payload_x_sd_m))
+
     def run_model_scale(self, index: int) -> dict[str, float]:
         """Run ``index``'s aerodynamic scales, group -> factor (empty without ``[uncertainty]``), drawn from
         their own stream of the master seed and the index (the scenario's draws stay as without them)."""
@@ -97,16 +106,20 @@ class BatchConfig:
         return criteria_from_table(self.criteria, "[criteria]: ")
 
 
-def _uncertainty(table, where: str) -> tuple[float, tuple[str, ...]]:
-    """``[uncertainty]``: ``aero_scale_sd`` (>= 0) and optionally ``aero_scale_groups`` (names of term groups)."""
+def _uncertainty(table, where: str) -> tuple[float, tuple[str, ...], float, float]:
+    """``[uncertainty]``: ``aero_scale_sd`` (>= 0), optionally ``aero_scale_groups`` (names of term groups),
+    ``payload_mass_sd_kg`` and ``payload_x_sd_m`` (>= 0)."""
     from ..airframe.polynomials import GROUPS
     if not isinstance(table, dict):
         raise UserError(f"{where}uncertainty must be a table ([uncertainty])")
-    known = ("aero_scale_sd", "aero_scale_groups")
+    known = ("aero_scale_sd", "aero_scale_groups", "payload_mass_sd_kg", "payload_x_sd_m")
     unknown = sorted(set(table) - set(known))
     if unknown:
-        raise UserError(f"{where}[uncertainty] {unknown[0]}: unknown key, expected some of {', '.join(known)} "
-                        f"(mass, inertia and CG offsets are not built yet)")
+        raise UserError(f"{where}[uncertainty] {unknown[0]}: unknown key, expected some of {', '.join(known)}")
+    for key in ("payload_mass_sd_kg", "payload_x_sd_m"):
+        value = table.get(key, 0.0)
+        if not _number(value) or value < 0:
+            raise UserError(f"{where}[uncertainty] {key} = {value!r}: expected a number >= 0")
     sd = table.get("aero_scale_sd", 0.0)
     if not _number(sd) or sd < 0:
         raise UserError(f"{where}[uncertainty] aero_scale_sd = {sd!r}: expected a number >= 0")
@@ -118,7 +131,8 @@ def _uncertainty(table, where: str) -> tuple[float, tuple[str, ...]]:
     if bad:
         raise UserError(f"{where}[uncertainty] aero_scale_groups: unknown group {bad[0]!r}: expected some of "
                         f"{', '.join(names)}")
-    return float(sd), tuple(groups)
+    return (float(sd), tuple(groups), float(table.get("payload_mass_sd_kg", 0.0)),
+            float(table.get("payload_x_sd_m", 0.0)))
 
 
 def _set_dotted(table: dict, key: str, value) -> None:

@@ -31,7 +31,8 @@ RESULT_KEYS = ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdow
                "touchdown_Vt_mps", "touchdown_psi_deg", "touchdown_drift_mps", "touchdown_crab_deg",
                "touchdown_t_s", "target_x_m", "target_sink_mps")
 
-_WORKER_FDMS: dict = {}  # one FDM and model per aircraft in each worker process
+_WORKER_FDMS: dict = {}
+KG_TO_LB, M_TO_IN = 1.0 / 0.45359237, 1.0 / 0.0254  # one FDM and model per aircraft in each worker process
 
 
 def fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | None = None) -> dict:
@@ -80,6 +81,11 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
     out = Path(keep_logs_dir) / f"{index:05d}" if keep_logs_dir else None
     # the airplane JSBSim flies differs from the model the autopilot inverts (which stays nominal)
     fdm.model_scale = {scale_property(g): v for g, v in scales.items()}
+    payload = config.run_payload(index)
+    if payload is not None:
+        row["payload_mass_kg"], row["payload_x_m"] = payload
+        fdm.model_scale["inertia/pointmass-weight-lbs"] = payload[0] * KG_TO_LB
+        fdm.model_scale["inertia/pointmass-location-X-inches"] = payload[1] * M_TO_IN
     try:
         landing = run_landing(scenario, out, aircraft, fdm=fdm, model=model, criteria=config.criteria_object(),
                               figures=False)
@@ -88,6 +94,8 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
         return row
     finally:
         fdm.model_scale = {}
+        fdm["inertia/pointmass-weight-lbs"] = 0.0  # a reset may not take the payload off: the next run flies nominal
+        fdm["inertia/pointmass-location-X-inches"] = 0.0
     s = landing.summary
     row.update({k: s.get(k, math.nan) for k in RESULT_KEYS})
     row.update(success=bool(s["success"]), refused=False, failure_reasons="; ".join(s["failure_reasons"]))
@@ -97,6 +105,8 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
 
 def _columns(config: BatchConfig) -> list[str]:
     scales = [f"scale.{g}" for g in config.aero_scale_groups] if config.aero_scale_sd else []
+    if config.payload_mass_sd_kg or config.payload_x_sd_m:
+        scales += ["payload_mass_kg", "payload_x_m"]
     return (["run", "seed"] + [d.key for d in config.vary] + scales + list(RESULT_KEYS)
             + ["success", "refused", "failure_reasons", "worker_max_rss_mb"])
 

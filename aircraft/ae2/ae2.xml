@@ -39,6 +39,15 @@
       <y> 0.0 </y>
       <z> 0.0 </z>
     </location>
+    <!-- a payload of 0 kg at the CG: a batch's model uncertainty gives it a mass and a place (inertia/pointmass-weight-lbs, inertia/pointmass-location-X-inches) -->
+    <pointmass name="uncertainty payload">
+      <weight unit="KG"> 0.0 </weight>
+      <location unit="M">
+        <x> 0.0 </x>
+        <y> 0.0 </y>
+        <z> 0.0 </z>
+      </location>
+    </pointmass>
   </mass_balance>
   <ground_reactions>
     <contact type="BOGEY" name="NOSE">
