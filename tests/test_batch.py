@@ -168,7 +168,7 @@ def test_bad_batch_input_ends_in_one_line_before_any_run(tmp_path):
     start = time.monotonic()
     done = _batch(tmp_path, "nowhere", "--scheduler", "tcp://127.0.0.1:1")
     assert done.returncode == 2 and "no Dask scheduler answered" in done.stderr, done.stderr
-    assert time.monotonic() - start < 30
+    assert time.monotonic() - start < 20  # the 10 s timeout plus starting Python and Dask
 
 
 def test_clopper_pearson_matches_its_known_values():
@@ -202,9 +202,9 @@ def test_the_model_scale_reaches_jsbsim_and_survives_its_reset():
     fdm = Fdm("ae2")
     normal_force(fdm)  # the first initialisation after loading differs in the 13th digit
     base = normal_force(fdm)
-    fdm.model_scale = {f"aero/ae2/scale/{g}": 1.0 for g in ("CZ_alpha", "CZ_beta", "CZ_de", "CZ_q")}
+    fdm.properties_after_reset = {f"aero/ae2/scale/{g}": 1.0 for g in ("CZ_alpha", "CZ_beta", "CZ_de", "CZ_q")}
     assert normal_force(fdm) == base
-    fdm.model_scale = {f"aero/ae2/scale/{g}": 1.2 for g in ("CZ_alpha", "CZ_beta", "CZ_de", "CZ_q")}
+    fdm.properties_after_reset = {f"aero/ae2/scale/{g}": 1.2 for g in ("CZ_alpha", "CZ_beta", "CZ_de", "CZ_q")}
     assert normal_force(fdm) == pytest.approx(1.2 * base, rel=1e-12)
 
 
@@ -218,16 +218,19 @@ def test_model_uncertainty_changes_the_airplane_not_the_scenario():
     assert scales == config.run_model_scale(1) and scales != config.run_model_scale(2)
 
 
-def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(tmp_path):
-    config = SMALL.replace("runs = 4", "runs = 1") + "[uncertainty]\naero_scale_sd = 0.05\n"
-    done = _batch(tmp_path, "unc", "--workers", "1", config=config)
+def _one_run_with(tmp_path: Path, uncertainty: str) -> pd.Series:
+    """Run 0 of SMALL with an [uncertainty] table, flown alone."""
+    done = _batch(tmp_path, "uncertain", "--workers", "1",
+                  config=SMALL.replace("runs = 4", "runs = 1") + "[uncertainty]\n" + uncertainty)
     assert done.returncode == 0, done.stderr
-    with_scales = _results(tmp_path / "unc")
-    done = _batch(tmp_path, "nominal", "--workers", "1", config=SMALL.replace("runs = 4", "runs = 1"))
-    nominal = _results(tmp_path / "nominal")
-    assert "scale.CZ_alpha" in with_scales.columns
-    assert with_scales.loc[0, "x0_m"] == nominal.loc[0, "x0_m"]
-    assert abs(with_scales.loc[0, "touchdown_x_m"] - nominal.loc[0, "touchdown_x_m"]) > 0.05
+    return _results(tmp_path / "uncertain").loc[0]
+
+
+def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(two_workers, tmp_path):
+    _tmp, nominal = two_workers  # run 0 is the same scenario without the uncertainty
+    run = _one_run_with(tmp_path, "aero_scale_sd = 0.05\n")
+    assert "scale.CZ_alpha" in run.index and run["x0_m"] == nominal.loc[0, "x0_m"]
+    assert abs(run["touchdown_x_m"] - nominal.loc[0, "touchdown_x_m"]) > 0.05
 
 
 def test_a_batch_killed_with_sigkill_resumes_and_loses_nothing_finished(two_workers, tmp_path):
@@ -258,29 +261,28 @@ def test_a_batch_killed_with_sigkill_resumes_and_loses_nothing_finished(two_work
     pd.testing.assert_frame_equal(_results(out), results, check_exact=False, rtol=RTOL, atol=ATOL)
 
 
-def test_a_run_that_raises_is_retried_then_recorded_and_the_batch_goes_on(two_workers, tmp_path):
+def _faulty_batch(two_workers, tmp_path, preload: str, workers: int, bad_run: int) -> str:
+    """SMALL on a remote cluster whose workers load ``tests/data/<preload>``: the bad run's failure reason;
+    the other runs must match the clean batch."""
     tmp, results = two_workers
-    with _dask_cluster(tmp_path, 1, preload=Path(__file__).parent / "data" / "batch_faults_preload.py") as address:
-        done = _batch(tmp, "faulty", "--scheduler", address)
+    with _dask_cluster(tmp_path, workers, preload=Path(__file__).parent / "data" / preload) as address:
+        done = _batch(tmp, preload.removesuffix(".py"), "--scheduler", address, timeout=240)
     assert done.returncode == 0, done.stderr
-    got = _results(tmp / "faulty")
+    got = _results(tmp / preload.removesuffix(".py"))
     assert list(got["run"]) == [0, 1, 2, 3]
-    assert "run crashed twice: RuntimeError: injected fault" in got.loc[1, "failure_reasons"]
-    for i in (0, 2, 3):
+    for i in {0, 1, 2, 3} - {bad_run}:
         assert got.loc[i, "touchdown_x_m"] == pytest.approx(results.loc[i, "touchdown_x_m"], rel=RTOL, abs=ATOL)
+    return got.loc[bad_run, "failure_reasons"]
+
+
+def test_a_run_that_raises_is_retried_then_recorded_and_the_batch_goes_on(two_workers, tmp_path):
+    reason = _faulty_batch(two_workers, tmp_path, "batch_faults_preload.py", workers=1, bad_run=1)
+    assert "run crashed twice: RuntimeError: injected fault" in reason
 
 
 def test_a_run_that_kills_its_worker_is_recorded_as_failed_and_the_batch_goes_on(two_workers, tmp_path):
-    tmp, results = two_workers
-    preload = Path(__file__).parent / "data" / "batch_worker_death_preload.py"
-    with _dask_cluster(tmp_path, 2, preload=preload) as address:
-        done = _batch(tmp, "dying", "--scheduler", address, timeout=240)
-    assert done.returncode == 0, done.stderr
-    got = _results(tmp / "dying")
-    assert list(got["run"]) == [0, 1, 2, 3]
-    assert "KilledWorker" in got.loc[2, "failure_reasons"]
-    for i in (0, 1, 3):
-        assert got.loc[i, "touchdown_x_m"] == pytest.approx(results.loc[i, "touchdown_x_m"], rel=RTOL, abs=ATOL)
+    reason = _faulty_batch(two_workers, tmp_path, "batch_worker_death_preload.py", workers=2, bad_run=2)
+    assert "KilledWorker" in reason
 
 
 def test_an_unknown_payload_moves_jsbsims_mass_and_cg_not_the_models():
@@ -289,7 +291,7 @@ def test_an_unknown_payload_moves_jsbsims_mass_and_cg_not_the_models():
     fdm = Fdm("ae2")
     fdm.initialize(InitialState(x=0.0, h=100.0, Vt=20.0), Inputs(0.3))
     assert fdm["inertia/mass-slugs"] * 14.593903 == pytest.approx(6.0, rel=1e-5)
-    fdm.model_scale = {"inertia/pointmass-weight-lbs": 1.0 / 0.45359237,
+    fdm.properties_after_reset = {"inertia/pointmass-weight-lbs": 1.0 / 0.45359237,
                        "inertia/pointmass-location-X-inches": 0.1 / 0.0254}
     fdm.initialize(InitialState(x=0.0, h=100.0, Vt=20.0), Inputs(0.3))
     fdm.step()
@@ -297,12 +299,8 @@ def test_an_unknown_payload_moves_jsbsims_mass_and_cg_not_the_models():
     assert fdm["inertia/cg-x-in"] * 0.0254 == pytest.approx(0.1 / 7.0, rel=1e-6)  # structural x, aft
 
 
-def test_a_batch_with_a_payload_logs_and_flies_it(tmp_path):
-    config = SMALL.replace("runs = 4", "runs = 1") + "[uncertainty]\npayload_mass_sd_kg = 1.0\npayload_x_sd_m = 0.05\n"
-    done = _batch(tmp_path, "payload", "--workers", "1", config=config)
-    assert done.returncode == 0, done.stderr
-    got = _results(tmp_path / "payload")
-    done = _batch(tmp_path, "nominal", "--workers", "1", config=SMALL.replace("runs = 4", "runs = 1"))
-    nominal = _results(tmp_path / "nominal")
-    assert got.loc[0, "payload_mass_kg"] > 0
-    assert abs(got.loc[0, "touchdown_x_m"] - nominal.loc[0, "touchdown_x_m"]) > 0.05
+def test_a_batch_with_a_payload_logs_and_flies_it(two_workers, tmp_path):
+    _tmp, nominal = two_workers
+    run = _one_run_with(tmp_path, "payload_mass_sd_kg = 1.0\npayload_x_sd_m = 0.05\n")
+    assert run["payload_mass_kg"] > 0
+    assert abs(run["touchdown_x_m"] - nominal.loc[0, "touchdown_x_m"]) > 0.05

@@ -58,8 +58,7 @@ def test_measurement_models_at_a_known_state():
     """Level flight at 20 m/s heading along the runway, 3 m/s of headwind, 10 m up."""
     x = np.zeros(K.N_STATES)
     x[K.U], x[K.H], x[K.WX] = 20.0, 10.0, -3.0
-    assert K.airspeed(x)[0] == pytest.approx(23.0)
-    assert K.side_air_velocity(x)[0] == pytest.approx(0.0)
+    assert K.air_data(x) == pytest.approx([23.0, 0.0])  # (airspeed, body-y air velocity)
     np.testing.assert_allclose(K.gnss_velocity(x), [20.0, 0.0, 0.0], atol=1e-12)
     x[K.PHI] = math.radians(60.0)
     assert K.slant_range(x)[0] == pytest.approx(20.0)  # h / cos(60 deg)
@@ -96,48 +95,21 @@ def test_the_angle_residual_wraps():
 
 @pytest.fixture(scope="module")
 def shadow_flight():
-    """The default landing flown on the true state, the sensors and the EKF running beside it (seed 3)."""
-    import ae2ctl.scenarios.landing as L
-
-    records = []
-    built = {}
-
-    def roles(*args, **kwargs):
-        sensors, est = original(*args, **kwargs)
-        built["est"] = est
-
-        class Shadow:
-            def measure(self, fdm, truth):
-                m = sensors.measure(fdm, truth)
-                m.full_state = truth
-                return m
-
-            def estimate(self, m):
-                est.estimate(m)
-                records.append((E.true_state_vector(m.full_state, sensors), est.filter.x.copy(),
-                                est.filter.P.copy()))
-                return m.full_state
-        shadow = Shadow()
-        return shadow, shadow
-
-    original = L.ekf_roles
-    L.ekf_roles = roles
-    try:
-        scenario = replace(L.Scenario(), estimator="ekf", seed=3, x0_m=-1600.0)
-        run = L.run_landing(scenario, None, "ae2", figures=False)
-    finally:
-        L.ekf_roles = original
-    return run, records, built["est"]
+    """The landing from 1.6 km flown on the true state, the sensors and the EKF beside it (seed 3), sampled every
+    0.5 s after the first 10 s."""
+    from ae2ctl.analysis.consistency import record_landing
+    from ae2ctl.scenarios.landing import Scenario
+    return record_landing(replace(Scenario(), seed=3, x0_m=-1600.0), shadow=True)
 
 
 def test_nees_of_the_navigation_and_wind_states_stays_in_its_band(shadow_flight):
-    """NEES over x, y, h, u, v, w, phi, theta, psi and the wind (12 states), every 0.5 s after the first
+    """NEES over x, y, h, u, v, w, phi, theta, psi and the wind (12 states), every 0.5 s in flight after the first
     10 s: inside the two-sided 95 % chi-square band of 12 degrees of freedom at least 90 % of the time."""
-    run, records, _est = shadow_flight
+    run = shadow_flight
     assert run.summary["success"], run.summary["failure_reasons"]
     idx = [K.X, K.Y, K.H, K.U, K.V, K.W, K.PHI, K.THETA, K.PSI, K.WX, K.WY, K.WD]
     nees = []
-    for truth, x, P in records[1200::60]:
+    for truth, x, P in zip(run.truth, run.estimate, run.covariance):
         e = (x - truth)[idx]
         e[8] = (e[8] + math.pi) % (2 * math.pi) - math.pi
         nees.append(float(e @ np.linalg.solve(P[np.ix_(idx, idx)], e)))
@@ -152,14 +124,14 @@ def test_normalised_innovations_have_their_expected_mean(shadow_flight):
 
     The air data's NIS is only bounded above: its synthetic sideslip's R covers the sideslip turbulence
     gives, so in calm air it is conservative by design."""
-    _run, _records, est = shadow_flight
+    run = shadow_flight
     for kind in ("gnss_position", "gnss_velocity", "baro", "air_data", "magnetometer", "rangefinder"):
-        values = [(nis, dim) for k, nis, dim in est.nis_history if k == kind]
+        values = [(nis, dim) for k, nis, dim in run.nis if k == kind]
         assert len(values) > 50, kind
         mean = np.mean([v for v, _ in values])
         low = 0.0 if kind == "air_data" else 0.6 * values[0][1]
         assert low <= mean <= 1.4 * values[0][1], f"{kind}: mean NIS {mean:.2f}"
-    assert sum(est.rejected.values()) <= 2, est.rejected
+    assert sum(run.rejected.values()) <= 2, run.rejected
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -201,3 +173,17 @@ def test_turbulence_raises_the_wind_process_noise_and_calm_keeps_the_base():
     assert light.wind_vertical_sd_mps == pytest.approx(1.5 * 0.77)
     assert light.accel_noise_scale > 1.0 and light.gyro_noise_scale > 1.0
     assert light.wind_horizontal_walk_mps_rts > base.wind_horizontal_walk_mps_rts
+
+
+def test_the_rotation_is_a_proper_rotation_taking_the_nose_along_heading_and_pitch():
+    """R is orthonormal with det +1; the body x axis points along (cos th cos psi, cos th sin psi, -sin th)
+    in L (z down), the body y axis of a banked airplane dips by sin(phi)."""
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        phi, theta, psi = rng.uniform(-1.2, 1.2), rng.uniform(-1.2, 1.2), rng.uniform(-3, 3)
+        R = K.rotation(phi, theta, psi)
+        np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0)
+        np.testing.assert_allclose(R @ [1, 0, 0], [math.cos(theta) * math.cos(psi), math.cos(theta) * math.sin(psi),
+                                                   -math.sin(theta)], atol=1e-12)
+        np.testing.assert_allclose((K.rotation(phi, 0.0, 0.0) @ [0, 1, 0])[2], math.sin(phi), atol=1e-12)

@@ -74,17 +74,17 @@ def test_outer_loop_error_decays_with_its_gain(model, trimmed, axis, k):
     assert rate == pytest.approx(k, rel=0.10), f"{axis}: fitted {rate:.3f} 1/s, designed {k}"
 
 
-@pytest.mark.parametrize("index, k", [(0, 5.0), (1, 5.0), (2, 5.0)])
-def test_inner_loop_rate_error_decays_with_its_gain(model, trimmed, index, k):
-    trim, s0 = trimmed
+def rate_step_response(model, trim, s0, index: int, gains: NdiGains, seconds: float):
+    """The inner loop alone on the model plant, asked for a constant 5 deg/s on axis ``index``:
+    (times s, that axis's rate error rad/s)."""
     ctrl_rates = [0.0, 0.0, 0.0]
     ctrl_rates[index] = math.radians(5.0)
     plant = ModelPlant(model, DT, ideal_servos=True)
     plant.set_state(s0, trim.throttle * model.max_thrust_N)
-    ctrl = NdiController(model, DT, GAINS)
+    ctrl = NdiController(model, DT, gains)
     ctrl.reset(s0, trim.throttle)
     t, err = [], []
-    for _ in range(int(1.2 / DT)):
+    for _ in range(int(seconds / DT)):
         s = plant.state()
         aero = model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
         ctrl._d_rate.reset()  # constant rate commands: their derivatives are zero
@@ -93,7 +93,14 @@ def test_inner_loop_rate_error_decays_with_its_gain(model, trimmed, index, k):
         t.append(s.t)
         err.append((s.p, s.q, s.r)[index] - ctrl_rates[index])
         plant.step(Inputs(trim.throttle), tuple(demand))
-    rate = fitted_rate(np.array(t), np.array(err), 0.1, 0.8)
+    return np.array(t), np.array(err)
+
+
+@pytest.mark.parametrize("index, k", [(0, 5.0), (1, 5.0), (2, 5.0)])
+def test_inner_loop_rate_error_decays_with_its_gain(model, trimmed, index, k):
+    trim, s0 = trimmed
+    t, err = rate_step_response(model, trim, s0, index, GAINS, 1.2)
+    rate = fitted_rate(t, err, 0.1, 0.8)
     assert rate == pytest.approx(k, rel=0.10), f"rate {index}: fitted {rate:.3f} 1/s, designed {k}"
 
 
@@ -150,30 +157,14 @@ def test_actuator_controller_makes_the_servo_first_order_with_k_delta(model):
 def test_with_the_rate_integral_the_error_follows_its_second_order_dynamics(model, trimmed, index):
     """e'' + k e' + k_i e = 0 with e(0) = e0, e'(0) = -k e0 (the integral starts at zero), to 3 % of e0."""
     trim, s0 = trimmed
-    gains = replace(GAINS, k_rate_integral=2.0)
-    ctrl_rates = [0.0, 0.0, 0.0]
-    ctrl_rates[index] = math.radians(5.0)
-    plant = ModelPlant(model, DT, ideal_servos=True)
-    plant.set_state(s0, trim.throttle * model.max_thrust_N)
-    ctrl = NdiController(model, DT, gains)
-    ctrl.reset(s0, trim.throttle)
     k, ki = 5.0, 2.0
+    t, err = rate_step_response(model, trim, s0, index, replace(GAINS, k_rate_integral=ki), 3.0)
     r1, r2 = np.roots([1.0, k, ki])
-    e0 = -ctrl_rates[index]
+    e0 = err[0]
     # e = A exp(r1 t) + B exp(r2 t), A + B = e0, A r1 + B r2 = -k e0
     B = (-k * e0 - r1 * e0) / (r2 - r1)
     A = e0 - B
-    worst = 0.0
-    for _ in range(int(3.0 / DT)):
-        s = plant.state()
-        aero = model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
-        ctrl._d_rate.reset()
-        demand, failed = ctrl.inner_loop(s, aero, *ctrl_rates, trim.throttle * model.max_thrust_N)
-        assert not failed
-        e = (s.p, s.q, s.r)[index] - ctrl_rates[index]
-        worst = max(worst, abs(e - (A * math.exp(r1 * s.t) + B * math.exp(r2 * s.t))))
-        plant.step(Inputs(trim.throttle), tuple(demand))
-    assert worst < 0.03 * abs(e0)
+    assert np.max(np.abs(err - (A * np.exp(r1 * t) + B * np.exp(r2 * t)))) < 0.03 * abs(e0)
 
 
 def test_the_rate_integral_is_bounded_and_holds_while_a_demand_is_clipped(model, trimmed):

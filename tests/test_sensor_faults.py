@@ -30,22 +30,10 @@ def test_the_landing_on_the_ekf_survives(name):
 
 def test_a_rejected_spike_is_counted():
     """The spike is rejected by the innovation gate, not fused."""
-    import ae2ctl.scenarios.landing as L
-    built = {}
-    original = L.ekf_roles
-
-    def roles(*args, **kwargs):
-        sensors, est = original(*args, **kwargs)
-        built["est"] = est
-        return sensors, est
-    L.ekf_roles = roles
-    try:
-        run_landing(replace(Scenario(), estimator="ekf",
-                            sensor_faults=SensorFaults(rangefinder_spike_t_s=119.0, rangefinder_spike_m=3.0)),
-                    None, figures=False)
-    finally:
-        L.ekf_roles = original
-    assert built["est"].rejected["rangefinder"] >= 1
+    from ae2ctl.analysis.consistency import record_landing
+    run = record_landing(replace(Scenario(), sensor_faults=SensorFaults(rangefinder_spike_t_s=119.0,
+                                                                        rangefinder_spike_m=3.0)))
+    assert run.rejected["rangefinder"] >= 1
 
 
 @pytest.mark.parametrize("table, message", [

@@ -35,8 +35,13 @@ class RecordedLanding:
     rejected: dict
 
 
-def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s: float = 10.0) -> RecordedLanding:
-    """Fly ``scenario`` on the EKF and sample truth, estimate and covariance every ``every_s`` after ``skip_s``."""
+def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s: float = 10.0,
+                   shadow: bool = False) -> RecordedLanding:
+    """Fly ``scenario`` on the EKF and sample truth, estimate and covariance every ``every_s`` after ``skip_s``.
+
+    ``shadow``: fly on the true state instead, the sensors and the EKF running beside it (the filter judged
+    on a flight its errors do not steer).
+    """
     from ..airframe.model import load_model
     from ..analysis.trim import trim_jsbsim
     from ..scenarios.landing import LandingCriteria, landing_loop, landing_summary, prepare
@@ -66,7 +71,7 @@ def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s
                 next_t[0] += every_s
                 samples.append((truth.t, true_state_vector(truth, sensors), estimator.filter.x.copy(),
                                 estimator.filter.P.copy()))
-            return state
+            return truth if shadow else state
 
     loop.sensors, loop.estimator = RecordingSensors(), RecordingEstimator()
     result = loop.fly(fdm, model, scenario.rollout_s)

@@ -80,12 +80,12 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
     row.update({f"scale.{g}": v for g, v in scales.items()})
     out = Path(keep_logs_dir) / f"{index:05d}" if keep_logs_dir else None
     # the airplane JSBSim flies differs from the model the autopilot inverts (which stays nominal)
-    fdm.model_scale = {scale_property(g): v for g, v in scales.items()}
+    fdm.properties_after_reset = {scale_property(g): v for g, v in scales.items()}
     payload = config.run_payload(index)
     if payload is not None:
         row["payload_mass_kg"], row["payload_x_m"] = payload
-        fdm.model_scale["inertia/pointmass-weight-lbs"] = payload[0] * KG_TO_LB
-        fdm.model_scale["inertia/pointmass-location-X-inches"] = payload[1] * M_TO_IN
+        fdm.properties_after_reset["inertia/pointmass-weight-lbs"] = payload[0] * KG_TO_LB
+        fdm.properties_after_reset["inertia/pointmass-location-X-inches"] = payload[1] * M_TO_IN
     try:
         landing = run_landing(scenario, out, aircraft, fdm=fdm, model=model, criteria=config.criteria_object(),
                               figures=False)
@@ -93,7 +93,7 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
         row.update(success=False, refused=True, failure_reasons=str(exc))
         return row
     finally:
-        fdm.model_scale = {}
+        fdm.properties_after_reset = {}
         fdm["inertia/pointmass-weight-lbs"] = 0.0  # a reset may not take the payload off: the next run flies nominal
         fdm["inertia/pointmass-location-X-inches"] = 0.0
     s = landing.summary

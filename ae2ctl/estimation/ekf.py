@@ -276,9 +276,8 @@ class EkfEstimator:
         self._rho = 1.225
         heading = math.radians(runway_heading_deg)
         self._ch, self._sh = math.cos(heading), math.sin(heading)
-        self.rejected: dict[str, int] = {kind: 0 for kind in self._measurements}
-        self.accepted: dict[str, int] = {kind: 0 for kind in self._measurements}
-        self.last_nis: dict[str, float] = {}
+        # per kind of report (a frozen airspeed's readings count as "pitot")
+        self.rejected: dict[str, int] = {kind: 0 for kind in (*self._measurements, "pitot")}
         self.nis_history: list[tuple[str, float, int]] = []  # (kind, NIS, dimension) of every update made
 
     # -- the role -------------------------------------------------------------------------------------
@@ -370,11 +369,9 @@ class EkfEstimator:
         except np.linalg.LinAlgError:
             raise EstimationFailed(f"EKF: singular innovation covariance for {reading.kind} at "
                                    f"t = {reading.t_valid_s:.2f} s") from None
-        self.last_nis[reading.kind] = nis
         if not nis <= CHI2_GATE[len(z)]:
             self.rejected[reading.kind] += 1
             return
-        self.accepted[reading.kind] += 1
         self.nis_history.append((reading.kind, nis, len(z)))
         accepted.append((reading.kind, y, Hm, R))
 
@@ -412,13 +409,10 @@ class EkfEstimator:
         s.p, s.q, s.r = float(gyro[0]) - bgx, float(gyro[1]) - bgy, float(gyro[2]) - bgz
         s.elevator, s.aileron, s.rudder = self._servos
         s.rho = self._rho
-        sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
-        r00, r01, r02 = ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp  # R: body -> L
-        r10, r11, r12 = ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp
-        r20, r21, r22 = -st, sf * ct, cf * ct
-        s.x_dot = r00 * u + r01 * v + r02 * w
-        s.y_dot = r10 * u + r11 * v + r12 * w
-        s.h_dot = -(r20 * u + r21 * v + r22 * w)
+        R = K.rotation_terms(phi, theta, psi)  # body -> L
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = R
+        s.x_dot, s.y_dot, z_dot = K.mat_vec(R, u, v, w)
+        s.h_dot = -z_dot
         ua = u - (r00 * wx + r10 * wy + r20 * wd)  # minus R^T wind
         va = v - (r01 * wx + r11 * wy + r21 * wd)
         wa = w - (r02 * wx + r12 * wy + r22 * wd)

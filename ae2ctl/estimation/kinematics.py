@@ -49,27 +49,43 @@ STATE_NAMES = ("x", "y", "h", "u", "v", "w", "phi", "theta", "psi", "bgx", "bgy"
 ANGLES = (PHI, THETA, PSI)
 
 
+def rotation_terms(phi: float, theta: float, psi: float) -> tuple[float, ...]:
+    """R (body -> L, 3-2-1 Euler angles) as 9 floats row by row: the one statement of the rotation, which
+    :func:`rotation`, the process model and the EKF's state output read (in scalars: the per-step path)."""
+    sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
+    return (ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp,
+            ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp,
+            -st, sf * ct, cf * ct)
+
+
+def rotation_derivative_terms(phi: float, theta: float, psi: float) -> tuple[tuple[float, ...], ...]:
+    """dR/dphi, dR/dtheta, dR/dpsi, each as 9 floats row by row (see :func:`rotation_terms`)."""
+    sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
+    d_phi = (0.0, cf * st * cp + sf * sp, -sf * st * cp + cf * sp,
+             0.0, cf * st * sp - sf * cp, -sf * st * sp - cf * cp,
+             0.0, cf * ct, -sf * ct)
+    d_theta = (-st * cp, sf * ct * cp, cf * ct * cp,
+               -st * sp, sf * ct * sp, cf * ct * sp,
+               -ct, -sf * st, -cf * st)
+    d_psi = (-ct * sp, -sf * st * sp - cf * cp, -cf * st * sp + sf * cp,
+             ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp,
+             0.0, 0.0, 0.0)
+    return d_phi, d_theta, d_psi
+
+
+def mat_vec(m: tuple[float, ...], u: float, v: float, w: float) -> tuple[float, float, float]:
+    """A 3 x 3 matrix given as 9 floats (row by row) times the vector (u, v, w)."""
+    return (m[0] * u + m[1] * v + m[2] * w, m[3] * u + m[4] * v + m[5] * w, m[6] * u + m[7] * v + m[8] * w)
+
+
 def rotation(phi: float, theta: float, psi: float) -> np.ndarray:
     """R: body -> L (3-2-1 Euler angles)."""
-    sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
-    return np.array([[ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
-                     [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
-                     [-st, sf * ct, cf * ct]])
+    return np.array(rotation_terms(phi, theta, psi)).reshape(3, 3)
 
 
 def rotation_derivatives(phi: float, theta: float, psi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """dR/dphi, dR/dtheta, dR/dpsi."""
-    sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
-    d_phi = np.array([[0.0, cf * st * cp + sf * sp, -sf * st * cp + cf * sp],
-                      [0.0, cf * st * sp - sf * cp, -sf * st * sp - cf * cp],
-                      [0.0, cf * ct, -sf * ct]])
-    d_theta = np.array([[-st * cp, sf * ct * cp, cf * ct * cp],
-                        [-st * sp, sf * ct * sp, cf * ct * sp],
-                        [-ct, -sf * st, -cf * st]])
-    d_psi = np.array([[-ct * sp, -sf * st * sp - cf * cp, -cf * st * sp + sf * cp],
-                      [ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp],
-                      [0.0, 0.0, 0.0]])
-    return d_phi, d_theta, d_psi
+    return tuple(np.array(m).reshape(3, 3) for m in rotation_derivative_terms(phi, theta, psi))  # type: ignore[return-value]
 
 
 def euler_rates_matrix(phi: float, theta: float) -> np.ndarray:
@@ -106,11 +122,9 @@ class ProcessModel:
         (_x, _y, _h, u, v, w, phi, theta, psi, bgx, bgy, bgz, bax, bay, baz, _wx, _wy, wd, _bb, ex, ey, eh) = \
             x.tolist()
         p, q, r = gyro[0] - bgx, gyro[1] - bgy, gyro[2] - bgz
-        sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
+        sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
         g = self.g
-        xd = ct * cp * u + (sf * st * cp - cf * sp) * v + (cf * st * cp + sf * sp) * w
-        yd = ct * sp * u + (sf * st * sp + cf * cp) * v + (cf * st * sp - sf * cp) * w
-        zd = -st * u + sf * ct * v + cf * ct * w
+        xd, yd, zd = mat_vec(rotation_terms(phi, theta, psi), u, v, w)
         a = q * sf + r * cf
         k_wd, k_e = 1.0 / self.tau_wd, 1.0 / self.tau_gnss
         return np.array([
@@ -125,21 +139,11 @@ class ProcessModel:
         """F = df/dx at (x, u) (analytic; tests compare it with finite differences)."""
         (_x, _y, _h, u, v, w, phi, theta, psi, bgx, bgy, bgz) = x[:12].tolist()
         p, q, r = gyro[0] - bgx, gyro[1] - bgy, gyro[2] - bgz
-        sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
+        sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
         tt, g = st / ct, self.g
-        # R (body -> L) and its derivatives applied to v
-        r00, r01, r02 = ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp
-        r10, r11, r12 = ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp
-        r20, r21, r22 = -st, sf * ct, cf * ct
-        dphi = ((cf * st * cp + sf * sp) * v + (-sf * st * cp + cf * sp) * w,
-                (cf * st * sp - sf * cp) * v + (-sf * st * sp - cf * cp) * w,
-                cf * ct * v - sf * ct * w)
-        dtheta = (-st * cp * u + sf * ct * cp * v + cf * ct * cp * w,
-                  -st * sp * u + sf * ct * sp * v + cf * ct * sp * w,
-                  -ct * u - sf * st * v - cf * st * w)
-        dpsi = (-ct * sp * u + (-sf * st * sp - cf * cp) * v + (-cf * st * sp + sf * cp) * w,
-                ct * cp * u + (sf * st * cp - cf * sp) * v + (cf * st * cp + sf * sp) * w,
-                0.0)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_terms(phi, theta, psi)
+        d_phi, d_theta, d_psi = rotation_derivative_terms(phi, theta, psi)
+        dphi, dtheta, dpsi = mat_vec(d_phi, u, v, w), mat_vec(d_theta, u, v, w), mat_vec(d_psi, u, v, w)
         a = q * sf + r * cf
         b = q * cf - r * sf
         values = [
@@ -218,16 +222,6 @@ def air_velocity_jacobian(x: np.ndarray) -> np.ndarray:
     for j, d in zip(ANGLES, rotation_derivatives(x[PHI], x[THETA], x[PSI])):
         Hm[:, j] = -d.T @ wind
     return Hm
-
-
-def airspeed(x: np.ndarray) -> np.ndarray:
-    """True airspeed (m/s), what the pitot-static system measures."""
-    return np.array([float(np.linalg.norm(air_velocity(x)))])
-
-
-def airspeed_jacobian(x: np.ndarray) -> np.ndarray:
-    a = air_velocity(x)
-    return ((a / np.linalg.norm(a)) @ air_velocity_jacobian(x))[None, :]
 
 
 def side_air_velocity(x: np.ndarray) -> np.ndarray:
@@ -330,7 +324,6 @@ MEASUREMENTS = {  # sensor kind -> (h, H, indices of angle components in z that 
     "gnss_position": (gnss_position, gnss_position_jacobian, ()),
     "gnss_velocity": (gnss_velocity, gnss_velocity_jacobian, ()),
     "baro": (baro_height, baro_height_jacobian, ()),
-    "pitot": (airspeed, airspeed_jacobian, ()),
     "sideslip": (side_air_velocity, side_air_velocity_jacobian, ()),
     "air_data": (air_data, air_data_jacobian, ()),
     "magnetometer": (heading, heading_jacobian, (0,)),

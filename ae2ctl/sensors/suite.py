@@ -198,9 +198,7 @@ class SensorSuite:
                 position = Reading("gnss_position", t, (s.x + e[0], s.y + e[1], s.h + e[2]))
                 velocity = Reading("gnss_velocity", t, (s.x_dot + sv * n[3], s.y_dot + sv * n[4], s.h_dot + sv * n[5]))
         self._release("gnss", t, position, out)
-        if velocity is not None:
-            self._schedules["gnss"].queue.append((t + c.gnss.delay_s, velocity))
-            self._release("gnss", t, None, out)
+        self._release("gnss", t, velocity, out)
 
         reading = None
         if sch["baro"].due(t):

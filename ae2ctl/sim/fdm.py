@@ -134,7 +134,7 @@ class Fdm:
         self.row: tuple[float, ...] = ()  # the last state read as a log row (see state)
         # JSBSim property -> value set after every reset (a batch's model uncertainty: aero/<name>/scale/<group>,
         # which the reset would put back to the system file's default)
-        self.model_scale: dict[str, float] = {}
+        self.properties_after_reset: dict[str, float] = {}
 
     def __getitem__(self, name: str) -> float:
         return self.exec[name]
@@ -152,7 +152,7 @@ class Fdm:
         """
         ex = self.exec
         ex.reset_to_initial_conditions(0)  # zeroes the lag states of servos and thrust (see generate.py)
-        for name, value in self.model_scale.items():
+        for name, value in self.properties_after_reset.items():
             ex[name] = value
         # JSBSim's ground stays at its sea level and the air gets the runway's elevation: its turbulence
         # takes the scales of the altitude above sea level, which is then the height above the runway
