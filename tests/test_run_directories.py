@@ -26,10 +26,18 @@ def _start(out: Path, *args: str) -> subprocess.Popen:
 def _wait_for(path: Path, proc: subprocess.Popen, timeout_s: float = 60.0) -> None:
     """Until the long run has locked its folder and written its scenario (it flies from then on)."""
     end = time.monotonic() + timeout_s
-    while not (path.exists() and "x0_m = -12000.0" in path.read_text()):
+    while not ("x0_m = -12000.0" in _text_or_empty(path)):
         assert proc.poll() is None, proc.communicate()
         assert time.monotonic() < end, f"{path} never appeared"
         time.sleep(0.02)
+
+
+def _text_or_empty(path: Path) -> str:
+    """The file's text, or "" while it is absent (the new run deletes the earlier run's files as it starts)."""
+    try:
+        return path.read_text()
+    except FileNotFoundError:
+        return ""
 
 
 def _land(out: Path, *args: str) -> subprocess.CompletedProcess:
