@@ -69,8 +69,8 @@ def test_controller_implementations(model):
         assert len(inspect.signature(controller.command).parameters) == 3  # (state, setpoint, aero)
         cmd = controller.command(_state(), Setpoint(theta=0.055, u=19.97), None)
         assert isinstance(cmd, Command) and isinstance(cmd.inputs, Inputs)
-        assert all(math.isfinite(v) for v in (cmd.inputs.throttle, cmd.inputs.elevator_pwm,
-                                              cmd.inputs.aileron_pwm, cmd.inputs.rudder_pwm))
+        assert all(math.isfinite(v) for v in (cmd.inputs.throttle, cmd.inputs.elevator,
+                                              cmd.inputs.aileron, cmd.inputs.rudder))
 
 
 def test_control_and_guidance_do_not_name_an_airplane(root):

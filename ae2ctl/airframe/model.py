@@ -90,11 +90,16 @@ class Limits:
 class AircraftModel(Protocol):
     """What trim, control and guidance may know about an airplane.
 
-    Servo: ``delta_dot = servo_b_per_s*delta + servo_a_per_s*u`` (eq. 2.46, delta in deg, u PWM);
-    thrust: first-order lag of ``thrust_lag_s`` from the throttle command (eq. 2.47).
+    Servo: ``delta_dot = servo_b_per_s*delta + servo_a_per_s*u`` (eq. 2.46, delta in deg, u PWM), when
+    ``standard_controls`` is False; when True the airplane takes JSBSim's standard commands -1..1 and
+    ``command_of(i, deflection_rad)`` gives the command of a deflection (no servo model).
+    Thrust: ``idle_thrust_N + (max_thrust_N - idle_thrust_N) * throttle`` in steady flight, reached through a
+    first-order lag of ``thrust_lag_s`` from the throttle command (eq. 2.47).
     """
 
     name: str
+    standard_controls: bool
+    idle_thrust_N: float
     inertia: Inertia
     span_m: float
     chord_m: float
@@ -108,8 +113,10 @@ class AircraftModel(Protocol):
     servo_b_per_s: float
 
     def aero(self, Vt: ArrayLike, alpha: ArrayLike, beta: ArrayLike, p: ArrayLike, q: ArrayLike,
-             r: ArrayLike, de: ArrayLike, da: ArrayLike, dr: ArrayLike, rho: ArrayLike) -> Aero:
-        """Aerodynamic forces and moments (see :class:`Aero`); floats or numpy arrays."""
+             r: ArrayLike, de: ArrayLike, da: ArrayLike, dr: ArrayLike, rho: ArrayLike,
+             thrust_N: ArrayLike = 0.0) -> Aero:
+        """Aerodynamic forces and moments (see :class:`Aero`); floats or numpy arrays. ``thrust_N``: the
+        propeller's thrust now, for a model whose surfaces sit in its slipstream (others ignore it)."""
         ...
 
     def thrust(self, throttle: ArrayLike) -> tuple[ArrayLike, ArrayLike]:
@@ -123,6 +130,9 @@ class AircraftModel(Protocol):
 
 class PolynomialAircraft:
     """The polynomial aerodynamic model of an aircraft data file (thesis eqs. 2.13-2.45)."""
+
+    standard_controls = False  # flown through its PWM servos (eq. 2.46), not JSBSim's fcs/*-cmd-norm
+    idle_thrust_N = 0.0  # thrust is max_thrust_N x throttle (2.44)
 
     def __init__(self, data: AircraftData) -> None:
         self.data = data
@@ -143,7 +153,7 @@ class PolynomialAircraft:
         self._coefficients = compile_coefficients(dict(data.coefficients))
         self._coefficients_below_10 = compile_coefficients(dict(data.coefficients), below_10_deg=True)
 
-    def aero(self, Vt, alpha, beta, p, q, r, de, da, dr, rho) -> Aero:  # noqa: D102 - see protocol
+    def aero(self, Vt, alpha, beta, p, q, r, de, da, dr, rho, thrust_N=0.0) -> Aero:  # noqa: D102 - see protocol
         a = alpha * _R2D
         coefficients = self._coefficients
         if type(a) is float or np.ndim(a) == 0:
@@ -189,3 +199,14 @@ def _wheel_height(data: AircraftData, theta: float) -> float:
 def load_model(name: str = "ae2", root: Path | None = None) -> PolynomialAircraft:
     """The aerodynamic model of aircraft ``name`` from its data file under the JSBSim root."""
     return PolynomialAircraft(load_aircraft_data(data_file(name, root), REQUIRED_COEFFICIENTS))
+
+
+def model_for(fdm) -> AircraftModel:
+    """The on-board model of the FDM's aircraft: its data file's polynomials, or the model identified from JSBSim
+    (:mod:`ae2ctl.airframe.identify`, cached) for an aircraft without one."""
+    if fdm.source.data_file is not None:
+        return load_model(fdm.aircraft, fdm.root)
+    from .identified import IdentifiedAircraft
+    from .identify import identified_data
+
+    return IdentifiedAircraft(identified_data(fdm))

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import time
 
-from ..airframe.model import load_model
+from ..airframe.model import model_for
 from ..control.ndi import NdiController
 from ..environment.wind import WindConfig, WindField
 from ..estimation.truth import FullStatePassThrough
@@ -45,7 +45,7 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
     from ..scenarios.landing import Scenario, landing_loop, prepare
 
     fdm = Fdm(aircraft)
-    model = load_model(aircraft, fdm.root)
+    model = model_for(fdm)
     scenario = replace(Scenario(), wind=wind, control_rate_hz=control_rate_hz, estimator=estimator).validated()
     trim = trim_jsbsim(fdm, scenario.airspeed_mps if loop == "landing" else 20.0, 100.0)
     inputs = inputs_from_trim(trim, model)

@@ -42,14 +42,14 @@ def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s
     ``shadow``: fly on the true state instead, the sensors and the EKF running beside it (the filter judged
     on a flight its errors do not steer).
     """
-    from ..airframe.model import load_model
+    from ..airframe.model import model_for
     from ..analysis.trim import trim_jsbsim
     from ..scenarios.landing import LandingCriteria, landing_loop, landing_summary, prepare
     from ..sim.fdm import Fdm
 
     scenario = replace(scenario, estimator="ekf").validated()
     fdm = Fdm(aircraft)
-    model = load_model(aircraft, fdm.root)
+    model = model_for(fdm)
     trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
     path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
     loop = landing_loop(scenario, fdm, model, trim, path, V_td)

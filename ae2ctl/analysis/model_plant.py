@@ -71,7 +71,7 @@ class ModelPlant:
         else:
             b, a_act = m.servo_b_per_s, m.servo_a_per_s
             dsurf = tuple((b * (d * R2D) + a_act * pwm) / R2D for d, pwm in
-                          ((de, inputs.elevator_pwm), (da, inputs.aileron_pwm), (dr, inputs.rudder_pwm)))
+                          ((de, inputs.elevator), (da, inputs.aileron), (dr, inputs.rudder)))
         dT = (m.max_thrust_N * min(1.0, max(0.0, inputs.throttle)) - T) / m.thrust_lag_s  # (2.47)
         return np.array([du, dv, dw, dp, dq, dr_, dphi, dtheta, dpsi, dx, dy, dh, *dsurf, dT])
 

@@ -59,8 +59,8 @@ def _residual(model: AircraftModel, V: float, rho: float, g: float, gamma: float
               alpha: float, de: float, throttle: float) -> np.ndarray:
     m = model.inertia.mass_kg
     theta = alpha + gamma
-    aero = model.aero(V, alpha, 0.0, 0.0, 0.0, 0.0, de, 0.0, 0.0, rho)
     T, Mt = model.thrust(throttle)
+    aero = model.aero(V, alpha, 0.0, 0.0, 0.0, 0.0, de, 0.0, 0.0, rho, T)
     weight = m * g
     # body-axis force and moment balance, eq. 2.1-2.6 with all rates zero
     return np.array([
@@ -129,13 +129,14 @@ def trim_airspeed_for_alpha(model: AircraftModel, alpha_rad: float, density_kgpm
 
     def residual(x: np.ndarray) -> np.ndarray:
         V, de, throttle = x
-        aero = model.aero(V, alpha_rad, 0.0, 0.0, 0.0, 0.0, de, 0.0, 0.0, rho)
         T, Mt = model.thrust(throttle)
+        aero = model.aero(V, alpha_rad, 0.0, 0.0, 0.0, 0.0, de, 0.0, 0.0, rho, T)
         w = m * g
         return np.array([(aero.X + T - w * math.sin(alpha_rad)) / w, (aero.Z + w * math.cos(alpha_rad)) / w,
                          (aero.M + Mt) / (w * model.chord_m)])
 
-    x, converged = _newton(residual, np.array([18.0, math.radians(-5.0), 0.3]))
+    stall = getattr(model, "stall_speed_mps", None)  # an identified model knows its stall; the AE-2 starts at 18 m/s
+    x, converged = _newton(residual, np.array([1.2 * stall if stall else 18.0, math.radians(-5.0), 0.3]))
     if not converged or np.max(np.abs(residual(x))) > 1e-8 or x[0] <= 0:
         raise NoTrimError(f"no level trim at alpha {math.degrees(alpha_rad):g} deg (Newton did not converge)")
     return float(x[0])
@@ -187,7 +188,7 @@ def _set_density(fdm: Fdm, altitude_m: float, density_kgpm3: float) -> None:
 
 
 def trim_jsbsim(fdm: Fdm, airspeed_mps: float, altitude_m: float = 100.0,
-                density_kgpm3: float | None = None) -> Trim:
+                density_kgpm3: float | None = None, gamma_rad: float = 0.0) -> Trim:
     """Trim the FDM with JSBSim's own trim (longitudinal) in JSBSim's atmosphere.
 
     With ``density_kgpm3`` the atmosphere's temperature is offset (``atmosphere/delta-T``)
@@ -202,7 +203,7 @@ def trim_jsbsim(fdm: Fdm, airspeed_mps: float, altitude_m: float = 100.0,
     if density_kgpm3 is not None:
         _set_density(fdm, altitude_m, density_kgpm3)
     fdm.initialize(InitialState(x=0.0, h=altitude_m, Vt=airspeed_mps, alpha=math.radians(3.0),
-                                theta=math.radians(3.0)), Inputs(throttle=0.4))
+                                theta=math.radians(3.0) + gamma_rad), Inputs(throttle=0.4))
     fdm["fcs/pitch-trim-cmd-norm"] = 0.0
     with quiet_stdout():  # JSBSim explains a failed trim on stdout; ours is the one-line error below
         ok = jsbsim.FGTrim(fdm.exec, jsbsim.TrimMode.LONGITUDINAL).do_trim()

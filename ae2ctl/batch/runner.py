@@ -59,7 +59,7 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
     run with its reason, not an error.
     """
     from ..airframe.generate import scale_property
-    from ..airframe.model import load_model
+    from ..airframe.model import model_for
     from ..scenarios.landing import run_landing
     from ..sim.fdm import Fdm
     from .config import parse_config
@@ -74,7 +74,7 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
     row.update(drawn)
     if aircraft not in _WORKER_FDMS:
         fdm = Fdm(aircraft)
-        _WORKER_FDMS[aircraft] = (fdm, load_model(aircraft, fdm.root))
+        _WORKER_FDMS[aircraft] = (fdm, model_for(fdm))
     fdm, model = _WORKER_FDMS[aircraft]
     scales = config.run_model_scale(index)
     row.update({f"scale.{g}": v for g, v in scales.items()})

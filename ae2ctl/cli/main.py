@@ -73,7 +73,22 @@ DURATION = _ranged("duration", 0.01, 3600.0, "s")
 
 
 def _add_aircraft(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--aircraft", default="ae2", help="aircraft folder under aircraft/ (default: ae2)")
+    p.add_argument("--aircraft", default="ae2", metavar="NAME|PATH",
+                   help="an aircraft of the project's aircraft/, of the jsbsim package (c172p, pa28, J3Cub, ...), "
+                        "or a folder NAME/ holding NAME.xml (default: ae2)")
+
+
+def _aircraft_defaults(aircraft: str):
+    """(the FDM or None, the aircraft's landing profile): the AE-2 family's needs no FDM."""
+    from ..airframe.catalog import find_aircraft
+    from ..scenarios.profile import AircraftProfile, profile_for
+    if find_aircraft(aircraft).data_file is not None:
+        return None, AircraftProfile()
+    from ..airframe.model import model_for
+    from ..sim.fdm import Fdm
+    fdm = Fdm(aircraft)
+    model = model_for(fdm)
+    return (fdm, model), profile_for(model)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -218,7 +233,7 @@ def _add_estimator_flag(p: argparse.ArgumentParser, default: str | None = None, 
 
 
 def _add_landing_flags(p: argparse.ArgumentParser) -> None:
-    from ..scenarios.landing_scenario import SCENARIO_RANGES
+    from ..scenarios.landing_scenario import FLAG_RANGES
     _add_aircraft(p)
     p.add_argument("--scenario", type=Path, default=None, metavar="FILE",
                    help="TOML scenario (keys as the flags: x0_m = -2000 ...; a [criteria] table for success); "
@@ -234,7 +249,7 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
                             ("--aim-point-x-m", "glideslope ground intercept, m (default 60)"),
                             ("--touchdown-pitch-deg", "touchdown pitch; the touchdown speed is its trim (default 6)"),
                             ("--control-rate-hz", "the autopilot's rate, dividing JSBSim's 120 Hz (default 120)")):
-        lo, hi = SCENARIO_RANGES[flag[2:].replace("-", "_")]
+        lo, hi = FLAG_RANGES[flag[2:].replace("-", "_")]
         unit = flag.rsplit("-", 1)[1].replace("mps", "m/s").replace("hz", "Hz")
         p.add_argument(flag, type=_ranged(flag, lo, hi, unit), default=None, help=f"{help_text}; {lo:g}..{hi:g}")
     _add_wind_flags(p)
@@ -247,16 +262,19 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
 
 
 def _cmd_land(args: argparse.Namespace) -> int:
-    from ..scenarios.landing import LandingCriteria, Scenario, load_criteria, load_scenario, report, run_landing
+    from ..scenarios.landing import load_criteria, load_scenario, report, run_landing
     from ..scenarios.landing_scenario import WIND_FLAGS, with_overrides
     overrides = {name: getattr(args, name) for name in ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps",
                                                         "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
                                                         "aim_point_x_m", "touchdown_pitch_deg", "control_rate_hz",
                                                         "seed", "estimator", "sensor_file", *WIND_FLAGS)
                  if getattr(args, name) is not None}
-    scenario = load_scenario(args.scenario, overrides) if args.scenario else with_overrides(Scenario(), overrides)
-    criteria = load_criteria(args.scenario) if args.scenario else LandingCriteria()
-    run = run_landing(scenario, args.out, args.aircraft, criteria=criteria, figures=not args.no_figures)
+    flying, profile = _aircraft_defaults(args.aircraft)
+    base = profile.scenario
+    scenario = load_scenario(args.scenario, overrides, base) if args.scenario else with_overrides(base, overrides)
+    criteria = load_criteria(args.scenario, profile.criteria) if args.scenario else profile.criteria
+    fdm, model = flying or (None, None)
+    run = run_landing(scenario, args.out, args.aircraft, fdm, model, criteria=criteria, figures=not args.no_figures)
     print(report(run.summary))
     print(f"wrote {args.out}/log.csv, summary.json, scenario.toml" + ("" if args.no_figures else " and figures"))
     return 0 if run.summary["success"] else 1

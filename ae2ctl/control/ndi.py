@@ -95,6 +95,10 @@ class NdiController:
         self._thrust = FirstOrderLag(model.thrust_lag_s, dt_s)
         # the model's constants the per-step path uses, read once
         self._max_thrust, self._thrust_lag_s = model.max_thrust_N, model.thrust_lag_s
+        self._idle_thrust = model.idle_thrust_N
+        self._thrust_range = model.max_thrust_N - model.idle_thrust_N
+        # True: JSBSim's standard commands through the aircraft's FCS (model.command_of); False: PWM servos (3.31)
+        self._standard = model.standard_controls
         self._thrust_arm = model.thrust_offset_above_cg_m
         self._d_thrust = DirtyDerivative(gains.thrust_cmd_derivative_tau_s, dt_s)
         self._a_act, self._b_act = model.servo_a_per_s, model.servo_b_per_s
@@ -111,7 +115,7 @@ class NdiController:
         for f in self._d_single:
             f.reset()
         self._d_thrust.reset()
-        self._thrust.value = throttle * self.model.max_thrust_N
+        self._thrust.value = self._idle_thrust + throttle * self._thrust_range
         self._delta_cmd = [state.elevator, state.aileron, state.rudder]
         self._rate_integral = [0.0, 0.0, 0.0]
 
@@ -183,7 +187,8 @@ class NdiController:
         u, v, w relative to the air: the loop holds the airspeed's body-x part, not the ground speed.
         """
         f_u = s.r * s.v_air - s.q * s.w_air - self.g * math.sin(s.theta) + aero.X / self._mass
-        return (sp.u_dot - self.gains.k_u * (s.u_air - sp.u) - f_u) * self._mass / self._max_thrust
+        return ((sp.u_dot - self.gains.k_u * (s.u_air - sp.u) - f_u) * self._mass - self._idle_thrust) / \
+            self._thrust_range
 
     def actuator(self, i: int, measured_rad: float, demand_rad: float) -> float:
         """Servo PWM command for surface i (0 elevator, 1 aileron, 2 rudder) by :func:`servo_pwm`, the demand's
@@ -200,7 +205,7 @@ class NdiController:
         g = self.gains
         p_cmd, q_cmd, r_cmd = self.outer_loop(s, sp)
         if aero is None:
-            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
+            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho, s.thrust_N)
         demand, saturated = self.inner_loop(s, aero, p_cmd, q_cmd, r_cmd, self._thrust.value)
 
         throttle_demand = 0.0 if sp.throttle_idle else self.velocity_loop(s, aero, sp)
@@ -211,7 +216,7 @@ class NdiController:
         throttle = min(hi, max(lo, throttle_demand)) if math.isfinite(throttle_demand) else self._inputs.throttle
         if throttle != throttle_demand:
             saturated = True
-        self._thrust(throttle * self._max_thrust)
+        self._thrust(self._idle_thrust + throttle * self._thrust_range)
 
         # surface limits, then the actuator controller (3.31-3.32); the demands' derivatives in one call
         de, da, dr = demand
@@ -223,13 +228,23 @@ class NdiController:
             saturated = True
         delta_cmd = self._delta_cmd
         delta_cmd[0], delta_cmd[1], delta_cmd[2] = ce, ca, cr
-        inputs, b, a, k = self._inputs, self._b_act, self._a_act, g.k_delta
+        inputs = self._inputs
+        if self._standard:  # the aircraft's FCS moves the surface: the command of the wanted deflection
+            command_of = self.model.command_of  # type: ignore[attr-defined]
+            inputs.elevator, inputs.aileron, inputs.rudder = command_of(0, ce), command_of(1, ca), command_of(2, cr)
+            inputs.throttle = throttle
+            return self._finish(p_cmd, q_cmd, r_cmd, demand, throttle_demand, saturated)
+        b, a, k = self._b_act, self._a_act, g.k_delta
         xe, xa, xr = ce * R2D, ca * R2D, cr * R2D
         de_dot, da_dot, dr_dot = self._d_surface(xe, xa, xr)
-        inputs.elevator_pwm = servo_pwm(b, a, k, s.elevator * R2D, xe, de_dot)
-        inputs.aileron_pwm = servo_pwm(b, a, k, s.aileron * R2D, xa, da_dot)
-        inputs.rudder_pwm = servo_pwm(b, a, k, s.rudder * R2D, xr, dr_dot)
+        inputs.elevator = servo_pwm(b, a, k, s.elevator * R2D, xe, de_dot)
+        inputs.aileron = servo_pwm(b, a, k, s.aileron * R2D, xa, da_dot)
+        inputs.rudder = servo_pwm(b, a, k, s.rudder * R2D, xr, dr_dot)
         inputs.throttle = throttle
+        return self._finish(p_cmd, q_cmd, r_cmd, demand, throttle_demand, saturated)
+
+    def _finish(self, p_cmd: float, q_cmd: float, r_cmd: float, demand: list[float], throttle_demand: float,
+                saturated: bool) -> Command:
         cmd = self._command
         cmd.p_cmd, cmd.q_cmd, cmd.r_cmd = p_cmd, q_cmd, r_cmd
         cmd.elevator_cmd, cmd.aileron_cmd, cmd.rudder_cmd = demand

@@ -75,12 +75,16 @@ class InitialState:
 
 @dataclass(slots=True)
 class Inputs:
-    """JSBSim inputs: throttle command 0..1 and servo PWM commands (eq. 2.46 units)."""
+    """JSBSim inputs: throttle command 0..1 and the surface commands in the aircraft's input unit.
+
+    The AE-2 family: servo PWM commands (eq. 2.46 units, ``fcs/*-pwm-cmd``); any other aircraft: JSBSim's
+    standard normalised commands -1..1 (``fcs/{elevator,aileron,rudder}-cmd-norm``) through its own FCS.
+    """
 
     throttle: float = 0.0
-    elevator_pwm: float = 0.0
-    aileron_pwm: float = 0.0
-    rudder_pwm: float = 0.0
+    elevator: float = 0.0
+    aileron: float = 0.0
+    rudder: float = 0.0
 
 
 @dataclass(slots=True)

@@ -51,6 +51,14 @@ class LandingGains:
     flare_replan_period_s: float = 0.25  # how often the flare is solved again before it begins
     decrab_time_s: float = 0.8  # the crab is taken out this long before the planned touchdown (0: land crabbed)
     decrab_max_bank_deg: float = 4.0  # bank allowed into the wind while decrabbed (touchdown criterion: 5 deg)
+    # 0: the thesis's lateral laws. > 0: the bank law (4.19) with the yaw rate low-passed over this time
+    # constant and without its p w term, the heading law (4.12) with the velocity's direction taken as with
+    # the wings level, and the pitch law (4.16) with its angle between nose and velocity low-passed over the same
+    # time constant (unfiltered, theta* moved with alpha and the pitch loop closed on the flight path through
+    # the airplane's ~0.5 s lift lag: a 0.3 Hz pitch oscillation). On a heavier, slower-answering airplane (the c172p, w ~ 3.6 m/s on the approach) the
+    # thesis's laws closed bank -> heading (the w sin(phi) term) -> yaw rate -> bank (the r u term) and the
+    # measured p back through phi* -> p*: an oscillation that grew to the bank limit in 5 s
+    bank_rate_filter_tau_s: float = 0.0
 
 
 def _clip(value: float, limit: float) -> float:
@@ -79,6 +87,9 @@ class LandingGuidance:
         tau = gains.command_derivative_tau_s
         self._d_attitude = DirtyDerivative3(tau, dt_s)  # phi*, theta*, psi* derivatives
         self._sp = Setpoint()
+        self._r_filter = FirstOrderLag(gains.bank_rate_filter_tau_s, dt_s) if gains.bank_rate_filter_tau_s > 0 else None
+        self._aoa_filter = FirstOrderLag(gains.bank_rate_filter_tau_s, dt_s) if gains.bank_rate_filter_tau_s > 0 else None
+        self._aoa_started = False
         self._sin_bank = math.sin(math.radians(gains.max_bank_deg))
         self._sin_decrab_bank = math.sin(math.radians(gains.decrab_max_bank_deg))
         self._pitch = (math.radians(gains.pitch_min_deg), math.radians(gains.pitch_max_deg))
@@ -128,7 +139,7 @@ class LandingGuidance:
         the rudder holding the sideslip and the bank its side force, within ``decrab_max_bank_deg``.
         """
         if aero is None:
-            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
+            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho, s.thrust_N)
         arg = (-self.gains.k_v * s.v + s.r * s.u - s.p * s.w - aero.Y0 / self.model.inertia.mass_kg) / \
             (self.g * ctheta)
         phi = math.asin(_clip(arg, self._sin_decrab_bank))
@@ -171,8 +182,11 @@ class LandingGuidance:
 
         # heading from cross-track (4.10-4.12)
         y_cmd, dy_dx, h_cmd, dh_dx, phase = path.at(x)
-        a_y = u * ctheta + v * sphi * stheta + w * cphi * stheta
-        b_y = v * cphi - w * sphi
+        if self._r_filter is None:
+            a_y = u * ctheta + v * sphi * stheta + w * cphi * stheta
+            b_y = v * cphi - w * sphi
+        else:  # the velocity's direction as with the wings level: the bank does not move the heading wanted
+            a_y, b_y = u * ctheta + w * stheta, v
         arg = (dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(a_y, b_y)
         psi = math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) - math.atan2(b_y, a_y)
 
@@ -180,7 +194,12 @@ class LandingGuidance:
         h_cmd += self.wheel_height_m
         a_h, b_h = u, v * sphi + w * cphi
         arg = (dh_dx * x_dot - gains.k_h * (s.h - h_cmd)) / math.hypot(a_h, b_h)
-        theta = math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) + math.atan2(b_h, a_h)
+        aoa = math.atan2(b_h, a_h)
+        if self._aoa_filter is not None:  # the angle between nose and velocity low-passed: see bank_rate_filter_tau_s
+            if not self._aoa_started:
+                self._aoa_filter.value, self._aoa_started = aoa, True
+            aoa = self._aoa_filter(aoa)
+        theta = math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) + aoa
         lo, hi = self._flare_pitch if phase == "flare" else self._pitch
         theta = lo if theta < lo else hi if theta > hi else theta
         if phase == "flare" and x >= self._decrab_x():
@@ -190,11 +209,15 @@ class LandingGuidance:
         # bank for a coordinated turn (4.17-4.19), with the velocities relative to the air: zero sideslip,
         # so that in a crosswind the airplane crabs while the cross-track law above steers its ground track
         if aero is None:
-            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho)
+            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho, s.thrust_N)
         # Y without the surfaces' side force: fed back through (4.19), the deflections would close a fast
         # loop aileron -> phi* -> p* -> aileron that the guidance has no business in
-        arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y0 / self.model.inertia.mass_kg) / \
-            (self.g * ctheta)
+        if self._r_filter is None:
+            arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y0 / self.model.inertia.mass_kg) / \
+                (self.g * ctheta)
+        else:
+            arg = (-gains.k_v * s.v_air + self._r_filter(s.r) * s.u_air - aero.Y0 / self.model.inertia.mass_kg) / \
+                (self.g * ctheta)
         limit = self._sin_bank
         phi = math.asin(limit if arg > limit else -limit if arg < -limit else arg)
 

@@ -6,7 +6,7 @@ import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from ..airframe.model import AircraftModel, load_model
+from ..airframe.model import AircraftModel, model_for
 from ..analysis.trim import Trim, level_throttle, trim_airspeed_for_alpha, trim_jsbsim
 from ..control.ndi import NdiController, NdiGains
 from ..core.errors import UserError
@@ -19,7 +19,7 @@ from ..guidance.landing_laws import LandingGains, LandingGuidance
 from ..guidance.path import APPROACH_DESCENT_DEG, LandingPath, plan_landing
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
-from ..sim.loop import RunResult, simulate
+from ..sim.loop import Envelope, RunResult, simulate
 from ..sim.rundir import RunDirectory
 from . import figure_worker
 from .common import inputs_from_trim, state_json, write_run
@@ -52,7 +52,9 @@ def prepare(scenario: Scenario, model: AircraftModel, rho: float, g: float,
     touchdown whose planned pitch sits so close to the flare's pitch floor that the airplane
     cannot descend and floats (at --touchdown-pitch-deg 2 it floated 6.8 km).
     """
-    scenario.validated()
+    from .profile import profile_for
+
+    scenario.validated(profile_for(model).ranges)
     V_td = trim_airspeed_for_alpha(model, math.radians(scenario.touchdown_pitch_deg), rho, g)
     path = plan_landing(scenario.x0_m, scenario.y0_m, scenario.h0_m, scenario.glideslope_deg,
                         scenario.aim_point_x_m, scenario.touchdown_x_m, scenario.touchdown_sink_mps, V_td,
@@ -81,7 +83,7 @@ def approach_descent_deg(model: AircraftModel, airspeed_mps: float, rho: float, 
     """The steepest descent planned from above: 5 deg, or less where the throttle would fall below
     ``DESCENT_IDLE_MARGIN`` above idle at the approach speed (the AE-2 has no spoilers: idle is its brake)."""
     level = level_throttle(model, airspeed_mps, rho, g)
-    sin_d = (level - DESCENT_IDLE_MARGIN) * model.max_thrust_N / (model.inertia.mass_kg * g)
+    sin_d = (level - DESCENT_IDLE_MARGIN) * (model.max_thrust_N - model.idle_thrust_N) / (model.inertia.mass_kg * g)
     return min(APPROACH_DESCENT_DEG, math.degrees(math.asin(max(-1.0, min(1.0, sin_d)))))
 
 
@@ -102,31 +104,37 @@ def duration_limit_s(scenario: Scenario, path: LandingPath, V_td: float,
 
 
 def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str = "ae2", fdm: Fdm | None = None,
-                model: AircraftModel | None = None, criteria: LandingCriteria = LandingCriteria(),
-                guidance_gains: LandingGains = LandingGains(), ndi_gains: NdiGains = NdiGains(),
+                model: AircraftModel | None = None, criteria: LandingCriteria | None = None,
+                guidance_gains: LandingGains | None = None, ndi_gains: NdiGains | None = None,
                 figures: bool = True) -> LandingRun:
     """Fly a landing from the scenario's start to touchdown and the rollout.
 
     With ``out_dir``: every input error is raised before the folder is touched; then the folder is
     locked and cleared, ``scenario.toml`` written (an interrupted run can be replayed), the landing
     flown, and ``log.csv``, the figures and ``summary.json`` (last) written.
+    ``criteria``, ``guidance_gains``, ``ndi_gains``: None for the aircraft's (:func:`~ae2ctl.scenarios.profile.profile_for`).
     """
-    scenario.validated()
-    model = model or load_model(aircraft, fdm.root if fdm else None)
+    from .profile import profile_for
+
+    fdm = fdm or Fdm(aircraft)
+    model = model or model_for(fdm)
+    profile = profile_for(model)
+    criteria = criteria or profile.criteria
+    guidance_gains = guidance_gains or profile.guidance
+    ndi_gains = ndi_gains or profile.ndi
+    scenario.validated(profile.ranges)
     prepare(scenario, model, 1.225, 9.81, guidance_gains)  # the geometry's errors before anything runs
     if scenario.estimator == "ekf":  # the sensor data file's errors before the run directory is touched
         from ..sensors.config import load_sensor_config
-        load_sensor_config(scenario_sensor_file(scenario, aircraft, fdm.root if fdm else None), scenario.control_rate_hz)
+        load_sensor_config(scenario_sensor_file(scenario, aircraft, fdm.root), scenario.control_rate_hz)
     run_dir = RunDirectory(out_dir) if out_dir is not None else None
     if run_dir is None:
-        fdm = fdm or Fdm(aircraft)
         trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
         path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
         return _fly_landing(scenario, None, fdm, model, criteria, guidance_gains, ndi_gains, None, trim, path, V_td)
     run_dir.check()
     worker = figure_worker.start() if figures else None  # forked before the lock exists: it never holds it
     try:
-        fdm = fdm or Fdm(aircraft)
         trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
         path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
         with run_dir:
@@ -149,13 +157,14 @@ class LandingLoop:
     control_every: int = 1  # JSBSim steps per autopilot step
     sensors: Sensors = field(default_factory=PerfectStateSensor)
     estimator: Estimator = field(default_factory=FullStatePassThrough)
+    envelope: Envelope = Envelope()
 
     def fly(self, fdm: Fdm, model: AircraftModel, rollout_s: float) -> RunResult:
         """The landing's simulation loop: sensors, estimator, landing guidance, NDI."""
         return simulate(fdm, self.sensors, self.estimator, self.guidance, self.controller,
                         self.limit_s, model=model, landing=True, rollout_s=rollout_s,
                         on_touchdown=self.guidance.touchdown, environment=self.environment,
-                        control_every=self.control_every)
+                        control_every=self.control_every, envelope=self.envelope)
 
 
 def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim, path: LandingPath, V_td: float,
@@ -175,6 +184,9 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
     loop = LandingLoop(guidance, controller, duration_limit_s(scenario, path, V_td, guidance_gains,
                                                               trim.gravity_mps2), None if scenario.wind.calm else wind,
                        every)
+    from .profile import profile_for
+
+    loop.envelope = profile_for(model).envelope
     if scenario.estimator == "ekf":
         loop.sensors, loop.estimator = ekf_roles(scenario, fdm, start, trim.gravity_mps2, period, model)
     return loop
@@ -214,6 +226,7 @@ def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, mod
                               loop.guidance.flare_ground_speed_mps)
     problem = loop.guidance.flare_problem  # the last replan found no flare: the run flew the one before
     summary["path"]["flare_replan_problem"] = problem
+    summary["aircraft"] = fdm.aircraft
     if problem and not summary["success"]:
         summary["failure_reasons"].append(problem)
     if run_dir is not None:
@@ -271,7 +284,7 @@ def report(summary: dict) -> str:
     ok = "SUCCESS" if s["success"] else "FAILED"
     sc, p = s["scenario"], s["path"]
     lines = [
-        f"AE-2 landing: {ok}" + (f"  (wind {sc['wind']['speed_mps']:g} m/s from {sc['wind']['from_deg']:g} deg, "
+        f"{s.get('aircraft', 'ae2')} landing: {ok}" + (f"  (wind {sc['wind']['speed_mps']:g} m/s from {sc['wind']['from_deg']:g} deg, "
                                   f"turbulence {sc['wind']['turbulence']})" if _windy(sc['wind']) else ""),
         f"  start       x0 {sc['x0_m']:.0f} m, y0 {sc['y0_m']:.0f} m, h0 {sc['h0_m']:.0f} m, "
         f"psi0 {sc['psi0_deg']:.0f} deg, {sc['airspeed_mps']:.1f} m/s",

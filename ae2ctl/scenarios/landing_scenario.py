@@ -26,6 +26,8 @@ SCENARIO_RANGES: dict[str, tuple[float, float]] = {
     "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0), "control_rate_hz": (10.0, 120.0),
 }
 SEED_RANGE = (0, 2**31 - 1)
+# what the flags accept for any aircraft; each aircraft's own ranges are checked before the run
+FLAG_RANGES = dict(SCENARIO_RANGES, airspeed_mps=(5.0, 100.0), touchdown_pitch_deg=(0.0, 15.0))
 ESTIMATORS = ("truth", "ekf")  # what the autopilot flies on: the true state, or the EKF on the sensor suite
 FDM_RATE_HZ = 120.0  # JSBSim's rate (ae2ctl.sim.fdm.DEFAULT_DT_S): the autopilot's rate divides it
 
@@ -53,9 +55,10 @@ class Scenario:
     wind: WindConfig = WindConfig()  # the [wind] table (ae2ctl.environment.wind)
     sensor_faults: SensorFaults = SensorFaults()  # the [sensor_faults] table (ae2ctl.sensors.suite), for the EKF
 
-    def validated(self) -> "Scenario":
-        """This scenario, or a UserError naming the first value out of its range."""
-        ranges = SCENARIO_RANGES
+    def validated(self, ranges: dict[str, tuple[float, float]] | None = None) -> "Scenario":
+        """This scenario, or a UserError naming the first value out of its range (``ranges``: the aircraft's,
+        :func:`~ae2ctl.scenarios.profile.profile_for`; None: the AE-2's ``SCENARIO_RANGES``)."""
+        ranges = ranges or SCENARIO_RANGES
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not SEED_RANGE[0] <= self.seed <= SEED_RANGE[1]:
             raise UserError(f"--seed {self.seed!r}: expected a whole number in {SEED_RANGE[0]}..{SEED_RANGE[1]}")
         if self.estimator not in ESTIMATORS:
@@ -105,17 +108,18 @@ def _read_toml(path: Path) -> dict:
         raise UserError(f"--scenario {path}: not valid TOML ({exc})") from None
 
 
-def load_scenario(path: Path, overrides: dict[str, float] | None = None) -> Scenario:
-    """Read a TOML scenario (top-level keys are Scenario's fields), then apply ``overrides``.
+def load_scenario(path: Path, overrides: dict[str, float] | None = None, base: Scenario = Scenario()) -> Scenario:
+    """Read a TOML scenario (top-level keys are Scenario's fields) over ``base`` (an aircraft's defaults),
+    then apply ``overrides``.
 
     An optional ``[criteria]`` table sets the success criteria (see :func:`load_criteria`).
     """
     raw = _read_toml(path)
     raw.pop("criteria", None)
-    return with_overrides(scenario_from_table(raw, f"--scenario {path}: "), overrides or {})
+    return with_overrides(scenario_from_table(raw, f"--scenario {path}: ", base), overrides or {})
 
 
-def scenario_from_table(raw: dict, where: str = "") -> Scenario:
+def scenario_from_table(raw: dict, where: str = "", base: Scenario = Scenario()) -> Scenario:
     """A Scenario from a scenario file's table (its top-level keys, ``[wind]``...); ``where`` prefixes errors."""
     known = {f.name for f in fields(Scenario)}
     unknown = sorted(set(raw) - known)
@@ -146,7 +150,7 @@ def scenario_from_table(raw: dict, where: str = "") -> Scenario:
             raise UserError(f"{where}{key} = {value!r}: expected a number")
         else:
             values[key] = float(value)
-    return Scenario(**values)
+    return replace(base, **values)
 
 
 WIND_FLAGS = ("wind_speed_mps", "wind_from_deg", "turbulence", "turbulence_w20_mps")
@@ -180,13 +184,13 @@ def scenario_toml(s: Scenario, criteria: "LandingCriteria | None" = None) -> str
     return "\n".join(lines) + "\n"
 
 
-def load_criteria(path: Path) -> "LandingCriteria":
-    """The ``[criteria]`` table of a scenario file over the defaults (no table: the defaults)."""
-    return criteria_from_table(_read_toml(path).get("criteria", {}), f"--scenario {path}: ")
+def load_criteria(path: Path, base: "LandingCriteria | None" = None) -> "LandingCriteria":
+    """The ``[criteria]`` table of a scenario file over ``base`` (an aircraft's defaults; no table: those)."""
+    return criteria_from_table(_read_toml(path).get("criteria", {}), f"--scenario {path}: ", base)
 
 
-def criteria_from_table(table: object, where: str = "") -> "LandingCriteria":
-    """The criteria of a ``[criteria]`` table over the defaults; ``where`` prefixes errors."""
+def criteria_from_table(table: object, where: str = "", base: "LandingCriteria | None" = None) -> "LandingCriteria":
+    """The criteria of a ``[criteria]`` table over ``base`` (None: the AE-2's defaults); ``where`` prefixes errors."""
     if not isinstance(table, dict):
         raise UserError(f"{where}criteria must be a table ([criteria])")
     known = {f.name for f in fields(LandingCriteria)}
@@ -210,7 +214,7 @@ def criteria_from_table(table: object, where: str = "") -> "LandingCriteria":
                             f"(for no limit, a large one such as 1e6)")
         else:
             values[key] = float(value)
-    return LandingCriteria(**values)
+    return replace(base or LandingCriteria(), **values)
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from ..airframe.model import load_model
+from ..airframe.model import model_for
 from ..sim.fdm import Fdm
 from ..sim.rundir import RunDirectory
 from .landing import LandingCriteria, Scenario, run_landing
@@ -42,7 +42,7 @@ def landing_table(starts=TABLE_STARTS, base: Scenario = Scenario(), out_dir: Pat
     if table_dir is not None:
         table_dir.check()
     fdm = Fdm(aircraft)
-    model = load_model(aircraft, fdm.root)
+    model = model_for(fdm)
     if table_dir is None:
         return _fly_table(starts, base, None, aircraft, fdm, model, criteria)
     with table_dir:  # locked; the earlier table's rows and table.csv are removed first

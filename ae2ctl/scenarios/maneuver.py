@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..airframe.model import AircraftModel, load_model
+from ..airframe.model import AircraftModel, model_for
 from ..analysis.trim import Trim, trim_jsbsim, trim_model
 from ..control.ndi import NdiController, NdiGains
 from ..core.errors import UserError
@@ -75,7 +75,7 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float = 2
         raise UserError(f"--axis {axis!r}: expected one of {', '.join(AXES)}")
     sequence = Sequence3211(math.radians(amplitude_deg), unit_s, 5.0)
     fdm = fdm or Fdm(aircraft)
-    model = model or load_model(aircraft, fdm.root)
+    model = model or model_for(fdm)
     trim = trim_jsbsim(fdm, airspeed_mps, altitude_m)
     if axis == "pitch":
         _check_pitch_reach(model, trim, amplitude_deg)

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ..airframe.model import AircraftModel, load_model
+from ..airframe.model import AircraftModel, model_for
 from ..analysis.trim import Trim, trim_jsbsim
 from ..control.hold import HoldInputs
 from ..core.errors import UserError
@@ -99,7 +99,7 @@ def run_open_loop(airspeed_mps: float = 20.0, altitude_m: float = 100.0, duratio
         raise UserError(f"--duration-s {duration_s}: expected 0 < duration <= 3600 s")
     perturbation = perturbation or {}
     fdm = fdm or Fdm(aircraft)
-    model = model or load_model(aircraft, fdm.root)
+    model = model or model_for(fdm)
     trim = trim_jsbsim(fdm, airspeed_mps, altitude_m)
     check_perturbations(perturbation, initial_from_trim(trim), fdm.contact_reach_m)
     run_dir = open_run_directory(out_dir)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import re
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..airframe.data import data_digest
@@ -73,15 +74,43 @@ def _xyz_m(location: ET.Element | None) -> list[float]:
     return [float(location.findtext(axis, "0")) * scale for axis in "xyz"]
 
 
-def contact_list(root: Path, aircraft: str) -> list[tuple[str, str, float]]:
-    """(type, name, distance from the CG in m) of each ground contact in the aircraft XML, in JSBSim's order."""
-    tree = ET.parse(root / "aircraft" / aircraft / f"{aircraft}.xml")
+@dataclass(frozen=True)
+class Contact:
+    """A ground contact of the aircraft XML: JSBSim type, name, location (structural frame, m) and whether it is
+    a wheel (the touchdown is a wheel's contact; any other contact touching the ground is a strike)."""
+
+    kind: str
+    name: str
+    location_m: tuple[float, float, float]
+    distance_m: float  # from the XML's CG
+    is_wheel: bool
+
+
+def contact_list(xml_path: Path) -> list[Contact]:
+    """The ground contacts of an aircraft XML, in JSBSim's order.
+
+    A wheel is a BOGEY below the CG that brakes or steers (``brake_group`` other than NONE, or a
+    ``max_steer``): stock aircraft also model wing tips and tail skids as BOGEYs (pa28). When no BOGEY
+    brakes or steers (the AE-2's), every BOGEY below the CG is a wheel.
+    """
+    tree = ET.parse(xml_path)
     cg = _xyz_m(tree.getroot().find("mass_balance/location[@name='CG']"))
-    out = []
+    raw = []
     for i, c in enumerate(tree.getroot().iter("contact")):
         xyz = _xyz_m(c.find("location"))
-        out.append((c.get("type", "BOGEY").upper(), c.get("name", f"unit{i}"), math.dist(xyz, cg)))
-    return out
+        kind = c.get("type", "BOGEY").upper()
+        brakes = (c.findtext("brake_group") or "NONE").strip().upper() not in ("NONE", "")
+        steers = abs(float((c.findtext("max_steer") or "0").split()[0] or 0.0)) > 0.0
+        below = xyz[2] < cg[2]
+        raw.append((kind, c.get("name", f"unit{i}"), tuple(xyz), math.dist(xyz, cg), below, brakes or steers))
+    marked = any(kind == "BOGEY" and below and marks for kind, _n, _l, _d, below, marks in raw)
+    return [Contact(kind, name, loc, dist, kind == "BOGEY" and below and (marks or not marked))
+            for kind, name, loc, dist, below, marks in raw]
+
+
+def engine_count(xml_path: Path) -> int:
+    """How many <engine> elements the aircraft XML's <propulsion> has."""
+    return len(ET.parse(xml_path).getroot().findall("propulsion/engine"))
 
 
 def servo_dc_gain(root: Path, aircraft: str) -> float:

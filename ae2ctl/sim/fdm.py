@@ -21,9 +21,10 @@ os.environ.setdefault("JSBSIM_DEBUG", "0")  # no banner on stdout (JSBSim reads 
 import jsbsim  # noqa: E402
 
 from ..core.errors import UserError
-from ..core.paths import aircraft_dir, jsbsim_root
+from ..airframe.catalog import AircraftSource, find_aircraft, jsbsim_package_root
+from ..core.paths import jsbsim_root
 from ..core.types import Contacts, InitialState, Inputs, State
-from .aircraft_xml import check_generated_files, contact_list, servo_dc_gain
+from .aircraft_xml import check_generated_files, contact_list, engine_count, servo_dc_gain
 from .runway import Runway
 from ..core.units import DEG, FT_TO_M, LBF_TO_N, LBFFT_TO_NM, M_TO_FT, SLUGFT3_TO_KGM3
 
@@ -56,8 +57,10 @@ def standard_air_at(elevation_m: float) -> tuple[float, float]:
     """(temperature offset R, pressure psf) that make JSBSim's sea-level air the standard air at ``elevation_m``."""
     h_ft = elevation_m * M_TO_FT
     return -_LAPSE_R_PER_FT * h_ft, _P0_PSF * (1.0 - _LAPSE_R_PER_FT * h_ft / _T0_R) ** _BAROMETRIC_EXPONENT
-_INPUT_PROPERTIES = ("fcs/throttle-cmd-norm", "fcs/elevator-pwm-cmd", "fcs/aileron-pwm-cmd",
-                     "fcs/rudder-pwm-cmd")
+_PWM_INPUTS = ("fcs/elevator-pwm-cmd", "fcs/aileron-pwm-cmd", "fcs/rudder-pwm-cmd")  # the AE-2 family's servos
+_STANDARD_INPUTS = ("fcs/elevator-cmd-norm", "fcs/aileron-cmd-norm", "fcs/rudder-cmd-norm")  # JSBSim's own FCS
+# a stock aircraft's surfaces and thrust, read where the AE-2 family has its own properties
+_STANDARD_STATE = {"da": "fcs/left-aileron-pos-deg", "thrust": "forces/fbx-prop-lbs"}
 
 
 @contextlib.contextmanager
@@ -91,45 +94,64 @@ class Fdm:
         if not (math.isfinite(dt_s) and 0.0 < dt_s <= 0.05):
             raise UserError(f"time step {dt_s} s: expected 0 < dt <= 0.05 s")
         self.root = root or jsbsim_root()
-        aircraft_dir(aircraft, self.root)
+        self.source: AircraftSource = find_aircraft(aircraft, self.root)
         self.aircraft = aircraft
+        # the AE-2 family (a data file): PWM servos and its own systems; any other aircraft: JSBSim's
+        # standard fcs/*-cmd-norm through the aircraft's own flight control system, engines started here
+        self.standard_controls = self.source.data_file is None
         self.dt_s = dt_s
         self.delta_T_R = 0.0  # temperature offset of JSBSim's standard atmosphere, Rankine (JSBSim's unit)
         self.runway = runway or Runway()
-        self.exec = jsbsim.FGFDMExec(str(self.root))
+        self.exec = jsbsim.FGFDMExec(str(self.root if not self.standard_controls else jsbsim_package_root()))
         self.exec.set_debug_level(0)
         self.exec.disable_output()
         self.exec.set_dt(dt_s)  # before load_model: actuators fix their step size at load (jsbsim-notes)
-        check_generated_files(self.root, aircraft)  # stale or broken generated XML: one clear error, before JSBSim
+        if self.standard_controls:
+            self.exec.set_aircraft_path(str(self.source.aircraft_path))
+            fix = "check the file against JSBSim's aircraft format"
+        else:
+            check_generated_files(self.root, aircraft)  # stale or broken generated XML: one clear error, before JSBSim
+            fix = f"run `ae2ctl generate --aircraft {aircraft}`"
+        name = self.source.name
         try:
-            loaded = self.exec.load_model(aircraft)
+            with quiet_stdout():  # JSBSim reports a broken file on stdout too; ours is the one line below
+                loaded = self.exec.load_model(name)
         except Exception as exc:  # JSBSim's own exceptions (LogExceptionError, ...) name what it could not read
-            raise UserError(f"JSBSim could not load aircraft {aircraft!r} from {self.root}/aircraft "
-                            f"({' '.join(str(exc).split())}): run `ae2ctl generate --aircraft {aircraft}`") from None
+            raise UserError(f"JSBSim could not load aircraft {aircraft!r} from {self.source.xml_path} "
+                            f"({' '.join(str(exc).split())}): {fix}") from None
         if not loaded:
-            raise UserError(f"JSBSim could not load aircraft {aircraft!r} from {self.root}/aircraft: "
-                            f"run `ae2ctl generate --aircraft {aircraft}`")
+            raise UserError(f"JSBSim could not load aircraft {aircraft!r} from {self.source.xml_path}: {fix}")
+        self.engines = engine_count(self.source.xml_path)
+        if self.standard_controls and self.engines == 0:
+            raise UserError(f"aircraft {aircraft!r} has no engine ({self.source.xml_path} has no <engine> in "
+                            f"<propulsion>): ae2ctl flies powered airplanes; add an engine")
         pm = self.exec.get_property_manager()
-        self._state_nodes = {key: pm.get_node(name, True) for key, name in _STATE_PROPERTIES.items()}
+        properties = dict(_STATE_PROPERTIES, **(_STANDARD_STATE if self.standard_controls else {}))
+        # JSBSim's fbx-prop is lbf; the AE-2 family's propulsion/thrust-N is newtons already
+        self._thrust_to_N = LBF_TO_N if self.standard_controls else 1.0
+        self._state_nodes = {key: pm.get_node(name, True) for key, name in properties.items()}
         self._state_getters = [node.get_double_value for node in self._state_nodes.values()]
         self._calm_getters = self._state_getters[:-len(_AIR_AND_WIND)]
         # True once a wind has been set (initialize with a wind, or an environment's start): until then the air
         # is calm and the state's air-relative velocities are the ground ones, not read (six reads a step saved)
         self.windy = False
-        self._input_nodes = [pm.get_node(name, True) for name in _INPUT_PROPERTIES]
-        self._input_setters = tuple(node.set_double_value for node in self._input_nodes)
+        throttles = [f"fcs/throttle-cmd-norm[{i}]" for i in range(max(1, self.engines))]
+        surfaces = _STANDARD_INPUTS if self.standard_controls else _PWM_INPUTS
+        self._throttle_setters = tuple(pm.get_node(n, True).set_double_value for n in throttles)
+        self._input_setters = tuple(pm.get_node(n, True).set_double_value for n in surfaces)
         self._wheels: list[tuple[str, object]] = []
         self._structure: list[tuple[str, object]] = []
-        contacts = contact_list(self.root, aircraft)
+        contacts = contact_list(self.source.xml_path)
+        if not any(c.is_wheel for c in contacts):
+            raise UserError(f"aircraft {aircraft!r} has no landing gear ({self.source.xml_path} has no BOGEY "
+                            f"contact below its CG): ae2ctl lands airplanes on wheels; add the gear")
         # the farthest contact point from the CG: above this height nothing can touch the ground
-        self.contact_reach_m = max((d for _k, _n, d in contacts), default=0.0)
-        for i, (kind, name, _distance) in enumerate(contacts):
-            if kind == "BOGEY":
-                self._wheels.append((name, pm.get_node(f"gear/unit[{i}]/WOW", True)))
-            else:
-                self._structure.append((name, pm.get_node(f"contact/unit[{i}]/WOW", True)))
+        self.contact_reach_m = max((c.distance_m for c in contacts), default=0.0)
+        for i, c in enumerate(contacts):  # JSBSim numbers every contact; a BOGEY's flags are under gear/
+            node = pm.get_node(f"{'gear' if c.kind == 'BOGEY' else 'contact'}/unit[{i}]/WOW", True)
+            (self._wheels if c.is_wheel else self._structure).append((c.name, node))
         self.exec["ic/terrain-elevation-ft"] = 0.0
-        self._servo_gain = servo_dc_gain(self.root, aircraft)
+        self._servo_gain = None if self.standard_controls else servo_dc_gain(self.root, aircraft)
         self._frame = self.runway.frame_constants()
         self.row: tuple[float, ...] = ()  # the last state read as a log row (see state)
         # JSBSim property -> value set after every reset (a batch's model uncertainty: aero/<name>/scale/<group>,
@@ -180,8 +202,14 @@ class Fdm:
         ex["ic/q-rad_sec"] = initial.q
         ex["ic/r-rad_sec"] = initial.r
         self.set_inputs(inputs)
-        self._settle_lags(inputs)
+        if self.standard_controls:
+            ex.run_ic()
+            self.start_engines()
+        else:
+            self._settle_lags(inputs)
         ex.run_ic()  # clears the atmosphere's wind (to the initial condition's: none)
+        if self.standard_controls:  # the propeller at the speed the throttle holds at this airspeed
+            ex.get_propulsion().get_steady_state()
         self.windy = any(wind_ned_mps)
         for axis, value in zip(("north", "east", "down"), wind_ned_mps):
             ex[f"atmosphere/wind-{axis}-fps"] = value * M_TO_FT
@@ -194,18 +222,41 @@ class Fdm:
     def _settle_lags(self, inputs: Inputs) -> None:
         """Start servos and thrust lag at the steady response to ``inputs`` (their init properties)."""
         gain = self._servo_gain
-        for name, pwm in (("elevator", inputs.elevator_pwm), ("aileron", inputs.aileron_pwm),
-                          ("rudder", inputs.rudder_pwm)):
+        for name, pwm in (("elevator", inputs.elevator), ("aileron", inputs.aileron),
+                          ("rudder", inputs.rudder)):
             self.exec[f"fcs/{name}-servo-init-deg"] = gain * pwm
         self.exec["fcs/thrust-lag-init-norm"] = min(1.0, max(0.0, inputs.throttle))
 
+    def initialize_for_identification(self) -> None:
+        """Reset to a still-air start 300 m up with every command at 0 (run_ic done), engines as they were."""
+        ex = self.exec
+        ex.reset_to_initial_conditions(0)
+        for name in ("fcs/pitch-trim-cmd-norm", "fcs/roll-trim-cmd-norm", "fcs/yaw-trim-cmd-norm",
+                     "fcs/elevator-cmd-norm", "fcs/aileron-cmd-norm", "fcs/rudder-cmd-norm", "fcs/flap-cmd-norm"):
+            ex[name] = 0.0
+        for axis in ("north", "east", "down"):
+            ex[f"atmosphere/wind-{axis}-fps"] = 0.0
+        ex["ic/h-agl-ft"] = 300.0 * M_TO_FT
+        ex["ic/vt-fps"] = 30.0 * M_TO_FT
+        ex.run_ic()
+
+    def start_engines(self) -> None:
+        """Start every engine as it needs: mixture rich, both magnetos (pistons), then JSBSim's set-running."""
+        ex = self.exec
+        for i in range(self.engines):
+            ex[f"fcs/mixture-cmd-norm[{i}]"] = 1.0
+            ex[f"fcs/advance-cmd-norm[{i}]"] = 1.0  # variable-pitch propellers: fine pitch
+        ex["propulsion/magneto_cmd"] = 3.0
+        ex.get_propulsion().init_running(-1)
+
     def set_inputs(self, inputs: Inputs) -> None:
-        """Write throttle and PWM commands; they act on the next ``step``'s forces."""
-        throttle, elevator, aileron, rudder = self._input_setters
-        throttle(inputs.throttle)
-        elevator(inputs.elevator_pwm)
-        aileron(inputs.aileron_pwm)
-        rudder(inputs.rudder_pwm)
+        """Write the throttle and surface commands (the aircraft's input units); they act on the next step."""
+        for throttle in self._throttle_setters:
+            throttle(inputs.throttle)
+        elevator, aileron, rudder = self._input_setters
+        elevator(inputs.elevator)
+        aileron(inputs.aileron)
+        rudder(inputs.rudder)
 
     def step(self) -> bool:
         """Advance one time step; False when JSBSim says it should stop."""
@@ -243,7 +294,7 @@ class Fdm:
         s.elevator = de = de * DEG
         s.aileron = da = da * DEG
         s.rudder = dr = dr * DEG
-        s.thrust_N = thrust
+        s.thrust_N = thrust = thrust * self._thrust_to_N
         s.rho = rho * SLUGFT3_TO_KGM3
         s.h_dot = h_dot = h_dot * FT_TO_M
         v_north, v_east = v_north * FT_TO_M, v_east * FT_TO_M

@@ -152,7 +152,7 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
                     break
             if state is not None:
                 aero = aero_of(state.Vt, state.alpha, state.beta, state.p, state.q, state.r, state.elevator,
-                               state.aileron, state.rudder, state.rho) if aero_of is not None else None
+                               state.aileron, state.rudder, state.rho, state.thrust_N) if aero_of is not None else None
                 sp = setpoint_of(state, aero) if setpoint_of is not None else None
                 command = command_of(state, sp, aero)
         if step % log_every == 0 or problem is not None:

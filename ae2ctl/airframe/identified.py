@@ -1,0 +1,110 @@
+"""An :class:`~ae2ctl.airframe.model.AircraftModel` identified from JSBSim (:mod:`ae2ctl.airframe.identify`).
+
+The aerodynamic coefficients are the least-squares fits of :data:`~ae2ctl.airframe.identify.FEATURES`,
+linear in the deflections (rad): ``L = L0 + dL . delta`` holds exactly, as the NDI's inversion needs (3.24).
+The airplane is flown through JSBSim's standard commands (``standard_controls``): a wanted deflection becomes a
+command by the identified command -> deflection map of its surface (:meth:`command_of`); there is no servo model
+(the aircraft's own FCS moves the surfaces).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .identify import FEATURES, SURFACES
+from .model import Aero, Inertia, Limits
+
+_new_aero = tuple.__new__
+_LONG = ("1", "a", "a2", "a3", "b2", "qh", "T", "de", "deT")  # the order aero() unpacks them in
+_LAT = ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT")
+
+
+class IdentifiedAircraft:
+    """The on-board model of an aircraft without a data file, from :func:`~ae2ctl.airframe.identify.identify`."""
+
+    standard_controls = True
+    servo_a_per_s = math.nan  # no servo model: the aircraft's FCS moves its surfaces
+    servo_b_per_s = math.nan
+
+    def __init__(self, data: dict) -> None:
+        self.data = data
+        self.name = data["aircraft"]
+        self.inertia = Inertia(data["mass_kg"], data["Ixx_kgm2"], data["Iyy_kgm2"], data["Izz_kgm2"], data["Ixz_kgm2"])
+        self.span_m, self.chord_m, self.wing_area_m2 = data["span_m"], data["chord_m"], data["wing_area_m2"]
+        self.max_thrust_N, self.idle_thrust_N = data["max_thrust_N"], data["idle_thrust_N"]
+        self.thrust_offset_above_cg_m = data["thrust_offset_above_cg_m"]
+        self.thrust_lag_s = data["thrust_lag_s"]
+        self.stall_speed_mps = data["stall_speed_mps"]
+        self.alpha_stall_rad = data["alpha_stall_rad"]
+        self.alpha_range_rad = tuple(data["alpha_range_rad"])
+        self._points = tuple(data["command_points"])
+        self._maps = tuple(tuple(data["surface_maps_rad"][s]) for s in SURFACES)
+        self.limits = Limits(*(tuple(sorted((m[0], m[-1]))) for m in self._maps))  # type: ignore[arg-type]
+        self._wheels = [tuple(w) for w in data["wheels_from_cg_m"]]
+        k = data["coefficients"]
+        self._long = tuple(tuple(k[c].get(f, 0.0) for f in _LONG) for c in ("CX", "CZ", "Cm"))
+        self._lat = tuple(tuple(k[c].get(f, 0.0) for f in _LAT) for c in ("CY", "Cl", "Cn"))
+        unknown = {f for names in FEATURES.values() for f in names} - set(_LONG) - set(_LAT)
+        assert not unknown, f"features the model does not evaluate: {unknown}"
+
+    def command_of(self, i: int, deflection_rad: float) -> float:
+        """The standard command (-1..1) of surface ``i`` (0 elevator, 1 aileron, 2 rudder) for a deflection."""
+        values, points = self._maps[i], self._points
+        if values[0] > values[-1]:  # the deflection falls as the command rises
+            values, points = values[::-1], points[::-1]
+        if deflection_rad <= values[0]:
+            return points[0]
+        for j in range(1, len(values)):
+            if deflection_rad <= values[j]:
+                v0, v1 = values[j - 1], values[j]
+                return points[j - 1] + (points[j] - points[j - 1]) * (deflection_rad - v0) / (v1 - v0)
+        return points[-1]
+
+    def aero(self, Vt, alpha, beta, p, q, r, de, da, dr, rho, thrust_N=0.0) -> Aero:  # noqa: D102 - see AircraftModel
+        a, b = alpha, beta
+        a2 = a * a
+        a3, b2, ab = a2 * a, b * b, a * b
+        half_b_v = self.span_m / (2.0 * Vt)
+        ph, qh, rh = half_b_v * p, self.chord_m / (2.0 * Vt) * q, half_b_v * r
+        qS = 0.5 * rho * Vt * Vt * self.wing_area_m2
+        T = thrust_N / qS  # the thrust coefficient
+        (x0, x1, x2, x3, x4, x5, x6, x7, _x8), (z0, z1, z2, z3, z4, z5, z6, z7, z8), \
+            (m0, m1, m2, m3, m4, m5, m6, m7, m8) = self._long
+        (y0, y1, y2, y3, y4, y5, y6, y7, y8), (l0, l1, l2, l3, l4, l5, l6, l7, l8), \
+            (n0, n1, n2, n3, n4, n5, n6, n7, n8) = self._lat
+        CX = x0 + x1 * a + x2 * a2 + x3 * a3 + x4 * b2 + x5 * qh + x6 * T + x7 * de
+        CZ = z0 + z1 * a + z2 * a2 + z3 * a3 + z4 * b2 + z5 * qh + z6 * T + (z7 + z8 * T) * de
+        Cm0 = m0 + m1 * a + m2 * a2 + m3 * a3 + m4 * b2 + m5 * qh + m6 * T
+        CY0 = y0 + y1 * b + y2 * ab + y3 * ph + y4 * rh + y5 * T
+        Cl0 = l0 + l1 * b + l2 * ab + l3 * ph + l4 * rh + l5 * T
+        Cn0 = n0 + n1 * b + n2 * ab + n3 * ph + n4 * rh + n5 * T
+        qSb, qSc = qS * self.span_m, qS * self.chord_m
+        zero = 0.0 * qS
+        dL = (zero, qSb * l6, qSb * (l7 + l8 * T))
+        dM = (qSc * (m7 + m8 * T), zero, zero)
+        dN = (zero, qSb * n6, qSb * (n7 + n8 * T))
+        L0, M0, N0 = qSb * Cl0, qSc * Cm0, qSb * Cn0
+        return _new_aero(Aero, (
+            qS * CX, qS * (CY0 + y6 * da + (y7 + y8 * T) * dr), qS * CZ,
+            L0 + dL[1] * da + dL[2] * dr, M0 + dM[0] * de, N0 + dN[1] * da + dN[2] * dr,
+            qS * CY0, L0, M0, N0, dL, dM, dN,
+        ))
+
+    def thrust(self, throttle):  # noqa: D102 - see AircraftModel
+        T = self.idle_thrust_N + (self.max_thrust_N - self.idle_thrust_N) * throttle
+        return T, -self.thrust_offset_above_cg_m * T
+
+    def wheel_height_m(self, theta: float) -> float:  # noqa: D102 - see AircraftModel
+        # structural frame from the CG: x aft, z up
+        return -min(-x * math.sin(theta) + z * math.cos(theta) for x, _y, z in self._wheels)
+
+    def level_alpha_rad(self, airspeed_mps: float, rho: float = 1.225, g: float = 9.80665) -> float:
+        """The angle of attack whose lift holds the weight at ``airspeed_mps`` (thrust and elevator lift neglected)."""
+        need = self.inertia.mass_kg * g / (0.5 * rho * airspeed_mps ** 2 * self.wing_area_m2)
+        alphas = np.linspace(self.alpha_range_rad[0], self.alpha_stall_rad, 400)
+        lift = np.array([-self.aero(airspeed_mps, a, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, rho).Z * math.cos(a)
+                         for a in alphas]) / (0.5 * rho * airspeed_mps ** 2 * self.wing_area_m2)
+        above = np.nonzero(lift >= need)[0]
+        return float(alphas[above[0]]) if above.size else float(alphas[-1])

@@ -1,0 +1,303 @@
+"""The on-board model of an aircraft ae2ctl has no data file for, identified from JSBSim itself.
+
+Nothing about a stock airplane is typed in: everything below is read from, or measured on, the loaded FDM.
+
+- Geometry, mass, inertia (point masses included) and the CG: JSBSim's ``metrics/*`` and ``inertia/*``.
+- Surfaces: each standard command ``fcs/{elevator,aileron,rudder}-cmd-norm`` at -1, -0.5, 0, 0.5, 1 and the
+  deflection JSBSim's FCS makes of it (``fcs/elevator-pos-rad``, ``fcs/left-aileron-pos-rad``,
+  ``fcs/rudder-pos-rad``): the limits, and the map from a wanted deflection back to a command.
+- Stall: the lift coefficient over alpha -5..30 deg (``run_ic``, no integration); CL_max is its first peak and
+  the stall speed ``sqrt(2 m g / (rho S CL_max))`` at sea level.
+- Aerodynamics: ``N_SAMPLES`` states drawn at random (seeded) over alpha -5 deg .. 1 deg below the stall,
+  sideslip +-8 deg, the non-dimensional rates, 1.0-2.2 times the stall speed and every command's range, each
+  set with ``run_ic`` (about 15 us here) and JSBSim's aerodynamic forces and moments about the CG read back;
+  the six coefficients are fitted by least squares on the features of :data:`FEATURES` (linear in the
+  deflections, so that the NDI can invert them exactly, eq. 3.24). A fit that leaves more than
+  ``MAX_RELATIVE_RESIDUAL`` of a coefficient's spread unexplained, or finds no control power, is refused.
+  The propeller turns while sampling: its rpm is set by JSBSim's steady state at each of
+  :data:`THROTTLE_LEVELS` at the approach speed and held over a sixth of the samples (``run_ic`` recomputes its
+  thrust and slipstream at each state), so that a slipstream term (the c172p's elevator works in
+  ``aero/function/qbar-induced-psf``: at full power it is 2.3 times as effective as at idle) is fitted
+  through the thrust coefficient's features.
+- Thrust: JSBSim's own trim (engines at their steady state) in level flight and in a 3 deg descent at the
+  approach speed gives two (throttle, thrust) points: thrust = idle + throttle (max - idle); the propulsion's
+  pitching moment at the level trim gives the thrust line's offset; a throttle step from the level trim gives
+  the thrust's time constant (63 % of the step).
+
+The result is a plain dictionary (JSON), cached under the JSBSim root's ``.cache/identified/`` with the
+SHA-256 of the aircraft's XML files: an edited XML is identified again.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..core.errors import UserError
+from ..core.units import FT_TO_M, LBF_TO_N, LBFFT_TO_NM, SLUG_TO_KG, SLUGFT3_TO_KGM3
+
+IDENTIFICATION_VERSION = 3
+N_SAMPLES = 1500
+# rms residual / rms of the coefficient about its mean, beyond which a fit is refused: the moments and the lift
+# are what the NDI inverts; the axial force (drag and thrust's reaction) only feeds the speed loop
+MAX_RELATIVE_RESIDUAL = {"CX": 0.5, "CY": 0.25, "CZ": 0.25, "Cl": 0.25, "Cm": 0.25, "Cn": 0.25}
+SLUGFT2_TO_KGM2 = SLUG_TO_KG * FT_TO_M * FT_TO_M
+SURFACES = ("elevator", "aileron", "rudder")
+POSITION_PROPERTIES = ("fcs/elevator-pos-rad", "fcs/left-aileron-pos-rad", "fcs/rudder-pos-rad")
+COMMAND_POINTS = (-1.0, -0.5, 0.0, 0.5, 1.0)
+
+# features of each coefficient: a alpha (rad), b beta (rad), ph, qh, rh the rates times b/2V, c/2V, b/2V,
+# de, da, dr the deflections (rad), T the thrust coefficient T/(qbar S) (the slipstream's dynamic pressure over
+# the free stream's grows with it, momentum theory), deT = de T, drT = dr T. Longitudinal coefficients carry
+# only de, lateral ones only da and dr, each linearly: (3.24) is inverted exactly.
+FEATURES: dict[str, tuple[str, ...]] = {
+    "CX": ("1", "a", "a2", "b2", "qh", "de", "T"),
+    "CZ": ("1", "a", "a2", "a3", "b2", "qh", "T", "de", "deT"),
+    "Cm": ("1", "a", "a2", "a3", "b2", "qh", "T", "de", "deT"),
+    "CY": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
+    "Cl": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
+    "Cn": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
+}
+THROTTLE_LEVELS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)  # the propeller's rpm is set at each, then held over its samples
+
+
+def feature_columns(names: tuple[str, ...], a, b, ph, qh, rh, de, da, dr, T) -> np.ndarray:
+    """The feature matrix (samples x features) of ``names`` at arrays of states."""
+    one = np.ones_like(a)
+    table = {"1": one, "a": a, "a2": a * a, "a3": a * a * a, "b": b, "b2": b * b, "ab": a * b, "ph": ph, "qh": qh,
+             "rh": rh, "de": de, "da": da, "dr": dr, "T": T, "deT": de * T, "drT": dr * T}
+    return np.column_stack([table[n] for n in names])
+
+
+def cache_path(source, root: Path) -> Path:
+    """Where the identified model of ``source`` (an :class:`~ae2ctl.airframe.catalog.AircraftSource`) is cached."""
+    folder = Path(os.environ.get("AE2CTL_CACHE", root / ".cache")) / "identified"
+    return folder / f"{source.name}-{source.digest()[:16]}-v{IDENTIFICATION_VERSION}.json"
+
+
+def identified_data(fdm) -> dict:
+    """The identified model of the FDM's aircraft: from the cache when its XML is unchanged, else identified now."""
+    path = cache_path(fdm.source, fdm.root)
+    if path.is_file():
+        try:
+            return json.loads(path.read_text())
+        except (OSError, ValueError):
+            pass  # a broken cache file is identified again and rewritten
+    data = identify(fdm)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".tmp-{os.getpid()}")
+        tmp.write_text(json.dumps(data, indent=1))
+        os.replace(tmp, path)
+    except OSError:
+        pass  # a read-only root: identified again next time (about a second)
+    return data
+
+
+def _read(ex, name: str) -> float:
+    return ex.get_property_value(name)
+
+
+def _set_state(ex, V_mps: float, alpha: float, beta: float, p: float, q: float, r: float, h_m: float) -> None:
+    ex["ic/h-agl-ft"] = h_m / FT_TO_M
+    ex["ic/vt-fps"] = V_mps / FT_TO_M
+    ex["ic/alpha-rad"] = alpha
+    ex["ic/beta-rad"] = beta
+    ex["ic/theta-rad"] = alpha
+    ex["ic/phi-rad"] = 0.0
+    ex["ic/p-rad_sec"], ex["ic/q-rad_sec"], ex["ic/r-rad_sec"] = p, q, r
+
+
+def identify(fdm) -> dict:
+    """Identify the on-board model of ``fdm``'s aircraft (see the module docstring); UserError when it cannot."""
+    name = fdm.aircraft
+    ex = fdm.exec
+    fdm.initialize_for_identification()
+    S = _read(ex, "metrics/Sw-sqft") * FT_TO_M ** 2
+    b = _read(ex, "metrics/bw-ft") * FT_TO_M
+    c = _read(ex, "metrics/cbarw-ft") * FT_TO_M
+    if not (S > 0 and b > 0 and c > 0):
+        raise UserError(f"aircraft {name!r}: its <metrics> give wing area {S:g} m^2, span {b:g} m, chord {c:g} m: "
+                        f"the model needs all three positive")
+    mass = _read(ex, "inertia/mass-slugs") * SLUG_TO_KG
+    inertia = {k: _read(ex, f"inertia/{k.lower()}-slugs_ft2") * SLUGFT2_TO_KGM2 for k in ("Ixx", "Iyy", "Izz", "Ixz")}
+    inertia["Ixz"] = -inertia["Ixz"]  # JSBSim's element is -integral(x z dm) (see generate.py)
+    cg_m = [_read(ex, f"inertia/cg-{axis}-in") * FT_TO_M / 12.0 for axis in "xyz"]
+    g = 9.80665
+    rho0 = 1.225
+
+    # surfaces: command -> deflection
+    maps = []
+    h_id = 1000.0
+    _set_state(ex, 30.0, 0.05, 0.0, 0.0, 0.0, 0.0, h_id)
+    for i, (surface, position) in enumerate(zip(SURFACES, POSITION_PROPERTIES)):
+        values = []
+        for cmd in COMMAND_POINTS:
+            ex[f"fcs/{surface}-cmd-norm"] = cmd
+            ex.run_ic()
+            values.append(_read(ex, position))
+        ex[f"fcs/{surface}-cmd-norm"] = 0.0
+        if not all(math.isfinite(v) for v in values) or max(values) - min(values) < math.radians(1.0):
+            raise UserError(f"aircraft {name!r}: fcs/{surface}-cmd-norm moves {position} by less than 1 deg over "
+                            f"-1..1: the autopilot flies through JSBSim's standard commands and needs each surface")
+        if not (np.all(np.diff(values) > 0) or np.all(np.diff(values) < 0)):
+            raise UserError(f"aircraft {name!r}: {position} is not monotonic in fcs/{surface}-cmd-norm ({values})")
+        maps.append(values)
+    ex.run_ic()
+
+    def coefficients_at(V, alpha, beta, p, q, r, cmds):
+        _set_state(ex, V, alpha, beta, p, q, r, h_id)
+        for surface, cmd in zip(SURFACES, cmds):
+            ex[f"fcs/{surface}-cmd-norm"] = cmd
+        ex.run_ic()
+        qS = _read(ex, "aero/qbar-psf") * _read(ex, "metrics/Sw-sqft") * LBF_TO_N
+        forces = [_read(ex, f"forces/fb{k}-aero-lbs") * LBF_TO_N / qS for k in "xyz"]
+        moments = [_read(ex, f"moments/{k}-aero-lbsft") * LBFFT_TO_NM / qS for k in "lmn"]
+        positions = [_read(ex, pp) for pp in POSITION_PROPERTIES]
+        state = (_read(ex, "aero/alpha-rad"), _read(ex, "aero/beta-rad"), _read(ex, "velocities/vt-fps") * FT_TO_M)
+        Tc = _read(ex, "forces/fbx-prop-lbs") * LBF_TO_N / qS
+        return forces, [moments[0] / b, moments[1] / c, moments[2] / b], positions, state, Tc
+
+    # stall: the first peak of CL over alpha
+    alphas = np.radians(np.arange(-5.0, 30.01, 0.5))
+    cl = []
+    for a in alphas:
+        (fx, _fy, fz), _m, _pos, _st, _tc = coefficients_at(40.0, float(a), 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0))
+        cl.append(-fz * math.cos(a) + fx * math.sin(a))
+    cl = np.array(cl)
+    peak = next((i for i in range(1, len(cl) - 1) if cl[i] >= cl[i + 1] and cl[i] > 0.3), int(np.argmax(cl)))
+    cl_max, alpha_stall = float(cl[peak]), float(alphas[peak])
+    if not (math.isfinite(cl_max) and cl_max > 0.3):
+        raise UserError(f"aircraft {name!r}: its lift coefficient never exceeds 0.3 over alpha -5..30 deg "
+                        f"(CL_max {cl_max:.2f}): no wing ae2ctl can land with")
+    v_stall = math.sqrt(2.0 * mass * g / (rho0 * S * cl_max))
+
+    # thrust first (JSBSim's trims start the engines)
+    thrust = _identify_thrust(fdm, 1.3 * v_stall)
+    trim_level(fdm, 1.3 * v_stall)
+    ex["fcs/pitch-trim-cmd-norm"] = 0.0
+
+    # the aerodynamic samples
+    rng = np.random.default_rng(20261214)
+    n = N_SAMPLES
+    alpha_hi = alpha_stall - math.radians(1.0)
+    A = rng.uniform(math.radians(-5.0), alpha_hi, n)
+    B = rng.uniform(math.radians(-8.0), math.radians(8.0), n)
+    V = rng.uniform(1.0, 2.2, n) * v_stall
+    PH, QH, RH = rng.uniform(-0.05, 0.05, n), rng.uniform(-0.02, 0.02, n), rng.uniform(-0.05, 0.05, n)
+    CMD = rng.uniform(-1.0, 1.0, (n, 3))
+    rows = []
+    per_level = -(-n // len(THROTTLE_LEVELS))
+    for k in range(n):
+        if k % per_level == 0:  # the propeller's rpm at this throttle, at the approach speed
+            throttle = THROTTLE_LEVELS[k // per_level]
+            for i in range(max(1, fdm.engines)):
+                ex[f"fcs/throttle-cmd-norm[{i}]"] = throttle
+            _set_state(ex, 1.3 * v_stall, 0.05, 0.0, 0.0, 0.0, 0.0, h_id)
+            ex.run_ic()
+            ex.get_propulsion().get_steady_state()
+        p, q, r = PH[k] * 2 * V[k] / b, QH[k] * 2 * V[k] / c, RH[k] * 2 * V[k] / b
+        forces, moments, positions, (a_read, b_read, v_read), Tc = coefficients_at(V[k], A[k], B[k], p, q, r, CMD[k])
+        rows.append((a_read, b_read, PH[k], QH[k], RH[k], *positions, Tc, *forces, *moments))
+    ex.run_ic()
+    data = np.array(rows)
+    if not np.all(np.isfinite(data)):
+        raise UserError(f"aircraft {name!r}: JSBSim's aerodynamics gave non-finite forces over the sampled states "
+                        f"(alpha -5..{math.degrees(alpha_hi):.0f} deg): the model cannot be identified")
+    a, bb, ph, qh, rh, de, da, dr, Tc = (data[:, i] for i in range(9))
+    targets = dict(zip(("CX", "CY", "CZ", "Cl", "Cm", "Cn"), (data[:, 9 + i] for i in range(6))))
+    fits, quality = {}, {}
+    for coefficient, names in FEATURES.items():
+        X = feature_columns(names, a, bb, ph, qh, rh, de, da, dr, Tc)
+        y = targets[coefficient]
+        theta, *_ = np.linalg.lstsq(X, y, rcond=None)
+        spread = float(np.std(y))
+        residual = float(np.sqrt(np.mean((X @ theta - y) ** 2)))
+        relative = residual / spread if spread > 0 else 0.0
+        limit = MAX_RELATIVE_RESIDUAL[coefficient]
+        if not np.all(np.isfinite(theta)) or relative > limit:
+            raise UserError(f"aircraft {name!r}: the identified {coefficient} leaves {relative:.0%} of JSBSim's "
+                            f"spread unexplained (limit {limit:.0%}): its aerodynamics are not "
+                            f"smooth enough below the stall for the on-board model")
+        fits[coefficient] = dict(zip(names, (float(t) for t in theta)))
+        quality[coefficient] = {"rms_residual": residual, "relative_residual": relative}
+    for coefficient, surface in (("Cm", "de"), ("Cl", "da"), ("Cn", "dr")):
+        if abs(fits[coefficient][surface]) < 1e-4:
+            raise UserError(f"aircraft {name!r}: no control power identified ({coefficient}_{surface} = "
+                            f"{fits[coefficient][surface]:.2g} per rad)")
+
+    wheels = [[c.location_m[0] - cg_m[0], c.location_m[1] - cg_m[1], c.location_m[2] - cg_m[2]]
+              for c in _wheels(fdm)]
+    return {
+        "version": IDENTIFICATION_VERSION, "aircraft": name, "digest": fdm.source.digest(),
+        "wing_area_m2": S, "span_m": b, "chord_m": c, "mass_kg": mass, **{f"{k}_kgm2": v for k, v in inertia.items()},
+        "surface_maps_rad": dict(zip(SURFACES, maps)), "command_points": list(COMMAND_POINTS),
+        "cl_max": cl_max, "alpha_stall_rad": alpha_stall, "stall_speed_mps": v_stall,
+        "alpha_range_rad": [math.radians(-5.0), alpha_hi],
+        "coefficients": fits, "fit_quality": quality, "samples": n, **thrust,
+        "wheels_from_cg_m": wheels,
+    }
+
+
+def _wheels(fdm):
+    from ..sim.aircraft_xml import contact_list
+
+    return [c for c in contact_list(fdm.source.xml_path) if c.is_wheel]
+
+
+def trim_level(fdm, V_mps: float):
+    """JSBSim's level trim at ``V_mps``, 300 m up; UserError naming the aircraft when there is none."""
+    from ..analysis.trim import trim_jsbsim
+    from ..core.errors import NoTrimError
+
+    try:
+        return trim_jsbsim(fdm, V_mps, 300.0)
+    except NoTrimError as exc:
+        raise UserError(f"aircraft {fdm.aircraft!r} does not trim in level flight at its approach speed "
+                        f"{V_mps:.1f} m/s (1.3 x its stall speed): {exc}") from None
+
+
+def _identify_thrust(fdm, V_mps: float) -> dict:
+    """Thrust against throttle, its offset and its lag, from JSBSim's trims at ``V_mps`` (see the module docstring)."""
+    from ..analysis.trim import trim_jsbsim
+    from ..core.errors import NoTrimError
+
+    ex = fdm.exec
+    points = []
+    for gamma_deg in (0.0, -3.0):
+        try:
+            trim = trim_jsbsim(fdm, V_mps, 300.0, gamma_rad=math.radians(gamma_deg))
+        except NoTrimError as exc:
+            raise UserError(f"aircraft {fdm.aircraft!r} does not trim at its approach speed {V_mps:.1f} m/s "
+                            f"(1.3 x its stall speed), flight-path angle {gamma_deg:g} deg: {exc}") from None
+        T = _read(ex, "forces/fbx-prop-lbs") * LBF_TO_N
+        points.append((trim.throttle, T, _read(ex, "moments/m-prop-lbsft") * LBFFT_TO_NM))
+    (t0, T0, M0), (t1, T1, _M1) = points
+    if abs(t0 - t1) < 1e-3:
+        raise UserError(f"aircraft {fdm.aircraft!r}: its trims in level flight and a 3 deg descent need the same "
+                        f"throttle ({t0:.3f}): the thrust cannot be identified")
+    slope = (T0 - T1) / (t0 - t1)
+    idle = T0 - slope * t0
+    offset = -M0 / T0 if abs(T0) > 1e-6 else 0.0
+    # the thrust's response to a throttle step from the level trim
+    trim = trim_level(fdm, V_mps)
+    start = _read(ex, "forces/fbx-prop-lbs")
+    step = 0.15 if trim.throttle < 0.8 else -0.15
+    for i in range(max(1, fdm.engines)):
+        ex[f"fcs/throttle-cmd-norm[{i}]"] = trim.throttle + step
+    history = []
+    for _ in range(int(4.0 / fdm.dt_s)):
+        ex.run()
+        history.append(_read(ex, "forces/fbx-prop-lbs"))
+    history = np.array(history) - start
+    final = history[-1]
+    lag = 0.1
+    if abs(final) > 1e-6:
+        reached = np.nonzero(np.abs(history) >= 0.632 * abs(final))[0]
+        lag = max(fdm.dt_s, float((reached[0] + 1) * fdm.dt_s)) if reached.size else 4.0
+    return {"idle_thrust_N": idle, "max_thrust_N": idle + slope, "thrust_offset_above_cg_m": offset,
+            "thrust_lag_s": lag, "thrust_identified_at_mps": V_mps}
