@@ -133,8 +133,23 @@ def test_the_lowest_accepted_touchdown_pitch_lands_within_the_criteria(capsys, t
 def test_nan_for_a_landing_flag_names_its_real_range(capsys, tmp_path, flag):
     lo, hi = SCENARIO_RANGES[flag[2:].replace("-", "_")]
     line = _error(capsys, "land", flag, "nan", "--out", str(tmp_path / "o"))
-    assert f"argument {flag}: nan is out of range; expected {lo:g}..{hi:g}" in line
+    if flag in ("--airspeed-mps", "--touchdown-pitch-deg"):  # the aircraft's range: the AE-2's here
+        assert f"{flag} nan: expected a number in {lo:g}..{hi:g}" in line
+    else:
+        assert f"argument {flag}: nan is out of range; expected {lo:g}..{hi:g}" in line
     assert "1e+09" not in line
+
+
+def test_an_airspeed_out_of_another_aircrafts_range_names_that_range(capsys, tmp_path):
+    from ae2ctl.airframe.model import model_for
+    from ae2ctl.scenarios.profile import profile_for
+    from ae2ctl.sim.fdm import Fdm
+
+    lo, hi = profile_for(model_for(Fdm("c172p"))).ranges["airspeed_mps"]
+    assert lo > 28.0  # not the AE-2's range
+    line = _error(capsys, "land", "--aircraft", "c172p", "--airspeed-mps", "20", "--out", str(tmp_path / "o"))
+    assert line == f"ae2ctl: error: --airspeed-mps 20: expected {lo:g}..{hi:g}"
+    assert not (tmp_path / "o").exists()
 
 
 def test_a_sink_rate_that_needs_a_flare_above_the_start_names_the_sink_rate(capsys, tmp_path):

@@ -7,7 +7,9 @@ Nothing about a stock airplane is typed in: everything below is read from, or me
   deflection JSBSim's FCS makes of it (``fcs/elevator-pos-rad``, ``fcs/left-aileron-pos-rad``,
   ``fcs/rudder-pos-rad``): the limits, and the map from a wanted deflection back to a command.
 - Stall: the lift coefficient over alpha -5..30 deg (``run_ic``, no integration); CL_max is its first peak and
-  the stall speed ``sqrt(2 m g / (rho S CL_max))`` at sea level.
+  the wing's stall speed ``sqrt(2 m g / (rho S CL_max))`` at sea level. The elevator may not reach it: the
+  highest alpha that 90 % of the nose-up deflection holds at idle (the fitted Cm) gives a second speed; the
+  stall speed the landing is planned from is the higher of the two.
 - Aerodynamics: ``N_SAMPLES`` states drawn at random (seeded) over alpha -5 deg .. 1 deg below the stall,
   sideslip +-8 deg, the non-dimensional rates, 1.0-2.2 times the stall speed and every command's range, each
   set with ``run_ic`` (about 15 us here) and JSBSim's aerodynamic forces and moments about the CG read back;
@@ -40,7 +42,7 @@ import numpy as np
 from ..core.errors import UserError
 from ..core.units import FT_TO_M, LBF_TO_N, LBFFT_TO_NM, SLUG_TO_KG, SLUGFT3_TO_KGM3
 
-IDENTIFICATION_VERSION = 3
+IDENTIFICATION_VERSION = 5
 N_SAMPLES = 1500
 # rms residual / rms of the coefficient about its mean, beyond which a fit is refused: the moments and the lift
 # are what the NDI inverts; the axial force (drag and thrust's reaction) only feeds the speed loop
@@ -176,10 +178,7 @@ def identify(fdm) -> dict:
                         f"(CL_max {cl_max:.2f}): no wing ae2ctl can land with")
     v_stall = math.sqrt(2.0 * mass * g / (rho0 * S * cl_max))
 
-    # thrust first (JSBSim's trims start the engines)
-    thrust = _identify_thrust(fdm, 1.3 * v_stall)
-    trim_level(fdm, 1.3 * v_stall)
-    ex["fcs/pitch-trim-cmd-norm"] = 0.0
+    fdm.start_engines()
 
     # the aerodynamic samples
     rng = np.random.default_rng(20261214)
@@ -225,6 +224,23 @@ def identify(fdm) -> dict:
                             f"smooth enough below the stall for the on-board model")
         fits[coefficient] = dict(zip(names, (float(t) for t in theta)))
         quality[coefficient] = {"rms_residual": residual, "relative_residual": relative}
+    # the elevator's reach: the highest alpha whose pitching moment 90 % of the nose-up deflection still balances
+    # at idle (no slipstream); the J3Cub's +-8 deg elevator holds no more than ~6 deg, far below its wing's stall
+    cm = fits["Cm"]
+    up = min(maps[0]) if cm["de"] < 0 else max(maps[0])
+    grid = np.radians(np.arange(-5.0, math.degrees(alpha_hi) + 1e-9, 0.1))
+    balance = cm["1"] + cm["a"] * grid + cm["a2"] * grid ** 2 + cm["a3"] * grid ** 3 + cm["de"] * 0.9 * up
+    held = grid[balance >= 0.0] if cm["de"] * up > 0 else grid[balance <= 0.0]
+    alpha_held = float(held.max()) if held.size else math.radians(-5.0)
+    cz = fits["CZ"]
+    cl_held = -(cz["1"] + cz["a"] * alpha_held + cz["a2"] * alpha_held ** 2 + cz["a3"] * alpha_held ** 3
+                + cz["de"] * 0.9 * up) * math.cos(alpha_held)
+    if not cl_held > 0.2:
+        raise UserError(f"aircraft {name!r}: its elevator cannot hold an angle of attack with lift (at most "
+                        f"{math.degrees(alpha_held):.1f} deg, CL {cl_held:.2f}): no speed to land at")
+    v_held = math.sqrt(2.0 * mass * g / (rho0 * S * cl_held))
+    thrust = _identify_thrust(fdm, 1.3 * max(v_stall, v_held))  # at the approach speed (JSBSim's trims)
+
     for coefficient, surface in (("Cm", "de"), ("Cl", "da"), ("Cn", "dr")):
         if abs(fits[coefficient][surface]) < 1e-4:
             raise UserError(f"aircraft {name!r}: no control power identified ({coefficient}_{surface} = "
@@ -236,8 +252,10 @@ def identify(fdm) -> dict:
         "version": IDENTIFICATION_VERSION, "aircraft": name, "digest": fdm.source.digest(),
         "wing_area_m2": S, "span_m": b, "chord_m": c, "mass_kg": mass, **{f"{k}_kgm2": v for k, v in inertia.items()},
         "surface_maps_rad": dict(zip(SURFACES, maps)), "command_points": list(COMMAND_POINTS),
-        "cl_max": cl_max, "alpha_stall_rad": alpha_stall, "stall_speed_mps": v_stall,
-        "alpha_range_rad": [math.radians(-5.0), alpha_hi],
+        "cl_max": cl_max, "alpha_stall_rad": alpha_stall, "wing_stall_speed_mps": v_stall,
+        "elevator_limited_alpha_rad": alpha_held, "elevator_limited_speed_mps": v_held,
+        "stall_speed_mps": max(v_stall, v_held),
+        "alpha_range_rad": [math.radians(-5.0), min(alpha_hi, alpha_held)],
         "coefficients": fits, "fit_quality": quality, "samples": n, **thrust,
         "wheels_from_cg_m": wheels,
     }

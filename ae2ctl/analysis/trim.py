@@ -187,6 +187,62 @@ def _set_density(fdm: Fdm, altitude_m: float, density_kgpm3: float) -> None:
         raise UserError(f"density {density_kgpm3} kg/m^3 cannot be reached at {altitude_m} m in JSBSim's atmosphere")
 
 
+def _trim_with_steady_engines(fdm: Fdm, airspeed_mps: float, altitude_m: float, gamma_rad: float) -> bool:
+    """A longitudinal trim of a stock aircraft on JSBSim's own accelerations, the engines restarted at each try.
+
+    JSBSim's trim first tries the throttle's ends; at idle and a low airspeed a piston engine falls below its idle
+    rpm and stops, and the trim calls udot untrimmable (the pa28 below 45 m/s). Here Newton's method moves alpha,
+    the elevator command and the throttle; each evaluation is JSBSim's ``run_ic`` with the engines running at
+    their steady state (``get_steady_state``), and the residual its udot, wdot (over g) and qdot. Leaves the FDM
+    at the trim (as JSBSim's trim does); False when Newton does not converge within the controls' ranges.
+    """
+    ex = fdm.exec
+    h_ft, v_fps = altitude_m * 3.28083989501, airspeed_mps * 3.28083989501
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        alpha, elevator, throttle = float(x[0]), float(x[1]), float(x[2])
+        ex["ic/h-agl-ft"], ex["ic/vt-fps"] = h_ft, v_fps
+        ex["ic/alpha-rad"], ex["ic/beta-rad"], ex["ic/theta-rad"] = alpha, 0.0, alpha + gamma_rad
+        ex["ic/p-rad_sec"] = ex["ic/q-rad_sec"] = ex["ic/r-rad_sec"] = 0.0
+        ex["fcs/elevator-cmd-norm"] = elevator
+        for i in range(max(1, fdm.engines)):
+            ex[f"fcs/throttle-cmd-norm[{i}]"] = throttle
+        ex.run_ic()
+        if ex["propulsion/engine/set-running"] < 0.5:  # stopped at a low throttle: started again
+            fdm.start_engines()
+            ex.run_ic()
+        ex.get_propulsion().get_steady_state()
+        ex.run_ic()
+        g = 32.174
+        return np.array([ex["accelerations/udot-ft_sec2"] / g, ex["accelerations/wdot-ft_sec2"] / g,
+                         ex["accelerations/qdot-rad_sec2"]])
+
+    fdm["fcs/pitch-trim-cmd-norm"] = 0.0
+    lo, hi = np.array([-0.1, -1.0, 0.0]), np.array([0.4, 1.0, 1.0])
+    steps = np.array([1e-3, 1e-3, 1e-3])  # the engine's steady state is iterated: finite differences need room
+    for start in ((0.05, 0.0, 0.5), (0.12, -0.3, 0.7), (0.0, 0.2, 0.3)):
+        x = np.array(start)
+        r = residual(x)
+        for _ in range(40):
+            if np.max(np.abs(r)) < 1e-6:
+                residual(x)  # leave the FDM at the trim
+                return True
+            jacobian = np.column_stack([(residual(x + np.eye(3)[j] * steps[j]) - r) / steps[j] for j in range(3)])
+            try:
+                dx = np.linalg.solve(jacobian, -r)
+            except np.linalg.LinAlgError:
+                break
+            scale = 1.0
+            for _ in range(8):  # halve the step until the residual falls
+                trial = np.clip(x + scale * dx, lo, hi)
+                r_trial = residual(trial)
+                if np.max(np.abs(r_trial)) < np.max(np.abs(r)):
+                    break
+                scale *= 0.5
+            x, r = trial, r_trial
+    return False
+
+
 def trim_jsbsim(fdm: Fdm, airspeed_mps: float, altitude_m: float = 100.0,
                 density_kgpm3: float | None = None, gamma_rad: float = 0.0) -> Trim:
     """Trim the FDM with JSBSim's own trim (longitudinal) in JSBSim's atmosphere.
@@ -208,6 +264,8 @@ def trim_jsbsim(fdm: Fdm, airspeed_mps: float, altitude_m: float = 100.0,
     with quiet_stdout():  # JSBSim explains a failed trim on stdout; ours is the one-line error below
         ok = jsbsim.FGTrim(fdm.exec, jsbsim.TrimMode.LONGITUDINAL).do_trim()
     where = f"at {airspeed_mps:g} m/s, {altitude_m:g} m in JSBSim's atmosphere"
+    if ok is False and fdm.standard_controls:
+        ok = _trim_with_steady_engines(fdm, airspeed_mps, altitude_m, gamma_rad)
     if ok is False:
         raise NoTrimError(f"no trim {where}: JSBSim's trim did not converge (below stall speed or beyond full throttle?)")
     throttle = fdm["fcs/throttle-cmd-norm"]

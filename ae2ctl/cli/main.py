@@ -43,6 +43,16 @@ def _ranged(name: str, lo: float, hi: float, unit: str = ""):
     return parse
 
 
+def _number(name: str):
+    def parse(text: str) -> float:
+        try:
+            return float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number")
+    parse.__name__ = name
+    return parse
+
+
 def _count(name: str, lo: int, hi: int):
     def parse(text: str) -> int:
         try:
@@ -233,7 +243,7 @@ def _add_estimator_flag(p: argparse.ArgumentParser, default: str | None = None, 
 
 
 def _add_landing_flags(p: argparse.ArgumentParser) -> None:
-    from ..scenarios.landing_scenario import FLAG_RANGES
+    from ..scenarios.landing_scenario import AIRCRAFT_RANGED, SCENARIO_RANGES
     _add_aircraft(p)
     p.add_argument("--scenario", type=Path, default=None, metavar="FILE",
                    help="TOML scenario (keys as the flags: x0_m = -2000 ...; a [criteria] table for success); "
@@ -249,9 +259,14 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
                             ("--aim-point-x-m", "glideslope ground intercept, m (default 60)"),
                             ("--touchdown-pitch-deg", "touchdown pitch; the touchdown speed is its trim (default 6)"),
                             ("--control-rate-hz", "the autopilot's rate, dividing JSBSim's 120 Hz (default 120)")):
-        lo, hi = FLAG_RANGES[flag[2:].replace("-", "_")]
+        key = flag[2:].replace("-", "_")
+        lo, hi = SCENARIO_RANGES[key]
         unit = flag.rsplit("-", 1)[1].replace("mps", "m/s").replace("hz", "Hz")
-        p.add_argument(flag, type=_ranged(flag, lo, hi, unit), default=None, help=f"{help_text}; {lo:g}..{hi:g}")
+        if key in AIRCRAFT_RANGED:  # the aircraft's range, checked with the scenario (Scenario.validated)
+            p.add_argument(flag, type=_number(flag), default=None,
+                           help=f"{help_text}; the AE-2's {lo:g}..{hi:g}, another aircraft's from its stall speed")
+        else:
+            p.add_argument(flag, type=_ranged(flag, lo, hi, unit), default=None, help=f"{help_text}; {lo:g}..{hi:g}")
     _add_wind_flags(p)
     p.add_argument("--seed", type=_count("seed", 0, 2**31 - 1), default=None,
                    help="random seed of the turbulence and the sensor noise (default 1): the same seed, the same run")

@@ -55,6 +55,10 @@ class NdiGains:
     max_heading_rate_dps: float = 15.0  # |psi_dot| asked of (3.18): ~ a 30 deg coordinated turn at 20 m/s
     k_rate_integral: float = 2.0  # 1/s^2: integral of the body-rate errors in (3.24); 0: the thesis's law (see above)
     rate_integral_limit_dps: float = 10.0  # bound on each integral of the rate error (rate error x time), deg
+    # False: the integral holds while anything is clipped (the AE-2's tuning); True: only while a surface is. A
+    # light airplane glides at idle (throttle clipped) for minutes: held there, the J3Cub's integral never took
+    # out its pitching moment's model error and it flew the glideslope 4 deg nose-low
+    integral_held_by_surfaces_only: bool = False
 
     def __post_init__(self) -> None:
         for name, value in vars(self).items():
@@ -104,6 +108,8 @@ class NdiController:
         self._a_act, self._b_act = model.servo_a_per_s, model.servo_b_per_s
         self._delta_cmd = [0.0, 0.0, 0.0]
         self._rate_integral = [0.0, 0.0, 0.0]  # integral of (rate - rate*), rad
+        self._hold_on_surfaces_only = gains.integral_held_by_surfaces_only
+        self._surfaces_saturated = False
         self._integral_limit = math.radians(gains.rate_integral_limit_dps)
         self._inputs = Inputs()
         self._command = Command(self._inputs)
@@ -153,7 +159,8 @@ class NdiController:
         b2 = dq_cmd - g.k_q * (q - q_cmd) - (c5 * p * r - c6 * (p * p - r * r) + c7 * (aero.M0 + Mt))
         b3 = dr_cmd - g.k_r * (r - r_cmd) - (c8 * p * q - c2 * r * q + c4 * L0 + c9 * N0)
         ki = g.k_rate_integral
-        if ki and not self._command.saturated:  # the integral takes out what the model's moments miss
+        if ki and not (self._surfaces_saturated if self._hold_on_surfaces_only else self._command.saturated):
+            # the integral takes out what the model's moments miss
             I, lim, dt = self._rate_integral, self._integral_limit, self.dt_s
             i0, i1, i2 = I[0] + (p - p_cmd) * dt, I[1] + (q - q_cmd) * dt, I[2] + (r - r_cmd) * dt
             I[0] = lim if i0 > lim else -lim if i0 < -lim else i0
@@ -224,7 +231,8 @@ class NdiController:
         ce = hi_e if de > hi_e else lo_e if de < lo_e else de
         ca = hi_a if da > hi_a else lo_a if da < lo_a else da
         cr = hi_r if dr > hi_r else lo_r if dr < lo_r else dr
-        if ce != de or ca != da or cr != dr:
+        self._surfaces_saturated = ce != de or ca != da or cr != dr
+        if self._surfaces_saturated:
             saturated = True
         delta_cmd = self._delta_cmd
         delta_cmd[0], delta_cmd[1], delta_cmd[2] = ce, ca, cr

@@ -51,14 +51,21 @@ class LandingGains:
     flare_replan_period_s: float = 0.25  # how often the flare is solved again before it begins
     decrab_time_s: float = 0.8  # the crab is taken out this long before the planned touchdown (0: land crabbed)
     decrab_max_bank_deg: float = 4.0  # bank allowed into the wind while decrabbed (touchdown criterion: 5 deg)
-    # 0: the thesis's lateral laws. > 0: the bank law (4.19) with the yaw rate low-passed over this time
-    # constant and without its p w term, the heading law (4.12) with the velocity's direction taken as with
-    # the wings level, and the pitch law (4.16) with its angle between nose and velocity low-passed over the same
-    # time constant (unfiltered, theta* moved with alpha and the pitch loop closed on the flight path through
-    # the airplane's ~0.5 s lift lag: a 0.3 Hz pitch oscillation). On a heavier, slower-answering airplane (the c172p, w ~ 3.6 m/s on the approach) the
-    # thesis's laws closed bank -> heading (the w sin(phi) term) -> yaw rate -> bank (the r u term) and the
-    # measured p back through phi* -> p*: an oscillation that grew to the bank limit in 5 s
+    # 0: the thesis's laws. > 0: laws for a heavier, slower-answering airplane (the c172p, w ~ 3.6 m/s on the
+    # approach), on which the thesis's closed loops through the guidance: bank -> heading (the w sin(phi) term)
+    # -> yaw rate -> bank (the r u term), the measured p back through phi* -> p* (a roll oscillation that grew
+    # to the bank limit in 5 s), and theta* moving with alpha (the pitch loop closed on the flight path through
+    # the ~0.5 s lift lag: a 0.3 Hz pitch oscillation). Here: the bank law (4.19) coordinates the turn rate the
+    # heading loop asks for (k_psi, low-passed over this time constant) in place of the measured yaw rate, without
+    # its p w term; the heading (4.12) is the one whose air velocity plus the wind flies the track wanted (not
+    # a function of the heading flown); the pitch law (4.16) takes its nose-to-velocity angle low-passed.
     bank_rate_filter_tau_s: float = 0.0
+    # True: while decrabbed, the speed wanted along the nose is the touchdown speed times cos(beta). A J3Cub slips
+    # ~11 deg in a 5 m/s crosswind; u* unchanged, the speed loop read the slip as a loss of speed, went to full
+    # throttle and floated 47 m long
+    decrab_speed_along_nose: bool = False
+    k_psi: float = 2.0  # 1/s: with bank_rate_filter_tau_s > 0, the heading error's turn rate the bank coordinates
+    max_turn_rate_dps: float = 15.0  # its bound (the NDI's max_heading_rate_dps)
 
 
 def _clip(value: float, limit: float) -> float:
@@ -90,6 +97,7 @@ class LandingGuidance:
         self._r_filter = FirstOrderLag(gains.bank_rate_filter_tau_s, dt_s) if gains.bank_rate_filter_tau_s > 0 else None
         self._aoa_filter = FirstOrderLag(gains.bank_rate_filter_tau_s, dt_s) if gains.bank_rate_filter_tau_s > 0 else None
         self._aoa_started = False
+        self._max_turn_rate = math.radians(gains.max_turn_rate_dps)
         self._sin_bank = math.sin(math.radians(gains.max_bank_deg))
         self._sin_decrab_bank = math.sin(math.radians(gains.decrab_max_bank_deg))
         self._pitch = (math.radians(gains.pitch_min_deg), math.radians(gains.pitch_max_deg))
@@ -144,6 +152,8 @@ class LandingGuidance:
             (self.g * ctheta)
         phi = math.asin(_clip(arg, self._sin_decrab_bank))
         u_cmd, du_dx = self._speed(s.x)
+        if self.gains.decrab_speed_along_nose:  # the slip's share of the airspeed is not asked of the throttle
+            u_cmd *= math.cos(s.beta)
         sp.phi, sp.theta, sp.psi = phi, theta, psi_track
         sp.phi_dot, sp.theta_dot, sp.psi_dot = self._d_attitude(phi, theta, psi_track)
         sp.u, sp.u_dot = u_cmd, du_dx * x_dot
@@ -185,10 +195,16 @@ class LandingGuidance:
         if self._r_filter is None:
             a_y = u * ctheta + v * sphi * stheta + w * cphi * stheta
             b_y = v * cphi - w * sphi
-        else:  # the velocity's direction as with the wings level: the bank does not move the heading wanted
-            a_y, b_y = u * ctheta + w * stheta, v
-        arg = (dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(a_y, b_y)
-        psi = math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) - math.atan2(b_y, a_y)
+            arg = (dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(a_y, b_y)
+            psi = math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) - math.atan2(b_y, a_y)
+        else:
+            # the track wanted, then the heading whose air velocity (nose-aligned, no sideslip) plus the wind
+            # flies it: a heading that does not depend on the heading flown now (no track-through-heading lag)
+            arg = (dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / max(1.0, math.hypot(x_dot, s.y_dot))
+            track = math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg)
+            air_speed = max(1.0, s.u_air * ctheta + s.w_air * stheta)
+            cross_wind = (-s.wind_x * math.sin(track) + s.wind_y * math.cos(track)) / air_speed
+            psi = track - math.asin(1.0 if cross_wind > 1.0 else -1.0 if cross_wind < -1.0 else cross_wind)
 
         # pitch from height (4.13-4.16)
         h_cmd += self.wheel_height_m
@@ -215,9 +231,11 @@ class LandingGuidance:
         if self._r_filter is None:
             arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y0 / self.model.inertia.mass_kg) / \
                 (self.g * ctheta)
-        else:
-            arg = (-gains.k_v * s.v_air + self._r_filter(s.r) * s.u_air - aero.Y0 / self.model.inertia.mass_kg) / \
-                (self.g * ctheta)
+        else:  # the turn rate the heading loop asks for (3.16, with this guidance's k_psi), not the measured r
+            psi_error = (s.psi - psi + math.pi) % (2.0 * math.pi) - math.pi
+            rate = _clip(sp.psi_dot - gains.k_psi * psi_error, self._max_turn_rate)
+            turn = self._r_filter(rate * ctheta)
+            arg = (-gains.k_v * s.v_air + turn * s.u_air - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)
         limit = self._sin_bank
         phi = math.asin(limit if arg > limit else -limit if arg < -limit else arg)
 

@@ -26,8 +26,9 @@ SCENARIO_RANGES: dict[str, tuple[float, float]] = {
     "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0), "control_rate_hz": (10.0, 120.0),
 }
 SEED_RANGE = (0, 2**31 - 1)
-# what the flags accept for any aircraft; each aircraft's own ranges are checked before the run
-FLAG_RANGES = dict(SCENARIO_RANGES, airspeed_mps=(5.0, 100.0), touchdown_pitch_deg=(0.0, 15.0))
+# the values whose range is the aircraft's (ae2ctl.scenarios.profile): their flags take any number and the
+# scenario's check names the aircraft's range, before the run
+AIRCRAFT_RANGED = ("airspeed_mps", "touchdown_pitch_deg")
 ESTIMATORS = ("truth", "ekf")  # what the autopilot flies on: the true state, or the EKF on the sensor suite
 FDM_RATE_HZ = 120.0  # JSBSim's rate (ae2ctl.sim.fdm.DEFAULT_DT_S): the autopilot's rate divides it
 

@@ -6,16 +6,21 @@ The AE-2 family (an aircraft data file) keeps the defaults of :class:`~ae2ctl.sc
 model identified from JSBSim, :mod:`ae2ctl.airframe.identify`) gets, from its stall speed V_s found in JSBSim:
 
 - approach speed 1.3 V_s and touchdown speed 1.1 V_s (the stall-margin rule of light-airplane practice); the
-  touchdown pitch is the angle of attack that holds the weight at 1.1 V_s (the guidance plans the touchdown
+  touchdown pitch is the angle of attack that holds the weight at 1.1 V_s (at least the lowest pitch from
+  which the flare still descends: the pa28's wing lifts at 1.1 V_s with ~2 deg) (the guidance plans the touchdown
   speed as the trim speed of that pitch, thesis section 4.2.2);
 - distances (start, aim point, touchdown point, the speed ramp) and heights scaled by ``k = (V_app / 20 m/s)^2``
   (turn radii and flare lengths grow with the square of the speed; the AE-2's approach is 20 m/s);
+- a 3 deg glideslope (the AE-2's 4 deg is near a J3Cub's idle glide: at idle it gained 6 m/s on it);
 - touchdown sink 0.6 m/s (a light airplane touches at 0.5-1 m/s) with a 1.0 m/s limit; an along-runway
-  window of 10 m x k; a cross-track limit of a quarter span (at least 1 m): the wheels stay on the runway;
-  pitch 0-12 deg at touchdown; the flare's pitch ceiling 4 deg above the touchdown pitch (at least 8);
+  window of 10 m x k, at least +-30 m (the FAA's short-field standard is 0..+61 m); a cross-track limit of a
+  quarter span (at least 1 m): the wheels stay on the runway;
+  pitch 0-12 deg at touchdown; the flare's pitch between 0 deg (the AE-2's 2 deg floor is its thesis's; a
+  J3Cub's elevator holds only ~5 deg at 1.1 V_s) and 4 deg above the touchdown pitch (at least 8);
 - the bank law (4.19) with the yaw rate low-passed over 1 s and without its p w term
   (:class:`~ae2ctl.guidance.landing_laws.LandingGains` ``bank_rate_filter_tau_s``);
-- the speed loop's k_u 0.5 1/s without the thrust-lag lead (a piston engine answers in ~1.5 s);
+- the speed loop's k_u 0.5 1/s without the thrust-lag lead (a piston engine answers in ~1.5 s); the NDI's rate
+  integral (6 1/s^2, the AE-2's 2) held only while a surface is clipped, not while the throttle sits at idle;
 - airspeeds 1.15-2.5 V_s accepted; the divergence envelope's airspeed ceiling 3 V_s (at least 60 m/s).
 
 Every one of them can be set (a scenario file, its ``[criteria]`` table, the flags).
@@ -35,6 +40,11 @@ from .landing_scenario import SCENARIO_RANGES, LandingCriteria, Scenario
 APPROACH_STALL_MARGIN = 1.3
 TOUCHDOWN_STALL_MARGIN = 1.1
 AE2_APPROACH_MPS = 20.0
+TOUCHDOWN_SINK_MPS = 0.6
+# the FAA's private-pilot standard (ACS) asks a short-field landing to touch within 200 ft (61 m) beyond the
+# point chosen; +-30 m is stricter and stays the window for a light airplane slower than the c172p's 10 k m
+LIGHT_AIRPLANE_ALONG_M = 30.0
+FLARE_PITCH_MARGIN_DEG = 1.5  # ae2ctl.scenarios.landing's (not imported: that module imports this one)
 
 
 @dataclass(frozen=True)
@@ -69,20 +79,27 @@ def _light_airplane(model) -> AircraftProfile:
     Vs = model.stall_speed_mps
     V_app = round(APPROACH_STALL_MARGIN * Vs, 1)
     k = (V_app / AE2_APPROACH_MPS) ** 2
-    td_pitch = round(math.degrees(model.level_alpha_rad(TOUCHDOWN_STALL_MARGIN * Vs)), 1)
+    V_td = TOUCHDOWN_STALL_MARGIN * Vs
+    # at least 0.2 deg above the pitch at which the flare cannot descend (landing.prepare's check, floor 0 deg)
+    lowest = FLARE_PITCH_MARGIN_DEG + math.degrees(math.atan2(TOUCHDOWN_SINK_MPS, V_td)) + 0.2
+    td_pitch = round(max(math.degrees(model.level_alpha_rad(V_td)), lowest), 1)
     base = Scenario()
     scenario = replace(base, x0_m=round(base.x0_m * k), h0_m=round(min(1000.0, base.h0_m * k)),
                        airspeed_mps=V_app, touchdown_x_m=round(base.touchdown_x_m * k),
-                       aim_point_x_m=round(base.aim_point_x_m * k), touchdown_sink_mps=0.6,
-                       touchdown_pitch_deg=td_pitch)
+                       aim_point_x_m=round(base.aim_point_x_m * k), touchdown_sink_mps=TOUCHDOWN_SINK_MPS,
+                       touchdown_pitch_deg=td_pitch, glideslope_deg=3.0)
     ranges = dict(SCENARIO_RANGES, airspeed_mps=(round(1.15 * Vs, 1), round(2.5 * Vs, 1)),
                   touchdown_pitch_deg=(0.0, round(math.degrees(model.alpha_range_rad[1]), 1)))
-    criteria = LandingCriteria(max_along_error_m=round(10.0 * k, 1), max_cross_error_m=max(1.0, round(model.span_m / 4, 1)),
+    criteria = LandingCriteria(max_along_error_m=max(LIGHT_AIRPLANE_ALONG_M, round(10.0 * k, 1)), max_cross_error_m=max(1.0, round(model.span_m / 4, 1)),
                                max_sink_mps=1.0, pitch_range_deg=(0.0, 12.0))
-    gains = LandingGains(flare_pitch_max_deg=max(8.0, td_pitch + 4.0), speed_ramp_m=300.0 * k,
-                         bank_rate_filter_tau_s=1.0)
+    gains = LandingGains(flare_pitch_min_deg=0.0, flare_pitch_max_deg=max(8.0, td_pitch + 4.0), speed_ramp_m=300.0 * k,
+                         bank_rate_filter_tau_s=1.0, decrab_time_s=2.0,
+                         decrab_speed_along_nose=True)
     envelope = Envelope(Vt_max=max(60.0, 3.0 * Vs))
     # a piston engine's thrust answers in ~1.5 s (identified), not the AE-2's 0.1 s: leading it would differentiate
     # the speed error's noise into full-range throttle swings; k_u 0.5 with the lag gives a damping of ~0.6
-    ndi = NdiGains(k_u=0.5, compensate_thrust_lag=False)
+    # the identified model's moments miss more than the AE-2's exact polynomials: the rate integral 6 1/s^2 (rate
+    # error poles at -2 and -3 1/s with k = 5 1/s, s^2 + 5 s + 6) takes out in ~1 s what 2 1/s^2 took ~5 s for
+    # (the J3Cub's flare, 1.5 deg/s of pitch rate missing, landed 15 m short with 2)
+    ndi = NdiGains(k_u=0.5, compensate_thrust_lag=False, integral_held_by_surfaces_only=True, k_rate_integral=6.0)
     return AircraftProfile(scenario, ranges, criteria, gains, envelope, ndi, k, V_app / AE2_APPROACH_MPS, Vs)
