@@ -21,6 +21,23 @@ _LONG = ("1", "a", "a2", "a3", "b2", "qh", "T", "de", "deT")  # the order aero()
 _LAT = ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT")
 
 
+def _increasing(values: tuple[float, ...], points: tuple[float, ...]) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(deflections, commands) with the deflections strictly increasing: the map read backwards where it falls,
+    and a plateau (a surface at its stop before the command's end: the B17's rudder from +-0.5) kept once, at the
+    smallest command that reaches it."""
+    pairs = list(zip(values, points))
+    if values[0] > values[-1]:
+        pairs.reverse()
+    kept: list[tuple[float, float]] = []
+    for v, c in pairs:
+        if kept and v <= kept[-1][0]:
+            if abs(c) < abs(kept[-1][1]):
+                kept[-1] = (v, c)
+            continue
+        kept.append((v, c))
+    return tuple(v for v, _ in kept), tuple(c for _, c in kept)
+
+
 class IdentifiedAircraft:
     """The on-board model of an aircraft without a data file, from :func:`~ae2ctl.airframe.identify.identify`."""
 
@@ -41,6 +58,7 @@ class IdentifiedAircraft:
         self.alpha_range_rad = tuple(data["alpha_range_rad"])
         self._points = tuple(data["command_points"])
         self._maps = tuple(tuple(data["surface_maps_rad"][s]) for s in SURFACES)
+        self._inverse = tuple(_increasing(m, self._points) for m in self._maps)
         self.limits = Limits(*(tuple(sorted((m[0], m[-1]))) for m in self._maps))  # type: ignore[arg-type]
         self._wheels = [tuple(w) for w in data["wheels_from_cg_m"]]
         k = data["coefficients"]
@@ -51,9 +69,7 @@ class IdentifiedAircraft:
 
     def command_of(self, i: int, deflection_rad: float) -> float:
         """The standard command (-1..1) of surface ``i`` (0 elevator, 1 aileron, 2 rudder) for a deflection."""
-        values, points = self._maps[i], self._points
-        if values[0] > values[-1]:  # the deflection falls as the command rises
-            values, points = values[::-1], points[::-1]
+        values, points = self._inverse[i]
         if deflection_rad <= values[0]:
             return points[0]
         for j in range(1, len(values)):

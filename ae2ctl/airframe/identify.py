@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import UserError
-from ..core.units import FT_TO_M, LBF_TO_N, LBFFT_TO_NM, SLUG_TO_KG, SLUGFT3_TO_KGM3
+from ..core.units import FT_TO_M, LBF_TO_N, LBFFT_TO_NM, SLUG_TO_KG
 
 IDENTIFICATION_VERSION = 5
 N_SAMPLES = 1500
@@ -82,14 +82,42 @@ def cache_path(source, root: Path) -> Path:
 
 
 def identified_data(fdm) -> dict:
-    """The identified model of the FDM's aircraft: from the cache when its XML is unchanged, else identified now."""
+    """The identified model of the FDM's aircraft: from the cache when its XML is unchanged, else identified now,
+    in a child process (``python -m ae2ctl.airframe.identify NAME``).
+
+    Some stock aircraft make JSBSim abort the process (an uncaught C++ exception: the fokker50 asks for a
+    FlightGear property, ``/controls/engines/engine/throttle``); in a child, that ends as a one-line error
+    naming the aircraft and what JSBSim said, before any flight, and the caller's process lives on.
+    """
+    import subprocess
+    import sys
+
     path = cache_path(fdm.source, fdm.root)
     if path.is_file():
         try:
             return json.loads(path.read_text())
         except (OSError, ValueError):
             pass  # a broken cache file is identified again and rewritten
-    data = identify(fdm)
+    env = dict(os.environ, AE2CTL_ROOT=str(fdm.root), JSBSIM_DEBUG="0")
+    try:
+        done = subprocess.run([sys.executable, "-m", "ae2ctl.airframe.identify", fdm.aircraft], capture_output=True,
+                              text=True, timeout=600, env=env)
+    except subprocess.TimeoutExpired:
+        raise UserError(f"aircraft {fdm.aircraft!r}: identifying its on-board model took over 600 s") from None
+    said = [line.strip() for line in done.stderr.splitlines() if line.strip()]
+    if done.returncode != 0:
+        ours = [line for line in said if line.startswith("ae2ctl: error: ")]
+        if ours:
+            raise UserError(ours[-1].removeprefix("ae2ctl: error: "))
+        how = f"signal {-done.returncode}" if done.returncode < 0 else f"exit status {done.returncode}"
+        raise UserError(f"aircraft {fdm.aircraft!r}: JSBSim ended the process while its on-board model was "
+                        f"identified ({how}" + (f": {' '.join(said[-1].split())[:200]}" if said else "") +
+                        "): this aircraft cannot be flown by ae2ctl")
+    lines = [line for line in done.stdout.splitlines() if line.startswith("{")]
+    return json.loads(lines[-1])
+
+
+def _write_cache(path: Path, data: dict) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(f".tmp-{os.getpid()}")
@@ -97,7 +125,6 @@ def identified_data(fdm) -> dict:
         os.replace(tmp, path)
     except OSError:
         pass  # a read-only root: identified again next time (about a second)
-    return data
 
 
 def _read(ex, name: str) -> float:
@@ -146,8 +173,11 @@ def identify(fdm) -> dict:
         if not all(math.isfinite(v) for v in values) or max(values) - min(values) < math.radians(1.0):
             raise UserError(f"aircraft {name!r}: fcs/{surface}-cmd-norm moves {position} by less than 1 deg over "
                             f"-1..1: the autopilot flies through JSBSim's standard commands and needs each surface")
-        if not (np.all(np.diff(values) > 0) or np.all(np.diff(values) < 0)):
-            raise UserError(f"aircraft {name!r}: {position} is not monotonic in fcs/{surface}-cmd-norm ({values})")
+        steps = np.diff(values)
+        if not (np.all(steps >= 0) or np.all(steps <= 0)):
+            raise UserError(f"aircraft {name!r}: {position} is not monotonic in fcs/{surface}-cmd-norm "
+                            f"({', '.join(f'{v:.3f}' for v in values)} rad at {COMMAND_POINTS}): its FCS shapes "
+                            f"the command (rate limits, a fly-by-wire law) and the map cannot be inverted")
         maps.append(values)
     ex.run_ic()
 
@@ -319,3 +349,19 @@ def _identify_thrust(fdm, V_mps: float) -> dict:
         lag = max(fdm.dt_s, float((reached[0] + 1) * fdm.dt_s)) if reached.size else 4.0
     return {"idle_thrust_N": idle, "max_thrust_N": idle + slope, "thrust_offset_above_cg_m": offset,
             "thrust_lag_s": lag, "thrust_identified_at_mps": V_mps}
+
+
+if __name__ == "__main__":  # the child process of identified_data: identify, cache, print the model as JSON
+    import sys
+
+    from ..sim.fdm import Fdm, quiet_stdout
+
+    try:
+        with quiet_stdout():
+            child_fdm = Fdm(sys.argv[1])
+            model_data = identify(child_fdm)
+        _write_cache(cache_path(child_fdm.source, child_fdm.root), model_data)
+    except UserError as error:
+        print(f"ae2ctl: error: {error}", file=sys.stderr)
+        sys.exit(2)
+    print(json.dumps(model_data))

@@ -1,4 +1,4 @@
-"""``ae2ctl bench``: raw JSBSim steps per second of the AE-2 beside the closed loop's, in one run.
+"""``ae2ctl bench``: raw JSBSim steps per second of an aircraft beside the closed loop's, in one run.
 
 Raw: ``FGFDMExec.run()`` with the trim inputs held, nothing else. Closed loop (``--loop``):
 
@@ -6,7 +6,10 @@ Raw: ``FGFDMExec.run()`` with the trim inputs held, nothing else. Closed loop (`
   start 2 km out through approach, glideslope, flare, touchdown and rollout: every
   :func:`~ae2ctl.sim.loop.simulate` step (true state read, sensors, estimator, on-board
   aerodynamics, landing guidance, NDI, inputs, ``run()``, checks, a log row);
-- ``maneuver``: a 3-2-1-1 bank sequence from the 20 m/s trim for ``--seconds``.
+- ``maneuver``: a 3-2-1-1 bank sequence from the approach-speed trim (the AE-2's 20 m/s) for ``--seconds``.
+
+Another aircraft (``--aircraft c172p``) flies its own default landing (:mod:`~ae2ctl.scenarios.profile`); its
+on-board model is identified (or read from its cache) before any block is timed.
 
 Raw and closed-loop blocks alternate and each figure is the best of ``repeats`` blocks, so that
 a busy moment of the machine does not pass for the code's speed. The raw block runs as many
@@ -42,23 +45,26 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
     """
     from dataclasses import replace
 
-    from ..scenarios.landing import Scenario, landing_loop, prepare
+    from ..scenarios.landing import landing_loop, prepare
+    from ..scenarios.profile import profile_for
 
-    fdm = Fdm(aircraft)
+    fdm = Fdm(aircraft)  # an identified model is identified (or read from its cache) here, before any timing
     model = model_for(fdm)
-    scenario = replace(Scenario(), wind=wind, control_rate_hz=control_rate_hz, estimator=estimator).validated()
-    trim = trim_jsbsim(fdm, scenario.airspeed_mps if loop == "landing" else 20.0, 100.0)
+    profile = profile_for(model)
+    scenario = replace(profile.scenario, wind=wind, control_rate_hz=control_rate_hz,
+                       estimator=estimator).validated(profile.ranges)
+    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m if loop == "landing" else 100.0)
     inputs = inputs_from_trim(trim, model)
 
     def fly_closed_loop() -> tuple[RunResult, float]:
         if loop == "landing":
-            path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
-            setup = landing_loop(scenario, fdm, model, trim, path, V_td)
+            path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, profile.guidance)
+            setup = landing_loop(scenario, fdm, model, trim, path, V_td, profile.guidance, profile.ndi)
             t0 = time.perf_counter()
             result = setup.fly(fdm, model, scenario.rollout_s)
         else:
             start = fdm.initialize(initial_from_trim(trim), inputs)
-            controller = NdiController(model, fdm.dt_s, gravity_mps2=trim.gravity_mps2)
+            controller = NdiController(model, fdm.dt_s, profile.ndi, gravity_mps2=trim.gravity_mps2)
             controller.reset(start, trim.throttle)
             guidance = ManeuverGuidance("bank", trim.theta, start.u_air, start.psi,
                                         Sequence3211(math.radians(5.0), 2.0))

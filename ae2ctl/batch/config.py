@@ -28,7 +28,7 @@ from ..core.errors import UserError
 from ..scenarios.landing_scenario import LandingCriteria, Scenario, scenario_from_table
 
 DISTRIBUTIONS = ("uniform", "normal", "choice")
-TOP_KEYS = ("runs", "seed", "scenario", "vary", "criteria", "uncertainty")
+TOP_KEYS = ("runs", "seed", "aircraft", "scenario", "vary", "criteria", "uncertainty")
 MAX_RUNS = 1_000_000
 
 
@@ -72,9 +72,11 @@ class BatchConfig:
     aero_scale_groups: tuple[str, ...] = ()  # the groups scaled (all of them by default)
     payload_mass_sd_kg: float = 0.0  # [uncertainty]: a payload of |N(0, sd)| kg the autopilot does not know of
     payload_x_sd_m: float = 0.0  # at structural x ~ N(0, sd) m from the CG (aft positive): the CG moves with it
+    aircraft: str = "ae2"  # what every run flies (--aircraft's names); [scenario] and [criteria] go over its defaults
 
-    def run_scenario(self, index: int) -> tuple[Scenario, dict]:
-        """Run ``index``'s scenario and the values drawn for it (named as in ``[vary]``)."""
+    def run_scenario(self, index: int, base: Scenario = Scenario()) -> tuple[Scenario, dict]:
+        """Run ``index``'s scenario (over ``base``, the aircraft's defaults) and the values drawn for it (named as
+        in ``[vary]``)."""
         rng = np.random.default_rng([self.seed, index])
         table = copy.deepcopy(self.scenario)
         drawn = {}
@@ -84,7 +86,7 @@ class BatchConfig:
             _set_dotted(table, d.key, value)
         table["seed"] = int(rng.integers(0, 2**31 - 1))
         drawn["seed"] = table["seed"]
-        return scenario_from_table(table, f"run {index}: "), drawn
+        return scenario_from_table(table, f"run {index}: ", base), drawn
 
     def run_payload(self, index: int) -> tuple[float, float] | None:
         """Run ``index``'s unknown payload (mass kg, structural x m), None without one; its own stream."""
@@ -101,9 +103,10 @@ class BatchConfig:
         rng = np.random.default_rng([self.seed, index, 1])
         return {g: max(0.0, float(rng.normal(1.0, self.aero_scale_sd))) for g in self.aero_scale_groups}
 
-    def criteria_object(self) -> LandingCriteria:
+    def criteria_object(self, base: LandingCriteria | None = None) -> LandingCriteria:
+        """The ``[criteria]`` over ``base`` (the aircraft's; None: the AE-2's)."""
         from ..scenarios.landing_scenario import criteria_from_table
-        return criteria_from_table(self.criteria, "[criteria]: ")
+        return criteria_from_table(self.criteria, "[criteria]: ", base)
 
 
 def _uncertainty(table, where: str) -> tuple[float, tuple[str, ...], float, float]:
@@ -208,7 +211,15 @@ def parse_config(text: str, source: Path | None = None) -> BatchConfig:
     criteria = raw.get("criteria", {})
     if not isinstance(criteria, dict):
         raise UserError(f"{where}criteria must be a table ([criteria])")
-    config = BatchConfig(runs, seed, scenario, vary, criteria, text, source, *uncertainty)
+    aircraft = raw.get("aircraft", "ae2")
+    if not isinstance(aircraft, str) or not aircraft:
+        raise UserError(f"{where}aircraft = {aircraft!r}: expected an aircraft's name (ae2, c172p, ...) or folder")
+    from ..airframe.catalog import find_aircraft
+    try:
+        find_aircraft(aircraft)
+    except UserError as exc:
+        raise UserError(f"{where}aircraft: {exc}") from None
+    config = BatchConfig(runs, seed, scenario, vary, criteria, text, source, *uncertainty, aircraft=aircraft)
     base = scenario_from_table(copy.deepcopy(scenario), f"{where}[scenario]: ")  # the fixed keys' errors
     for d in vary:  # a varied key must be a scenario key: built once with a value of the right kind
         table = copy.deepcopy(scenario)

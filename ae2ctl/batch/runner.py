@@ -66,16 +66,18 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
 
     config = parse_config(config_text)
     row: dict = {"run": index}
-    try:
-        scenario, drawn = config.run_scenario(index)
-    except UserError as exc:
-        row.update(success=False, refused=True, failure_reasons=str(exc))
-        return row
-    row.update(drawn)
     if aircraft not in _WORKER_FDMS:
         fdm = Fdm(aircraft)
         _WORKER_FDMS[aircraft] = (fdm, model_for(fdm))
     fdm, model = _WORKER_FDMS[aircraft]
+    from ..scenarios.profile import profile_for
+    profile = profile_for(model)
+    try:
+        scenario, drawn = config.run_scenario(index, profile.scenario)
+    except UserError as exc:
+        row.update(success=False, refused=True, failure_reasons=str(exc))
+        return row
+    row.update(drawn)
     scales = config.run_model_scale(index)
     row.update({f"scale.{g}": v for g, v in scales.items()})
     out = Path(keep_logs_dir) / f"{index:05d}" if keep_logs_dir else None
@@ -87,8 +89,8 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
         fdm.properties_after_reset["inertia/pointmass-weight-lbs"] = payload[0] * KG_TO_LB
         fdm.properties_after_reset["inertia/pointmass-location-X-inches"] = payload[1] * M_TO_IN
     try:
-        landing = run_landing(scenario, out, aircraft, fdm=fdm, model=model, criteria=config.criteria_object(),
-                              figures=False)
+        landing = run_landing(scenario, out, aircraft, fdm=fdm, model=model,
+                              criteria=config.criteria_object(profile.criteria), figures=False)
     except UserError as exc:
         row.update(success=False, refused=True, failure_reasons=str(exc))
         return row
@@ -157,8 +159,16 @@ def prepare_folder(config: BatchConfig, out_dir: Path) -> Path:
 
 
 def run(config: BatchConfig, out_dir: Path, workers: int | None = None, scheduler: str | None = None,
-        limit: int | None = None, aircraft: str = "ae2", keep_logs: bool = False, progress: bool = True):
-    """Fly the batch's runs not yet in ``out_dir/results.csv``; returns every finished row (pandas DataFrame)."""
+        limit: int | None = None, aircraft: str | None = None, keep_logs: bool = False, progress: bool = True):
+    """Fly the batch's runs not yet in ``out_dir/results.csv``; returns every finished row (pandas DataFrame).
+
+    The aircraft is the configuration's (``aircraft = ...``, the AE-2 by default): the folder's copy of the
+    configuration then says what its runs flew. ``aircraft``, when given, must be the same.
+    """
+    if aircraft is not None and aircraft != config.aircraft:
+        raise UserError(f"--aircraft {aircraft}: the configuration flies {config.aircraft!r}; set aircraft = "
+                        f"{aircraft!r} in it (its folder keeps the configuration with the runs)")
+    aircraft = config.aircraft
     from distributed import Client, LocalCluster, as_completed
 
     results = prepare_folder(config, out_dir)

@@ -82,10 +82,11 @@ DENSITY = _ranged("density", 0.3, 1.5, "kg/m^3")
 DURATION = _ranged("duration", 0.01, 3600.0, "s")
 
 
-def _add_aircraft(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--aircraft", default="ae2", metavar="NAME|PATH",
+def _add_aircraft(p: argparse.ArgumentParser, default: str | None = "ae2") -> None:
+    p.add_argument("--aircraft", default=default, metavar="NAME|PATH",
                    help="an aircraft of the project's aircraft/, of the jsbsim package (c172p, pa28, J3Cub, ...), "
-                        "or a folder NAME/ holding NAME.xml (default: ae2)")
+                        "or a folder NAME/ holding NAME.xml (default: " +
+                        ("ae2)" if default else "the configuration's aircraft key, else ae2)"))
 
 
 def _aircraft_defaults(aircraft: str):
@@ -147,7 +148,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="step size about trim, deg (default 5)")
     p.add_argument("--unit-s", type=_ranged("unit", 0.5, 60.0, "s"), default=5.0,
                    help="length of one unit of the 3-2-1-1, s (default 5)")
-    p.add_argument("--airspeed-mps", type=AIRSPEED, default=20.0, help="trim airspeed, m/s (default 20)")
+    p.add_argument("--airspeed-mps", type=AIRSPEED, default=None,
+                   help="trim airspeed, m/s (default: the aircraft's approach speed, the AE-2's 20)")
     p.add_argument("--altitude-m", type=ALTITUDE, default=100.0, help="trim height, m (default 100)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--out", type=_out_dir, required=True, metavar="DIR", help="output folder")
@@ -189,7 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--keep-logs", action="store_true", help="keep each run's folder (log.csv, scenario.toml) in DIR/runs/")
     p.add_argument("--scenario-of", type=_count("scenario-of", 0, 10**6), default=None, metavar="N",
                    help="print run N's scenario file (replay it with `ae2ctl land --scenario FILE`) and exit")
-    _add_aircraft(p)
+    _add_aircraft(p, default=None)
 
     p = sub.add_parser("report", help="redraw a batch's report.md and figures from its results.csv")
     p.add_argument("dir", type=Path, help="the batch's folder")
@@ -296,20 +298,28 @@ def _cmd_land(args: argparse.Namespace) -> int:
 
 
 def _cmd_landing_table(args: argparse.Namespace) -> int:
-    from ..scenarios.landing import LandingCriteria, Scenario, load_criteria, load_scenario
+    from ..scenarios.landing import load_criteria, load_scenario
     from ..scenarios.landing_scenario import WIND_FLAGS, with_overrides
     from ..scenarios.landing_table import landing_table, table_markdown
     overrides = {name: getattr(args, name) for name in ("seed", "estimator", "sensor_file", *WIND_FLAGS)
                  if getattr(args, name) is not None}
-    base = load_scenario(args.scenario, overrides) if args.scenario else with_overrides(Scenario(), overrides)
-    criteria = load_criteria(args.scenario) if args.scenario else LandingCriteria()
+    _flying, profile = _aircraft_defaults(args.aircraft)
+    base = (load_scenario(args.scenario, overrides, profile.scenario) if args.scenario
+            else with_overrides(profile.scenario, overrides))
+    criteria = load_criteria(args.scenario, profile.criteria) if args.scenario else profile.criteria
     rows = landing_table(base=base, out_dir=args.out, aircraft=args.aircraft, criteria=criteria)
     print(table_markdown(rows, base.touchdown_x_m))
     return 0 if all(r["success"] for r in rows) else 1
 
 
 def _cmd_generate(args: argparse.Namespace) -> int:
+    from ..airframe.catalog import find_aircraft
     from ..airframe.generate import generate
+    source = find_aircraft(args.aircraft)
+    if source.data_file is None:
+        raise UserError(f"aircraft {args.aircraft!r} has no data file (aircraft/{source.name}/{source.name}.toml): "
+                        f"generate writes the XML of the AE-2 family from one; {source.name} flies from its own "
+                        f"{source.xml_path.name} as it is")
     changed = generate(args.aircraft, check_only=args.check)
     if args.check:
         for path in changed:
@@ -320,10 +330,9 @@ def _cmd_generate(args: argparse.Namespace) -> int:
 
 
 def _cmd_trim(args: argparse.Namespace) -> int:
-    from ..airframe.model import load_model
     from ..analysis.trim import SEA_LEVEL_DENSITY, trim_jsbsim, trim_model
     if args.engine == "model":
-        model = load_model(args.aircraft)
+        model = _model_of(args.aircraft)
         rho = args.density_kgpm3 if args.density_kgpm3 is not None else SEA_LEVEL_DENSITY
         trim = trim_model(model, args.airspeed_mps, args.altitude_m, rho)
     else:
@@ -397,10 +406,19 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _model_of(aircraft: str):
+    """The on-board model: the data file's (no JSBSim), or identified from JSBSim for another aircraft."""
+    from ..airframe.catalog import find_aircraft
+    from ..airframe.model import load_model, model_for
+    if find_aircraft(aircraft).data_file is not None:
+        return load_model(aircraft)
+    from ..sim.fdm import Fdm
+    return model_for(Fdm(aircraft))
+
+
 def _cmd_zero_dynamics(args: argparse.Namespace) -> int:
-    from ..airframe.model import load_model
     from ..analysis.zero_dynamics import THESIS_EIGENVALUES, zero_dynamics
-    model = load_model(args.aircraft)
+    model = _model_of(args.aircraft)
     rows = []
     for V, thesis in THESIS_EIGENVALUES.items():
         _, eig = zero_dynamics(model, V)
@@ -422,16 +440,20 @@ def _cmd_batch(args: argparse.Namespace) -> int:
     from ..batch.runner import run, summary_json
     from ..scenarios.landing_scenario import scenario_toml
     config = load_config(args.config)
+    if args.aircraft is not None and args.aircraft != config.aircraft:
+        raise UserError(f"--aircraft {args.aircraft}: {args.config} flies {config.aircraft!r}; set aircraft = "
+                        f"{args.aircraft!r} in it (the batch's folder keeps the configuration with its runs)")
     if args.scenario_of is not None:
         if args.scenario_of >= config.runs:
             raise UserError(f"--scenario-of {args.scenario_of}: the batch has runs 0..{config.runs - 1}")
-        scenario, _drawn = config.run_scenario(args.scenario_of)
-        print(scenario_toml(scenario, config.criteria_object()), end="")
+        _flying, profile = _aircraft_defaults(config.aircraft)
+        scenario, _drawn = config.run_scenario(args.scenario_of, profile.scenario)
+        print(scenario_toml(scenario, config.criteria_object(profile.criteria)), end="")
         return 0
     if args.out is None:
         raise UserError("batch: --out DIR is required: the folder the results go to (and resume from)")
-    frame = run(config, args.out, args.workers, args.scheduler, args.limit, args.aircraft, args.keep_logs)
-    report = write_report(args.out, config.criteria_object())
+    frame = run(config, args.out, args.workers, args.scheduler, args.limit, None, args.keep_logs)
+    report = write_report(args.out, config.criteria_object(_aircraft_defaults(config.aircraft)[1].criteria))
     print(summary_json(frame))
     print(f"wrote {args.out}/results.csv and {report}")
     return 0
@@ -441,7 +463,11 @@ def _cmd_report(args: argparse.Namespace) -> int:
     from ..batch.config import load_config
     from ..batch.report import write_report
     saved = args.dir / "batch.toml"
-    criteria = load_config(saved).criteria_object() if saved.exists() else None
+    if saved.exists():
+        config = load_config(saved)
+        criteria = config.criteria_object(_aircraft_defaults(config.aircraft)[1].criteria)
+    else:
+        criteria = None
     path = write_report(args.dir, criteria) if criteria else write_report(args.dir)
     print(f"wrote {path}")
     return 0

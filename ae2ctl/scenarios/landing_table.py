@@ -32,7 +32,7 @@ TABLE_STARTS: tuple[tuple[float, float, float, float, float], ...] = (
 
 
 def landing_table(starts=TABLE_STARTS, base: Scenario = Scenario(), out_dir: Path | None = None,
-                  aircraft: str = "ae2", criteria: LandingCriteria = LandingCriteria()) -> list[dict]:
+                  aircraft: str = "ae2", criteria: LandingCriteria | None = None) -> list[dict]:
     """Fly every start with the base scenario's targets; one row per landing (like Table 4.2).
 
     With ``out_dir``, each landing's files go to ``out_dir/NN`` and the table to ``out_dir/table.csv``
@@ -41,8 +41,18 @@ def landing_table(starts=TABLE_STARTS, base: Scenario = Scenario(), out_dir: Pat
     table_dir = RunDirectory(out_dir) if out_dir is not None else None
     if table_dir is not None:
         table_dir.check()
+    from .profile import profile_for
+
     fdm = Fdm(aircraft)
     model = model_for(fdm)
+    profile = profile_for(model)
+    criteria = criteria or profile.criteria
+    if profile.distance_scale != 1.0 or profile.speed_scale != 1.0:  # the starts scaled to this airplane's speeds
+        k, s = profile.distance_scale, profile.speed_scale
+        starts = tuple((float(round(x0 * k)), float(round(y0 * k)), float(round(min(1000.0, h0 * k))), psi0,
+                        round(V * s, 1))
+                       for x0, y0, h0, psi0, V in starts)
+
     if table_dir is None:
         return _fly_table(starts, base, None, aircraft, fdm, model, criteria)
     with table_dir:  # locked; the earlier table's rows and table.csv are removed first

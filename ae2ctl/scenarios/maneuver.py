@@ -62,11 +62,15 @@ def tracking_report(log, axis: str, switch_times_s: tuple[float, ...], trim: Tri
             "saturated_steps": int(log.column("saturated").sum())}
 
 
-def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float = 20.0, altitude_m: float = 100.0,
+def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | None = None, altitude_m: float = 100.0,
                  amplitude_deg: float = 5.0, unit_s: float = 5.0, duration_s: float | None = None,
                  aircraft: str = "ae2", fdm: Fdm | None = None, model: AircraftModel | None = None,
                  figures: bool = True, gains=None) -> ManeuverRun:
-    """Section 3.6: the 20 m/s, 100 m trim at x = -1200 m; a 3-2-1-1 on ``axis`` after 5 s."""
+    """Section 3.6: the 20 m/s, 100 m trim at x = -1200 m; a 3-2-1-1 on ``axis`` after 5 s.
+
+    ``airspeed_mps`` None: the aircraft's approach speed (the AE-2's 20 m/s, another's 1.3 x its stall speed,
+    :mod:`~ae2ctl.scenarios.profile`); ``gains`` None: the aircraft's NDI gains.
+    """
     if not (math.isfinite(amplitude_deg) and 0 < abs(amplitude_deg) <= 45):
         raise UserError(f"--amplitude-deg {amplitude_deg}: expected 0 < |amplitude| <= 45 deg")
     if not (math.isfinite(unit_s) and 0.5 <= unit_s <= 60):
@@ -74,8 +78,13 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float = 2
     if axis not in AXES:
         raise UserError(f"--axis {axis!r}: expected one of {', '.join(AXES)}")
     sequence = Sequence3211(math.radians(amplitude_deg), unit_s, 5.0)
+    from .profile import profile_for
+
     fdm = fdm or Fdm(aircraft)
     model = model or model_for(fdm)
+    profile = profile_for(model)
+    airspeed_mps = profile.scenario.airspeed_mps if airspeed_mps is None else airspeed_mps
+    gains = gains or profile.ndi
     trim = trim_jsbsim(fdm, airspeed_mps, altitude_m)
     if axis == "pitch":
         _check_pitch_reach(model, trim, amplitude_deg)

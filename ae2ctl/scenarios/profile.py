@@ -84,9 +84,9 @@ def _light_airplane(model) -> AircraftProfile:
     lowest = FLARE_PITCH_MARGIN_DEG + math.degrees(math.atan2(TOUCHDOWN_SINK_MPS, V_td)) + 0.2
     td_pitch = round(max(math.degrees(model.level_alpha_rad(V_td)), lowest), 1)
     base = Scenario()
-    scenario = replace(base, x0_m=round(base.x0_m * k), h0_m=round(min(1000.0, base.h0_m * k)),
-                       airspeed_mps=V_app, touchdown_x_m=round(base.touchdown_x_m * k),
-                       aim_point_x_m=round(base.aim_point_x_m * k), touchdown_sink_mps=TOUCHDOWN_SINK_MPS,
+    scenario = replace(base, x0_m=float(round(base.x0_m * k)), h0_m=float(round(min(1000.0, base.h0_m * k))),
+                       airspeed_mps=V_app, touchdown_x_m=float(round(base.touchdown_x_m * k)),
+                       aim_point_x_m=float(round(base.aim_point_x_m * k)), touchdown_sink_mps=TOUCHDOWN_SINK_MPS,
                        touchdown_pitch_deg=td_pitch, glideslope_deg=3.0)
     ranges = dict(SCENARIO_RANGES, airspeed_mps=(round(1.15 * Vs, 1), round(2.5 * Vs, 1)),
                   touchdown_pitch_deg=(0.0, round(math.degrees(model.alpha_range_rad[1]), 1)))
