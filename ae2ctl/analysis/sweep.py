@@ -104,6 +104,10 @@ def sweep(names: tuple[str, ...] | None = None, workers: int = 2) -> list[SweepR
     """Every aircraft of the jsbsim package (or ``names``), each in its own process, ``workers`` at a time."""
     from ..airframe.catalog import package_aircraft
 
+    if names:
+        from ..airframe.catalog import find_aircraft
+        for name in names:  # an unknown name is the user's error, before anything runs
+            find_aircraft(name)
     names = names or package_aircraft()
     with ThreadPoolExecutor(max_workers=workers) as pool:
         return list(pool.map(_run_in_process, names))

@@ -216,6 +216,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("zero-dynamics", help="eigenvalues of the v, w internal dynamics (chapter 3 appendix)")
     _add_aircraft(p)
     p.add_argument("--json", action="store_true", help="print JSON")
+
+    p = sub.add_parser("aircraft-sweep", help="load, identify, trim and fly 10 s every aircraft the jsbsim package ships",
+                       description="Each aircraft of the jsbsim package (or those named) in its own process: "
+                                   "loaded, its on-board model identified, trimmed at 1.3 x its stall speed and "
+                                   "flown 10 s under the autopilot with a 3-2-1-1 of bank; a Markdown table of "
+                                   "which fly and, for the others, at which stage and why not.")
+    p.add_argument("names", nargs="*", help="aircraft names (default: all of the package's)")
+    p.add_argument("--workers", type=_count("workers", 1, 64), default=2, help="processes at a time (default 2)")
+    p.add_argument("--json", action="store_true", help="print JSON rows")
     return parser
 
 
@@ -473,7 +482,19 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"batch": _cmd_batch, "report": _cmd_report, "generate": _cmd_generate, "trim": _cmd_trim, "run": _cmd_run, "bench": _cmd_bench,
+def _cmd_aircraft_sweep(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from ..analysis.sweep import sweep, table_markdown
+    rows = sweep(tuple(args.names) or None, args.workers)
+    if args.json:
+        print(json.dumps([dataclasses.asdict(r) for r in rows], indent=1))
+    else:
+        print(table_markdown(rows))
+    return 0
+
+
+COMMANDS = {"aircraft-sweep": _cmd_aircraft_sweep, "batch": _cmd_batch, "report": _cmd_report, "generate": _cmd_generate, "trim": _cmd_trim, "run": _cmd_run, "bench": _cmd_bench,
             "zero-dynamics": _cmd_zero_dynamics, "land": _cmd_land, "landing-table": _cmd_landing_table}
 
 

@@ -1,0 +1,333 @@
+"""Any JSBSim aircraft (issue 11): found by name or folder, flown through its own FCS with an on-board model
+identified from JSBSim, landed with guidance scaled to its speeds; every other stock aircraft swept."""
+
+from __future__ import annotations
+
+import math
+import shutil
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ae2ctl.airframe.catalog import find_aircraft, jsbsim_package_root, package_aircraft
+from ae2ctl.airframe.identified import IdentifiedAircraft, _increasing
+from ae2ctl.airframe.identify import cache_path
+from ae2ctl.airframe.model import AircraftModel, model_for
+from ae2ctl.cli.main import main
+from ae2ctl.core.errors import UserError
+from ae2ctl.environment.wind import WindConfig
+from ae2ctl.scenarios.landing import prepare, run_landing
+from ae2ctl.scenarios.maneuver import run_maneuver
+from ae2ctl.scenarios.profile import AircraftProfile, profile_for
+from ae2ctl.sim.fdm import Fdm
+
+FT = 0.3048
+
+
+@pytest.fixture(scope="module")
+def c172p():
+    fdm = Fdm("c172p")
+    return fdm, model_for(fdm)
+
+
+@pytest.fixture(scope="module")
+def j3cub():
+    fdm = Fdm("J3Cub")
+    return fdm, model_for(fdm)
+
+
+def _error(capsys, *argv: str) -> str:
+    code = main(list(argv))
+    err = capsys.readouterr().err
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("ae2ctl: error: "), err
+    return lines[0]
+
+
+# finding an aircraft ------------------------------------------------------------------------------
+
+def test_an_aircraft_is_found_in_the_project_then_in_the_jsbsim_package():
+    assert find_aircraft("ae2").where == "project" and find_aircraft("ae2").data_file is not None
+    c172 = find_aircraft("c172p")
+    assert c172.where == "jsbsim" and c172.data_file is None
+    assert c172.xml_path == jsbsim_package_root() / "aircraft" / "c172p" / "c172p.xml"
+    assert "c172p" in package_aircraft() and "J3Cub" in package_aircraft()
+
+
+def test_an_unknown_aircraft_lists_what_exists(capsys, tmp_path):
+    line = _error(capsys, "land", "--aircraft", "c173", "--out", str(tmp_path / "o"))
+    assert "unknown aircraft 'c173'" in line and "(ae2)" in line and "c172p" in line and "J3Cub" in line
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_users_folder_is_an_aircraft(tmp_path):
+    folder = tmp_path / "mycub"
+    shutil.copytree(jsbsim_package_root() / "aircraft" / "J3Cub", folder)
+    (folder / "J3Cub.xml").rename(folder / "mycub.xml")
+    source = find_aircraft(str(folder))
+    assert source.name == "mycub" and source.where == "user"
+    fdm = Fdm(str(folder))
+    assert fdm.standard_controls and fdm.engines == 1
+
+
+def test_a_folder_without_its_xml_says_what_jsbsim_wants(tmp_path):
+    (tmp_path / "plane").mkdir()
+    with pytest.raises(UserError, match="holds no plane.xml"):
+        find_aircraft(str(tmp_path / "plane"))
+
+
+# bad aircraft: one line, exit 2, before the flight -------------------------------------------------
+
+def test_an_aircraft_without_an_engine_is_refused(capsys, tmp_path):
+    line = _error(capsys, "land", "--aircraft", "SGS", "--out", str(tmp_path / "o"))
+    assert "'SGS' has no engine" in line and not (tmp_path / "o").exists()
+
+
+def test_an_aircraft_without_wheels_is_refused(capsys, tmp_path):
+    line = _error(capsys, "land", "--aircraft", "J246", "--out", str(tmp_path / "o"))
+    assert "'J246' has no landing gear" in line
+
+
+def test_an_xml_jsbsim_cannot_load_is_refused(capsys, tmp_path):
+    folder = tmp_path / "broken"
+    folder.mkdir()
+    (folder / "broken.xml").write_text("<fdm_config name='broken'><metrics></fdm_config>")
+    line = _error(capsys, "land", "--aircraft", str(folder), "--out", str(tmp_path / "o"))
+    assert "JSBSim could not load aircraft" in line and "broken.xml" in line
+
+
+def test_an_aircraft_whose_fcs_cannot_be_inverted_is_refused(capsys, tmp_path):
+    line = _error(capsys, "land", "--aircraft", "f16", "--out", str(tmp_path / "o"))
+    assert "'f16'" in line and "not monotonic" in line
+
+
+def test_a_jsbsim_abort_while_identifying_is_a_one_line_error(capsys, tmp_path, monkeypatch):
+    monkeypatch.setenv("AE2CTL_CACHE", str(tmp_path / "cache"))
+    line = _error(capsys, "land", "--aircraft", "fokker50", "--out", str(tmp_path / "o"))
+    assert "'fokker50': JSBSim ended the process" in line and "does not exist" in line
+
+
+def test_an_aircraft_that_does_not_trim_is_refused(capsys, tmp_path):
+    line = _error(capsys, "land", "--aircraft", "c182", "--out", str(tmp_path / "o"))
+    assert "'c182' does not trim" in line
+
+
+def test_an_airspeed_below_the_aircrafts_range_is_refused(capsys, tmp_path, c172p):
+    lo, hi = profile_for(c172p[1]).ranges["airspeed_mps"]
+    line = _error(capsys, "land", "--aircraft", "c172p", "--airspeed-mps", "20", "--out", str(tmp_path / "o"))
+    assert line == f"ae2ctl: error: --airspeed-mps 20: expected {lo:g}..{hi:g}"
+
+
+# the airplane's own controls ----------------------------------------------------------------------
+
+def test_a_stock_aircraft_takes_jsbsims_standard_commands_with_its_engine_running(c172p):
+    fdm, model = c172p
+    from ae2ctl.analysis.trim import trim_jsbsim
+    from ae2ctl.scenarios.common import initial_from_trim, inputs_from_trim
+
+    trim = trim_jsbsim(fdm, 35.0, 300.0)
+    inputs = inputs_from_trim(trim, model)
+    fdm.initialize(initial_from_trim(trim), inputs)
+    assert fdm["propulsion/engine/set-running"] == 1.0 and fdm["propulsion/engine/engine-rpm"] > 1000.0
+    assert fdm["fcs/elevator-cmd-norm"] == pytest.approx(inputs.elevator)
+    assert fdm["fcs/elevator-pos-rad"] == pytest.approx(trim.elevator, abs=1e-9)  # the command of the trim's deflection
+    inputs.elevator = 0.5
+    fdm.set_inputs(inputs)
+    fdm.step()
+    assert fdm["fcs/elevator-pos-rad"] == pytest.approx(model.data["surface_maps_rad"]["elevator"][3], abs=1e-9)
+
+
+def test_the_command_of_a_deflection_inverts_the_aircrafts_own_map(c172p):
+    model = c172p[1]
+    for i, surface in enumerate(("elevator", "aileron", "rudder")):
+        for cmd, deflection in zip(model.data["command_points"], model.data["surface_maps_rad"][surface]):
+            assert model.command_of(i, deflection) == pytest.approx(cmd, abs=1e-12)
+    lo, hi = model.limits.elevator_rad
+    assert model.command_of(0, lo - 1.0) in (-1.0, 1.0) and model.command_of(0, hi + 1.0) in (-1.0, 1.0)
+
+
+def test_a_surface_at_its_stop_before_the_commands_end_maps_to_the_smallest_command():
+    values, commands = _increasing((-0.12, -0.12, 0.0, 0.12, 0.12), (-1.0, -0.5, 0.0, 0.5, 1.0))
+    assert values == (-0.12, 0.0, 0.12) and commands == (-0.5, 0.0, 0.5)
+    values, commands = _increasing((0.3, 0.1, 0.0, -0.1, -0.3), (-1.0, -0.5, 0.0, 0.5, 1.0))
+    assert values == (-0.3, -0.1, 0.0, 0.1, 0.3) and commands == (1.0, 0.5, 0.0, -0.5, -1.0)
+
+
+# the on-board model identified from JSBSim ---------------------------------------------------------
+
+def test_the_identified_model_is_an_aircraft_model(c172p):
+    assert isinstance(c172p[1], AircraftModel) and isinstance(c172p[1], IdentifiedAircraft)
+
+
+def test_the_identified_moments_match_jsbsims_at_states_it_was_not_fitted_on(c172p):
+    """Held-out states (another seed), with the propeller at three speeds: the model's moments against JSBSim's."""
+    fdm, model = c172p
+    ex = fdm.exec
+    rng = np.random.default_rng(7)
+    errors = {"L": [], "M": [], "N": []}
+    spread = {"L": [], "M": [], "N": []}
+    fdm.start_engines()
+    for throttle in (0.1, 0.5, 0.9):
+        ex["fcs/throttle-cmd-norm[0]"] = throttle
+        ex["ic/vt-fps"], ex["ic/alpha-rad"], ex["ic/h-agl-ft"] = 35.0 / FT, 0.05, 1000.0 / FT
+        ex.run_ic()
+        ex.get_propulsion().get_steady_state()
+        for _ in range(60):
+            V, a, b = rng.uniform(30.0, 50.0), rng.uniform(-0.05, 0.2), rng.uniform(-0.1, 0.1)
+            p, q, r = rng.uniform(-0.3, 0.3), rng.uniform(-0.2, 0.2), rng.uniform(-0.3, 0.3)
+            cmds = rng.uniform(-1.0, 1.0, 3)
+            ex["ic/vt-fps"], ex["ic/alpha-rad"], ex["ic/beta-rad"], ex["ic/theta-rad"] = V / FT, a, b, a
+            ex["ic/p-rad_sec"], ex["ic/q-rad_sec"], ex["ic/r-rad_sec"] = p, q, r
+            for name, c in zip(("elevator", "aileron", "rudder"), cmds):
+                ex[f"fcs/{name}-cmd-norm"] = c
+            ex.run_ic()
+            rho = ex["atmosphere/rho-slugs_ft3"] * 515.378818
+            aero = model.aero(ex["velocities/vt-fps"] * FT, ex["aero/alpha-rad"], ex["aero/beta-rad"], p, q, r,
+                              ex["fcs/elevator-pos-rad"], ex["fcs/left-aileron-pos-rad"], ex["fcs/rudder-pos-rad"],
+                              rho, ex["forces/fbx-prop-lbs"] * 4.4482216152605)
+            for key, prop, mine in (("L", "l", aero.L), ("M", "m", aero.M), ("N", "n", aero.N)):
+                jsbsim_value = ex[f"moments/{prop}-aero-lbsft"] * 1.3558179483314
+                errors[key].append(mine - jsbsim_value)
+                spread[key].append(jsbsim_value)
+    for key in errors:
+        relative = float(np.sqrt(np.mean(np.square(errors[key])))) / float(np.std(spread[key]))
+        assert relative < 0.1, (key, relative)
+
+
+def test_the_model_is_cached_by_the_xmls_digest_and_identified_again_when_it_changes(tmp_path, monkeypatch):
+    monkeypatch.setenv("AE2CTL_CACHE", str(tmp_path / "cache"))
+    folder = tmp_path / "cub"
+    shutil.copytree(jsbsim_package_root() / "aircraft" / "J3Cub", folder)
+    (folder / "J3Cub.xml").rename(folder / "cub.xml")
+    fdm = Fdm(str(folder))
+    first = cache_path(fdm.source, fdm.root)
+    assert not first.exists()
+    model_for(fdm)
+    assert first.is_file()
+    xml = folder / "cub.xml"
+    xml.write_text(xml.read_text().replace("<emptywt unit=\"LBS\" >    765.00 </emptywt>",
+                                           "<emptywt unit=\"LBS\" >    865.00 </emptywt>"))
+    fdm = Fdm(str(folder))
+    second = cache_path(fdm.source, fdm.root)
+    assert second != first and not second.exists()
+    heavier = model_for(fdm)
+    assert second.is_file() and heavier.inertia.mass_kg == pytest.approx(model_for(Fdm(str(folder))).inertia.mass_kg)
+
+
+# scaled guidance -----------------------------------------------------------------------------------
+
+def test_the_ae2_keeps_its_defaults():
+    from ae2ctl.airframe.model import load_model
+    assert profile_for(load_model("ae2")) == AircraftProfile()
+
+
+def test_approach_and_touchdown_speeds_come_from_the_stall_speed_found_in_jsbsim(c172p):
+    fdm, model = c172p
+    profile = profile_for(model)
+    Vs = model.stall_speed_mps
+    assert Vs == max(model.data["wing_stall_speed_mps"], model.data["elevator_limited_speed_mps"])
+    assert 20.0 < Vs < 30.0  # a Cessna 172 stalls at 44-48 kt clean
+    assert profile.scenario.airspeed_mps == pytest.approx(1.3 * Vs, abs=0.06)
+    _path, V_td = prepare(profile.scenario, model, 1.225, 9.81, profile.guidance)
+    assert V_td == pytest.approx(1.1 * Vs, rel=0.05)
+    k = (profile.scenario.airspeed_mps / 20.0) ** 2
+    assert profile.scenario.x0_m == pytest.approx(-2000.0 * k, abs=1.0)
+    assert profile.criteria.max_sink_mps == 1.0 and profile.scenario.touchdown_sink_mps == 0.6
+
+
+# demonstrated: landings and 3-2-1-1s ---------------------------------------------------------------
+
+def _land(aircraft, wind: WindConfig = WindConfig()) -> dict:
+    fdm, model = aircraft
+    scenario = replace(profile_for(model).scenario, wind=wind)
+    return run_landing(scenario, None, fdm.aircraft, fdm, model, figures=False).summary
+
+
+@pytest.mark.parametrize("wind", [WindConfig(), WindConfig(speed_mps=5.0, from_deg=90.0),
+                                  WindConfig(speed_mps=5.0, from_deg=270.0)], ids=["calm", "from 90", "from 270"])
+def test_the_c172p_lands_within_its_criteria(c172p, wind):
+    s = _land(c172p, wind)
+    assert s["success"], s["failure_reasons"]
+
+
+@pytest.mark.parametrize("wind", [WindConfig(), WindConfig(speed_mps=5.0, from_deg=90.0),
+                                  WindConfig(speed_mps=5.0, from_deg=270.0)], ids=["calm", "from 90", "from 270"])
+def test_the_j3cub_lands_within_its_criteria(j3cub, wind):
+    s = _land(j3cub, wind)
+    assert s["success"], s["failure_reasons"]
+
+
+@pytest.mark.parametrize("wind", [WindConfig(), WindConfig(speed_mps=5.0, from_deg=90.0),
+                                  WindConfig(speed_mps=5.0, from_deg=270.0)], ids=["calm", "from 90", "from 270"])
+def test_the_pa28_lands_within_its_criteria(wind):
+    fdm = Fdm("pa28")
+    s = _land((fdm, model_for(fdm)), wind)
+    assert s["success"], s["failure_reasons"]
+
+
+@pytest.mark.parametrize("axis", ["pitch", "heading", "bank"])
+def test_the_c172p_tracks_the_3211s(c172p, axis):
+    fdm, model = c172p
+    run = run_maneuver(axis, None, fdm=fdm, model=model, figures=False)
+    assert run.result.success, run.result.failure_reasons
+    assert run.tracking["worst_error_after_3s_deg"] < 0.5
+    assert run.tracking["worst_settling_time_s"] < 3.0
+
+
+@pytest.mark.parametrize("axis", ["heading", "bank"])
+def test_the_j3cub_tracks_the_lateral_3211s(j3cub, axis):
+    fdm, model = j3cub
+    run = run_maneuver(axis, None, fdm=fdm, model=model, figures=False)
+    assert run.result.success, run.result.failure_reasons
+    assert run.tracking["worst_error_after_3s_deg"] < 0.5
+    assert run.tracking["worst_settling_time_s"] < 3.0
+
+
+# the sweep -------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def sweep_rows():
+    from ae2ctl.analysis.sweep import sweep
+    return {r.aircraft: r for r in sweep()}
+
+
+def test_every_stock_aircraft_is_swept_and_each_that_does_not_fly_says_why(sweep_rows):
+    assert set(sweep_rows) == set(package_aircraft())
+    for row in sweep_rows.values():
+        if row.ok:
+            assert row.stage == "flown" and not row.reason and math.isfinite(row.bank_error_deg)
+        else:
+            assert row.reason and "Traceback" not in row.reason, row
+    for name in ("c172p", "J3Cub", "pa28"):
+        assert sweep_rows[name].ok, sweep_rows[name]
+    assert "has no engine" in sweep_rows["SGS"].reason and "no landing gear" in sweep_rows["J246"].reason
+
+
+def test_the_readmes_sweep_table_says_what_the_sweep_finds(sweep_rows):
+    """The README's claim, row by row: each aircraft it says flies does, each it says stops stops."""
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    claimed = {}
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 7 and cells[0] in sweep_rows and (cells[1] == "flies" or cells[1].startswith("stops")):
+            claimed[cells[0]] = cells[1] == "flies"
+    assert set(claimed) == set(sweep_rows)
+    assert {n: r.ok for n, r in sweep_rows.items()} == claimed
+
+
+def test_a_batch_flies_the_aircraft_its_configuration_names(tmp_path):
+    import pandas as pd
+
+    from ae2ctl.batch.config import parse_config
+    from ae2ctl.batch.runner import run
+
+    config = parse_config('runs = 2\nseed = 4\naircraft = "c172p"\n[vary]\ny0_m = {normal = [0, 30]}\n')
+    frame = run(config, tmp_path / "b", workers=1, progress=False)
+    assert len(frame) == 2 and frame["success"].all(), frame["failure_reasons"].tolist()
+    results = pd.read_csv(tmp_path / "b" / "results.csv")
+    assert (results["target_x_m"] == profile_for(model_for(Fdm("c172p"))).scenario.touchdown_x_m).all()
+    with pytest.raises(UserError, match="flies 'c172p'"):
+        run(config, tmp_path / "b2", workers=1, aircraft="J3Cub", progress=False)
