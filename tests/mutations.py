@@ -1,6 +1,6 @@
 """Break the code on purpose and show that a test that is not a golden file goes red.
 
-    python tests/mutations.py            # every mutation of issues 7, 9 and 10, a line each
+    python tests/mutations.py            # every mutation of issues 7, 9, 10 and 11, a line each
 
 Each mutation edits one file (a data-file change regenerates the JSBSim files), runs the
 specification, interface and data tests (the golden files deselected), and restores the file.
@@ -52,6 +52,24 @@ MUTATIONS = [
     ("a resumed batch flies its finished runs again", "ae2ctl/batch/runner.py",
      "todo = [i for i in range(config.runs) if i not in done]", "todo = list(range(config.runs))", False,
      ["tests/test_batch.py::test_a_resumed_batch_equals_an_uninterrupted_one_and_a_cut_line_is_dropped"]),
+    # issue 11
+    ("slipstream term dropped from the identified elevator's effectiveness", "ae2ctl/airframe/identified.py",
+     "dM = (qSc * (m7 + m8 * T), zero, zero)", "dM = (qSc * m7, zero, zero)", False,
+     ["tests/test_any_aircraft.py::test_the_identified_moments_match_jsbsims_at_states_it_was_not_fitted_on"]),
+    ("a stock aircraft's engines not started", "ae2ctl/sim/fdm.py", "ex.get_propulsion().init_running(-1)", "pass",
+     False, ["tests/test_any_aircraft.py::test_a_stock_aircraft_takes_jsbsims_standard_commands_with_its_engine_running"]),
+    ("a falling surface map read forwards", "ae2ctl/airframe/identified.py",
+     "    if values[0] > values[-1]:\n        pairs.reverse()", "    if False:\n        pairs.reverse()", False,
+     ["tests/test_any_aircraft.py::test_a_surface_at_its_stop_before_the_commands_end_maps_to_the_smallest_command"]),
+    ("approach at 1.2 x the stall speed", "ae2ctl/scenarios/profile.py", "APPROACH_STALL_MARGIN = 1.3",
+     "APPROACH_STALL_MARGIN = 1.2", False,
+     ["tests/test_any_aircraft.py::test_approach_and_touchdown_speeds_come_from_the_stall_speed_found_in_jsbsim"]),
+    ("crosswind's sign in the heavier airplane's heading law", "ae2ctl/guidance/landing_laws.py",
+     "+ s.wind_y * math.cos(track)) / air_speed", "- s.wind_y * math.cos(track)) / air_speed", False,
+     ["tests/test_any_aircraft.py::test_the_c172p_lands_within_its_criteria"]),
+    ("the elevator's reach left out of the stall speed", "ae2ctl/airframe/identify.py",
+     '"stall_speed_mps": max(v_stall, v_held),', '"stall_speed_mps": v_stall,', False,
+     ["tests/test_any_aircraft.py::test_the_j3cub_lands_within_its_criteria"]),
 ]
 
 

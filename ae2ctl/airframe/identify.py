@@ -26,8 +26,9 @@ Nothing about a stock airplane is typed in: everything below is read from, or me
   pitching moment at the level trim gives the thrust line's offset; a throttle step from the level trim gives
   the thrust's time constant (63 % of the step).
 
-The result is a plain dictionary (JSON), cached under the JSBSim root's ``.cache/identified/`` with the
-SHA-256 of the aircraft's XML files: an edited XML is identified again.
+The result is a plain dictionary (JSON), cached under the JSBSim root's ``.cache/identified/`` (or
+``$AE2CTL_CACHE``) with the SHA-256 of the aircraft's XML files and of this module: an edited XML, or another
+identification, is identified again.
 """
 
 from __future__ import annotations
@@ -77,8 +78,11 @@ def feature_columns(names: tuple[str, ...], a, b, ph, qh, rh, de, da, dr, T) -> 
 
 def cache_path(source, root: Path) -> Path:
     """Where the identified model of ``source`` (an :class:`~ae2ctl.airframe.catalog.AircraftSource`) is cached."""
+    import hashlib
+
     folder = Path(os.environ.get("AE2CTL_CACHE", root / ".cache")) / "identified"
-    return folder / f"{source.name}-{source.digest()[:16]}-v{IDENTIFICATION_VERSION}.json"
+    code = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:8]  # a changed identification: identified again
+    return folder / f"{source.name}-{source.digest()[:16]}-{code}.json"
 
 
 def identified_data(fdm) -> dict:

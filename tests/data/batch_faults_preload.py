@@ -7,10 +7,10 @@ _original = BatchConfig.__dict__.get("_unpatched_run_scenario", BatchConfig.run_
 BatchConfig._unpatched_run_scenario = _original
 
 
-def run_scenario(self, index):
+def run_scenario(self, index, *args, **kwargs):
     if index == 1:
         raise RuntimeError("injected fault")
-    return _original(self, index)
+    return _original(self, index, *args, **kwargs)
 
 
 BatchConfig.run_scenario = run_scenario

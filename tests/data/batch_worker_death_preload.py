@@ -8,10 +8,10 @@ _original = BatchConfig.__dict__.get("_unpatched_run_scenario_death", BatchConfi
 BatchConfig._unpatched_run_scenario_death = _original
 
 
-def run_scenario(self, index):
+def run_scenario(self, index, *args, **kwargs):
     if index == 2:
         os._exit(3)
-    return _original(self, index)
+    return _original(self, index, *args, **kwargs)
 
 
 BatchConfig.run_scenario = run_scenario
