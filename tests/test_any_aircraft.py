@@ -331,3 +331,18 @@ def test_a_batch_flies_the_aircraft_its_configuration_names(tmp_path):
     assert (results["target_x_m"] == profile_for(model_for(Fdm("c172p"))).scenario.touchdown_x_m).all()
     with pytest.raises(UserError, match="flies 'c172p'"):
         run(config, tmp_path / "b2", workers=1, aircraft="J3Cub", progress=False)
+
+
+@pytest.mark.parametrize("name", ["c172p", "J3Cub"])
+def test_the_landing_tables_starts_scaled_to_the_aircraft_all_land(name):
+    from ae2ctl.scenarios.landing_table import TABLE_STARTS, landing_table
+
+    fdm = Fdm(name)
+    profile = profile_for(model_for(fdm))
+    rows = landing_table(base=profile.scenario, aircraft=name)
+    assert len(rows) == len(TABLE_STARTS)
+    speeds = [r["airspeed_mps"] for r in rows]
+    assert min(speeds) == pytest.approx(1.2 * profile.stall_speed_mps, abs=0.06)
+    assert max(speeds) == pytest.approx(1.6 * profile.stall_speed_mps, abs=0.06)
+    assert min(r["x0_m"] for r in rows) == pytest.approx(-3000.0 * profile.distance_scale, abs=1.0)
+    assert all(r["success"] for r in rows), [r["failure_reasons"] for r in rows if not r["success"]]

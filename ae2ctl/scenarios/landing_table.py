@@ -47,16 +47,23 @@ def landing_table(starts=TABLE_STARTS, base: Scenario = Scenario(), out_dir: Pat
     model = model_for(fdm)
     profile = profile_for(model)
     criteria = criteria or profile.criteria
-    if profile.distance_scale != 1.0 or profile.speed_scale != 1.0:  # the starts scaled to this airplane's speeds
-        k, s = profile.distance_scale, profile.speed_scale
-        starts = tuple((float(round(x0 * k)), float(round(y0 * k)), float(round(min(1000.0, h0 * k))), psi0,
-                        round(V * s, 1))
-                       for x0, y0, h0, psi0, V in starts)
+    if model.standard_controls:  # the starts scaled to this airplane's speeds
+        starts = scaled_starts(starts, profile.distance_scale, profile.stall_speed_mps)
 
     if table_dir is None:
         return _fly_table(starts, base, None, aircraft, fdm, model, criteria)
     with table_dir:  # locked; the earlier table's rows and table.csv are removed first
         return _fly_table(starts, base, table_dir, aircraft, fdm, model, criteria)
+
+
+def scaled_starts(starts, k: float, stall_speed_mps: float):
+    """The table's starts for another airplane: distances and heights times ``k`` (see
+    :mod:`~ae2ctl.scenarios.profile`); the airspeeds' span 15-22 m/s (the AE-2's slow to fast approaches) mapped
+    onto 1.2-1.6 times the stall speed."""
+    lo, hi = min(V for *_, V in TABLE_STARTS), max(V for *_, V in TABLE_STARTS)
+    return tuple((float(round(x0 * k)), float(round(y0 * k)), float(round(min(1000.0, h0 * k))), psi0,
+                  round(stall_speed_mps * (1.2 + 0.4 * (V - lo) / (hi - lo)), 1))
+                 for x0, y0, h0, psi0, V in starts)
 
 
 def _fly_table(starts, base: Scenario, table_dir: RunDirectory | None, aircraft: str, fdm: Fdm, model,
