@@ -4,7 +4,7 @@
 
 For each aircraft: its identified stall speed and the profile's speeds; the default landing in calm air and in
 5 m/s crosswinds from either side (touchdown errors against the aircraft's criteria); the 3-2-1-1 on each axis
-(5 deg; the pitch one at 3 deg where 5 deg needs more than full throttle, and said).
+(5 deg; the pitch one at 3 or 2 deg where 5 deg needs more than full throttle, and said).
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ def main(names: list[str]) -> None:
         print("\n| 3-2-1-1 | amplitude deg | ok | worst settling s | worst error 3 s after a step deg | saturated steps |")
         print("|---|---|---|---|---|---|")
         for axis in ("pitch", "heading", "bank"):
-            for amplitude in (5.0, 3.0):
+            for amplitude in (5.0, 3.0, 2.0):
                 try:
                     run = run_maneuver(axis, None, amplitude_deg=amplitude, fdm=fdm, model=model, figures=False)
                 except UserError as exc:

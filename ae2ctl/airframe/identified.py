@@ -62,9 +62,12 @@ class IdentifiedAircraft:
         self.limits = Limits(*(tuple(sorted((m[0], m[-1]))) for m in self._maps))  # type: ignore[arg-type]
         self._wheels = [tuple(w) for w in data["wheels_from_cg_m"]]
         k = data["coefficients"]
+        # the alpha-dot terms are fitted (so that they do not bias the others) but not flown: the on-board model has
+        # no alpha-dot input, and folded into the pitch-rate terms (alpha-dot ~ q) they over-damped the model and
+        # the J3Cub's pitch 3-2-1-1 overshot; the NDI's rate integral takes up the damping left out
         self._long = tuple(tuple(k[c].get(f, 0.0) for f in _LONG) for c in ("CX", "CZ", "Cm"))
         self._lat = tuple(tuple(k[c].get(f, 0.0) for f in _LAT) for c in ("CY", "Cl", "Cn"))
-        unknown = {f for names in FEATURES.values() for f in names} - set(_LONG) - set(_LAT)
+        unknown = {f for names in FEATURES.values() for f in names} - set(_LONG) - set(_LAT) - {"adh"}
         assert not unknown, f"features the model does not evaluate: {unknown}"
 
     def command_of(self, i: int, deflection_rad: float) -> float:

@@ -11,7 +11,7 @@ Nothing about a stock airplane is typed in: everything below is read from, or me
   highest alpha that 90 % of the nose-up deflection holds at idle (the fitted Cm) gives a second speed; the
   stall speed the landing is planned from is the higher of the two.
 - Aerodynamics: ``N_SAMPLES`` states drawn at random (seeded) over alpha -5 deg .. 1 deg below the stall,
-  sideslip +-8 deg, the non-dimensional rates, 1.0-2.2 times the stall speed and every command's range, each
+  sideslip +-15 deg, the non-dimensional rates, 1.0-2.2 times the stall speed and every command's range, each
   set with ``run_ic`` (about 15 us here) and JSBSim's aerodynamic forces and moments about the CG read back;
   the six coefficients are fitted by least squares on the features of :data:`FEATURES` (linear in the
   deflections, so that the NDI can invert them exactly, eq. 3.24). A fit that leaves more than
@@ -55,12 +55,14 @@ COMMAND_POINTS = (-1.0, -0.5, 0.0, 0.5, 1.0)
 
 # features of each coefficient: a alpha (rad), b beta (rad), ph, qh, rh the rates times b/2V, c/2V, b/2V,
 # de, da, dr the deflections (rad), T the thrust coefficient T/(qbar S) (the slipstream's dynamic pressure over
-# the free stream's grows with it, momentum theory), deT = de T, drT = dr T. Longitudinal coefficients carry
+# the free stream's grows with it, momentum theory), deT = de T, drT = dr T, adh the rate of alpha times c/2V
+# (JSBSim computes it at run_ic from the state's accelerations: an unsteady sample carries it, and the
+# c172p's and J3Cub's pitching moments have a Cm_alpha-dot of -7.3 and -7.6). Longitudinal coefficients carry
 # only de, lateral ones only da and dr, each linearly: (3.24) is inverted exactly.
 FEATURES: dict[str, tuple[str, ...]] = {
     "CX": ("1", "a", "a2", "b2", "qh", "de", "T"),
-    "CZ": ("1", "a", "a2", "a3", "b2", "qh", "T", "de", "deT"),
-    "Cm": ("1", "a", "a2", "a3", "b2", "qh", "T", "de", "deT"),
+    "CZ": ("1", "a", "a2", "a3", "b2", "qh", "adh", "T", "de", "deT"),
+    "Cm": ("1", "a", "a2", "a3", "b2", "qh", "adh", "T", "de", "deT"),
     "CY": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
     "Cl": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
     "Cn": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
@@ -68,11 +70,11 @@ FEATURES: dict[str, tuple[str, ...]] = {
 THROTTLE_LEVELS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)  # the propeller's rpm is set at each, then held over its samples
 
 
-def feature_columns(names: tuple[str, ...], a, b, ph, qh, rh, de, da, dr, T) -> np.ndarray:
+def feature_columns(names: tuple[str, ...], a, b, ph, qh, rh, de, da, dr, T, adh) -> np.ndarray:
     """The feature matrix (samples x features) of ``names`` at arrays of states."""
     one = np.ones_like(a)
     table = {"1": one, "a": a, "a2": a * a, "a3": a * a * a, "b": b, "b2": b * b, "ab": a * b, "ph": ph, "qh": qh,
-             "rh": rh, "de": de, "da": da, "dr": dr, "T": T, "deT": de * T, "drT": dr * T}
+             "rh": rh, "de": de, "da": da, "dr": dr, "T": T, "deT": de * T, "drT": dr * T, "adh": adh}
     return np.column_stack([table[n] for n in names])
 
 
@@ -196,13 +198,14 @@ def identify(fdm) -> dict:
         positions = [_read(ex, pp) for pp in POSITION_PROPERTIES]
         state = (_read(ex, "aero/alpha-rad"), _read(ex, "aero/beta-rad"), _read(ex, "velocities/vt-fps") * FT_TO_M)
         Tc = _read(ex, "forces/fbx-prop-lbs") * LBF_TO_N / qS
-        return forces, [moments[0] / b, moments[1] / c, moments[2] / b], positions, state, Tc
+        adh = _read(ex, "aero/alphadot-rad_sec") * c / (2.0 * state[2])
+        return forces, [moments[0] / b, moments[1] / c, moments[2] / b], positions, state, Tc, adh
 
     # stall: the first peak of CL over alpha
     alphas = np.radians(np.arange(-5.0, 30.01, 0.5))
     cl = []
     for a in alphas:
-        (fx, _fy, fz), _m, _pos, _st, _tc = coefficients_at(40.0, float(a), 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0))
+        (fx, _fy, fz), _m, _pos, _st, _tc, _adh = coefficients_at(40.0, float(a), 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0))
         cl.append(-fz * math.cos(a) + fx * math.sin(a))
     cl = np.array(cl)
     peak = next((i for i in range(1, len(cl) - 1) if cl[i] >= cl[i + 1] and cl[i] > 0.3), int(np.argmax(cl)))
@@ -219,7 +222,7 @@ def identify(fdm) -> dict:
     n = N_SAMPLES
     alpha_hi = alpha_stall - math.radians(1.0)
     A = rng.uniform(math.radians(-5.0), alpha_hi, n)
-    B = rng.uniform(math.radians(-8.0), math.radians(8.0), n)
+    B = rng.uniform(math.radians(-15.0), math.radians(15.0), n)  # a decrab slips ~11 deg, a held bank more
     V = rng.uniform(1.0, 2.2, n) * v_stall
     PH, QH, RH = rng.uniform(-0.05, 0.05, n), rng.uniform(-0.02, 0.02, n), rng.uniform(-0.05, 0.05, n)
     CMD = rng.uniform(-1.0, 1.0, (n, 3))
@@ -234,18 +237,19 @@ def identify(fdm) -> dict:
             ex.run_ic()
             ex.get_propulsion().get_steady_state()
         p, q, r = PH[k] * 2 * V[k] / b, QH[k] * 2 * V[k] / c, RH[k] * 2 * V[k] / b
-        forces, moments, positions, (a_read, b_read, v_read), Tc = coefficients_at(V[k], A[k], B[k], p, q, r, CMD[k])
-        rows.append((a_read, b_read, PH[k], QH[k], RH[k], *positions, Tc, *forces, *moments))
+        forces, moments, positions, (a_read, b_read, v_read), Tc, adh = coefficients_at(V[k], A[k], B[k], p, q, r,
+                                                                                      CMD[k])
+        rows.append((a_read, b_read, PH[k], QH[k], RH[k], *positions, Tc, adh, *forces, *moments))
     ex.run_ic()
     data = np.array(rows)
     if not np.all(np.isfinite(data)):
         raise UserError(f"aircraft {name!r}: JSBSim's aerodynamics gave non-finite forces over the sampled states "
                         f"(alpha -5..{math.degrees(alpha_hi):.0f} deg): the model cannot be identified")
-    a, bb, ph, qh, rh, de, da, dr, Tc = (data[:, i] for i in range(9))
-    targets = dict(zip(("CX", "CY", "CZ", "Cl", "Cm", "Cn"), (data[:, 9 + i] for i in range(6))))
+    a, bb, ph, qh, rh, de, da, dr, Tc, adh = (data[:, i] for i in range(10))
+    targets = dict(zip(("CX", "CY", "CZ", "Cl", "Cm", "Cn"), (data[:, 10 + i] for i in range(6))))
     fits, quality = {}, {}
     for coefficient, names in FEATURES.items():
-        X = feature_columns(names, a, bb, ph, qh, rh, de, da, dr, Tc)
+        X = feature_columns(names, a, bb, ph, qh, rh, de, da, dr, Tc, adh)
         y = targets[coefficient]
         theta, *_ = np.linalg.lstsq(X, y, rcond=None)
         spread = float(np.std(y))
@@ -259,7 +263,7 @@ def identify(fdm) -> dict:
         fits[coefficient] = dict(zip(names, (float(t) for t in theta)))
         quality[coefficient] = {"rms_residual": residual, "relative_residual": relative}
     # the elevator's reach: the highest alpha whose pitching moment 90 % of the nose-up deflection still balances
-    # at idle (no slipstream); the J3Cub's +-8 deg elevator holds no more than ~6 deg, far below its wing's stall
+    # at idle (no slipstream); the J3Cub's +-8 deg elevator holds 4.6 deg, far below its wing's 15 deg stall
     cm = fits["Cm"]
     up = min(maps[0]) if cm["de"] < 0 else max(maps[0])
     grid = np.radians(np.arange(-5.0, math.degrees(alpha_hi) + 1e-9, 0.1))
