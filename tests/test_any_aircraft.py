@@ -15,13 +15,14 @@ from ae2ctl.airframe.catalog import find_aircraft, jsbsim_package_root, package_
 from ae2ctl.airframe.identified import IdentifiedAircraft, _increasing
 from ae2ctl.airframe.identify import cache_path
 from ae2ctl.airframe.model import AircraftModel, model_for
-from ae2ctl.cli.main import main
 from ae2ctl.core.errors import UserError
 from ae2ctl.environment.wind import WindConfig
 from ae2ctl.scenarios.landing import prepare, run_landing
 from ae2ctl.scenarios.maneuver import run_maneuver
 from ae2ctl.scenarios.profile import AircraftProfile, profile_for
 from ae2ctl.sim.fdm import Fdm
+
+from test_cli_errors import _error  # one line on stderr, exit 2
 
 FT = 0.3048
 
@@ -36,15 +37,6 @@ def c172p():
 def j3cub():
     fdm = Fdm("J3Cub")
     return fdm, model_for(fdm)
-
-
-def _error(capsys, *argv: str) -> str:
-    code = main(list(argv))
-    err = capsys.readouterr().err
-    assert code == 2, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("ae2ctl: error: "), err
-    return lines[0]
 
 
 # finding an aircraft ------------------------------------------------------------------------------
@@ -268,13 +260,18 @@ def test_the_pa28_lands_within_its_criteria(wind):
     assert s["success"], s["failure_reasons"]
 
 
-@pytest.mark.parametrize("axis", ["pitch", "heading", "bank"])
-def test_the_c172p_tracks_the_3211s(c172p, axis):
-    fdm, model = c172p
-    run = run_maneuver(axis, None, fdm=fdm, model=model, figures=False)
+def _assert_tracks(aircraft, axis: str, amplitude_deg: float = 5.0) -> None:
+    """The AE-2's standard: into +-0.5 deg within 3 s of each step, within 0.5 deg 3 s after it."""
+    fdm, model = aircraft
+    run = run_maneuver(axis, None, amplitude_deg=amplitude_deg, fdm=fdm, model=model, figures=False)
     assert run.result.success, run.result.failure_reasons
     assert run.tracking["worst_error_after_3s_deg"] < 0.5
     assert run.tracking["worst_settling_time_s"] < 3.0
+
+
+@pytest.mark.parametrize("axis", ["pitch", "heading", "bank"])
+def test_the_c172p_tracks_the_3211s(c172p, axis):
+    _assert_tracks(c172p, axis)
 
 
 @pytest.mark.parametrize("axis", [
@@ -284,11 +281,7 @@ def test_the_c172p_tracks_the_3211s(c172p, axis):
         "-5 deg settles in 4.97 s (limit 3 s), 0.51 deg off 3 s after it (limit 0.5)"))),
 ])
 def test_the_j3cub_tracks_the_lateral_3211s(j3cub, axis):
-    fdm, model = j3cub
-    run = run_maneuver(axis, None, fdm=fdm, model=model, figures=False)
-    assert run.result.success, run.result.failure_reasons
-    assert run.tracking["worst_error_after_3s_deg"] < 0.5
-    assert run.tracking["worst_settling_time_s"] < 3.0
+    _assert_tracks(j3cub, axis)
 
 
 def test_the_j3cub_tracks_the_largest_pitch_3211_its_power_holds(j3cub):
@@ -298,10 +291,7 @@ def test_the_j3cub_tracks_the_largest_pitch_3211_its_power_holds(j3cub):
     for amplitude in (5.0, 3.0):
         with pytest.raises(UserError, match="cannot be held"):
             run_maneuver("pitch", None, amplitude_deg=amplitude, fdm=fdm, model=model, figures=False)
-    run = run_maneuver("pitch", None, amplitude_deg=2.0, fdm=fdm, model=model, figures=False)
-    assert run.result.success, run.result.failure_reasons
-    assert run.tracking["worst_error_after_3s_deg"] < 0.5
-    assert run.tracking["worst_settling_time_s"] < 3.0
+    _assert_tracks(j3cub, "pitch", 2.0)
 
 
 # the sweep -------------------------------------------------------------------------------------------
