@@ -354,3 +354,8 @@ def test_the_landing_tables_starts_scaled_to_the_aircraft_all_land(name):
     assert max(speeds) == pytest.approx(1.6 * profile.stall_speed_mps, abs=0.06)
     assert min(r["x0_m"] for r in rows) == pytest.approx(-3000.0 * profile.distance_scale, abs=1.0)
     assert all(r["success"] for r in rows), [r["failure_reasons"] for r in rows if not r["success"]]
+
+
+def test_the_ekf_on_a_stock_aircraft_asks_for_a_sensor_file(capsys, tmp_path):
+    line = _error(capsys, "land", "--aircraft", "c172p", "--estimator", "ekf", "--out", str(tmp_path / "o"))
+    assert "'c172p' has no sensor data file" in line and "--sensor-file FILE" in line

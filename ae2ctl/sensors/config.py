@@ -13,7 +13,6 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 from ..core.errors import UserError
-from ..core.paths import aircraft_dir
 
 
 @dataclass(frozen=True)
@@ -100,8 +99,16 @@ class SensorSuiteConfig:
 
 
 def sensor_file(aircraft: str, root: Path | None = None) -> Path:
-    """``aircraft/<name>/sensors.toml`` under the JSBSim root."""
-    return aircraft_dir(aircraft, root) / "sensors.toml"
+    """``sensors.toml`` beside the aircraft's XML (``aircraft/<name>/`` under the JSBSim root for the AE-2); an
+    aircraft without one (the jsbsim package's) is a UserError naming ``--sensor-file``."""
+    from ..airframe.catalog import find_aircraft
+
+    source = find_aircraft(aircraft, root)
+    path = source.folder / "sensors.toml"
+    if source.data_file is None and not path.is_file():
+        raise UserError(f"aircraft {aircraft!r} has no sensor data file ({path} does not exist): give one with "
+                        f"--sensor-file FILE (aircraft/ae2/sensors.toml shows the format)")
+    return path
 
 
 def load_sensor_config(path: Path, sim_rate_hz: float) -> SensorSuiteConfig:
