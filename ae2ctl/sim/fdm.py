@@ -87,7 +87,9 @@ def _ned_to_body(v_ned: tuple[float, float, float], phi: float, theta: float, ps
 
 
 class Fdm:
-    """One JSBSim FDM flying one aircraft of the JSBSim root, reusable across runs."""
+    """One JSBSim FDM flying one aircraft, reusable across runs: the AE-2 family of the JSBSim root through its PWM
+    servos, or any other aircraft (the jsbsim package's, a user's folder; :mod:`~ae2ctl.airframe.catalog`) through
+    JSBSim's standard commands, its engines started at each initialisation."""
 
     def __init__(self, aircraft: str = "ae2", dt_s: float = DEFAULT_DT_S, root: Path | None = None,
                  runway: Runway | None = None) -> None:
