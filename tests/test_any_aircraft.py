@@ -274,12 +274,7 @@ def test_the_c172p_tracks_the_3211s(c172p, axis):
     _assert_tracks(c172p, axis)
 
 
-@pytest.mark.parametrize("axis", [
-    "heading",
-    pytest.param("bank", marks=pytest.mark.xfail(strict=True, reason=(
-        "known gap: holding heading at 5 deg of bank takes the J3Cub to 10-14 deg of sideslip; the step from +5 to "
-        "-5 deg settles in 4.97 s (limit 3 s), 0.51 deg off 3 s after it (limit 0.5)"))),
-])
+@pytest.mark.parametrize("axis", ["heading", "bank"])
 def test_the_j3cub_tracks_the_lateral_3211s(j3cub, axis):
     _assert_tracks(j3cub, axis)
 

@@ -20,7 +20,7 @@ model identified from JSBSim, :mod:`ae2ctl.airframe.identify`) gets, from its st
 - the bank law (4.19) with the yaw rate low-passed over 1 s and without its p w term
   (:class:`~ae2ctl.guidance.landing_laws.LandingGains` ``bank_rate_filter_tau_s``);
 - the speed loop's k_u 0.5 1/s without the thrust-lag lead (a piston engine answers in ~1.5 s); the NDI's rate
-  integral (6 1/s^2, the AE-2's 2) held only while a surface is clipped, not while the throttle sits at idle;
+  integral (10 1/s^2, the AE-2's 2) held only while a surface is clipped, not while the throttle sits at idle;
 - airspeeds 1.15-2.5 V_s accepted; the divergence envelope's airspeed ceiling 3 V_s (at least 60 m/s).
 
 Every one of them can be set (a scenario file, its ``[criteria]`` table, the flags).
@@ -98,8 +98,10 @@ def _light_airplane(model) -> AircraftProfile:
     envelope = Envelope(Vt_max=max(60.0, 3.0 * Vs))
     # a piston engine's thrust answers in ~1.5 s (identified), not the AE-2's 0.1 s: leading it would differentiate
     # the speed error's noise into full-range throttle swings; k_u 0.5 with the lag gives a damping of ~0.6
-    # the identified model's moments miss more than the AE-2's exact polynomials: the rate integral 6 1/s^2 (rate
-    # error poles at -2 and -3 1/s with k = 5 1/s, s^2 + 5 s + 6) takes out in ~1 s what 2 1/s^2 took ~5 s for
-    # (the J3Cub's flare, 1.5 deg/s of pitch rate missing, landed 15 m short with 2)
-    ndi = NdiGains(k_u=0.5, compensate_thrust_lag=False, integral_held_by_surfaces_only=True, k_rate_integral=6.0)
+    # the identified model's moments miss more than the AE-2's exact polynomials (its alpha-dot damping, the
+    # slipstream beyond the fit): the rate integral 10 1/s^2 (rate error poles at -2.5 +- 1.9j 1/s with k = 5 1/s,
+    # s^2 + 5 s + 10, damping 0.79) takes out in ~1 s what 2 1/s^2 took ~5 s for. With 2 the J3Cub's flare,
+    # 1.5 deg/s of pitch rate missing, landed 15 m short; with 6 its 5 deg bank step, the sideslip ramping under
+    # it, settled in 4.97 s; with 10 in 1.45 s
+    ndi = NdiGains(k_u=0.5, compensate_thrust_lag=False, integral_held_by_surfaces_only=True, k_rate_integral=10.0)
     return AircraftProfile(scenario, ranges, criteria, gains, envelope, ndi, k, V_app / AE2_APPROACH_MPS, Vs)
