@@ -15,6 +15,7 @@ from ae2ctl.airframe.catalog import find_aircraft, jsbsim_package_root, package_
 from ae2ctl.airframe.identified import IdentifiedAircraft, _increasing
 from ae2ctl.airframe.identify import cache_path
 from ae2ctl.airframe.model import AircraftModel, model_for
+from ae2ctl.cli.main import main
 from ae2ctl.core.errors import UserError
 from ae2ctl.environment.wind import WindConfig
 from ae2ctl.scenarios.landing import prepare, run_landing
@@ -354,3 +355,19 @@ def test_the_landing_tables_starts_scaled_to_the_aircraft_all_land(name):
 def test_the_ekf_on_a_stock_aircraft_asks_for_a_sensor_file(capsys, tmp_path):
     line = _error(capsys, "land", "--aircraft", "c172p", "--estimator", "ekf", "--out", str(tmp_path / "o"))
     assert "'c172p' has no sensor data file" in line and "--sensor-file FILE" in line
+
+
+def test_trim_on_a_stock_aircraft_by_its_identified_model_is_near_jsbsims(capsys):
+    """`ae2ctl trim --aircraft c172p`: the identified model's trim against JSBSim's at the same air (measured:
+    alpha 4.57 vs 4.77 deg, throttle 0.69 vs 0.59, elevator -0.9 vs -1.6 deg at 35 m/s)."""
+    import json
+
+    trims = {}
+    for engine in ("model", "jsbsim"):
+        assert main(["trim", "--aircraft", "c172p", "--airspeed-mps", "35", "--density-kgpm3", "1.225",
+                     "--engine", engine, "--json"]) == 0
+        trims[engine] = json.loads(capsys.readouterr().out)
+    model, jsbsim_trim = trims["model"], trims["jsbsim"]
+    assert abs(model["alpha_deg"] - jsbsim_trim["alpha_deg"]) < 0.5
+    assert abs(model["throttle"] - jsbsim_trim["throttle"]) < 0.15
+    assert abs(model["elevator_deg"] - jsbsim_trim["elevator_deg"]) < 1.0
