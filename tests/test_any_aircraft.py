@@ -371,3 +371,8 @@ def test_trim_on_a_stock_aircraft_by_its_identified_model_is_near_jsbsims(capsys
     assert abs(model["alpha_deg"] - jsbsim_trim["alpha_deg"]) < 0.5
     assert abs(model["throttle"] - jsbsim_trim["throttle"]) < 0.15
     assert abs(model["elevator_deg"] - jsbsim_trim["elevator_deg"]) < 1.0
+
+
+def test_an_identification_that_does_not_fit_is_refused(capsys, tmp_path):
+    line = _error(capsys, "land", "--aircraft", "DHC6", "--out", str(tmp_path / "o"))
+    assert "'DHC6': the identified" in line and "unexplained" in line and not (tmp_path / "o").exists()
