@@ -376,3 +376,7 @@ def test_trim_on_a_stock_aircraft_by_its_identified_model_is_near_jsbsims(capsys
 def test_an_identification_that_does_not_fit_is_refused(capsys, tmp_path):
     line = _error(capsys, "land", "--aircraft", "DHC6", "--out", str(tmp_path / "o"))
     assert "'DHC6': the identified" in line and "unexplained" in line and not (tmp_path / "o").exists()
+
+
+def test_zero_dynamics_says_it_is_the_ae2_familys(capsys):
+    assert "takes an aircraft with a data file" in _error(capsys, "zero-dynamics", "--aircraft", "c172p")

@@ -426,7 +426,12 @@ def _model_of(aircraft: str):
 
 
 def _cmd_zero_dynamics(args: argparse.Namespace) -> int:
+    from ..airframe.catalog import find_aircraft
     from ..analysis.zero_dynamics import THESIS_EIGENVALUES, zero_dynamics
+    if find_aircraft(args.aircraft).data_file is None:
+        raise UserError(f"zero-dynamics --aircraft {args.aircraft}: the command sets the AE-2 family's internal "
+                        f"dynamics beside the thesis's eigenvalues at {min(THESIS_EIGENVALUES):g}-"
+                        f"{max(THESIS_EIGENVALUES):g} m/s; it takes an aircraft with a data file (ae2)")
     model = _model_of(args.aircraft)
     rows = []
     for V, thesis in THESIS_EIGENVALUES.items():
