@@ -17,9 +17,8 @@ from ae2ctl.batch.config import parse_config
 from ae2ctl.batch.report import clopper_pearson
 from ae2ctl.core.errors import UserError
 
-# JSBSim keeps a little state across resets (the first initialisation after loading differs in the 13th digit,
-# a run after a landing in the 10th): a run's figures depend on what its worker flew before at the 1e-9 level
-RTOL, ATOL = 1e-8, 1e-6  # relative; absolute, in the columns' units (m, m/s, deg)
+# exact: a run's figures do not depend on what its worker flew before (Fdm.initialize gives JSBSim the whole
+# initial condition as a file; set property by property it kept 1e-14 of the run before, 5e-9 m at touchdown)
 
 SMALL = """runs = 4
 seed = 7
@@ -97,7 +96,7 @@ def test_one_worker_gives_the_same_results_as_two(two_workers):
     tmp, results = two_workers
     done = _batch(tmp, "one", "--workers", "1")
     assert done.returncode == 0, done.stderr
-    pd.testing.assert_frame_equal(_results(tmp / "one"), results, check_exact=False, rtol=RTOL, atol=ATOL)
+    pd.testing.assert_frame_equal(_results(tmp / "one"), results, check_exact=True)
 
 
 def test_a_resumed_batch_equals_an_uninterrupted_one_and_a_cut_line_is_dropped(two_workers):
@@ -109,7 +108,7 @@ def test_a_resumed_batch_equals_an_uninterrupted_one_and_a_cut_line_is_dropped(t
         handle.write("3,12345,1.0")  # a line cut off by a kill in mid-write
     done = _batch(tmp, "resumed", "--workers", "2")
     assert done.returncode == 0, done.stderr
-    pd.testing.assert_frame_equal(_results(tmp / "resumed"), results, check_exact=False, rtol=RTOL, atol=ATOL)
+    pd.testing.assert_frame_equal(_results(tmp / "resumed"), results, check_exact=True)
 
 
 def test_a_single_run_replays_alone_from_its_scenario(two_workers, tmp_path):
@@ -121,7 +120,7 @@ def test_a_single_run_replays_alone_from_its_scenario(two_workers, tmp_path):
                            "--no-figures", "--out", str(tmp_path / "replay")], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     summary = json.loads((tmp_path / "replay" / "summary.json").read_text())
-    assert summary["touchdown_x_m"] == pytest.approx(results.loc[2, "touchdown_x_m"], abs=1e-9)
+    assert summary["touchdown_x_m"] == results.loc[2, "touchdown_x_m"]  # bit for bit
 
 
 def test_a_folder_of_another_configuration_is_refused(two_workers):
@@ -184,7 +183,7 @@ def test_a_remote_scheduler_with_two_workers_gives_the_local_results(two_workers
     with _dask_cluster(tmp_path, 2) as address:
         done = _batch(tmp, "remote", "--scheduler", address)
     assert done.returncode == 0, done.stderr
-    pd.testing.assert_frame_equal(_results(tmp / "remote"), results, check_exact=False, rtol=RTOL, atol=ATOL)
+    pd.testing.assert_frame_equal(_results(tmp / "remote"), results, check_exact=True)
 
 
 def test_the_model_scale_reaches_jsbsim_and_survives_its_reset():
@@ -258,7 +257,7 @@ def test_a_batch_killed_with_sigkill_resumes_and_loses_nothing_finished(two_work
     done = subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(tmp / "batch.toml"), "--out", str(out),
                            "--workers", "2"], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    pd.testing.assert_frame_equal(_results(out), results, check_exact=False, rtol=RTOL, atol=ATOL)
+    pd.testing.assert_frame_equal(_results(out), results, check_exact=True)
 
 
 def _faulty_batch(two_workers, tmp_path, preload: str, workers: int, bad_run: int) -> str:
@@ -271,7 +270,7 @@ def _faulty_batch(two_workers, tmp_path, preload: str, workers: int, bad_run: in
     got = _results(tmp / preload.removesuffix(".py"))
     assert list(got["run"]) == [0, 1, 2, 3]
     for i in {0, 1, 2, 3} - {bad_run}:
-        assert got.loc[i, "touchdown_x_m"] == pytest.approx(results.loc[i, "touchdown_x_m"], rel=RTOL, abs=ATOL)
+        assert got.loc[i, "touchdown_x_m"] == results.loc[i, "touchdown_x_m"]
     return got.loc[bad_run, "failure_reasons"]
 
 

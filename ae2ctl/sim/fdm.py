@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import contextlib
 import math
+import tempfile
+import weakref
 from math import atan2, hypot
 from operator import call
 import sys
@@ -75,6 +77,19 @@ def quiet_stdout() -> Iterator[None]:
     finally:
         os.dup2(saved, 1)
         os.close(saved)
+
+
+# JSBSim's planet (FGInertial, WGS84 in feet)
+_WGS84_A_FT, _WGS84_B_FT = 20925646.32546, 20855486.5951
+_WGS84_E2 = 1.0 - (_WGS84_B_FT / _WGS84_A_FT) ** 2
+
+
+def _ecef_ft(lat_geod_rad: float, lon_rad: float, height_ft: float) -> tuple[float, float, float]:
+    """Earth-centred, Earth-fixed position (ft) of a geodetic latitude, longitude and height above the ellipsoid."""
+    sl, cl = math.sin(lat_geod_rad), math.cos(lat_geod_rad)
+    n = _WGS84_A_FT / math.sqrt(1.0 - _WGS84_E2 * sl * sl)
+    return ((n + height_ft) * cl * math.cos(lon_rad), (n + height_ft) * cl * math.sin(lon_rad),
+            (n * (1.0 - _WGS84_E2) + height_ft) * sl)
 
 
 def _ned_to_body(v_ned: tuple[float, float, float], phi: float, theta: float, psi: float) -> tuple[float, float, float]:
@@ -159,6 +174,7 @@ class Fdm:
         # JSBSim property -> value set after every reset (a batch's model uncertainty: aero/<name>/scale/<group>,
         # which the reset would put back to the system file's default)
         self.properties_after_reset: dict[str, float] = {}
+        self._ic_path: Path | None = None  # the initialisation file initialize() writes (see _load_initial_condition)
 
     def __getitem__(self, name: str) -> float:
         return self.exec[name]
@@ -186,23 +202,13 @@ class Fdm:
         ex["atmosphere/turbulence/milspec/severity"] = 0.0
         ex["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = 0.0
         lat, lon, _alt = self.runway.to_geodetic(initial.x, initial.y, initial.h)
-        ex["ic/terrain-elevation-ft"] = 0.0
-        ex["ic/lat-geod-rad"] = lat
-        ex["ic/long-gc-rad"] = lon
-        ex["ic/h-agl-ft"] = initial.h * M_TO_FT
-        ex["ic/phi-rad"] = initial.phi
-        ex["ic/theta-rad"] = initial.theta
         psi_true = initial.psi + math.radians(self.runway.heading_deg)
-        ex["ic/psi-true-rad"] = psi_true
         ca, sa, cb, sb = math.cos(initial.alpha), math.sin(initial.alpha), math.cos(initial.beta), math.sin(initial.beta)
         V = initial.Vt * M_TO_FT
         wu, wv, ww = _ned_to_body(wind_ned_mps, initial.phi, initial.theta, psi_true)
-        ex["ic/u-fps"] = V * ca * cb + wu * M_TO_FT  # over the ground: through the air plus the wind
-        ex["ic/v-fps"] = V * sb + wv * M_TO_FT
-        ex["ic/w-fps"] = V * sa * cb + ww * M_TO_FT
-        ex["ic/p-rad_sec"] = initial.p
-        ex["ic/q-rad_sec"] = initial.q
-        ex["ic/r-rad_sec"] = initial.r
+        body_velocity_fps = (V * ca * cb + wu * M_TO_FT, V * sb + wv * M_TO_FT, V * sa * cb + ww * M_TO_FT)
+        self._load_initial_condition(_ecef_ft(lat, lon, initial.h * M_TO_FT), (initial.phi, initial.theta, psi_true),
+                                     body_velocity_fps, (initial.p, initial.q, initial.r))
         self.set_inputs(inputs)
         if self.standard_controls:
             ex.run_ic()
@@ -220,6 +226,38 @@ class Fdm:
             ex.run()
             ex.resume_integration()
         return self.state()
+
+    def _load_initial_condition(self, ecef_ft: tuple[float, float, float], euler_rad: tuple[float, float, float],
+                                body_velocity_fps: tuple[float, float, float],
+                                body_rates_rps: tuple[float, float, float]) -> None:
+        """Give JSBSim the whole initial condition at once, as an initialisation file (format 2: ECEF position,
+        local Euler angles, body velocity over the ground, body rates).
+
+        Set property by property (``ic/lat-geod-rad``, ``ic/phi-rad``, ...), each value is converted from the
+        initial condition left by the last run (JSBSim keeps it across resets), so the same start came out
+        1e-14 apart after different runs and a reused FDM's landings 5e-9 m apart; a file sets every quantity
+        from its own numbers.
+        """
+        values = [float(value) for group in (ecef_ft, euler_rad, body_velocity_fps, body_rates_rps) for value in group]
+        if not all(math.isfinite(value) for value in values):  # JSBSim aborts the process on a number it cannot read
+            raise ValueError(f"initial condition not finite: {values}")
+        x, y, z, phi, theta, psi, u, v, w, p, q, r = values
+        text = (f'<?xml version="1.0"?>\n<initialize name="ae2ctl" version="2.0">\n'
+                f'  <position frame="ECEF"><x unit="FT">{x!r}</x><y unit="FT">{y!r}</y><z unit="FT">{z!r}</z></position>\n'
+                f'  <orientation unit="RAD" frame="LOCAL"><roll>{phi!r}</roll><pitch>{theta!r}</pitch>'
+                f'<yaw>{psi!r}</yaw></orientation>\n'
+                f'  <velocity unit="FT/SEC" frame="BODY"><x>{u!r}</x><y>{v!r}</y><z>{w!r}</z></velocity>\n'
+                f'  <attitude_rate unit="RAD/SEC" frame="BODY"><roll>{p!r}</roll><pitch>{q!r}</pitch>'
+                f'<yaw>{r!r}</yaw></attitude_rate>\n'
+                f'  <elevation unit="FT">0.0</elevation>\n</initialize>\n')
+        if self._ic_path is None:
+            handle, name = tempfile.mkstemp(prefix="ae2ctl-ic-", suffix=".xml")
+            os.close(handle)
+            self._ic_path = Path(name)
+            weakref.finalize(self, self._ic_path.unlink, missing_ok=True)
+        self._ic_path.write_text(text)
+        if not self.exec.load_ic(str(self._ic_path), False):
+            raise RuntimeError(f"JSBSim did not read the initial condition it was given ({self._ic_path})")
 
     def _settle_lags(self, inputs: Inputs) -> None:
         """Start servos and thrust lag at the steady response to ``inputs`` (their init properties)."""
