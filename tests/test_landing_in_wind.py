@@ -152,3 +152,19 @@ def test_a_bad_wind_table_names_its_key(tmp_path):
     out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(path), "--out", str(tmp_path / "o")],
                          capture_output=True, text=True, timeout=60)
     assert out.returncode == 2 and "wind.gusts[0].hold_s = -2: expected 0..600" in out.stderr, out.stderr
+
+
+def test_a_reused_fdm_lands_bit_for_bit_as_a_fresh_one_in_wind_and_turbulence(root):
+    """What a worker flew before does not reach a run: the initial condition is given whole (Fdm.initialize)."""
+    from ae2ctl.airframe.model import load_model
+    from ae2ctl.sim.fdm import Fdm
+
+    model = load_model("ae2", root)
+    scenario = replace(Scenario(), wind=WindConfig(speed_mps=5.0, from_deg=45.0, turbulence="light"))
+    other = replace(Scenario(), x0_m=-1500.0, y0_m=200.0, wind=WindConfig(speed_mps=3.0, from_deg=270.0))
+    reused = Fdm(root=root)
+    run_landing(other, None, fdm=reused, model=model, figures=False)  # something else flown first
+    again = run_landing(scenario, None, fdm=reused, model=model, figures=False).result.log
+    fresh = run_landing(scenario, None, fdm=Fdm(root=root), model=model, figures=False).result.log
+    for name in ("x_m", "y_m", "h_m", "theta_deg", "phi_deg", "Vt_mps"):
+        assert np.array_equal(again.column(name), fresh.column(name)), name
