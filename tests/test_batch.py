@@ -303,3 +303,11 @@ def test_a_batch_with_a_payload_logs_and_flies_it(two_workers, tmp_path):
     run = _one_run_with(tmp_path, "payload_mass_sd_kg = 1.0\npayload_x_sd_m = 0.05\n")
     assert run["payload_mass_kg"] > 0
     assert abs(run["touchdown_x_m"] - nominal.loc[0, "touchdown_x_m"]) > 0.05
+
+
+def test_the_progress_bar_shows_runs_successes_and_time_left():
+    from ae2ctl.batch.runner import progress_line
+
+    assert progress_line(40, 100, 38, 80.0) == \
+        "[#########---------------]  40/100 runs, 38 within the criteria (95 %), 1 min 20 s left"
+    assert progress_line(100, 100, 90, 0.0).startswith("[########################] 100/100 runs, 90 within")

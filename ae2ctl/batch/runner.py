@@ -20,6 +20,7 @@ import io
 import json
 import math
 import os
+import sys
 import resource
 import time
 from pathlib import Path
@@ -217,10 +218,9 @@ def run(config: BatchConfig, out_dir: Path, workers: int | None = None, schedule
                     if progress:
                         elapsed = time.monotonic() - start
                         left = elapsed / finished * (len(todo) - finished)
-                        print(f"\r{finished}/{len(todo)} runs, {successes} within the criteria, "
-                              f"{left:.0f} s left", end="", flush=True)
-            if progress:
-                print()
+                        _show_progress(finished, len(todo), successes, left)
+            if progress and sys.stderr.isatty():
+                print(file=sys.stderr)  # the line after the bar redrawn in place
         finally:
             client.close()
             if cluster is not None:
@@ -237,6 +237,25 @@ def load(out_dir: Path):
     finished_runs(path)  # drops a line cut off by a kill
     frame = pd.read_csv(path)
     return frame.sort_values("run").reset_index(drop=True)
+
+
+def progress_line(finished: int, total: int, successes: int, left_s: float, width: int = 24) -> str:
+    """``[#########---------------]  40/100 runs, 38 within the criteria (95 %), 1 min 20 s left``."""
+    filled = int(width * finished / total) if total else width
+    left = f"{int(left_s // 60)} min {int(left_s % 60)} s" if left_s >= 60 else f"{left_s:.0f} s"
+    share = f" ({100.0 * successes / finished:.0f} %)" if finished else ""
+    return (f"[{'#' * filled}{'-' * (width - filled)}] {finished:>{len(str(total))}}/{total} runs, {successes} "
+            f"within the criteria{share}, {left} left")
+
+
+def _show_progress(finished: int, total: int, successes: int, left_s: float) -> None:
+    """The progress bar on stderr (stdout stays the batch's JSON): redrawn in place on a terminal; elsewhere (a log,
+    a CI job) a line at each tenth of the runs."""
+    line = progress_line(finished, total, successes, left_s)
+    if sys.stderr.isatty():
+        print(f"\r{line}", end="", file=sys.stderr, flush=True)
+    elif finished == total or finished % max(1, total // 10) == 0:
+        print(line, file=sys.stderr, flush=True)
 
 
 def summary_json(frame) -> str:
