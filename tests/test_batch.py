@@ -311,3 +311,38 @@ def test_the_progress_bar_shows_runs_successes_and_time_left():
     assert progress_line(40, 100, 38, 80.0) == \
         "[#########---------------]  40/100 runs, 38 within the criteria (95 %), 1 min 20 s left"
     assert progress_line(100, 100, 90, 0.0).startswith("[########################] 100/100 runs, 90 within")
+
+
+def test_a_workers_memory_holds_no_trace_of_the_runs_it_flew():
+    """Objects by kind in a worker of the batch's cluster, after 10 runs and after 30 more: Dask's profiler
+    and its event log, left as Dask ships them, added ~18 dicts and 3 events a run (~1.3 MB per 100 runs)."""
+    import time
+
+    from distributed import Client
+
+    from ae2ctl.batch.config import parse_config
+    from ae2ctl.batch.runner import WORKER_CONFIG, fly_run, local_cluster
+
+    def counts():
+        import collections
+        import gc
+
+        gc.collect()
+        return collections.Counter(type(o).__name__ for o in gc.get_objects())
+
+    text = SMALL.replace("runs = 4", "runs = 40")
+    parse_config(text)
+    with local_cluster(1) as cluster, Client(cluster) as client:
+        def fly(lo, hi):
+            futures = [client.submit(fly_run, i, text, "ae2", None, pure=False, key=f"t-{i}-{time.time_ns()}")
+                       for i in range(lo, hi)]
+            for f in futures:
+                f.result()
+                f.release()
+        fly(0, 10)
+        before = list(client.run(counts).values())[0]
+        fly(10, 40)
+        after = list(client.run(counts).values())[0]
+    assert after["dict"] - before["dict"] < 100, after["dict"] - before["dict"]
+    events = sum(after[k] for k in ("ComputeTaskEvent", "ExecuteSuccessEvent", "FreeKeysEvent"))
+    assert events <= WORKER_CONFIG["distributed.admin.low-level-log-length"]  # the log is bounded, not 3 a run

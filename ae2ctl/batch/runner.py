@@ -159,6 +159,23 @@ def prepare_folder(config: BatchConfig, out_dir: Path) -> Path:
     return out_dir / "results.csv"
 
 
+# a dead worker's run is tried twice; a worker holds one run at a time, so its death takes no other run. What grew a
+# worker ~1.3 MB per 100 runs (counted in a worker, objects by kind): Dask's statistical profiler, a call tree
+# sampled every 10 ms and kept, and its debugging log of each task's events (with the task's arguments: the
+# configuration's text, 1,000 kept). The profiler off and the log short, a worker's memory is flat.
+WORKER_CONFIG = {"distributed.scheduler.allowed-failures": 1, "distributed.scheduler.worker-saturation": 1.0,
+                 "distributed.worker.profile.enabled": False, "distributed.admin.low-level-log-length": 50}
+
+
+def local_cluster(workers: int):
+    """A Dask LocalCluster of ``workers`` processes of one thread each, with :data:`WORKER_CONFIG`."""
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set(WORKER_CONFIG):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+
+
 def run(config: BatchConfig, out_dir: Path, workers: int | None = None, scheduler: str | None = None,
         limit: int | None = None, aircraft: str | None = None, keep_logs: bool = False, progress: bool = True):
     """Fly the batch's runs not yet in ``out_dir/results.csv``; returns every finished row (pandas DataFrame).
@@ -170,7 +187,7 @@ def run(config: BatchConfig, out_dir: Path, workers: int | None = None, schedule
         raise UserError(f"--aircraft {aircraft}: the configuration flies {config.aircraft!r}; set aircraft = "
                         f"{aircraft!r} in it (its folder keeps the configuration with the runs)")
     aircraft = config.aircraft
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     results = prepare_folder(config, out_dir)
     columns = _columns(config)
@@ -189,12 +206,7 @@ def run(config: BatchConfig, out_dir: Path, workers: int | None = None, schedule
                 raise UserError(f"--scheduler {scheduler}: no Dask scheduler answered within 10 s ({exc}): start "
                                 f"one (`dask scheduler`) or leave the flag out for a local cluster") from None
         else:
-            n = workers or os.cpu_count() or 1
-            import dask
-            # a dead worker's run is tried twice; a worker holds one run at a time, so its death takes no other run
-            with dask.config.set({"distributed.scheduler.allowed-failures": 1,
-                                  "distributed.scheduler.worker-saturation": 1.0}):
-                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+            cluster = local_cluster(workers or os.cpu_count() or 1)
             client = Client(cluster)
         try:
             logs = str(Path(out_dir) / "runs") if keep_logs else None
