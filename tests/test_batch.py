@@ -346,3 +346,11 @@ def test_a_workers_memory_holds_no_trace_of_the_runs_it_flew():
     assert after["dict"] - before["dict"] < 100, after["dict"] - before["dict"]
     events = sum(after[k] for k in ("ComputeTaskEvent", "ExecuteSuccessEvent", "FreeKeysEvent"))
     assert events <= WORKER_CONFIG["distributed.admin.low-level-log-length"]  # the log is bounded, not 3 a run
+
+
+def test_the_python_api_runs_a_configuration_file_without_a_folder(two_workers, tmp_path):
+    import ae2ctl.batch
+
+    tmp, results = two_workers
+    frame = ae2ctl.batch.run(tmp / "batch.toml", workers=1, progress=False)
+    pd.testing.assert_frame_equal(frame.drop(columns=["worker_max_rss_mb"]), results, check_exact=True)

@@ -176,13 +176,23 @@ def local_cluster(workers: int):
         return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
 
 
-def run(config: BatchConfig, out_dir: Path, workers: int | None = None, scheduler: str | None = None,
-        limit: int | None = None, aircraft: str | None = None, keep_logs: bool = False, progress: bool = True):
+def run(config: "BatchConfig | str | Path", out_dir: Path | None = None, workers: int | None = None,
+        scheduler: str | None = None, limit: int | None = None, aircraft: str | None = None, keep_logs: bool = False,
+        progress: bool = True):
     """Fly the batch's runs not yet in ``out_dir/results.csv``; returns every finished row (pandas DataFrame).
 
-    The aircraft is the configuration's (``aircraft = ...``, the AE-2 by default): the folder's copy of the
-    configuration then says what its runs flew. ``aircraft``, when given, must be the same.
+    ``config``: a :class:`BatchConfig` or the path of a configuration file. ``out_dir`` None: the batch is flown in
+    a temporary folder, removed after its rows are read (nothing to resume from; for scripts that only want the
+    frame). The aircraft is the configuration's (``aircraft = ...``, the AE-2 by default): the folder's copy of
+    the configuration then says what its runs flew. ``aircraft``, when given, must be the same.
     """
+    if not isinstance(config, BatchConfig):
+        from .config import load_config
+        config = load_config(Path(config))
+    if out_dir is None:
+        import tempfile
+        with tempfile.TemporaryDirectory(prefix="ae2ctl-batch-") as folder:
+            return run(config, Path(folder) / "batch", workers, scheduler, limit, aircraft, keep_logs, progress)
     if aircraft is not None and aircraft != config.aircraft:
         raise UserError(f"--aircraft {aircraft}: the configuration flies {config.aircraft!r}; set aircraft = "
                         f"{aircraft!r} in it (its folder keeps the configuration with the runs)")
