@@ -15,10 +15,12 @@ model identified from JSBSim, :mod:`ae2ctl.airframe.identify`) gets, from its st
 - touchdown sink 0.6 m/s (a light airplane touches at 0.5-1 m/s) with a 1.0 m/s limit; an along-runway
   window of 10 m x k, at least +-30 m (the FAA's short-field standard is 0..+61 m); a cross-track limit of a
   quarter span (at least 1 m): the wheels stay on the runway;
-  pitch 0-12 deg at touchdown; the flare's pitch between 0 deg (the AE-2's 2 deg floor is its thesis's; a
-  J3Cub's elevator holds only ~5 deg at 1.1 V_s) and 4 deg above the touchdown pitch (at least 8);
-- the bank law (4.19) with the yaw rate low-passed over 1 s and without its p w term
-  (:class:`~ae2ctl.guidance.landing_laws.LandingGains` ``bank_rate_filter_tau_s``);
+  pitch 0-12 deg at touchdown; the flare's pitch between 0 deg (the AE-2's 2 deg floor is its thesis's; the
+  J3Cub's touchdown pitch is 3.3 deg) and 4 deg above the touchdown pitch (at least 8);
+- the guidance laws for a heavier airplane (:class:`~ae2ctl.guidance.landing_laws.LandingGains`
+  ``bank_rate_filter_tau_s`` = 1 s: the bank coordinating the commanded turn rate, the heading from the wind
+  triangle, the pitch law's nose-to-velocity angle low-passed), the decrab 2 s before touchdown with the speed
+  asked along the nose;
 - the speed loop's k_u 0.5 1/s without the thrust-lag lead (a piston engine answers in ~1.5 s); the NDI's rate
   integral (10 1/s^2, the AE-2's 2) held only while a surface is clipped, not while the throttle sits at idle;
 - airspeeds 1.15-2.5 V_s accepted; the divergence envelope's airspeed ceiling 3 V_s (at least 60 m/s).
