@@ -169,7 +169,7 @@ def identify(fdm) -> dict:
     maps = []
     h_id = 1000.0
     _set_state(ex, 30.0, 0.05, 0.0, 0.0, 0.0, 0.0, h_id)
-    for i, (surface, position) in enumerate(zip(SURFACES, POSITION_PROPERTIES)):
+    for surface, position in zip(SURFACES, POSITION_PROPERTIES):
         values = []
         for cmd in COMMAND_POINTS:
             ex[f"fcs/{surface}-cmd-norm"] = cmd
