@@ -41,15 +41,9 @@ class SweepRow:
 def fly_one(name: str) -> SweepRow:
     """Load, identify, trim and fly ``name`` for 10 s (in this process)."""
     from ..airframe.model import model_for
-    from ..control.ndi import NdiController
-    from ..estimation.truth import FullStatePassThrough
-    from ..guidance.sequence_3211 import ManeuverGuidance, Sequence3211
-    from ..scenarios.common import initial_from_trim, inputs_from_trim
+    from ..scenarios.maneuver import run_maneuver
     from ..scenarios.profile import profile_for
-    from ..sensors.truth import PerfectStateSensor
     from ..sim.fdm import Fdm
-    from ..sim.loop import simulate
-    from .trim import trim_jsbsim
 
     row = SweepRow(name, "load", False)
     try:
@@ -59,26 +53,16 @@ def fly_one(name: str) -> SweepRow:
         profile = profile_for(model)
         row.stall_speed_mps, row.approach_speed_mps = profile.stall_speed_mps, profile.scenario.airspeed_mps
         row.stage = "trim"
-        trim = trim_jsbsim(fdm, profile.scenario.airspeed_mps, 300.0)
-        row.trim_throttle = trim.throttle
-        row.stage = "fly"
-        start = fdm.initialize(initial_from_trim(trim), inputs_from_trim(trim, model))
-        controller = NdiController(model, fdm.dt_s, profile.ndi, gravity_mps2=trim.gravity_mps2)
-        controller.reset(start, trim.throttle)
-        guidance = ManeuverGuidance("bank", trim.theta, start.u_air, start.psi,
-                                    Sequence3211(math.radians(5.0), 1.0, 2.0))
-        result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller, FLIGHT_S,
-                          model=model, envelope=profile.envelope)
-        if not result.success:
-            row.reason = "; ".join(result.failure_reasons)
+        run = run_maneuver("bank", None, profile.scenario.airspeed_mps, 300.0, amplitude_deg=5.0, unit_s=1.0,
+                           duration_s=FLIGHT_S, fdm=fdm, model=model, figures=False, start_s=2.0)
+        row.stage, row.trim_throttle = "fly", run.trim.throttle
+        if not run.result.success:
+            row.reason = "; ".join(run.result.failure_reasons)
             return row
-        log = result.log
-        t = log.column("t_s")
-        error = abs(log.column("phi_deg") - log.column("phi_cmd_deg"))
-        ends = [k for k in range(1, len(t)) if any(t[k - 1] < s - 1e-9 <= t[k] for s in guidance.sequence.switch_times_s)]
-        row.bank_error_deg = float(max(error[k - 1] for k in ends[1:])) if len(ends) > 1 else math.nan
+        # the error just before each step of the sequence, and at its end
+        row.bank_error_deg = max(step["final_abs_error_deg"] for step in run.tracking["steps"][:-1])
         row.stage, row.ok = "flown", True
-    except UserError as exc:
+    except UserError as exc:  # the stage it stopped at is the row's stage (a NoTrimError stops at "trim")
         row.reason = str(exc)
     except Exception as exc:  # noqa: BLE001 - a row records what JSBSim or ae2ctl raised; the sweep goes on
         row.reason = f"{type(exc).__name__}: {' '.join(str(exc).split())}"

@@ -15,7 +15,7 @@ from ..airframe.model import AircraftModel
 from ..core.errors import NoTrimError, UserError
 from ..core.types import InitialState, Inputs
 from ..sim.fdm import Fdm, jsbsim, quiet_stdout
-from ..core.units import DEG, LBF_TO_N, SLUG_TO_KG, SLUGFT3_TO_KGM3
+from ..core.units import DEG, LBF_TO_N, M_TO_FT, SLUG_TO_KG, SLUGFT3_TO_KGM3
 
 STANDARD_GRAVITY = 9.81  # thesis value (section 2.5)
 SEA_LEVEL_DENSITY = 1.225  # thesis value, kg/m^3
@@ -197,7 +197,7 @@ def _trim_with_steady_engines(fdm: Fdm, airspeed_mps: float, altitude_m: float, 
     at the trim (as JSBSim's trim does); False when Newton does not converge within the controls' ranges.
     """
     ex = fdm.exec
-    h_ft, v_fps = altitude_m * 3.28083989501, airspeed_mps * 3.28083989501
+    h_ft, v_fps = altitude_m * M_TO_FT, airspeed_mps * M_TO_FT
 
     def residual(x: np.ndarray) -> np.ndarray:
         alpha, elevator, throttle = float(x[0]), float(x[1]), float(x[2])
@@ -213,7 +213,7 @@ def _trim_with_steady_engines(fdm: Fdm, airspeed_mps: float, altitude_m: float, 
             ex.run_ic()
         ex.get_propulsion().get_steady_state()
         ex.run_ic()
-        g = 32.174
+        g = STANDARD_GRAVITY * M_TO_FT  # the accelerations' scale (ft/s^2): their size against the weight
         return np.array([ex["accelerations/udot-ft_sec2"] / g, ex["accelerations/wdot-ft_sec2"] / g,
                          ex["accelerations/qdot-rad_sec2"]])
 

@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 
 from ..airframe.model import Aero, AircraftModel
 from ..control.filters import DirtyDerivative3, FirstOrderLag
+from ..control.ndi import wrap_angle
 from ..core.types import Setpoint, State
 from ..core.errors import UserError
 from ..environment.wind import shear_speed_mps
@@ -94,8 +95,9 @@ class LandingGuidance:
         tau = gains.command_derivative_tau_s
         self._d_attitude = DirtyDerivative3(tau, dt_s)  # phi*, theta*, psi* derivatives
         self._sp = Setpoint()
-        self._r_filter = FirstOrderLag(gains.bank_rate_filter_tau_s, dt_s) if gains.bank_rate_filter_tau_s > 0 else None
-        self._aoa_filter = FirstOrderLag(gains.bank_rate_filter_tau_s, dt_s) if gains.bank_rate_filter_tau_s > 0 else None
+        self._heavy = gains.bank_rate_filter_tau_s > 0  # the heavier airplane's laws (see LandingGains)
+        tau = gains.bank_rate_filter_tau_s if self._heavy else 1.0
+        self._turn_filter, self._aoa_filter = FirstOrderLag(tau, dt_s), FirstOrderLag(tau, dt_s)
         self._aoa_started = False
         self._max_turn_rate = math.radians(gains.max_turn_rate_dps)
         self._sin_bank = math.sin(math.radians(gains.max_bank_deg))
@@ -192,7 +194,7 @@ class LandingGuidance:
 
         # heading from cross-track (4.10-4.12)
         y_cmd, dy_dx, h_cmd, dh_dx, phase = path.at(x)
-        if self._r_filter is None:
+        if not self._heavy:
             a_y = u * ctheta + v * sphi * stheta + w * cphi * stheta
             b_y = v * cphi - w * sphi
             arg = (dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(a_y, b_y)
@@ -211,7 +213,7 @@ class LandingGuidance:
         a_h, b_h = u, v * sphi + w * cphi
         arg = (dh_dx * x_dot - gains.k_h * (s.h - h_cmd)) / math.hypot(a_h, b_h)
         aoa = math.atan2(b_h, a_h)
-        if self._aoa_filter is not None:  # the angle between nose and velocity low-passed: see bank_rate_filter_tau_s
+        if self._heavy:  # the angle between nose and velocity low-passed: see bank_rate_filter_tau_s
             if not self._aoa_started:
                 self._aoa_filter.value, self._aoa_started = aoa, True
             aoa = self._aoa_filter(aoa)
@@ -228,13 +230,12 @@ class LandingGuidance:
             aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho, s.thrust_N)
         # Y without the surfaces' side force: fed back through (4.19), the deflections would close a fast
         # loop aileron -> phi* -> p* -> aileron that the guidance has no business in
-        if self._r_filter is None:
+        if not self._heavy:
             arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y0 / self.model.inertia.mass_kg) / \
                 (self.g * ctheta)
         else:  # the turn rate the heading loop asks for (3.16, with this guidance's k_psi), not the measured r
-            psi_error = (s.psi - psi + math.pi) % (2.0 * math.pi) - math.pi
-            rate = _clip(sp.psi_dot - gains.k_psi * psi_error, self._max_turn_rate)
-            turn = self._r_filter(rate * ctheta)
+            rate = _clip(sp.psi_dot - gains.k_psi * wrap_angle(s.psi - psi), self._max_turn_rate)
+            turn = self._turn_filter(rate * ctheta)
             arg = (-gains.k_v * s.v_air + turn * s.u_air - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)
         limit = self._sin_bank
         phi = math.asin(limit if arg > limit else -limit if arg < -limit else arg)

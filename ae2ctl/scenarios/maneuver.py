@@ -14,7 +14,7 @@ from ..estimation.truth import FullStatePassThrough
 from ..guidance.sequence_3211 import AXES, ManeuverGuidance, Sequence3211
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
-from ..sim.loop import RunResult, simulate
+from ..sim.loop import Envelope, RunResult, simulate
 from . import figure_worker
 from .common import initial_from_trim, inputs_from_trim, open_run_directory, write_run
 
@@ -65,8 +65,8 @@ def tracking_report(log, axis: str, switch_times_s: tuple[float, ...], trim: Tri
 def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | None = None, altitude_m: float = 100.0,
                  amplitude_deg: float = 5.0, unit_s: float = 5.0, duration_s: float | None = None,
                  aircraft: str = "ae2", fdm: Fdm | None = None, model: AircraftModel | None = None,
-                 figures: bool = True, gains=None) -> ManeuverRun:
-    """Section 3.6: the 20 m/s, 100 m trim at x = -1200 m; a 3-2-1-1 on ``axis`` after 5 s.
+                 figures: bool = True, gains=None, start_s: float = 5.0) -> ManeuverRun:
+    """Section 3.6: the 20 m/s, 100 m trim at x = -1200 m; a 3-2-1-1 on ``axis`` after ``start_s`` (5 s).
 
     ``airspeed_mps`` None: the aircraft's approach speed (the AE-2's 20 m/s, another's 1.3 x its stall speed,
     :mod:`~ae2ctl.scenarios.profile`); ``gains`` None: the aircraft's NDI gains.
@@ -77,7 +77,7 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | N
         raise UserError(f"--unit-s {unit_s}: expected 0.5..60 s")
     if axis not in AXES:
         raise UserError(f"--axis {axis!r}: expected one of {', '.join(AXES)}")
-    sequence = Sequence3211(math.radians(amplitude_deg), unit_s, 5.0)
+    sequence = Sequence3211(math.radians(amplitude_deg), unit_s, start_s)
     from .profile import profile_for
 
     fdm = fdm or Fdm(aircraft)
@@ -93,7 +93,7 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | N
         run_dir = open_run_directory(out_dir)
         try:
             return _fly_maneuver(fdm, model, trim, axis, sequence, amplitude_deg, unit_s, duration_s, run_dir,
-                                 aircraft, figures, gains, worker)
+                                 aircraft, figures, gains, worker, profile.envelope)
         finally:
             if run_dir is not None:
                 run_dir.close()
@@ -104,14 +104,15 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | N
 
 def _fly_maneuver(fdm: Fdm, model: AircraftModel, trim: Trim, axis: str, sequence: Sequence3211,
                   amplitude_deg: float, unit_s: float, duration_s: float | None, run_dir, aircraft: str,
-                  figures: bool, gains, worker=None) -> ManeuverRun:
+                  figures: bool, gains, worker=None, envelope: Envelope = Envelope()) -> ManeuverRun:
     inputs = inputs_from_trim(trim, model)
     start = fdm.initialize(initial_from_trim(trim), inputs)
     controller = NdiController(model, fdm.dt_s, gains or NdiGains(), gravity_mps2=trim.gravity_mps2)
     controller.reset(start, trim.throttle)
     guidance = ManeuverGuidance(axis, trim.theta, start.u_air, start.psi, sequence)
     duration = duration_s if duration_s is not None else sequence.switch_times_s[-1] + 20.0
-    result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller, duration, model=model)
+    result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), guidance, controller, duration, model=model,
+                      envelope=envelope)
     tracking = tracking_report(result.log, axis, sequence.switch_times_s, trim)
     summary = {"kind": "maneuver", "aircraft": aircraft, "axis": axis, "success": result.success,
                "failure_reasons": result.failure_reasons, "amplitude_deg": amplitude_deg, "unit_s": unit_s,

@@ -79,17 +79,19 @@ def quiet_stdout() -> Iterator[None]:
         os.close(saved)
 
 
-# JSBSim's planet (FGInertial, WGS84 in feet)
-_WGS84_A_FT, _WGS84_B_FT = 20925646.32546, 20855486.5951
-_WGS84_E2 = 1.0 - (_WGS84_B_FT / _WGS84_A_FT) ** 2
+# JSBSim's planet, its own numbers (FGInertial: WGS84 in feet, rounded as JSBSim rounds them). The runway frame's
+# WGS84 in metres, scaled to feet, differs by 3e-7 ft in the semi-axes: JSBSim then reads a start 2.6e-5 m away
+_JSBSIM_A_FT, _JSBSIM_B_FT = 20925646.32546, 20855486.5951
+_JSBSIM_E2 = 1.0 - (_JSBSIM_B_FT / _JSBSIM_A_FT) ** 2
 
 
 def _ecef_ft(lat_geod_rad: float, lon_rad: float, height_ft: float) -> tuple[float, float, float]:
-    """Earth-centred, Earth-fixed position (ft) of a geodetic latitude, longitude and height above the ellipsoid."""
+    """Earth-centred, Earth-fixed position (ft) of a geodetic latitude, longitude and height above JSBSim's
+    ellipsoid."""
     sl, cl = math.sin(lat_geod_rad), math.cos(lat_geod_rad)
-    n = _WGS84_A_FT / math.sqrt(1.0 - _WGS84_E2 * sl * sl)
+    n = _JSBSIM_A_FT / math.sqrt(1.0 - _JSBSIM_E2 * sl * sl)
     return ((n + height_ft) * cl * math.cos(lon_rad), (n + height_ft) * cl * math.sin(lon_rad),
-            (n * (1.0 - _WGS84_E2) + height_ft) * sl)
+            (n * (1.0 - _JSBSIM_E2) + height_ft) * sl)
 
 
 def _ned_to_body(v_ned: tuple[float, float, float], phi: float, theta: float, psi: float) -> tuple[float, float, float]:
