@@ -187,3 +187,106 @@ def test_the_rotation_is_a_proper_rotation_taking_the_nose_along_heading_and_pit
         np.testing.assert_allclose(R @ [1, 0, 0], [math.cos(theta) * math.cos(psi), math.cos(theta) * math.sin(psi),
                                                    -math.sin(theta)], atol=1e-12)
         np.testing.assert_allclose((K.rotation(phi, 0.0, 0.0) @ [0, 1, 0])[2], math.sin(phi), atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def turbulent_steps():
+    """JSBSim's state and specific force at every step of 6 s of the default landing in light turbulence (seed 2),
+    flown on the true state from 20 s in: (N x 13) rows of u, v, w, p, q, r, phi, theta, psi, fx, fy, fz, t."""
+    from ae2ctl.environment.wind import WindConfig
+    from ae2ctl.scenarios.landing import Scenario, run_landing
+    from ae2ctl.sim.fdm import Fdm
+
+    rows = []
+    original = Fdm.state
+
+    def recording_state(self, out=None):
+        s = original(self, out)
+        if 20.0 <= s.t < 26.0:
+            fx, fy, fz = (self.exec[f"accelerations/a-pilot-{a}-ft_sec2"] * 0.3048 for a in "xyz")
+            rows.append((s.u, s.v, s.w, s.p, s.q, s.r, s.phi, s.theta, s.psi, fx, fy, fz, s.t,
+                         self.exec["accelerations/gravity-ft_sec2"] * 0.3048))
+        return s
+
+    Fdm.state = recording_state
+    try:
+        run_landing(replace(Scenario(wind=WindConfig(turbulence="light")), seed=2), None, figures=False)
+    finally:
+        Fdm.state = original
+    return np.array(rows)
+
+
+def _one_step_errors(rows: np.ndarray, as_jsbsim: bool) -> tuple[float, float]:
+    """RMS of (predicted - JSBSim's) roll rate of the attitude (deg/s), and the standard deviation of the
+    body-z acceleration's (m/s^2), over one step each: the filter started on the true state, biases zero,
+    noise-free samples. (The z error's mean, -0.03 m/s^2, is the centrifugal part of gravity that JSBSim's
+    ``accelerations/gravity-ft_sec2`` leaves out: constant, the accelerometer's bias state takes it.)"""
+    dt = rows[1, 12] - rows[0, 12]
+    phi_err, w_err = [], []
+    for k in range(1, len(rows) - 1):
+        x = np.zeros(K.N_STATES)
+        x[K.U:K.W + 1] = rows[k, 0:3]
+        x[K.PHI:K.PSI + 1] = rows[k, 6:9]
+        f = E.ContinuousDiscreteEKF(K.ProcessModel(rows[k, 13], 1.0, 30.0), x, np.eye(K.N_STATES),
+                                    np.eye(E.N_NOISE))
+        if as_jsbsim:
+            f.predict_with_imu(rows[k, 3:6], rows[k, 9:12], dt)  # the sample at k: the previous interval's end
+            f.x = x.copy()
+        else:
+            f._last_imu = None  # one Euler step with the end-of-step sample alone
+        f.predict_with_imu(rows[k + 1, 3:6], rows[k + 1, 9:12], dt)
+        phi_err.append((f.x[K.PHI] - rows[k + 1, 6]) / dt)
+        w_err.append((f.x[K.W] - rows[k + 1, 2]) / dt)
+    return math.degrees(float(np.sqrt(np.mean(np.square(phi_err))))), float(np.std(w_err))
+
+
+def test_the_prediction_integrates_the_imu_as_jsbsim_integrates_the_airplane(turbulent_steps):
+    """In light turbulence the rates and the gust loads change within a step: the filter's prediction (the
+    rates at the start of the step, a second-order Adams-Bashforth step on the specific force) lands on JSBSim's
+    next state; one Euler step with the end-of-step sample misses it by ~1 deg/s of roll and ~0.15 m/s^2."""
+    phi_jsbsim, w_jsbsim = _one_step_errors(turbulent_steps, as_jsbsim=True)
+    phi_euler, w_euler = _one_step_errors(turbulent_steps, as_jsbsim=False)
+    assert phi_euler > 0.5 and w_euler > 0.1, (phi_euler, w_euler)  # the turbulence is there
+    assert phi_jsbsim < 0.05 and w_jsbsim < 0.01, (phi_jsbsim, w_jsbsim)
+    assert phi_jsbsim < 0.05 * phi_euler and w_jsbsim < 0.1 * w_euler
+
+
+def test_low_altitude_wind_densities_follow_mil_f_8785c():
+    """2 sigma^2 V / L with MIL-F-8785C's low-altitude sigma and L: at 1,000 ft the horizontal and vertical
+    scales are both 1,000 ft and sigma_u = sigma_w; at 10 ft sigma_u = sigma_w / 0.185^0.4, L_u = 10 ft /
+    0.185^1.2, L_w = 10 ft; below 1 m the height is taken as 1 m."""
+    V, w20 = 16.0, 7.7
+    sw = 0.77
+    h, v = E.low_altitude_wind_densities(w20, 304.8, V)
+    assert h == pytest.approx(2 * sw ** 2 * V / 304.8, rel=1e-3) and v == pytest.approx(h, rel=1e-3)
+    k = 0.177 + 0.000823 * 10.0
+    h, v = E.low_altitude_wind_densities(w20, 3.048, V)
+    assert h == pytest.approx(2 * (sw / k ** 0.4) ** 2 * V / (3.048 / k ** 1.2), rel=1e-6)
+    assert v == pytest.approx(2 * sw ** 2 * V / 3.048, rel=1e-6)
+    assert E.low_altitude_wind_densities(w20, 0.2, V) == E.low_altitude_wind_densities(w20, 1.0, V)
+    assert E.low_altitude_wind_densities(0.0, 3.0, V) == (0.0, 0.0)
+
+
+def test_the_wind_noise_grows_near_the_ground_in_turbulence_and_holds_once_the_airspeed_is_lost():
+    config = load_sensor_config(sensor_file("ae2", jsbsim_root()), 120.0)
+    tuning = E.tuning_for_turbulence(7.7)
+    assert tuning.turbulence_w20_mps == 7.7 and E.tuning_for_turbulence(0.0).turbulence_w20_mps == 0.0
+    Qc = E.spectral_densities(config, tuning)
+    x = np.zeros(K.N_STATES)
+    x[K.U] = 16.0
+
+    def densities(height_m: float, held: bool = False) -> np.ndarray:
+        f = E.ContinuousDiscreteEKF(K.ProcessModel(9.81, 1.0, 30.0), x, np.eye(K.N_STATES) * 1e-2, Qc, 7.7)
+        f.horizontal_wind_held = held
+        f.x[K.H] = height_m
+        f.predict_with_imu(np.zeros(3), np.array([0.0, 0.0, -9.81]), 1 / 120)
+        return f._qc[12:15].copy()
+
+    floor = np.diag(Qc)[12:15]
+    horizontal, vertical = E.low_altitude_wind_densities(7.7, 100.0, 16.0)
+    np.testing.assert_allclose(densities(100.0), np.maximum(floor, [horizontal, horizontal, vertical]))
+    near = densities(2.0)
+    assert np.all(near > 2.0 * floor), (near, floor)
+    held = densities(2.0, held=True)
+    np.testing.assert_allclose(held[:2], floor[:2])
+    assert held[2] == pytest.approx(near[2])

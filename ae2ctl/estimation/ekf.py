@@ -1,7 +1,8 @@
 """A continuous-discrete extended Kalman filter for the landing (the ``Estimator`` role).
 
 Between measurements the state propagates with the nonlinear kinematic model of
-:mod:`ae2ctl.estimation.kinematics`, driven by the IMU (one Euler step per IMU sample), and the
+:mod:`ae2ctl.estimation.kinematics`, driven by the IMU (one step per IMU sample, integrated as JSBSim
+integrates the airplane: see :meth:`ContinuousDiscreteEKF.predict_x`), and the
 covariance with its Jacobian: Phi = I + F dt, Qd = G Qc G^T dt (first order in dt; at 120 Hz it
 agrees with filterpy's ``van_loan_discretization`` to within 2 %, see the tests). Each
 other sensor updates the filter when its report arrives, against the state at the report's time of
@@ -65,6 +66,10 @@ class EkfTuning:
     p0_heading_sd_deg: float = 5.0
     p0_wind_sd_mps: float = 2.0
     p0_baro_bias_sd_m: float = 1.0
+    # > 0: the forecast turbulence's W20 (m/s). The wind states' process noise then follows MIL-F-8785C's
+    # low-altitude intensities and scale lengths at the estimated height (see ContinuousDiscreteEKF), never
+    # below the fields above
+    turbulence_w20_mps: float = 0.0
 
 
 def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfTuning:
@@ -74,10 +79,12 @@ def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfT
     of tens of metres (a few seconds at 16 m/s). The vertical wind's Gauss-Markov process gets 1.5 sigma_w
     and 1 s; the horizontal random walk sigma_u sqrt(2/tau) with tau ~ 4 s; the synthetic sideslip's noise
     the side gusts' 2.6 sigma_w (the airplane weathervanes into a side gust in about a second, so the body-y
-    air velocity is not zero meanwhile). The IMU's densities in Q grow by 1 + 0.9 W20 (accelerometers) and
-    1 + 0.5 W20 (gyros): in turbulence the specific force changes within a 1/120 s step and one Euler step of
-    the kinematics misses what JSBSim's integrator sees (measured: with the sensors' own densities the
-    velocity and attitude errors were 1.5-2 times their sigmas). Calm air keeps the base tuning.
+    air velocity is not zero meanwhile). Below ~40 m the turbulence's scale lengths shrink with the height and
+    its horizontal intensity grows: ``turbulence_w20_mps`` makes the filter follow that (the near-ground
+    schedule of :class:`ContinuousDiscreteEKF`). The IMU's densities in Q grow by 1 + 0.13 W20 (2 in light
+    turbulence): even integrated as JSBSim integrates, one step of the kinematics per sample leaves errors in
+    turbulence (measured over 30 landings: with the sensors' own densities 79 % of the NEES samples in band,
+    theta's error 2.3 times its sigma; with 2, 91 %). Calm air keeps the base tuning.
     """
     if w20_mps <= 0.0:
         return base
@@ -87,14 +94,36 @@ def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfT
                    wind_vertical_tau_s=min(base.wind_vertical_tau_s, 1.0),
                    wind_horizontal_walk_mps_rts=max(base.wind_horizontal_walk_mps_rts, 1.7 * sigma_w * math.sqrt(0.5)),
                    sideslip_sd_mps=max(base.sideslip_sd_mps, 2.6 * sigma_w),
-                   accel_noise_scale=base.accel_noise_scale * (1.0 + 0.9 * w20_mps),
-                   gyro_noise_scale=base.gyro_noise_scale * (1.0 + 0.5 * w20_mps))
+                   accel_noise_scale=base.accel_noise_scale * (1.0 + 0.13 * w20_mps),
+                   gyro_noise_scale=base.gyro_noise_scale * (1.0 + 0.13 * w20_mps),
+                   turbulence_w20_mps=w20_mps)
+
+
+def low_altitude_wind_densities(w20_mps: float, height_m: float, speed_mps: float) -> tuple[float, float]:
+    """Spectral densities ((m/s)^2/s) of the horizontal and the vertical wind's noise inputs for Dryden
+    turbulence of ``w20_mps`` at ``height_m`` flown at ``speed_mps``: 2 sigma^2 V / L, the white-noise density
+    of the first-order (Gauss-Markov) process with Dryden's variance and correlation time L / V.
+
+    MIL-F-8785C below 1,000 ft (h in ft): sigma_w = 0.1 W20, sigma_u = sigma_w / (0.177 + 0.000823 h)^0.4,
+    L_u = h / (0.177 + 0.000823 h)^1.2, L_w = h; the height is taken at least 1 m (JSBSim's model also
+    keeps its scale lengths finite at the ground).
+    """
+    h_ft = max(height_m, 1.0) / 0.3048
+    k = 0.177 + 0.000823 * min(h_ft, 1000.0)
+    sigma_w = 0.1 * w20_mps
+    sigma_u = sigma_w / k ** 0.4
+    L_u_m, L_w_m = h_ft / k ** 1.2 * 0.3048, h_ft * 0.3048
+    V = max(speed_mps, 1.0)
+    return 2.0 * sigma_u ** 2 * V / L_u_m, 2.0 * sigma_w ** 2 * V / L_w_m
 
 
 class ContinuousDiscreteEKF(ExtendedKalmanFilter):
     """filterpy's EKF with the nonlinear prediction of :class:`~ae2ctl.estimation.kinematics.ProcessModel`."""
 
-    def __init__(self, process: K.ProcessModel, x0: np.ndarray, P0: np.ndarray, Qc: np.ndarray) -> None:
+    def __init__(self, process: K.ProcessModel, x0: np.ndarray, P0: np.ndarray, Qc: np.ndarray,
+                 turbulence_w20_mps: float = 0.0) -> None:
+        """``turbulence_w20_mps`` > 0: the wind states' noise densities follow :func:`low_altitude_wind_densities`
+        at the estimated height and airspeed, never below ``Qc``'s."""
         super().__init__(dim_x=K.N_STATES, dim_z=1)
         self.process = process
         self.x = np.array(x0, dtype=float)
@@ -102,20 +131,54 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         self.Qc = Qc  # continuous process-noise spectral density of the noise inputs (see noise_input_matrix)
         self._qc = np.diag(Qc).copy()  # Qc is diagonal
         self._eye = np.eye(K.N_STATES)
+        self._w20 = turbulence_w20_mps
+        self._last_imu: tuple[np.ndarray, np.ndarray, float] | None = None  # the previous sample and its interval
+        self.horizontal_wind_held = False  # True once the airspeed is lost: the near-ground schedule leaves it
 
     def predict_with_imu(self, gyro: np.ndarray, accel: np.ndarray, dt_s: float) -> None:
-        """Propagate x by one Euler step of the nonlinear model and P with Phi = I + F dt, Qd = G Qc G^T dt."""
-        F = self.process.jacobian(self.x, gyro)
+        """Propagate x by one step of the nonlinear model (:meth:`predict_x`) and P with Phi = I + F dt,
+        Qd = G Qc G^T dt. ``gyro``, ``accel``: the sample at the end of the ``dt_s`` interval."""
+        last = self._last_imu
+        self._last_imu = (gyro, accel, dt_s)
+        if last is None:  # the first interval: the one sample for both ends
+            rates, specific_force = gyro, accel
+        else:
+            rates = last[0]
+            specific_force = accel + (0.5 * dt_s / last[2]) * (accel - last[1]) if last[2] > 0.0 else accel
+        if self._w20 > 0.0:
+            self._schedule_wind_noise()
+        F = self.process.jacobian(self.x, rates)
         G = noise_input_matrix(self.x)
         self.F = self._eye + F * dt_s
         self.Q = (G * (self._qc * dt_s)) @ G.T
-        self._imu = (gyro, accel, dt_s)
+        self._imu = (rates, specific_force, dt_s)
         self.predict()
 
     def predict_x(self, u=0) -> None:  # filterpy calls this from predict(): the nonlinear state prediction
-        gyro, accel, dt_s = self._imu
-        self.x = self.x + self.process.derivative(self.x, gyro, accel) * dt_s
+        """One step of the kinematics, integrated as JSBSim integrates the airplane the IMU samples: the
+        attitude (and the velocity's rotation terms) with the body rates at the start of the step, JSBSim's
+        rectangular Euler step (``simulation/integrator/rate/rotational`` 1); the velocity with a second-order
+        Adams-Bashforth step on the specific force (``.../translational`` 3), a_k + dt/(2 dt_prev) (a_k - a_k-1),
+        where the specific force sampled after a step is the one that drove it. Measured in light turbulence on
+        JSBSim's own states (``tests/test_ekf.py``, 6 s of a landing): one Euler step with the end-of-step
+        sample misses the next state by 0.8 deg/s of roll rate and 0.15 m/s^2 of body-z acceleration (rms, the
+        acceleration's spread); this, by 0.001 deg/s and 0.002 m/s^2. With instantaneous samples that is what a real IMU's delta angles and delta
+        velocities give a filter."""
+        rates, specific_force, dt_s = self._imu
+        self.x = self.x + self.process.derivative(self.x, rates, specific_force) * dt_s
         self.x[K.PSI] = (self.x[K.PSI] + math.pi) % (2 * math.pi) - math.pi
+
+    def _schedule_wind_noise(self) -> None:
+        """The wind states' noise densities at the estimated height (turbulence's scales shrink near the
+        ground); the horizontal wind's random walk gets the Gauss-Markov density of Dryden's u component."""
+        if not hasattr(self, "_qc_floor"):
+            self._qc_floor = self._qc[12:15].copy()
+        horizontal, vertical = low_altitude_wind_densities(self._w20, float(self.x[K.H]), abs(float(self.x[K.U])))
+        floor = self._qc_floor
+        if not self.horizontal_wind_held:
+            self._qc[12] = max(floor[0], horizontal)
+            self._qc[13] = max(floor[1], horizontal)
+        self._qc[14] = max(floor[2], vertical)
 
 
 # noise inputs: gyro noise (3), accel noise (3), gyro bias walk (3), accel bias walk (3), horizontal wind (2),
@@ -248,7 +311,7 @@ class EkfEstimator:
         self.config, self.tuning, self.dt_s = config, tuning, dt_s
         process = K.ProcessModel(gravity_mps2, tuning.wind_vertical_tau_s, config.gnss.position_correlation_time_s)
         self.filter = ContinuousDiscreteEKF(process, x0, initial_covariance(config, tuning),
-                                            spectral_densities(config, tuning))
+                                            spectral_densities(config, tuning), tuning.turbulence_w20_mps)
         c = config
         self._R = {
             "gnss_position": np.diag([tuning.gnss_white_sd_m ** 2] * 3),
@@ -339,6 +402,7 @@ class EkfEstimator:
         self.airspeed_failed_at_s = self._last_t
         walk = self.tuning.wind_walk_without_airspeed_mps_rts ** 2
         self.filter._qc[12] = self.filter._qc[13] = walk
+        self.filter.horizontal_wind_held = True
         self.rejected["pitot"] += 1
         return True
 
