@@ -82,6 +82,26 @@ def test_first_order_discretisation_matches_van_loan():
     np.testing.assert_allclose(np.diag(first_order)[driven], np.diag(Qd)[driven], rtol=2e-2)
 
 
+def test_the_second_order_discretisation_matches_van_loan_over_the_covariance_period():
+    """The covariance moves every 0.05 s (EkfTuning.covariance_period_s): Phi and Qd of ``discretise`` against
+    filterpy's van Loan discretisation over that period."""
+    config = load_sensor_config(sensor_file("ae2", jsbsim_root()), 120.0)
+    tuning = E.tuning_for_turbulence(7.7)
+    dt = tuning.covariance_period_s
+    assert dt == pytest.approx(0.05)
+    for seed in range(3):
+        x = _random_state(np.random.default_rng(seed))
+        F = K.ProcessModel(9.80665, tuning.wind_vertical_tau_s, 30.0).jacobian(x, np.array([0.3, -0.2, 0.4]))
+        G = E.noise_input_matrix(x)
+        Qc = E.spectral_densities(config, tuning)
+        Phi_vl, Qd_vl = van_loan_discretization(F, G @ np.sqrt(Qc), dt)
+        Phi, Qd = E.discretise(F * dt, G @ Qc @ G.T * dt)
+        assert np.abs(Phi - Phi_vl).max() < 2e-3
+        assert np.linalg.norm(Qd - Qd_vl) < 1e-2 * np.linalg.norm(Qd_vl)
+        first_order = G @ Qc @ G.T * dt  # what the second-order terms buy
+        assert np.linalg.norm(Qd - Qd_vl) < 0.2 * np.linalg.norm(first_order - Qd_vl)
+
+
 def test_gate_thresholds_are_the_chi_square_points():
     for dof, value in E.CHI2_GATE.items():
         assert value == pytest.approx(chi2.ppf(0.9999, dof), rel=1e-6)

@@ -70,6 +70,9 @@ class EkfTuning:
     # low-altitude intensities and scale lengths at the estimated height (see ContinuousDiscreteEKF), never
     # below the fields above
     turbulence_w20_mps: float = 0.0
+    # the covariance propagates at this period (and before every update), the state at every IMU sample, as PX4's
+    # EKF2 predicts its covariance at the filter's rate, not the IMU's
+    covariance_period_s: float = 0.05
 
 
 def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfTuning:
@@ -99,6 +102,13 @@ def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfT
                    turbulence_w20_mps=w20_mps)
 
 
+def discretise(A: np.ndarray, Q_dt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Phi and Qd of x' = F x + G w over Delta from A = F Delta and Q_dt = G Qc G^T Delta, to second order:
+    Phi = I + A + A^2/2, Qd = Q_dt + (A Q_dt + Q_dt A^T)/2 + A Q_dt A^T/3 (van Loan's series, truncated)."""
+    AQ = A @ Q_dt
+    return np.eye(len(A)) + A + 0.5 * (A @ A), Q_dt + 0.5 * (AQ + AQ.T) + (AQ @ A.T) / 3.0
+
+
 def low_altitude_wind_densities(w20_mps: float, height_m: float, speed_mps: float) -> tuple[float, float]:
     """Spectral densities ((m/s)^2/s) of the horizontal and the vertical wind's noise inputs for Dryden
     turbulence of ``w20_mps`` at ``height_m`` flown at ``speed_mps``: 2 sigma^2 V / L, the white-noise density
@@ -121,10 +131,15 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
     """filterpy's EKF with the nonlinear prediction of :class:`~ae2ctl.estimation.kinematics.ProcessModel`."""
 
     def __init__(self, process: K.ProcessModel, x0: np.ndarray, P0: np.ndarray, Qc: np.ndarray,
-                 turbulence_w20_mps: float = 0.0) -> None:
+                 turbulence_w20_mps: float = 0.0, covariance_period_s: float = 0.0) -> None:
         """``turbulence_w20_mps`` > 0: the wind states' noise densities follow :func:`low_altitude_wind_densities`
-        at the estimated height and airspeed, never below ``Qc``'s."""
+        at the estimated height and airspeed, never below ``Qc``'s. ``covariance_period_s``: the covariance
+        propagates once this much time has gathered (and whenever :meth:`propagate_covariance` is called,
+        as before every update); 0: at every IMU sample."""
         super().__init__(dim_x=K.N_STATES, dim_z=1)
+        self.covariance_period_s = covariance_period_s
+        self._pending_s = 0.0  # time the state has moved on since the covariance last did
+        self._A_values = 0.0  # the integral over that time of F's state-dependent entries
         self.process = process
         self.x = np.array(x0, dtype=float)
         self.P = np.array(P0, dtype=float)
@@ -136,8 +151,9 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         self.horizontal_wind_held = False  # True once the airspeed is lost: the near-ground schedule leaves it
 
     def predict_with_imu(self, gyro: np.ndarray, accel: np.ndarray, dt_s: float) -> None:
-        """Propagate x by one step of the nonlinear model (:meth:`predict_x`) and P with Phi = I + F dt,
-        Qd = G Qc G^T dt. ``gyro``, ``accel``: the sample at the end of the ``dt_s`` interval."""
+        """Propagate x by one step of the nonlinear model (:meth:`propagate_state`), and P once
+        ``covariance_period_s`` has gathered (:meth:`propagate_covariance`). ``gyro``, ``accel``: the sample at
+        the end of the ``dt_s`` interval."""
         last = self._last_imu
         self._last_imu = (gyro, accel, dt_s)
         if last is None:  # the first interval: the one sample for both ends
@@ -145,16 +161,35 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         else:
             rates = last[0]
             specific_force = accel + (0.5 * dt_s / last[2]) * (accel - last[1]) if last[2] > 0.0 else accel
+        self._A_values += np.array(self.process.jacobian_values(self.x, rates)) * dt_s  # F's integral, in part
+        self.propagate_state(rates, specific_force, dt_s)
+        self._pending_s += dt_s
+        if self._pending_s >= self.covariance_period_s - 1e-9:
+            self.propagate_covariance()
+
+    def propagate_covariance(self) -> None:
+        """Move P over the time the state has moved since P last did, Delta: with A the integral of F over
+        the samples (each F at its sample's state), Phi = I + A + A^2 / 2 and Qd = Q Delta + (A Q + Q A^T)
+        Delta / 2 + A Q A^T Delta / 3, Q = G Qc G^T at the current state (the second-order terms of van Loan's
+        discretisation; tested against filterpy's ``van_loan_discretization``), handed to filterpy's ``predict``. Called before every update, so each
+        update sees the covariance of the state it corrects."""
+        dt = self._pending_s
+        if dt <= 0.0:
+            return
+        self._pending_s = 0.0
         if self._w20 > 0.0:
             self._schedule_wind_noise()
-        F = self.process.jacobian(self.x, rates)
+        A = self.process.jacobian_from_values(self._A_values, dt)
+        self._A_values = 0.0
         G = noise_input_matrix(self.x)
-        self.F = self._eye + F * dt_s
-        self.Q = (G * (self._qc * dt_s)) @ G.T
-        self._imu = (rates, specific_force, dt_s)
+        self.F, self.Q = discretise(A, (G * (self._qc * dt)) @ G.T)
         self.predict()
 
-    def predict_x(self, u=0) -> None:  # filterpy calls this from predict(): the nonlinear state prediction
+    def predict_x(self, u=0) -> None:
+        """Nothing: filterpy's ``predict`` calls this, and the state has been propagated sample by sample
+        (:meth:`propagate_state`) by the time the covariance follows it."""
+
+    def propagate_state(self, rates: np.ndarray, specific_force: np.ndarray, dt_s: float) -> None:
         """One step of the kinematics, integrated as JSBSim integrates the airplane the IMU samples: the
         attitude (and the velocity's rotation terms) with the body rates at the start of the step, JSBSim's
         rectangular Euler step (``simulation/integrator/rate/rotational`` 1); the velocity with a second-order
@@ -164,7 +199,6 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         sample misses the next state by 0.8 deg/s of roll rate and 0.15 m/s^2 of body-z acceleration (rms, the
         acceleration's spread); this, by 0.001 deg/s and 0.002 m/s^2. With instantaneous samples that is what a real IMU's delta angles and delta
         velocities give a filter."""
-        rates, specific_force, dt_s = self._imu
         self.x = self.x + self.process.derivative(self.x, rates, specific_force) * dt_s
         self.x[K.PSI] = (self.x[K.PSI] + math.pi) % (2 * math.pi) - math.pi
 
@@ -311,7 +345,8 @@ class EkfEstimator:
         self.config, self.tuning, self.dt_s = config, tuning, dt_s
         process = K.ProcessModel(gravity_mps2, tuning.wind_vertical_tau_s, config.gnss.position_correlation_time_s)
         self.filter = ContinuousDiscreteEKF(process, x0, initial_covariance(config, tuning),
-                                            spectral_densities(config, tuning), tuning.turbulence_w20_mps)
+                                            spectral_densities(config, tuning), tuning.turbulence_w20_mps,
+                                            tuning.covariance_period_s)
         c = config
         self._R = {
             "gnss_position": np.diag([tuning.gnss_white_sd_m ** 2] * 3),
@@ -342,6 +377,7 @@ class EkfEstimator:
         # per kind of report (a frozen airspeed's readings count as "pitot")
         self.rejected: dict[str, int] = {kind: 0 for kind in (*self._measurements, "pitot")}
         self.nis_history: list[tuple[str, float, int]] = []  # (kind, NIS, dimension) of every update made
+        self._checked_P: np.ndarray | None = None  # the covariance array _check last looked at
 
     # -- the role -------------------------------------------------------------------------------------
     def estimate(self, measurements: Measurements) -> State:  # noqa: D102 - see Estimator
@@ -363,6 +399,13 @@ class EkfEstimator:
                 self._rho = reading.values[0]
         imu = None
         gated: list[tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []  # (kind, y, H, R) accepted
+        lift_due = False
+        if imu_reading_count := sum(r.kind == "imu" for r in measurements.readings):
+            self._imu_count += imu_reading_count
+            lift_due = (self._lift is not None and self._imu_count % self._lift_every == 0
+                        and f.x[K.H] > self.tuning.lift_min_height_m)
+        if lift_due or any(r.kind not in self._NOT_GATED for r in measurements.readings):
+            f.propagate_covariance()  # the gate and the update need the covariance of the state now
         for reading in measurements.readings:
             if reading.kind == "imu":
                 imu = reading
@@ -378,17 +421,17 @@ class EkfEstimator:
                                gated)
             elif reading.kind in self._R:
                 self._gate(reading, self._R[reading.kind], gated)
-        if imu is not None and self._lift is not None:
-            self._imu_count += 1
-            if self._imu_count % self._lift_every == 0 and f.x[K.H] > self.tuning.lift_min_height_m:
-                self._lift.inputs = (*imu.values[0:3], *self._servos, self._rho)
-                self._gate(Reading("lift", imu.t_valid_s, (imu.values[5],)), self._R["lift"], gated)
+        if imu is not None and lift_due:
+            self._lift.inputs = (*imu.values[0:3], *self._servos, self._rho)
+            self._gate(Reading("lift", imu.t_valid_s, (imu.values[5],)), self._R["lift"], gated)
         if gated:
             self._update(gated)
         self._check(t)
         return self._fill_state(t)
 
     # -- internals -----------------------------------------------------------------------------------
+    _NOT_GATED = frozenset(("imu", "servos", "air"))  # readings that update no covariance
+
     def _pitot_frozen(self, value: float) -> bool:
         """True once the airspeed has repeated bit for bit ``frozen_after_repeats`` times (noise never does):
         from then on it is not used, and the wind, no longer observable along the track, is held nearly still."""
@@ -429,7 +472,12 @@ class EkfEstimator:
         y = self._residuals[reading.kind](z, h(past))
         S = Hm @ f.P @ Hm.T + R
         try:
-            nis = float(y @ np.linalg.solve(S, y))
+            if len(y) == 1:
+                if S[0, 0] <= 0.0:  # (a NaN is not caught here: the gate rejects it and _check ends the run)
+                    raise np.linalg.LinAlgError
+                nis = float(y[0] * y[0] / S[0, 0])
+            else:
+                nis = float(y @ np.linalg.solve(S, y))
         except np.linalg.LinAlgError:
             raise EstimationFailed(f"EKF: singular innovation covariance for {reading.kind} at "
                                    f"t = {reading.t_valid_s:.2f} s") from None
@@ -458,11 +506,16 @@ class EkfEstimator:
         f.update(y, lambda _x: Hm, lambda _x: _ZERO[:len(y)], R=R)
 
     def _check(self, t: float) -> None:
+        """The state every step; the covariance whenever it has moved (a NaN anywhere makes a sum non-finite)."""
         f = self.filter
-        if not math.isfinite(float(f.x.sum()) + float(f.P.sum())):  # one NaN or inf anywhere makes a sum non-finite
+        P = f.P
+        changed = P is not self._checked_P
+        if not math.isfinite(float(f.x.sum()) + (float(P.sum()) if changed else 0.0)):
             raise EstimationFailed(f"EKF diverged: NaN in the state or covariance at t = {t:.2f} s")
-        if not float(np.diagonal(f.P).min()) > 0.0:
-            raise EstimationFailed(f"EKF diverged: covariance not positive definite at t = {t:.2f} s")
+        if changed:
+            if not float(np.diagonal(P).min()) > 0.0:
+                raise EstimationFailed(f"EKF diverged: covariance not positive definite at t = {t:.2f} s")
+            self._checked_P = P
 
     def _fill_state(self, t: float) -> State:
         (x, y, h, u, v, w, phi, theta, psi, bgx, bgy, bgz, _bax, _bay, _baz, wx, wy, wd) = self.filter.x[:18].tolist()

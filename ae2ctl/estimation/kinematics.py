@@ -137,6 +137,19 @@ class ProcessModel:
 
     def jacobian(self, x: np.ndarray, gyro) -> np.ndarray:
         """F = df/dx at (x, u) (analytic; tests compare it with finite differences)."""
+        F = self._F0.copy()
+        F.flat[self._cells] = self.jacobian_values(x, gyro)
+        return F
+
+    def jacobian_from_values(self, values: np.ndarray, dt_s: float) -> np.ndarray:
+        """F dt from :meth:`jacobian_values` summed over samples times their intervals (``values``) and the
+        time they cover (``dt_s``): the integral of F over them."""
+        A = self._F0 * dt_s
+        A.flat[self._cells] = values
+        return A
+
+    def jacobian_values(self, x: np.ndarray, gyro) -> list[float]:
+        """The entries of F that depend on (x, u), in the order of the template's cells."""
         (_x, _y, _h, u, v, w, phi, theta, psi, bgx, bgy, bgz) = x[:12].tolist()
         p, q, r = gyro[0] - bgx, gyro[1] - bgy, gyro[2] - bgz
         sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
@@ -160,9 +173,7 @@ class ProcessModel:
             -a, 0.0, 0.0, -cf, sf,
             b / ct, a * st / (ct * ct), 0.0, -sf / ct, -cf / ct,
         ]
-        F = self._F0.copy()
-        F.flat[self._cells] = values
-        return F
+        return values
 
 
 # --- measurement models: h(x) and H = dh/dx -------------------------------------------------------
@@ -206,21 +217,36 @@ def baro_height_jacobian(x: np.ndarray) -> np.ndarray:
     return Hm
 
 
+def _air_velocity_terms(x: np.ndarray) -> tuple[float, float, float]:
+    u, v, w, phi, theta, psi = x[U], x[V], x[W], x[PHI], x[THETA], x[PSI]
+    wx, wy, wd = x[WX], x[WY], x[WD]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_terms(phi, theta, psi)
+    return (u - (r00 * wx + r10 * wy + r20 * wd), v - (r01 * wx + r11 * wy + r21 * wd),
+            w - (r02 * wx + r12 * wy + r22 * wd))
+
+
 def air_velocity(x: np.ndarray) -> np.ndarray:
     """Body velocity relative to the air: v - R^T wind_L (m/s)."""
-    R = rotation(x[PHI], x[THETA], x[PSI])
-    return x[U:W + 1] - R.T @ x[WX:WD + 1]
+    return np.array(_air_velocity_terms(x))
+
+
+_AIR_EYE = np.zeros((3, N_STATES))
+_AIR_EYE[:, U:W + 1] = np.eye(3)
 
 
 def air_velocity_jacobian(x: np.ndarray) -> np.ndarray:
-    """d(air velocity)/dx (3 x N)."""
-    Hm = np.zeros((3, N_STATES))
-    Hm[:, U:W + 1] = np.eye(3)
-    R = rotation(x[PHI], x[THETA], x[PSI])
-    wind = x[WX:WD + 1]
-    Hm[:, WX:WD + 1] = -R.T
-    for j, d in zip(ANGLES, rotation_derivatives(x[PHI], x[THETA], x[PSI])):
-        Hm[:, j] = -d.T @ wind
+    """d(air velocity)/dx (3 x N): identity on u, v, w; -R^T on the wind; -(dR/d angle)^T wind on the angles."""
+    Hm = _AIR_EYE.copy()
+    phi, theta, psi = x[PHI], x[THETA], x[PSI]
+    wx, wy, wd = x[WX], x[WY], x[WD]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_terms(phi, theta, psi)
+    Hm[0, WX], Hm[0, WY], Hm[0, WD] = -r00, -r10, -r20
+    Hm[1, WX], Hm[1, WY], Hm[1, WD] = -r01, -r11, -r21
+    Hm[2, WX], Hm[2, WY], Hm[2, WD] = -r02, -r12, -r22
+    for j, d in zip(ANGLES, rotation_derivative_terms(phi, theta, psi)):
+        Hm[0, j] = -(d[0] * wx + d[3] * wy + d[6] * wd)
+        Hm[1, j] = -(d[1] * wx + d[4] * wy + d[7] * wd)
+        Hm[2, j] = -(d[2] * wx + d[5] * wy + d[8] * wd)
     return Hm
 
 
@@ -235,14 +261,18 @@ def side_air_velocity_jacobian(x: np.ndarray) -> np.ndarray:
 
 def air_data(x: np.ndarray) -> np.ndarray:
     """(true airspeed, body-y air velocity): the pitot's reading and the synthetic sideslip's, fused together."""
-    a = air_velocity(x)
-    return np.array([float(np.linalg.norm(a)), a[1]])
+    ua, va, wa = _air_velocity_terms(x)
+    return np.array([math.sqrt(ua * ua + va * va + wa * wa), va])
 
 
 def air_data_jacobian(x: np.ndarray) -> np.ndarray:
-    a = air_velocity(x)
+    ua, va, wa = _air_velocity_terms(x)
     J = air_velocity_jacobian(x)
-    return np.vstack([(a / np.linalg.norm(a)) @ J, J[1]])
+    Vt = math.sqrt(ua * ua + va * va + wa * wa)
+    out = np.empty((2, N_STATES))
+    out[0] = (ua * J[0] + va * J[1] + wa * J[2]) / Vt
+    out[1] = J[1]
+    return out
 
 
 def heading(x: np.ndarray) -> np.ndarray:
@@ -279,7 +309,7 @@ class LiftMeasurement:
     :class:`~ae2ctl.airframe.model.AircraftModel` (the one the controller inverts). A kinematic filter
     alone cannot tell a pitch error from an accelerometer bias or a vertical wind (they give the same
     accelerations in steady flight); the lift curve can: ~1.3 m/s^2 of f_z per degree of alpha at 16 m/s.
-    H: analytic through the air velocity; the model's partials dZ/d(Vt, alpha, beta, q) by central
+    H: analytic through the air velocity; the model's partials dZ/d(Vt, alpha, beta, q) by forward
     differences (the model interface gives forces, not their derivatives).
     """
 
@@ -293,27 +323,27 @@ class LiftMeasurement:
         return float(self.model.aero(Vt, alpha, beta, p, q, r, de, da, dr, rho).Z) / self.mass
 
     @staticmethod
-    def _air(x: np.ndarray) -> tuple[float, float, float]:
-        ua, va, wa = air_velocity(x).tolist()
+    def _air(x: np.ndarray) -> tuple[float, float, float, float, float, float]:
+        ua, va, wa = _air_velocity_terms(x)
         Vt = math.sqrt(ua * ua + va * va + wa * wa)
-        return Vt, math.atan2(wa, ua), math.asin(va / Vt)
+        return Vt, math.atan2(wa, ua), math.asin(va / Vt), ua, va, wa
 
     def h(self, x: np.ndarray) -> np.ndarray:
-        Vt, alpha, beta = self._air(x)
+        Vt, alpha, beta = self._air(x)[:3]
         return np.array([self._z(Vt, alpha, beta, x) + x[BA][2]])
 
     def H(self, x: np.ndarray) -> np.ndarray:
-        Vt, alpha, beta = self._air(x)
-        ua, va, wa = air_velocity(x).tolist()
+        Vt, alpha, beta, ua, va, wa = self._air(x)
         J = air_velocity_jacobian(x)
-        dVt = np.array([ua, va, wa]) / Vt @ J
+        dVt = (ua * J[0] + va * J[1] + wa * J[2]) / Vt
         dalpha = (ua * J[2] - wa * J[0]) / (ua * ua + wa * wa)
         dbeta = (J[1] - va / Vt * dVt) / (Vt * math.sqrt(1.0 - (va / Vt) ** 2))
-        e = 1e-4
-        z_V = (self._z(Vt + e, alpha, beta, x) - self._z(Vt - e, alpha, beta, x)) / (2 * e)
-        z_a = (self._z(Vt, alpha + e, beta, x) - self._z(Vt, alpha - e, beta, x)) / (2 * e)
-        z_b = (self._z(Vt, alpha, beta + e, x) - self._z(Vt, alpha, beta - e, x)) / (2 * e)
-        z_q = (self._z(Vt, alpha, beta, x, e) - self._z(Vt, alpha, beta, x, -e)) / (2 * e)
+        e = 1e-6  # forward differences from the one base value (the model is a smooth polynomial)
+        z0 = self._z(Vt, alpha, beta, x)
+        z_V = (self._z(Vt + e, alpha, beta, x) - z0) / e
+        z_a = (self._z(Vt, alpha + e, beta, x) - z0) / e
+        z_b = (self._z(Vt, alpha, beta + e, x) - z0) / e
+        z_q = (self._z(Vt, alpha, beta, x, e) - z0) / e
         row = z_V * dVt + z_a * dalpha + z_b * dbeta
         row[10] -= z_q  # q = gyro q - bgy
         row[14] += 1.0  # baz
