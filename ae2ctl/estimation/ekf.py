@@ -139,7 +139,8 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         super().__init__(dim_x=K.N_STATES, dim_z=1)
         self.covariance_period_s = covariance_period_s
         self._pending_s = 0.0  # time the state has moved on since the covariance last did
-        self._A_values = 0.0  # the integral over that time of F's state-dependent entries
+        self._F_start: np.ndarray | None = None  # F's state-dependent entries where the covariance last moved
+        self._rates = np.zeros(3)
         self.process = process
         self.x = np.array(x0, dtype=float)
         self.P = np.array(P0, dtype=float)
@@ -161,7 +162,7 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         else:
             rates = last[0]
             specific_force = accel + (0.5 * dt_s / last[2]) * (accel - last[1]) if last[2] > 0.0 else accel
-        self._A_values += np.array(self.process.jacobian_values(self.x, rates)) * dt_s  # F's integral, in part
+        self._rates = rates
         self.propagate_state(rates, specific_force, dt_s)
         self._pending_s += dt_s
         if self._pending_s >= self.covariance_period_s - 1e-9:
@@ -169,7 +170,8 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
 
     def propagate_covariance(self) -> None:
         """Move P over the time the state has moved since P last did, Delta: with A the integral of F over
-        the samples (each F at its sample's state), Phi = I + A + A^2 / 2 and Qd = Q Delta + (A Q + Q A^T)
+        it by the trapezoid rule (F where P last moved and F now; in light turbulence F at one end alone left
+        90.3 % of the NEES samples in band, the trapezoid 91.1 %, F at every sample 91.0 %), Phi = I + A + A^2 / 2 and Qd = Q Delta + (A Q + Q A^T)
         Delta / 2 + A Q A^T Delta / 3, Q = G Qc G^T at the current state (the second-order terms of van Loan's
         discretisation; tested against filterpy's ``van_loan_discretization``), handed to filterpy's ``predict``. Called before every update, so each
         update sees the covariance of the state it corrects."""
@@ -179,8 +181,10 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         self._pending_s = 0.0
         if self._w20 > 0.0:
             self._schedule_wind_noise()
-        A = self.process.jacobian_from_values(self._A_values, dt)
-        self._A_values = 0.0
+        end = np.array(self.process.jacobian_values(self.x, self._rates))
+        start = self._F_start if self._F_start is not None else end
+        self._F_start = end
+        A = self.process.jacobian_from_values((0.5 * dt) * (start + end), dt)  # F's integral by the trapezoid rule
         G = noise_input_matrix(self.x)
         self.F, self.Q = discretise(A, (G * (self._qc * dt)) @ G.T)
         self.predict()
@@ -378,6 +382,8 @@ class EkfEstimator:
         self.rejected: dict[str, int] = {kind: 0 for kind in (*self._measurements, "pitot")}
         self.nis_history: list[tuple[str, float, int]] = []  # (kind, NIS, dimension) of every update made
         self._checked_P: np.ndarray | None = None  # the covariance array _check last looked at
+        self._logged_P: np.ndarray | None = None  # and the one log_row last took the standard deviations of
+        self._logged_sd: list[float] = []
 
     # -- the role -------------------------------------------------------------------------------------
     def estimate(self, measurements: Measurements) -> State:  # noqa: D102 - see Estimator
@@ -399,12 +405,16 @@ class EkfEstimator:
                 self._rho = reading.values[0]
         imu = None
         gated: list[tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []  # (kind, y, H, R) accepted
-        lift_due = False
-        if imu_reading_count := sum(r.kind == "imu" for r in measurements.readings):
-            self._imu_count += imu_reading_count
-            lift_due = (self._lift is not None and self._imu_count % self._lift_every == 0
-                        and f.x[K.H] > self.tuning.lift_min_height_m)
-        if lift_due or any(r.kind not in self._NOT_GATED for r in measurements.readings):
+        lift_due, to_gate = False, False
+        not_gated = self._NOT_GATED
+        for reading in measurements.readings:
+            if reading.kind == "imu":
+                self._imu_count += 1
+                lift_due = (self._lift is not None and self._imu_count % self._lift_every == 0
+                            and f.x[K.H] > self.tuning.lift_min_height_m)
+            elif reading.kind not in not_gated:
+                to_gate = True
+        if lift_due or to_gate:
             f.propagate_covariance()  # the gate and the update need the covariance of the state now
         for reading in measurements.readings:
             if reading.kind == "imu":
@@ -547,7 +557,10 @@ class EkfEstimator:
     def log_row(self) -> tuple[float, ...]:
         """This step's estimate and standard deviations in :data:`LOG_COLUMNS`' order (SI, rad)."""
         s = self._state
-        sd = np.sqrt(np.diagonal(self.filter.P)[_LOGGED_SD]).tolist()
+        P = self.filter.P
+        if P is not self._logged_P:  # the covariance moves every few steps: its square roots are kept till then
+            self._logged_P, self._logged_sd = P, np.sqrt(np.diagonal(P)[_LOGGED_SD]).tolist()
+        sd = self._logged_sd
         return (s.x, s.y, s.h, s.u, s.v, s.w, s.phi, s.theta, s.psi, s.p, s.q, s.r, s.Vt, s.alpha, s.beta,
                 s.wind_north, s.wind_east, -s.wind_down, *sd, *self.filter.x[_LOG_BIASES].tolist())
 

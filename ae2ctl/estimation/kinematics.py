@@ -142,8 +142,8 @@ class ProcessModel:
         return F
 
     def jacobian_from_values(self, values: np.ndarray, dt_s: float) -> np.ndarray:
-        """F dt from :meth:`jacobian_values` summed over samples times their intervals (``values``) and the
-        time they cover (``dt_s``): the integral of F over them."""
+        """The integral of F over ``dt_s``, given the integral of its state-dependent entries (``values``, in
+        :meth:`jacobian_values`' order); the constant entries are multiplied by ``dt_s``."""
         A = self._F0 * dt_s
         A.flat[self._cells] = values
         return A
