@@ -1,6 +1,7 @@
 """Break the code on purpose and show that a test that is not a golden file goes red.
 
     python tests/mutations.py            # every mutation of issues 7, 9, 10 and 11, a line each
+    python tests/mutations.py TEXT       # only those whose description contains TEXT
 
 Each mutation edits one file (a data-file change regenerates the JSBSim files), runs the
 specification, interface and data tests (the golden files deselected), and restores the file.
@@ -70,6 +71,24 @@ MUTATIONS = [
     ("the elevator's reach left out of the stall speed", "ae2ctl/airframe/identify.py",
      '"stall_speed_mps": max(v_stall, v_held),', '"stall_speed_mps": v_stall,', False,
      ["tests/test_any_aircraft.py::test_the_j3cub_lands_within_its_criteria"]),
+    # issue 9, the filter's propagation
+    ("EKF attitude moved with the end-of-step rates", "ae2ctl/estimation/ekf.py", "            rates = last[0]\n",
+     "            rates = gyro\n", False,
+     ["tests/test_ekf.py::test_the_prediction_integrates_the_imu_as_jsbsim_integrates_the_airplane"]),
+    ("EKF velocity by an Euler step (no Adams-Bashforth)", "ae2ctl/estimation/ekf.py",
+     "specific_force = accel + (0.5 * dt_s / last[2]) * (accel - last[1]) if last[2] > 0.0 else accel",
+     "specific_force = accel", False,
+     ["tests/test_ekf.py::test_the_prediction_integrates_the_imu_as_jsbsim_integrates_the_airplane"]),
+    ("near-ground wind noise schedule dropped", "ae2ctl/estimation/ekf.py",
+     "        if self._w20 > 0.0:\n            self._schedule_wind_noise()", "        if False:\n            pass", False,
+     ["tests/test_ekf.py::test_the_wind_noise_grows_near_the_ground_in_turbulence_and_holds_once_the_airspeed_is_lost"]),
+    ("covariance not brought up to the state before an update", "ae2ctl/estimation/ekf.py",
+     "            f.propagate_covariance()  # the gate", "            pass  # the gate", False,
+     ["tests/test_ekf.py::test_every_update_sees_the_covariance_moved_up_to_now_and_it_moves_at_its_period"]),
+    ("covariance discretised to first order only", "ae2ctl/estimation/ekf.py",
+     "return np.eye(len(A)) + A + 0.5 * (A @ A), Q_dt + 0.5 * (AQ + AQ.T) + (AQ @ A.T) / 3.0",
+     "return np.eye(len(A)) + A, Q_dt", False,
+     ["tests/test_ekf.py::test_the_second_order_discretisation_matches_van_loan_over_the_covariance_period"]),
 ]
 
 
@@ -79,7 +98,10 @@ def _generate() -> None:
 
 def main() -> int:
     survived = 0
+    only = sys.argv[1] if len(sys.argv) > 1 else ""
     for what, relative, old, new, regenerate, *tests in MUTATIONS:
+        if only not in what:
+            continue
         path = ROOT / relative
         original = path.read_text()
         if old not in original:
