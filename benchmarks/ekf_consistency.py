@@ -6,7 +6,8 @@ Each landing is the default scenario with seed 1..N (turbulence and sensor noise
 the EKF; the truth, the estimate and the covariance are sampled every 0.5 s in flight after the first
 10 s. Prints the fraction of samples whose NEES (position, velocity, attitude, wind: 12 states) lies in
 the two-sided 95 % chi-square band, the mean NIS of each sensor over its dimension (1 when consistent),
-the innovations' lag-1 autocorrelation (0 when white), the RMS error of each state and of the wind.
+the lag-1 autocorrelation of the NIS series and of each component of the whitened innovations (0 when
+white), the RMS error of each state and of the wind.
 Not a test: it takes minutes (two processes) and reports what it measures.
 """
 
@@ -50,8 +51,10 @@ def main() -> None:
           f"(median {figures['nees_median']:.1f}; consistent: 12)")
     print("NIS / dimension (1 when consistent):  " + "  ".join(
         f"{k} {v:.2f}" for k, v in figures["nis_mean_over_dimension"].items()))
-    print("innovation lag-1 autocorrelation:      " + "  ".join(
+    print("NIS lag-1 autocorrelation:             " + "  ".join(
         f"{k} {v:+.2f}" for k, v in figures["nis_lag1_autocorrelation"].items()))
+    print("innovations' lag-1 autocorrelation (whitened, per component; white: 0):  " + "  ".join(
+        f"{k} {'/'.join(f'{c:+.2f}' for c in v)}" for k, v in figures["innovation_lag1_autocorrelation"].items()))
     print("RMS error: " + "  ".join(f"{k} {v:.3g}" for k, v in figures["rms_error"].items()))
     print(f"wind estimate error (RMS of the vector): {figures['wind_error_rms_mps']:.2f} m/s; rejected: {figures['rejected']}")
 

@@ -347,3 +347,30 @@ def test_every_update_sees_the_covariance_moved_up_to_now_and_it_moves_at_its_pe
     assert len(pending_at_updates) > 100 and max(pending_at_updates) == 0.0
     seconds = result.log.column("t_s")[-1]
     assert seconds / 0.05 <= propagations[0] <= 2.05 * seconds / 0.05  # not at every sample (120 Hz)
+
+
+def test_the_real_sensors_innovations_are_white_zero_mean_and_of_unit_variance(shadow_flight):
+    """The whiteness test of the innovations themselves (each whitened by its predicted covariance): the
+    barometer's, the pitot's airspeed, the magnetometer's, the GNSS velocity's and the rangefinder's have a
+    lag-1 autocorrelation within +-0.1 (2/sqrt(n) for the ~500-2,000 updates of a landing), a mean within
+    +-0.1 and a standard deviation within 20 % of 1. Not asserted, and reported by
+    ``benchmarks/ekf_consistency.py``: the two pseudo-measurements (the synthetic sideslip, whose error is the
+    airplane's real sideslip, correlated by construction, and the lift, whose R is generous: sd 0.33) and the
+    GNSS position (+0.16, +0.21 horizontally at 5 Hz)."""
+    from ae2ctl.analysis.consistency import lag1_autocorrelation, whitened_innovations
+
+    white = whitened_innovations(shadow_flight)
+    for kind, component in (("baro", 0), ("air_data", 0), ("magnetometer", 0), ("gnss_velocity", 0),
+                            ("gnss_velocity", 1), ("gnss_velocity", 2), ("rangefinder", 0)):
+        w = white[kind][:, component]
+        assert len(w) > 300, kind
+        assert abs(lag1_autocorrelation(w)) < 0.1, (kind, component, lag1_autocorrelation(w))
+        assert abs(w.mean()) < 0.1 and 0.8 < w.std() < 1.2, (kind, component, w.mean(), w.std())
+
+
+def test_lag1_autocorrelation_is_zero_for_white_noise_and_one_for_a_slow_walk():
+    from ae2ctl.analysis.consistency import lag1_autocorrelation
+
+    rng = np.random.default_rng(5)
+    assert abs(lag1_autocorrelation(rng.standard_normal(4000))) < 0.05
+    assert lag1_autocorrelation(np.cumsum(rng.standard_normal(4000))) > 0.95

@@ -33,6 +33,7 @@ class RecordedLanding:
     covariance: np.ndarray
     nis: list  # (kind, NIS, dimension) of every update the filter made
     rejected: dict
+    innovations: list | None = None  # (kind, innovation, predicted covariance S) of every update
 
 
 def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s: float = 10.0,
@@ -78,7 +79,8 @@ def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s
     summary = landing_summary(scenario, loop.guidance.path, V_td, result, LandingCriteria(), trim, loop.limit_s)
     t = np.array([s[0] for s in samples])
     return RecordedLanding(summary, t, np.array([s[1] for s in samples]), np.array([s[2] for s in samples]),
-                           np.array([s[3] for s in samples]), list(estimator.nis_history), dict(estimator.rejected))
+                           np.array([s[3] for s in samples]), list(estimator.nis_history), dict(estimator.rejected),
+                           list(estimator.innovation_history))
 
 
 def errors(run: RecordedLanding) -> np.ndarray:
@@ -94,6 +96,21 @@ def nees(run: RecordedLanding, states=NEES_STATES) -> np.ndarray:
     e = errors(run)[:, idx]
     P = run.covariance[:, idx][:, :, idx]
     return np.einsum("ni,ni->n", e, np.linalg.solve(P, e[:, :, None])[:, :, 0])
+
+
+def whitened_innovations(run: RecordedLanding) -> dict[str, np.ndarray]:
+    """Each sensor's innovations whitened by their predicted covariance, L^-1 y with S = L L^T (n x dimension):
+    white, zero-mean and of unit variance in every component when the filter is consistent."""
+    out: dict[str, list[np.ndarray]] = {}
+    for kind, y, S in run.innovations or ():
+        out.setdefault(kind, []).append(np.linalg.solve(np.linalg.cholesky(S), y))
+    return {kind: np.array(v) for kind, v in out.items()}
+
+
+def lag1_autocorrelation(series: np.ndarray) -> float:
+    """The sample autocorrelation of a series at lag 1 (0 for white noise, within +-2/sqrt(n))."""
+    x = series - series.mean()
+    return float(np.dot(x[:-1], x[1:]) / np.dot(x, x)) if len(x) > 2 and np.dot(x, x) > 0 else 0.0
 
 
 def consistency(runs: list[RecordedLanding]) -> dict:
@@ -113,6 +130,11 @@ def consistency(runs: list[RecordedLanding]) -> dict:
             x = np.array(series) - 1.0
             if len(x) > 20 and np.std(x) > 0:
                 whiteness.setdefault(kind, []).append(float(np.corrcoef(x[:-1], x[1:])[0, 1]))
+    innovation_lag1: dict[str, list[list[float]]] = {}
+    for r in runs:
+        for kind, w in whitened_innovations(r).items():
+            if len(w) > 20:
+                innovation_lag1.setdefault(kind, []).append([lag1_autocorrelation(w[:, j]) for j in range(w.shape[1])])
     scale = {K.PHI: 180 / math.pi, K.THETA: 180 / math.pi, K.PSI: 180 / math.pi}
     units = {K.PHI: "deg", K.THETA: "deg", K.PSI: "deg"}
     rms = {f"{K.STATE_NAMES[i]}_{units.get(i, 'si')}": float(np.sqrt(np.mean(e[:, i] ** 2)) * scale.get(i, 1.0))
@@ -125,6 +147,10 @@ def consistency(runs: list[RecordedLanding]) -> dict:
         "nees_median": float(np.median(values)),
         "nis_mean_over_dimension": {k: float(np.mean([v / d for v, d in vals])) for k, vals in sorted(nis.items())},
         "nis_lag1_autocorrelation": {k: float(np.mean(v)) for k, v in sorted(whiteness.items())},
+        # per component, mean over the landings: the whiteness test of the innovations themselves (the NIS series'
+        # autocorrelation above also sees the innovations' variance change with the turbulence near the ground)
+        "innovation_lag1_autocorrelation": {k: np.mean(v, axis=0).round(4).tolist()
+                                            for k, v in sorted(innovation_lag1.items())},
         "rms_error": rms,
         "wind_error_rms_mps": float(np.sqrt(np.mean(np.sum(wind ** 2, axis=1)))),
         "rejected": {k: sum(r.rejected.get(k, 0) for r in runs) for k in runs[0].rejected} if runs else {},

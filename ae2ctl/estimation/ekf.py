@@ -381,6 +381,8 @@ class EkfEstimator:
         # per kind of report (a frozen airspeed's readings count as "pitot")
         self.rejected: dict[str, int] = {kind: 0 for kind in (*self._measurements, "pitot")}
         self.nis_history: list[tuple[str, float, int]] = []  # (kind, NIS, dimension) of every update made
+        # (kind, innovation, its predicted covariance S) of every update made: the whiteness test's data
+        self.innovation_history: list[tuple[str, np.ndarray, np.ndarray]] = []
         self._checked_P: np.ndarray | None = None  # the covariance array _check last looked at
         self._logged_P: np.ndarray | None = None  # and the one log_row last took the standard deviations of
         self._logged_sd: list[float] = []
@@ -495,6 +497,7 @@ class EkfEstimator:
             self.rejected[reading.kind] += 1
             return
         self.nis_history.append((reading.kind, nis, len(z)))
+        self.innovation_history.append((reading.kind, y, S))
         accepted.append((reading.kind, y, Hm, R))
 
     def _update(self, gated: list) -> None:
