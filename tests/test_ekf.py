@@ -351,17 +351,19 @@ def test_every_update_sees_the_covariance_moved_up_to_now_and_it_moves_at_its_pe
 
 def test_the_real_sensors_innovations_are_white_zero_mean_and_of_unit_variance(shadow_flight):
     """The whiteness test of the innovations themselves (each whitened by its predicted covariance): the
-    barometer's, the pitot's airspeed, the magnetometer's, the GNSS velocity's and the rangefinder's have a
-    lag-1 autocorrelation within +-0.1 (2/sqrt(n) for the ~500-2,000 updates of a landing), a mean within
-    +-0.1 and a standard deviation within 20 % of 1. Not asserted, and reported by
-    ``benchmarks/ekf_consistency.py``: the two pseudo-measurements (the synthetic sideslip, whose error is the
-    airplane's real sideslip, correlated by construction, and the lift, whose R is generous: sd 0.33) and the
-    GNSS position (+0.16, +0.21 horizontally at 5 Hz)."""
+    barometer's, the pitot's airspeed, the magnetometer's, the GNSS position's and velocity's and the
+    rangefinder's have a lag-1 autocorrelation within +-0.1 (2/sqrt(n) for the ~500-2,000 updates of a
+    landing), a mean within +-0.1 and a standard deviation within 20 % of 1. (With a white part of 0.1 m
+    assumed in each GNSS fix, which the receiver's model does not have, the position's were +0.16 and +0.21.)
+    Not asserted, and reported by ``benchmarks/ekf_consistency.py``: the two pseudo-measurements, the
+    synthetic sideslip (its error is the airplane's real sideslip, correlated by construction) and the lift
+    (its R is generous: sd 0.33)."""
     from ae2ctl.analysis.consistency import lag1_autocorrelation, whitened_innovations
 
     white = whitened_innovations(shadow_flight)
-    for kind, component in (("baro", 0), ("air_data", 0), ("magnetometer", 0), ("gnss_velocity", 0),
-                            ("gnss_velocity", 1), ("gnss_velocity", 2), ("rangefinder", 0)):
+    for kind, component in (("baro", 0), ("air_data", 0), ("magnetometer", 0), ("gnss_position", 0),
+                            ("gnss_position", 1), ("gnss_position", 2), ("gnss_velocity", 0), ("gnss_velocity", 1),
+                            ("gnss_velocity", 2), ("rangefinder", 0)):
         w = white[kind][:, component]
         assert len(w) > 300, kind
         assert abs(lag1_autocorrelation(w)) < 0.1, (kind, component, lag1_autocorrelation(w))
