@@ -1,4 +1,4 @@
-"""Shared fixtures: the repository root, the AE-2 model, a reusable FDM."""
+"""Shared fixtures: the repository root, the AE-2 model, a reusable FDM, a landing's loop built to be tampered with."""
 
 from __future__ import annotations
 
@@ -36,3 +36,22 @@ def pytest_addoption(parser):
 @pytest.fixture()
 def update_golden(request) -> bool:
     return bool(request.config.getoption("--update-golden"))
+
+
+@pytest.fixture()
+def landing_loop_of():
+    """A function: scenario -> (fdm, model, loop), the landing's loop built as ``run_landing`` builds it (trimmed,
+    planned), not flown: a test replaces a role (sensors, estimator) or wraps a method, then calls ``loop.fly``."""
+    def build(scenario):
+        from ae2ctl.airframe.model import load_model
+        from ae2ctl.analysis.trim import trim_jsbsim
+        from ae2ctl.scenarios.landing import landing_loop, prepare
+        from ae2ctl.sim.fdm import Fdm
+
+        scenario = scenario.validated()
+        fdm = Fdm("ae2")
+        model = load_model("ae2", fdm.root)
+        trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
+        path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
+        return fdm, model, landing_loop(scenario, fdm, model, trim, path, V_td)
+    return build

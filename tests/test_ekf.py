@@ -312,23 +312,15 @@ def test_the_wind_noise_grows_near_the_ground_in_turbulence_and_holds_once_the_a
     assert held[2] == pytest.approx(near[2])
 
 
-def test_every_update_sees_the_covariance_moved_up_to_now_and_it_moves_at_its_period():
+def test_every_update_sees_the_covariance_moved_up_to_now_and_it_moves_at_its_period(landing_loop_of):
     """The covariance moves every covariance_period_s (0.05 s: 6 samples at 120 Hz) and is brought up to the
     state before each gate and update: no update is made with time still pending. (The lift measurement counts
     its own 20 Hz on the IMU's samples, a step off the barometer's and the pitot's: the covariance moves twice
     per period. Put on their steps, the stacked updates left the NEES in light turbulence in band 55 % of the
     time, against 91 %; not understood, not kept.)"""
-    from ae2ctl.analysis.trim import trim_jsbsim
-    from ae2ctl.scenarios.landing import Scenario, landing_loop, prepare
-    from ae2ctl.sim.fdm import Fdm
-    from ae2ctl.airframe.model import load_model
+    from ae2ctl.scenarios.landing import Scenario
 
-    scenario = replace(Scenario(), estimator="ekf", x0_m=-900.0, h0_m=30.0).validated()
-    fdm = Fdm("ae2")
-    model = load_model("ae2", fdm.root)
-    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
-    path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
-    loop = landing_loop(scenario, fdm, model, trim, path, V_td)
+    fdm, model, loop = landing_loop_of(replace(Scenario(), estimator="ekf", x0_m=-900.0, h0_m=30.0))
     estimator = loop.estimator
     pending_at_updates, propagations = [], [0]
     update, propagate = estimator._update, estimator.filter.propagate_covariance

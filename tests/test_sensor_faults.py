@@ -53,22 +53,14 @@ def test_faults_without_the_ekf_are_refused():
         replace(Scenario(), sensor_faults=SensorFaults(pitot_frozen_from_s=1.0)).validated()
 
 
-def test_a_diverged_filter_ends_the_run_as_a_recorded_failure_with_its_log():
+def test_a_diverged_filter_ends_the_run_as_a_recorded_failure_with_its_log(landing_loop_of):
     """An IMU that starts reporting NaN makes the state NaN: the run ends, failed, with the reason, log kept."""
     import math as _math
 
-    from ae2ctl.airframe.model import load_model
-    from ae2ctl.analysis.trim import trim_jsbsim
     from ae2ctl.core.types import Reading
-    from ae2ctl.scenarios.landing import landing_loop, prepare
-    from ae2ctl.sim.fdm import Fdm
 
-    scenario = replace(Scenario(), estimator="ekf").validated()
-    fdm = Fdm("ae2")
-    model = load_model("ae2", fdm.root)
-    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
-    path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
-    loop = landing_loop(scenario, fdm, model, trim, path, V_td)
+    scenario = replace(Scenario(), estimator="ekf")
+    fdm, model, loop = landing_loop_of(scenario)
     sensors = loop.sensors
 
     class BrokenImu:
