@@ -86,8 +86,8 @@ def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfT
     its horizontal intensity grows: ``turbulence_w20_mps`` makes the filter follow that (the near-ground
     schedule of :class:`ContinuousDiscreteEKF`). The IMU's densities in Q grow by 1 + 0.13 W20 (2 in light
     turbulence): even integrated as JSBSim integrates, one step of the kinematics per sample leaves errors in
-    turbulence (measured over 30 landings: with the sensors' own densities 79 % of the NEES samples in band,
-    theta's error 2.3 times its sigma; with 2, 91 %). Calm air keeps the base tuning.
+    turbulence (measured: with the sensors' own densities 79 % of the NEES samples in band over 16 landings,
+    theta's error 2.3 times its sigma; with 2, 91 % over 30). Calm air keeps the base tuning.
     """
     if w20_mps <= 0.0:
         return base
@@ -169,12 +169,16 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
             self.propagate_covariance()
 
     def propagate_covariance(self) -> None:
-        """Move P over the time the state has moved since P last did, Delta: with A the integral of F over
-        it by the trapezoid rule (F where P last moved and F now; in light turbulence F at one end alone left
-        90.3 % of the NEES samples in band, the trapezoid 91.1 %, F at every sample 91.0 %), Phi = I + A + A^2 / 2 and Qd = Q Delta + (A Q + Q A^T)
-        Delta / 2 + A Q A^T Delta / 3, Q = G Qc G^T at the current state (the second-order terms of van Loan's
-        discretisation; tested against filterpy's ``van_loan_discretization``), handed to filterpy's ``predict``. Called before every update, so each
-        update sees the covariance of the state it corrects."""
+        """Move P over the time the state has moved since P last did, Delta.
+
+        A is the integral of F over Delta by the trapezoid rule (F where P last moved and F now; over 30
+        landings in light turbulence F at the end alone left 90.3 % of the NEES samples in band, the
+        trapezoid 91.1 %, F at every sample 91.0 %); Phi = I + A + A^2/2 and Qd = Q Delta + (A Q + Q A^T)
+        Delta/2 + A Q A^T Delta/3 with Q = G Qc G^T at the current state (:func:`discretise`: van Loan's
+        series to second order, tested against filterpy's ``van_loan_discretization``); filterpy's
+        ``predict`` applies them. Called before every update, so that each update sees the covariance of
+        the state it corrects.
+        """
         dt = self._pending_s
         if dt <= 0.0:
             return
@@ -201,8 +205,8 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         where the specific force sampled after a step is the one that drove it. Measured in light turbulence on
         JSBSim's own states (``tests/test_ekf.py``, 6 s of a landing): one Euler step with the end-of-step
         sample misses the next state by 0.8 deg/s of roll rate and 0.15 m/s^2 of body-z acceleration (rms, the
-        acceleration's spread); this, by 0.001 deg/s and 0.002 m/s^2. With instantaneous samples that is what a real IMU's delta angles and delta
-        velocities give a filter."""
+        acceleration's spread); this, by 0.001 deg/s and 0.002 m/s^2. With instantaneous samples, that is
+        what a real IMU's delta angles and delta velocities give a filter."""
         self.x = self.x + self.process.derivative(self.x, rates, specific_force) * dt_s
         self.x[K.PSI] = (self.x[K.PSI] + math.pi) % (2 * math.pi) - math.pi
 
