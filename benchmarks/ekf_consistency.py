@@ -49,6 +49,7 @@ def main() -> None:
     lo, hi = figures["nees_band_12_dof"]
     print(f"NEES (12 states) inside [{lo:.2f}, {hi:.2f}]: {figures['nees_inside_band_fraction']:.1%} "
           f"(median {figures['nees_median']:.1f}; consistent: 12)")
+    print("  by height: " + "  ".join(f"{k} {v:.1%}" for k, v in figures["nees_inside_band_fraction_by_height"].items()))
     print("NIS / dimension (1 when consistent):  " + "  ".join(
         f"{k} {v:.2f}" for k, v in figures["nis_mean_over_dimension"].items()))
     print("NIS lag-1 autocorrelation:             " + "  ".join(

@@ -20,6 +20,7 @@ from ..estimation.ekf import true_state_vector
 NEES_STATES = (K.X, K.Y, K.H, K.U, K.V, K.W, K.PHI, K.THETA, K.PSI, K.WX, K.WY, K.WD)
 # chi-square 2.5 % and 97.5 % points of 12 degrees of freedom (scipy.stats.chi2.ppf; tested)
 NEES_BAND_12 = (4.403789, 23.336664)
+HEIGHT_BANDS_M = ((1.0, 5.0), (5.0, 15.0), (15.0, 40.0), (40.0, 1000.0))  # the NEES's share in band is also given per band
 
 
 @dataclass
@@ -118,6 +119,12 @@ def consistency(runs: list[RecordedLanding]) -> dict:
     RMS error per state, and how many landings met the criteria."""
     lo, hi = NEES_BAND_12
     values = np.concatenate([nees(r) for r in runs])
+    heights = np.concatenate([r.truth[:, K.H] for r in runs])
+    by_height = {}
+    for a, b in HEIGHT_BANDS_M:
+        inside = values[(heights >= a) & (heights < b)]
+        if len(inside):
+            by_height[f"{a:g}-{b:g} m"] = float(np.mean((inside >= lo) & (inside <= hi)))
     e = np.concatenate([errors(r) for r in runs])
     nis: dict[str, list[tuple[float, int]]] = {}
     whiteness: dict[str, list[float]] = {}
@@ -145,6 +152,7 @@ def consistency(runs: list[RecordedLanding]) -> dict:
         "samples": int(len(values)), "nees_band_12_dof": [lo, hi],
         "nees_inside_band_fraction": float(np.mean((values >= lo) & (values <= hi))),
         "nees_median": float(np.median(values)),
+        "nees_inside_band_fraction_by_height": by_height,
         "nis_mean_over_dimension": {k: float(np.mean([v / d for v, d in vals])) for k, vals in sorted(nis.items())},
         "nis_lag1_autocorrelation": {k: float(np.mean(v)) for k, v in sorted(whiteness.items())},
         # per component, mean over the landings: the whiteness test of the innovations themselves (the NIS series'
