@@ -368,3 +368,16 @@ def test_lag1_autocorrelation_is_zero_for_white_noise_and_one_for_a_slow_walk():
     rng = np.random.default_rng(5)
     assert abs(lag1_autocorrelation(rng.standard_normal(4000))) < 0.05
     assert lag1_autocorrelation(np.cumsum(rng.standard_normal(4000))) > 0.95
+
+
+def test_after_a_gap_in_the_imu_samples_the_velocity_step_does_not_extrapolate():
+    """Adams-Bashforth extrapolates the specific force by dt / (2 dt_prev) of its last change: after an interval
+    over twice the previous one the step takes the sample as it is (a 1 s gap would otherwise extrapolate 60-fold)."""
+    x = np.zeros(K.N_STATES)
+    x[K.U] = 16.0
+    f = E.ContinuousDiscreteEKF(K.ProcessModel(9.81, 1.0, 30.0), x, np.eye(K.N_STATES) * 1e-2, np.eye(E.N_NOISE))
+    level = np.array([0.0, 0.0, -9.81])
+    f.predict_with_imu(np.zeros(3), level, 1 / 120)
+    before = f.x[K.U]
+    f.predict_with_imu(np.zeros(3), level + np.array([1.0, 0.0, 0.0]), 1.0)  # 1 m/s^2 more along x, after 1 s
+    assert f.x[K.U] - before == pytest.approx(1.0, rel=1e-6)  # 1 m/s^2 for 1 s, not 61 m/s

@@ -56,6 +56,7 @@ def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s
     path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
     loop = landing_loop(scenario, fdm, model, trim, path, V_td)
     sensors, estimator = loop.sensors, loop.estimator
+    estimator.record_innovations = True
     samples: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
     next_t = [skip_s]
     last_truth = {}

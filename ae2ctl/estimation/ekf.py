@@ -161,7 +161,9 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
             rates, specific_force = gyro, accel
         else:
             rates = last[0]
-            specific_force = accel + (0.5 * dt_s / last[2]) * (accel - last[1]) if last[2] > 0.0 else accel
+            # Adams-Bashforth with a variable step; after a gap (an interval over twice the last) no extrapolation
+            ratio = dt_s / last[2] if last[2] > 0.0 else math.inf
+            specific_force = accel + (0.5 * ratio) * (accel - last[1]) if ratio <= 2.0 else accel
         self._rates = rates
         self.propagate_state(rates, specific_force, dt_s)
         self._pending_s += dt_s
@@ -385,7 +387,9 @@ class EkfEstimator:
         # per kind of report (a frozen airspeed's readings count as "pitot")
         self.rejected: dict[str, int] = {kind: 0 for kind in (*self._measurements, "pitot")}
         self.nis_history: list[tuple[str, float, int]] = []  # (kind, NIS, dimension) of every update made
-        # (kind, innovation, its predicted covariance S) of every update made: the whiteness test's data
+        # (kind, innovation, its predicted covariance S) of every update made, when record_innovations is set (the
+        # whiteness test's data: analysis.consistency.record_landing sets it)
+        self.record_innovations = False
         self.innovation_history: list[tuple[str, np.ndarray, np.ndarray]] = []
         self._checked_P: np.ndarray | None = None  # the covariance array _check last looked at
         self._logged_P: np.ndarray | None = None  # and the one log_row last took the standard deviations of
@@ -501,7 +505,8 @@ class EkfEstimator:
             self.rejected[reading.kind] += 1
             return
         self.nis_history.append((reading.kind, nis, len(z)))
-        self.innovation_history.append((reading.kind, y, S))
+        if self.record_innovations:
+            self.innovation_history.append((reading.kind, y, S))
         accepted.append((reading.kind, y, Hm, R))
 
     def _update(self, gated: list) -> None:
