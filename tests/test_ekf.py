@@ -228,11 +228,9 @@ def turbulent_steps():
                          self.exec["accelerations/gravity-ft_sec2"] * 0.3048))
         return s
 
-    Fdm.state = recording_state
-    try:
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(Fdm, "state", recording_state)
         run_landing(replace(Scenario(wind=WindConfig(turbulence="light")), seed=2), None, figures=False)
-    finally:
-        Fdm.state = original
     return np.array(rows)
 
 
@@ -297,7 +295,8 @@ def test_the_wind_noise_grows_near_the_ground_in_turbulence_and_holds_once_the_a
 
     def densities(height_m: float, held: bool = False) -> np.ndarray:
         f = E.ContinuousDiscreteEKF(K.ProcessModel(9.81, 1.0, 30.0), x, np.eye(K.N_STATES) * 1e-2, Qc, 7.7)
-        f.horizontal_wind_held = held
+        if held:
+            f.hold_horizontal_wind(tuning.wind_walk_without_airspeed_mps_rts)
         f.x[K.H] = height_m
         f.predict_with_imu(np.zeros(3), np.array([0.0, 0.0, -9.81]), 1 / 120)
         return f._qc[12:15].copy()
@@ -308,7 +307,7 @@ def test_the_wind_noise_grows_near_the_ground_in_turbulence_and_holds_once_the_a
     near = densities(2.0)
     assert np.all(near > 2.0 * floor), (near, floor)
     held = densities(2.0, held=True)
-    np.testing.assert_allclose(held[:2], floor[:2])
+    np.testing.assert_allclose(held[:2], tuning.wind_walk_without_airspeed_mps_rts ** 2)
     assert held[2] == pytest.approx(near[2])
 
 

@@ -149,7 +149,8 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         self._eye = np.eye(K.N_STATES)
         self._w20 = turbulence_w20_mps
         self._last_imu: tuple[np.ndarray, np.ndarray, float] | None = None  # the previous sample and its interval
-        self.horizontal_wind_held = False  # True once the airspeed is lost: the near-ground schedule leaves it
+        self.horizontal_wind_held = False  # True once the airspeed is lost (hold_horizontal_wind)
+        self._qc_floor = self._qc[12:15].copy()  # the wind's densities the near-ground schedule never goes below
 
     def predict_with_imu(self, gyro: np.ndarray, accel: np.ndarray, dt_s: float) -> None:
         """Propagate x by one step of the nonlinear model (:meth:`propagate_state`), and P once
@@ -212,11 +213,15 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         self.x = self.x + self.process.derivative(self.x, rates, specific_force) * dt_s
         self.x[K.PSI] = (self.x[K.PSI] + math.pi) % (2 * math.pi) - math.pi
 
+    def hold_horizontal_wind(self, walk_mps_rts: float) -> None:
+        """From now on the horizontal wind walks at ``walk_mps_rts`` only (the airspeed is lost: the wind is no
+        longer observable along the track); the near-ground schedule leaves it there."""
+        self._qc[12] = self._qc[13] = walk_mps_rts ** 2
+        self.horizontal_wind_held = True
+
     def _schedule_wind_noise(self) -> None:
         """The wind states' noise densities at the estimated height (turbulence's scales shrink near the
         ground); the horizontal wind's random walk gets the Gauss-Markov density of Dryden's u component."""
-        if not hasattr(self, "_qc_floor"):
-            self._qc_floor = self._qc[12:15].copy()
         horizontal, vertical = low_altitude_wind_densities(self._w20, float(self.x[K.H]), abs(float(self.x[K.U])))
         floor = self._qc_floor
         if not self.horizontal_wind_held:
@@ -463,9 +468,7 @@ class EkfEstimator:
         if self._pitot_repeats < self.tuning.frozen_after_repeats:
             return False
         self.airspeed_failed_at_s = self._last_t
-        walk = self.tuning.wind_walk_without_airspeed_mps_rts ** 2
-        self.filter._qc[12] = self.filter._qc[13] = walk
-        self.filter.horizontal_wind_held = True
+        self.filter.hold_horizontal_wind(self.tuning.wind_walk_without_airspeed_mps_rts)
         self.rejected["pitot"] += 1
         return True
 
