@@ -1,6 +1,6 @@
 """Break the code on purpose and show that a test that is not a golden file goes red.
 
-    python tests/mutations.py            # every mutation of issues 7, 9, 10 and 11, a line each
+    python tests/mutations.py            # every mutation of issues 7, 8, 9, 10 and 11, a line each
     python tests/mutations.py TEXT       # only those whose description contains TEXT
 
 Each mutation edits one file (a data-file change regenerates the JSBSim files), runs the
@@ -92,6 +92,13 @@ MUTATIONS = [
      "return np.eye(len(A)) + A + 0.5 * (A @ A), Q_dt + 0.5 * (AQ + AQ.T) + (AQ @ A.T) / 3.0",
      "return np.eye(len(A)) + A, Q_dt", False,
      ["tests/test_ekf.py::test_the_second_order_discretisation_matches_van_loan_over_the_covariance_period"]),
+    # issue 8, landing in wind
+    ("the thesis's 2 deg flare pitch floor back", "ae2ctl/guidance/landing_laws.py",
+     "    flare_pitch_min_deg: float = 0.0", "    flare_pitch_min_deg: float = 2.0", False,
+     ["tests/test_landing_in_wind.py::test_an_airplane_fast_in_the_flare_still_descends_and_lands_on_target"]),
+    ("the thrust-lag lead differentiated through 0.02 s again", "ae2ctl/control/ndi.py",
+     "    thrust_cmd_derivative_tau_s: float = 0.2", "    thrust_cmd_derivative_tau_s: float = 0.02", False,
+     ["tests/test_landing_in_wind.py::test_the_thrust_lag_lead_does_not_pass_the_turbulences_step_to_step_jitter_to_the_throttle"]),
 ]
 
 

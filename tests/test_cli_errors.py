@@ -119,7 +119,7 @@ def test_a_touchdown_pitch_that_floats_is_refused(capsys, tmp_path):
 
 
 def test_the_lowest_accepted_touchdown_pitch_lands_within_the_criteria(capsys, tmp_path):
-    line = _error(capsys, "land", "--touchdown-pitch-deg", "3", "--out", str(tmp_path / "o"))
+    line = _error(capsys, "land", "--touchdown-pitch-deg", "2", "--out", str(tmp_path / "o"))
     lowest = float(line.split("at least ")[1].split(" deg")[0])
     run = run_landing(Scenario(touchdown_pitch_deg=lowest), None, figures=False)
     assert run.summary["success"], (lowest, run.summary["failure_reasons"])

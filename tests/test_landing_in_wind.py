@@ -53,6 +53,30 @@ def test_the_flare_is_solved_again_for_the_ground_speed_the_wind_gives(fdm_and_m
     assert s["touchdown_sink_mps"] == pytest.approx(0.3, abs=0.03)  # the sink asked for, not the airspeed's
 
 
+def test_an_airplane_fast_in_the_flare_still_descends_and_lands_on_target(fdm_and_model):
+    """The wind table's downburst: its decreasing tailwind leaves the AE-2 ~3-4 m/s fast at idle. The flare's
+    pitch floor (0 deg, the pitch criterion's bound) lets the nose down to descend: at the thesis's 2 deg it
+    could not, and floated 35 m long."""
+    from ae2ctl.environment.wind import Downburst
+    run = _land(fdm_and_model, WindConfig(downburst=Downburst(x_m=-900.0, max_outflow_mps=6.0, radius_m=400.0,
+                                                              height_m=40.0)))
+    s, log = run.summary, run.result.log
+    flare = np.array(log.text("phase")) == "flare"
+    assert log.column("Vt_mps")[flare].max() > s["path"]["touchdown_speed_mps"] + 3.0  # fast, as the case says
+    assert s["success"], s["failure_reasons"]
+    assert abs(s["touchdown_x_m"] - 100.0) < 3.0
+
+
+def test_the_thrust_lag_lead_does_not_pass_the_turbulences_step_to_step_jitter_to_the_throttle(fdm_and_model):
+    """Led through a 0.02 s derivative filter, the throttle's step-to-step changes on the glideslope in W20 =
+    3 m/s of turbulence had a standard deviation of 0.032 (0.011 through 0.2 s)."""
+    run = _land(fdm_and_model, WindConfig(turbulence="light", turbulence_w20_mps=3.0), seed=1)
+    log = run.result.log
+    on_glideslope = np.array(log.text("phase")) == "glideslope"
+    throttle = log.column("throttle")[on_glideslope]
+    assert np.std(np.diff(throttle)) < 0.02
+
+
 def test_the_airplane_crabs_into_a_crosswind_on_the_approach(fdm_and_model):
     run = _land(fdm_and_model, WindConfig(speed_mps=3.0, from_deg=90.0))
     log = run.result.log

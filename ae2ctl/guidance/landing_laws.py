@@ -44,7 +44,11 @@ class LandingGains:
     max_bank_deg: float = 30.0
     pitch_min_deg: float = -10.0
     pitch_max_deg: float = 15.0
-    flare_pitch_min_deg: float = 2.0  # thesis section 4.2.2: 2 <= theta* <= 8 deg near the ground
+    # thesis section 4.2.2: 2 <= theta* <= 8 deg near the ground. The floor here is the touchdown criterion's
+    # own lower bound, 0 deg: an airplane that reaches the flare fast (a downburst's decreasing tailwind left
+    # the AE-2 4 m/s fast at idle) needs less angle of attack, and at 2 deg nose-up it could not descend:
+    # it floated 35 m long. In calm air the flare flies at ~5 deg and never meets either floor
+    flare_pitch_min_deg: float = 0.0
     flare_pitch_max_deg: float = 8.0
     command_derivative_tau_s: float = 0.5  # see the module docstring
     speed_ramp_m: float = 300.0  # the speed falls from approach to touchdown speed over this distance before the glideslope
