@@ -2,18 +2,23 @@
 MIL-F-8785C's light (7.7 m/s), eight seeds each (true state). Per landing: within the criteria or not, the
 touchdown sink and bank, and on the glideslope the share of steps with the throttle demand beyond 0..1 and
 the bank command's range. Per intensity: in the flare, the standard deviation of the airplane's climb rate
-about the path's (what scatters the touchdown sink) beside that of the vertical gust itself.
+about the path's (what scatters the touchdown sink) beside that of the vertical gust itself. First, the two
+time scales that say whether the airplane follows that gust: its heave time constant 1/Z_w at the touchdown
+speed (Z_w = -dZ/dalpha / (m V), from the aircraft model) and the time the airplane takes to fly JSBSim's
+vertical scale length near the ground (L_w = h, with h clipped at 10 ft in FGWinds' MIL-F-8785C model).
 
     python benchmarks/turbulence_limit.py
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
 
 from ae2ctl.airframe.model import load_model
+from ae2ctl.analysis.trim import trim_airspeed_for_alpha
 from ae2ctl.environment.wind import TURBULENCE_LEVELS, WindConfig
 from ae2ctl.scenarios.landing import Scenario, run_landing
 from ae2ctl.sim.fdm import Fdm
@@ -21,6 +26,16 @@ from ae2ctl.sim.fdm import Fdm
 
 def main() -> None:
     fdm, model = Fdm(), load_model()
+    alpha_td, rho = math.radians(Scenario().touchdown_pitch_deg), 1.225
+    V_td = trim_airspeed_for_alpha(model, alpha_td, rho)
+
+    def Z(alpha: float) -> float:
+        return model.aero(V_td, alpha, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, rho, 0.0).Z
+
+    Z_w = -(Z(alpha_td + 1e-4) - Z(alpha_td - 1e-4)) / 2e-4 / (model.inertia.mass_kg * V_td)
+    L_w = 10.0 * 0.3048
+    print(f"at the touchdown speed {V_td:.1f} m/s: heave time constant 1/Z_w {1.0 / Z_w:.2f} s; the vertical gust's "
+          f"scale near the ground L_w {L_w:.2f} m, flown in {L_w / V_td:.2f} s", flush=True)
     for w20 in (1.0, 2.0, 3.0, 4.0, TURBULENCE_LEVELS["light"][0]):
         cells, sink_sd, gust_sd = [], [], []
         for seed in range(1, 9):
