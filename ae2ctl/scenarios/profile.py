@@ -15,8 +15,8 @@ model identified from JSBSim, :mod:`ae2ctl.airframe.identify`) gets, from its st
 - touchdown sink 0.6 m/s (a light airplane touches at 0.5-1 m/s) with a 1.0 m/s limit; an along-runway
   window of 10 m x k, at least +-30 m (the FAA's short-field standard is 0..+61 m); a cross-track limit of a
   quarter span (at least 1 m): the wheels stay on the runway;
-  pitch 0-12 deg at touchdown; the flare's pitch between 0 deg (the AE-2's 2 deg floor is its thesis's; the
-  J3Cub's touchdown pitch is 3.3 deg) and 4 deg above the touchdown pitch (at least 8);
+  pitch 0-12 deg at touchdown; the flare's pitch between 0 deg (the AE-2's floor too, where its thesis has 2 deg;
+  the J3Cub's touchdown pitch is 3.3 deg) and 4 deg above the touchdown pitch (at least 8);
 - the guidance laws for a heavier airplane (:class:`~ae2ctl.guidance.landing_laws.LandingGains`
   ``bank_rate_filter_tau_s`` = 1 s: the bank coordinating the commanded turn rate, the heading from the wind
   triangle, the pitch law's nose-to-velocity angle low-passed), the decrab 2 s before touchdown with the speed
