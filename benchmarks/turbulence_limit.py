@@ -19,6 +19,7 @@ import numpy as np
 
 from ae2ctl.airframe.model import load_model
 from ae2ctl.analysis.trim import trim_airspeed_for_alpha
+from ae2ctl.core.units import FT_TO_M
 from ae2ctl.environment.wind import TURBULENCE_LEVELS, WindConfig
 from ae2ctl.scenarios.landing import Scenario, run_landing
 from ae2ctl.sim.fdm import Fdm
@@ -33,7 +34,7 @@ def main() -> None:
         return model.aero(V_td, alpha, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, rho, 0.0).Z
 
     Z_w = -(Z(alpha_td + 1e-4) - Z(alpha_td - 1e-4)) / 2e-4 / (model.inertia.mass_kg * V_td)
-    L_w = 10.0 * 0.3048
+    L_w = 10.0 * FT_TO_M
     print(f"at the touchdown speed {V_td:.1f} m/s: heave time constant 1/Z_w {1.0 / Z_w:.2f} s; the vertical gust's "
           f"scale near the ground L_w {L_w:.2f} m, flown in {L_w / V_td:.2f} s", flush=True)
     for w20 in (1.0, 2.0, 3.0, 4.0, TURBULENCE_LEVELS["light"][0]):
@@ -42,10 +43,10 @@ def main() -> None:
             wind = WindConfig(turbulence="light", turbulence_w20_mps=w20)
             run = run_landing(replace(Scenario(wind=wind), seed=seed), None, fdm=fdm, model=model, figures=False)
             s, log = run.summary, run.result.log
-            on_glideslope = np.array(log.text("phase")) == "glideslope"
+            phase = np.array(log.text("phase"))
+            on_glideslope = phase == "glideslope"
             throttle = log.column("throttle_cmd")[on_glideslope]
             phi_cmd = log.column("phi_cmd_deg")[on_glideslope]
-            phase = np.array(log.text("phase"))
             flare = (phase == "flare") | (phase == "decrab")
             t, h_cmd = log.column("t_s"), log.column("h_cmd_m")
             sink_sd.append(np.std((log.column("h_dot_mps") - np.gradient(h_cmd, t))[flare]))

@@ -2,9 +2,10 @@
 
 Between measurements the state propagates with the nonlinear kinematic model of
 :mod:`ae2ctl.estimation.kinematics`, driven by the IMU (one step per IMU sample, integrated as JSBSim
-integrates the airplane: see :meth:`ContinuousDiscreteEKF.predict_x`), and the
-covariance with its Jacobian: Phi = I + F dt, Qd = G Qc G^T dt (first order in dt; at 120 Hz it
-agrees with filterpy's ``van_loan_discretization`` to within 2 %, see the tests). Each
+integrates the airplane: see :meth:`ContinuousDiscreteEKF.propagate_state`), and the
+covariance with its Jacobian every ``EkfTuning.covariance_period_s`` and before every update: Phi and Qd
+to second order in the period (:func:`discretise`; within 1 % of filterpy's ``van_loan_discretization``
+over 0.05 s, see the tests). Each
 other sensor updates the filter when its report arrives, against the state at the report's time of
 validity (a ring of the last second's states: GNSS arrives 0.15 s late), with filterpy's
 ``ExtendedKalmanFilter.update`` (Joseph form). filterpy's ``predict`` is linear, so
@@ -36,6 +37,7 @@ from filterpy.kalman import ExtendedKalmanFilter
 
 from ..core.errors import EstimationFailed
 from ..core.types import Measurements, Reading, State
+from ..core.units import FT_TO_M
 from ..sensors.config import SensorSuiteConfig
 from . import kinematics as K
 
@@ -115,14 +117,14 @@ def low_altitude_wind_densities(w20_mps: float, height_m: float, speed_mps: floa
     of the first-order (Gauss-Markov) process with Dryden's variance and correlation time L / V.
 
     MIL-F-8785C below 1,000 ft (h in ft): sigma_w = 0.1 W20, sigma_u = sigma_w / (0.177 + 0.000823 h)^0.4,
-    L_u = h / (0.177 + 0.000823 h)^1.2, L_w = h; the height is taken at least 1 m (JSBSim's model also
-    keeps its scale lengths finite at the ground).
+    L_u = h / (0.177 + 0.000823 h)^1.2, L_w = h; the height is taken at least 1 m (JSBSim's FGWinds clips
+    it at 10 ft, 3.05 m: below that the filter's scales are shorter than the simulated turbulence's).
     """
-    h_ft = max(height_m, 1.0) / 0.3048
+    h_ft = max(height_m, 1.0) / FT_TO_M
     k = 0.177 + 0.000823 * min(h_ft, 1000.0)
     sigma_w = 0.1 * w20_mps
     sigma_u = sigma_w / k ** 0.4
-    L_u_m, L_w_m = h_ft / k ** 1.2 * 0.3048, h_ft * 0.3048
+    L_u_m, L_w_m = h_ft / k ** 1.2 * FT_TO_M, h_ft * FT_TO_M
     V = max(speed_mps, 1.0)
     return 2.0 * sigma_u ** 2 * V / L_u_m, 2.0 * sigma_w ** 2 * V / L_w_m
 
@@ -146,7 +148,6 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         self.P = np.array(P0, dtype=float)
         self.Qc = Qc  # continuous process-noise spectral density of the noise inputs (see noise_input_matrix)
         self._qc = np.diag(Qc).copy()  # Qc is diagonal
-        self._eye = np.eye(K.N_STATES)
         self._w20 = turbulence_w20_mps
         self._last_imu: tuple[np.ndarray, np.ndarray, float] | None = None  # the previous sample and its interval
         self.horizontal_wind_held = False  # True once the airspeed is lost (hold_horizontal_wind)
@@ -174,9 +175,9 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
     def propagate_covariance(self) -> None:
         """Move P over the time the state has moved since P last did, Delta.
 
-        A is the integral of F over Delta by the trapezoid rule (F where P last moved and F now; over 30
-        landings in light turbulence F at the end alone left 90.3 % of the NEES samples in band, the
-        trapezoid 91.1 %, F at every sample 91.0 %); Phi = I + A + A^2/2 and Qd = Q Delta + (A Q + Q A^T)
+        A is the integral of F over Delta by the trapezoid rule (F where P last moved and F now; measured
+        during issue 9, before issue 8's thrust-lag filter, over 30 landings in light turbulence: F at the
+        end alone left 90.3 % of the NEES samples in band, the trapezoid 91.1 %, F at every sample 91.0 %); Phi = I + A + A^2/2 and Qd = Q Delta + (A Q + Q A^T)
         Delta/2 + A Q A^T Delta/3 with Q = G Qc G^T at the current state (:func:`discretise`: van Loan's
         series to second order, tested against filterpy's ``van_loan_discretization``); filterpy's
         ``predict`` applies them. Called before every update, so that each update sees the covariance of
