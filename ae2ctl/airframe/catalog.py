@@ -42,12 +42,40 @@ class AircraftSource:
         return self.xml_path.parent
 
     def digest(self) -> str:
-        """SHA-256 of the aircraft's XML and of every file in its folder (engines, systems): a cache key."""
+        """SHA-256 of the aircraft's XML, of every XML in its folder, and of the engine, thruster and system files it
+        names wherever JSBSim finds them (the jsbsim package's ``engine/`` and ``systems/`` too): a cache key."""
         h = hashlib.sha256()
         for path in sorted(p for p in self.folder.rglob("*") if p.is_file() and p.suffix.lower() == ".xml"):
             h.update(path.relative_to(self.folder).as_posix().encode())
             h.update(path.read_bytes())
+        for path in self.referenced_files():
+            if not path.is_relative_to(self.folder):
+                h.update(path.name.encode())
+                h.update(path.read_bytes())
         return h.hexdigest()
+
+    def referenced_files(self) -> list[Path]:
+        """The engine, thruster and system files the aircraft's XML names, where JSBSim would read them: the
+        aircraft's folder (and its ``Engines/``, ``Systems/``), then the jsbsim package's ``engine/``, ``systems/``."""
+        import xml.etree.ElementTree as ET
+        try:
+            root = ET.parse(self.xml_path).getroot()
+        except (ET.ParseError, OSError):
+            return []
+        package = jsbsim_package_root()
+        wanted = [(e.get("file"), ("Engines", "engine")) for e in root.iter("engine")]
+        wanted += [(e.get("file"), ("Engines", "engine")) for e in root.iter("thruster")]
+        wanted += [(e.get("file"), ("Systems", "systems")) for e in root.iter("system")]
+        found = []
+        for name, (own, shared) in wanted:
+            if not name:
+                continue
+            for folder in (self.folder, self.folder / own, package / shared):
+                path = folder / f"{name}.xml" if not name.endswith(".xml") else folder / name
+                if path.is_file():
+                    found.append(path)
+                    break
+        return sorted(set(found))
 
 
 def jsbsim_package_root() -> Path:

@@ -101,9 +101,11 @@ def identified_data(fdm) -> dict:
     path = cache_path(fdm.source, fdm.root)
     if path.is_file():
         try:
-            return json.loads(path.read_text())
+            cached = json.loads(path.read_text())
         except (OSError, ValueError):
-            pass  # a broken cache file is identified again and rewritten
+            cached = None
+        if _complete(cached, fdm.source):
+            return cached  # else (broken, emptied, of another version) identified again and rewritten
     env = dict(os.environ, AE2CTL_ROOT=str(fdm.root), JSBSIM_DEBUG="0")
     try:
         done = subprocess.run([sys.executable, "-m", "ae2ctl.airframe.identify", fdm.aircraft], capture_output=True,
@@ -121,6 +123,18 @@ def identified_data(fdm) -> dict:
                         "): this aircraft cannot be flown by ae2ctl")
     lines = [line for line in done.stdout.splitlines() if line.startswith("{")]
     return json.loads(lines[-1])
+
+
+CACHED_KEYS = ("version", "aircraft", "digest", "wing_area_m2", "span_m", "chord_m", "mass_kg", "Ixx_kgm2", "Iyy_kgm2",
+               "Izz_kgm2", "Ixz_kgm2", "surface_maps_rad", "command_points", "stall_speed_mps", "alpha_stall_rad",
+               "alpha_range_rad", "coefficients", "idle_thrust_N", "max_thrust_N", "thrust_offset_above_cg_m",
+               "thrust_lag_s", "wheels_from_cg_m")
+
+
+def _complete(data: object, source) -> bool:
+    """True when a cache file's content is a whole identification of this version, of ``source`` as it is now."""
+    return (isinstance(data, dict) and all(k in data for k in CACHED_KEYS)
+            and data["version"] == IDENTIFICATION_VERSION and data["digest"] == source.digest())
 
 
 def _write_cache(path: Path, data: dict) -> None:

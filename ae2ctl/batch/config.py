@@ -25,7 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import UserError
-from ..scenarios.landing_scenario import LandingCriteria, Scenario, scenario_from_table
+from ..scenarios.landing_scenario import (AIRCRAFT_RANGED, SCENARIO_RANGES, LandingCriteria, Scenario,
+                                          scenario_from_table)
 
 DISTRIBUTIONS = ("uniform", "normal", "choice")
 TOP_KEYS = ("runs", "seed", "aircraft", "scenario", "vary", "criteria", "uncertainty")
@@ -103,15 +104,26 @@ class BatchConfig:
         rng = np.random.default_rng([self.seed, index, 1])
         return {g: max(0.0, float(rng.normal(1.0, self.aero_scale_sd))) for g in self.aero_scale_groups}
 
+    def check_vary(self, ranges: dict[str, tuple[float, float]], where: str = "") -> None:
+        """A UserError naming the first ``[vary]`` key whose draws can leave its key's type or range (``ranges``:
+        the aircraft's scenario ranges, :func:`~ae2ctl.scenarios.profile.profile_for`)."""
+        for d in self.vary:
+            _check_dispersion(self, d, ranges, where)
+
     def criteria_object(self, base: LandingCriteria | None = None) -> LandingCriteria:
         """The ``[criteria]`` over ``base`` (the aircraft's; None: the AE-2's)."""
         from ..scenarios.landing_scenario import criteria_from_table
         return criteria_from_table(self.criteria, "[criteria]: ", base)
 
 
+# [uncertainty]'s ranges: a factor's sd beyond 0.5 clips many draws at 0 (no lift, no damping), a payload sd of half
+# the AE-2's 6 kg, a CG shift sd of a quarter of its 2 m span
+UNCERTAINTY_RANGES = {"aero_scale_sd": (0.0, 0.5), "payload_mass_sd_kg": (0.0, 3.0), "payload_x_sd_m": (0.0, 0.5)}
+
+
 def _uncertainty(table, where: str) -> tuple[float, tuple[str, ...], float, float]:
-    """``[uncertainty]``: ``aero_scale_sd`` (>= 0), optionally ``aero_scale_groups`` (names of term groups),
-    ``payload_mass_sd_kg`` and ``payload_x_sd_m`` (>= 0)."""
+    """``[uncertainty]``: ``aero_scale_sd``, optionally ``aero_scale_groups`` (names of term groups, only with
+    ``aero_scale_sd`` > 0), ``payload_mass_sd_kg`` and ``payload_x_sd_m``, each in :data:`UNCERTAINTY_RANGES`."""
     from ..airframe.polynomials import GROUPS
     if not isinstance(table, dict):
         raise UserError(f"{where}uncertainty must be a table ([uncertainty])")
@@ -119,13 +131,11 @@ def _uncertainty(table, where: str) -> tuple[float, tuple[str, ...], float, floa
     unknown = sorted(set(table) - set(known))
     if unknown:
         raise UserError(f"{where}[uncertainty] {unknown[0]}: unknown key, expected some of {', '.join(known)}")
-    for key in ("payload_mass_sd_kg", "payload_x_sd_m"):
+    for key, (lo, hi) in UNCERTAINTY_RANGES.items():
         value = table.get(key, 0.0)
-        if not _number(value) or value < 0:
-            raise UserError(f"{where}[uncertainty] {key} = {value!r}: expected a number >= 0")
+        if not _number(value) or not lo <= value <= hi:
+            raise UserError(f"{where}[uncertainty] {key} = {value!r}: expected a number in {lo:g}..{hi:g}")
     sd = table.get("aero_scale_sd", 0.0)
-    if not _number(sd) or sd < 0:
-        raise UserError(f"{where}[uncertainty] aero_scale_sd = {sd!r}: expected a number >= 0")
     names = [g.name for g in GROUPS]
     groups = table.get("aero_scale_groups", names)
     if not isinstance(groups, list) or not all(isinstance(g, str) for g in groups):
@@ -134,6 +144,14 @@ def _uncertainty(table, where: str) -> tuple[float, tuple[str, ...], float, floa
     if bad:
         raise UserError(f"{where}[uncertainty] aero_scale_groups: unknown group {bad[0]!r}: expected some of "
                         f"{', '.join(names)}")
+    if "aero_scale_groups" in table and not sd:
+        raise UserError(f"{where}[uncertainty] aero_scale_groups without aero_scale_sd > 0 scales nothing: set "
+                        f"aero_scale_sd or remove aero_scale_groups")
+    if sd and not groups:
+        raise UserError(f"{where}[uncertainty] aero_scale_groups = []: aero_scale_sd {sd:g} scales no group: name "
+                        f"some of {', '.join(names)}, or leave the key out for all")
+    if len(set(groups)) != len(groups):
+        raise UserError(f"{where}[uncertainty] aero_scale_groups names a group twice: name each once")
     return (float(sd), tuple(groups), float(table.get("payload_mass_sd_kg", 0.0)),
             float(table.get("payload_x_sd_m", 0.0)))
 
@@ -170,6 +188,9 @@ def _dispersion(key: str, spec, where: str) -> Dispersion:
     if low is not None and high is not None and not low < high:
         raise UserError(f"{where}[vary] {key}: min {low} >= max {high}: expected min < max")
     if kind == "choice":
+        if low is not None or high is not None:
+            raise UserError(f"{where}[vary] {key}: min and max bound a uniform or normal draw, not a choice: remove "
+                            f"them (every value of the choice is drawn as it is)")
         return Dispersion(key, kind, tuple(args))
     if len(args) != 2 or not all(_number(a) for a in args):
         what = "[low, high]" if kind == "uniform" else "[mean, sd]"
@@ -216,44 +237,69 @@ def parse_config(text: str, source: Path | None = None) -> BatchConfig:
         raise UserError(f"{where}aircraft = {aircraft!r}: expected an aircraft's name (ae2, c172p, ...) or folder")
     from ..airframe.catalog import find_aircraft
     try:
-        find_aircraft(aircraft)
+        source = find_aircraft(aircraft)
     except UserError as exc:
         raise UserError(f"{where}aircraft: {exc}") from None
+    if source.data_file is None and (uncertainty[0] or uncertainty[2] or uncertainty[3]):
+        key = "aero_scale_sd" if uncertainty[0] else "payload_mass_sd_kg" if uncertainty[2] else "payload_x_sd_m"
+        raise UserError(f"{where}[uncertainty] {key}: aircraft {aircraft!r} flies its own XML, which has no "
+                        f"aerodynamic scale properties or payload point mass: [uncertainty] applies to aircraft "
+                        f"generated from a data file (ae2); remove it")
     config = BatchConfig(runs, seed, scenario, vary, criteria, text, source, *uncertainty, aircraft=aircraft)
-    base = scenario_from_table(copy.deepcopy(scenario), f"{where}[scenario]: ")  # the fixed keys' errors
-    for d in vary:  # a varied key must be a scenario key: built once with a value of the right kind
-        table = copy.deepcopy(scenario)
-        _set_dotted(table, d.key, _probe_value(d, base))
-        try:
-            scenario_from_table(table, "")
-        except UserError as exc:
-            if "unknown" in str(exc):
-                raise UserError(f"{where}[vary] {d.key}: not a scenario key ({exc})") from None
-        except (TypeError, AttributeError):
-            raise UserError(f"{where}[vary] {d.key}: not a scenario key") from None
+    scenario_from_table(copy.deepcopy(scenario), f"{where}[scenario]: ")  # the fixed keys' errors
+    ranges = dict(SCENARIO_RANGES)
+    if source.data_file is None:  # another aircraft's speeds and pitches: checked against its profile by the runner
+        for key in AIRCRAFT_RANGED:
+            ranges.pop(key)
+    config.check_vary(ranges, where)
     config.criteria_object()
     return config
 
 
-def _probe_value(d: Dispersion, base: Scenario):
-    """A value of the right type for checking that ``d.key`` names a scenario key."""
+_TABLE_KEYS = ("wind", "sensor_faults")  # the scenario's tables, which [vary] may reach into without [scenario] naming them
+
+
+def _dispersion_values(d: Dispersion) -> list:
+    """The values that bound what ``d`` draws: a uniform's bounds, a normal's mean and bounds, every choice."""
     if d.kind == "choice":
-        return d.args[0]
-    top = d.key.split(".")[0]
-    current = getattr(base, top, None)
-    if d.key.count(".") == 0 and isinstance(current, (int, float)):
-        return current
-    return d.args[0]
+        return list(d.args)
+    values = list(d.args) if d.kind == "uniform" else [d.args[0]]
+    return values + [b for b in (d.low, d.high) if b is not None]
+
+
+def _check_dispersion(config: BatchConfig, d: Dispersion, ranges: dict, where: str) -> None:
+    """A UserError unless every value bounding ``d``'s draws makes a valid scenario (type and range)."""
+    if d.key == "seed" or d.key.startswith("seed."):
+        raise UserError(f"{where}[vary] seed: each run's seed is drawn from the master seed; remove it")
+    parts = d.key.split(".")
+    table = config.scenario
+    for depth, part in enumerate(parts[:-1]):
+        inner = table.get(part) if isinstance(table, dict) else None
+        if isinstance(inner, list) or (part == "gusts" and depth == 1):
+            raise UserError(f"{where}[vary] {d.key}: reaches into a list ({'.'.join(parts[:depth + 1])}); [vary] "
+                            f"sets scenario keys and keys of their tables (\"wind.speed_mps\"), not list items")
+        if (inner is not None and not isinstance(inner, dict)) or (depth == 0 and part not in _TABLE_KEYS):
+            raise UserError(f"{where}[vary] {d.key}: {'.'.join(parts[:depth + 1])} is a value, not a table: "
+                            f"expected a scenario key such as x0_m or \"wind.speed_mps\"")
+        if inner is None and not (depth == 0 and part in _TABLE_KEYS):
+            raise UserError(f"{where}[vary] {d.key}: [scenario] has no table {'.'.join(parts[:depth + 1])}: "
+                            f"add it to [scenario] (with its required keys) or vary another key")
+        table = inner or {}
+    for value in _dispersion_values(d):
+        probe = copy.deepcopy(config.scenario)
+        _set_dotted(probe, d.key, value)
+        try:
+            scenario_from_table(probe, "").validated(ranges)
+        except UserError as exc:
+            if "unknown" in str(exc):
+                raise UserError(f"{where}[vary] {d.key}: not a scenario key ({exc})") from None
+            raise UserError(f"{where}[vary] {d.key}: the value {value!r} it can draw is refused ({exc})") from None
+        except (TypeError, AttributeError, ValueError):
+            raise UserError(f"{where}[vary] {d.key}: not a scenario key") from None
 
 
 def load_config(path: Path) -> BatchConfig:
     """Read a batch configuration file; every problem is one UserError naming the file and the key."""
-    try:
-        text = Path(path).read_text()
-    except FileNotFoundError:
-        raise UserError(f"{path}: no such batch configuration file") from None
-    except IsADirectoryError:
-        raise UserError(f"{path}: is a folder, not a batch configuration file (TOML)") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path}: cannot be read ({exc.__class__.__name__}): expected a TOML text file") from None
+    from ..core.textfile import read_text_file
+    text = read_text_file(path, f"{path}", "a batch configuration file (TOML)")
     return parse_config(text, Path(path))

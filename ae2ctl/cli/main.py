@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import math
 import os
@@ -66,9 +67,24 @@ def _count(name: str, lo: int, hi: int):
     return parse
 
 
+def _non_empty(kind: str):
+    def parse(text: str) -> str:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"an empty value: expected {kind}")
+        return text
+    parse.__name__ = kind
+    return parse
+
+
+def _folder(text: str) -> Path:
+    """A folder argument that is not empty (``--out ""`` would mean the working directory)."""
+    return Path(_non_empty("a folder")(text))
+
+
 def _out_dir(text: str) -> Path:
     """--out DIR: checked when parsed (a folder, or creatable, and writable), before anything runs."""
     from ..sim.rundir import RunDirectory
+    _non_empty("a folder")(text)
     try:
         RunDirectory(text).check()
     except UserError as exc:
@@ -181,11 +197,12 @@ def build_parser() -> argparse.ArgumentParser:
                                    "[criteria]) on a Dask cluster and appends each finished run to DIR/results.csv; "
                                    "the same command on the same DIR flies only the runs not yet there. Writes "
                                    "DIR/report.md and figures at the end.")
-    p.add_argument("config", type=Path, help="batch configuration file (TOML)")
-    p.add_argument("--out", type=Path, default=None, metavar="DIR", help="the batch's folder (required to run)")
+    p.add_argument("config", type=_folder, help="batch configuration file (TOML)")
+    p.add_argument("--out", type=_folder, default=None, metavar="DIR", help="the batch's folder (required to run)")
     p.add_argument("--workers", type=_count("workers", 1, 256), default=None,
                    help="local worker processes (default: the cores)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+    p.add_argument("--scheduler", type=_non_empty("a scheduler address (tcp://HOST:PORT)"), default=None,
+                   metavar="ADDRESS",
                    help="an existing Dask scheduler (tcp://HOST:PORT) instead of a local cluster")
     p.add_argument("--limit", type=_count("limit", 1, 10**6), default=None, help="stop after this many more runs")
     p.add_argument("--keep-logs", action="store_true", help="keep each run's folder (log.csv, scenario.toml) in DIR/runs/")
@@ -194,7 +211,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_aircraft(p, default=None)
 
     p = sub.add_parser("report", help="redraw a batch's report.md and figures from its results.csv")
-    p.add_argument("dir", type=Path, help="the batch's folder")
+    p.add_argument("dir", type=_folder, help="the batch's folder")
 
     p = sub.add_parser("bench", help="raw JSBSim steps/s beside closed-loop steps/s, in one run",
                        description="Times FGFDMExec.run() alone and the whole closed-loop step (state, sensors, "
@@ -249,7 +266,7 @@ def _add_estimator_flag(p: argparse.ArgumentParser, default: str | None = None, 
                    help="what the autopilot flies on: truth (JSBSim's true state, the default) or ekf (the sensors "
                         "of aircraft/<name>/sensors.toml and the EKF)")
     if sensor_file:
-        p.add_argument("--sensor-file", type=str, default=None, metavar="FILE",
+        p.add_argument("--sensor-file", type=_non_empty("a sensor data file"), default=None, metavar="FILE",
                        help="another sensor data file for --estimator ekf (default aircraft/<name>/sensors.toml)")
 
 
@@ -520,7 +537,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command is None:
             parser.print_help()
             return 2
-        return COMMANDS[args.command](args)
+        status = COMMANDS[args.command](args)
+        sys.stdout.flush()  # a full or broken standard output fails here, inside the handlers below
+        return status
     except UserError as exc:
         print(f"ae2ctl: error: {exc}", file=sys.stderr)
         return 2
@@ -533,6 +552,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # the reader of our output went away (`ae2ctl land | head -3`): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 128 + signal.SIGPIPE
+    except OSError as exc:
+        if exc.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EIO):
+            raise
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # the interpreter's last flush stays quiet
+        print(f"ae2ctl: error: the output could not be written ({exc.strerror}): free space or send it elsewhere",
+              file=sys.stderr)
+        return 2
     finally:
         signal.signal(signal.SIGTERM, previous)
 

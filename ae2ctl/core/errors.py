@@ -8,6 +8,11 @@ class UserError(Exception):
     """
 
 
+class OutputError(UserError):
+    """A file could not be written (a full disk, a folder that went away): not a result of the run, and never
+    recorded as one; the message names the file and the cause."""
+
+
 class NoTrimError(UserError):
     """No trimmed level flight exists for the requested condition."""
 

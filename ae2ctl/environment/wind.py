@@ -265,9 +265,13 @@ def parse_wind(table: object, where: str = "wind.") -> WindConfig:
     gusts_raw = table.pop("gusts", [])
     downburst_raw = table.pop("downburst", None)
     turbulence = table.pop("turbulence", "none")
-    if turbulence not in TURBULENCE_LEVELS:
+    if not isinstance(turbulence, str) or turbulence not in TURBULENCE_LEVELS:
         raise UserError(f"{where}turbulence = {turbulence!r}: expected one of {', '.join(TURBULENCE_LEVELS)}")
     values = _table(where, table, WIND_RANGES, ())
+    if "turbulence_w20_mps" in values and turbulence == "none":
+        raise UserError(f"{where}turbulence_w20_mps = {values['turbulence_w20_mps']:g} without turbulence: it sets "
+                        f"the intensity of turbulence; set turbulence = light|moderate|severe (--turbulence) or "
+                        f"remove it")
     if not isinstance(gusts_raw, list):
         raise UserError(f"{where}gusts must be a list of tables ([[wind.gusts]])")
     gusts = tuple(Gust(**_table(f"{where}gusts[{i}].", g, GUST_RANGES, GUST_REQUIRED)) for i, g in enumerate(gusts_raw))

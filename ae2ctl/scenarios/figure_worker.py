@@ -15,10 +15,26 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+from ..core.errors import OutputError, UserError
 from ..sim.rundir import RunDirectory
 
 
-def _serve(conn, parent_end) -> None:
+def _die_with(parent_pid: int) -> None:
+    """Have the kernel kill this process when its parent dies (Linux's PR_SET_PDEATHSIG), so that a killed run's
+    figures are never written into its folder; where that is not available, the pipe's EOF ends the wait."""
+    try:
+        import ctypes
+        import signal
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    if os.getppid() != parent_pid:  # the parent died before the request took effect
+        os._exit(0)
+
+
+def _serve(conn, parent_end, parent_pid: int) -> None:
+    _die_with(parent_pid)
     parent_end.close()  # else the pipe never reports the parent's death and an orphan would wait forever
     try:
         from . import figures
@@ -30,6 +46,8 @@ def _serve(conn, parent_end) -> None:
         name, args, folder = job
         paths = getattr(figures, name)(*args, RunDirectory(folder))
         conn.send(("ok", [str(p) for p in paths]))
+    except UserError as exc:  # a figure that could not be written (a full disk): the parent raises it as it is
+        conn.send(("user_error", str(exc), ""))
     except BaseException as exc:  # reported to the parent, which decides
         conn.send(("error", f"{exc.__class__.__name__}: {exc}", traceback.format_exc()))
     conn.close()
@@ -42,7 +60,8 @@ class FigureWorker:
     def __init__(self) -> None:
         ctx = multiprocessing.get_context("fork")
         self._conn, child_end = ctx.Pipe()
-        self._process = ctx.Process(target=_serve, args=(child_end, self._conn), daemon=True, name="ae2ctl-figures")
+        self._process = ctx.Process(target=_serve, args=(child_end, self._conn, os.getpid()), daemon=True,
+                                    name="ae2ctl-figures")
         self._process.start()
         child_end.close()
 
@@ -61,6 +80,8 @@ class FigureWorker:
             self.close()
         if reply is None:
             return None
+        if reply[0] == "user_error":
+            raise OutputError(reply[1])
         if reply[0] != "ok":
             raise RuntimeError(f"drawing the figures failed: {reply[1]}\n{reply[2]}")
         return [Path(p) for p in reply[1]]

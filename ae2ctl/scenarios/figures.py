@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from ..sim.log import RunLog  # noqa: E402
-from ..sim.rundir import RunDirectory  # noqa: E402
+from ..sim.rundir import FIGURES, RunDirectory  # noqa: E402
 
 
 def warm_up() -> None:
@@ -41,6 +41,8 @@ def _panel(fig, rows: int, log: RunLog, items, t_column: str = "t_s"):
 
 
 def _save(fig, run_dir: RunDirectory, name: str) -> Path:
+    if name not in FIGURES:  # a run folder clears the figures it knows of: an unlisted one would outlive its run
+        raise ValueError(f"figure {name!r} is not in ae2ctl.sim.rundir.FIGURES: add it there")
     # fixed margins: tight_layout would draw the whole figure once more just to measure it
     fig.subplots_adjust(left=0.11, right=0.97, bottom=0.07, top=0.95, hspace=0.35)
     try:

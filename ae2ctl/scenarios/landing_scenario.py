@@ -19,9 +19,10 @@ from ..sensors.suite import SensorFaults, parse_sensor_faults, sensor_faults_tom
 
 
 # Where each scenario value must lie (in its key's unit); the CLI's flags take the same ranges.
+# (touchdown_sink_mps from 0.05 m/s: slower, the exponential flare aims a few mm below the ground and floats)
 SCENARIO_RANGES: dict[str, tuple[float, float]] = {
     "x0_m": (-20000.0, -100.0), "y0_m": (-5000.0, 5000.0), "h0_m": (1.0, 2000.0), "psi0_deg": (-180.0, 180.0),
-    "airspeed_mps": (12.0, 28.0), "touchdown_x_m": (0.0, 2000.0), "touchdown_sink_mps": (0.0, 5.0),
+    "airspeed_mps": (12.0, 28.0), "touchdown_x_m": (0.0, 2000.0), "touchdown_sink_mps": (0.05, 5.0),
     "glideslope_deg": GLIDESLOPE_RANGE_DEG, "aim_point_x_m": (-2000.0, 2000.0), "touchdown_pitch_deg": (2.0, 8.0),
     "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0), "control_rate_hz": (10.0, 120.0),
 }
@@ -92,19 +93,10 @@ def _flag(name: str) -> str:
 
 
 def _read_toml(path: Path) -> dict:
+    from ..core.textfile import read_text_file
+    text = read_text_file(path, f"--scenario {path}", "a scenario file (TOML)")
     try:
-        with Path(path).open("rb") as handle:
-            return tomllib.load(handle)
-    except FileNotFoundError:
-        raise UserError(f"--scenario {path}: no such file") from None
-    except IsADirectoryError:
-        raise UserError(f"--scenario {path}: is a folder, not a file: name a scenario file (TOML)") from None
-    except PermissionError:
-        raise UserError(f"--scenario {path}: cannot be read (permission denied): fix its permissions") from None
-    except UnicodeDecodeError:
-        raise UserError(f"--scenario {path}: not a text file (not UTF-8): name a scenario file (TOML)") from None
-    except OSError as exc:
-        raise UserError(f"--scenario {path}: cannot be read ({exc.strerror or exc})") from None
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"--scenario {path}: not valid TOML ({exc})") from None
 

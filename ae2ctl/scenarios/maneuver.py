@@ -29,6 +29,12 @@ class ManeuverRun:
     summary: dict
 
 
+def _worst(values) -> float:
+    """The largest of the steps' figures that were flown (NaN: a step the run did not reach); NaN if none."""
+    flown = [v for v in values if v == v]
+    return max(flown) if flown else float("nan")
+
+
 def tracking_report(log, axis: str, switch_times_s: tuple[float, ...], trim: Trim,
                     settle_band_deg: float = 0.5) -> dict:
     """Per step of the sequence: time for |error| to fall below the band and stay there until the next step.
@@ -44,6 +50,10 @@ def tracking_report(log, axis: str, switch_times_s: tuple[float, ...], trim: Tri
     for start, end in zip(switch_times_s, ends):
         window = (t >= start) & (t < end)
         tw, ew = t[window], abs(error[window])
+        if not tw.size:  # the run ended (a failure) before this step of the sequence
+            steps.append({"start_s": start, "end_s": end, "settling_time_s": float("nan"),
+                          "max_abs_error_after_3s_deg": float("nan"), "final_abs_error_deg": float("nan")})
+            continue
         outside = tw[ew >= settle_band_deg]
         settle = float(outside[-1] - start + (t[1] - t[0])) if outside.size else 0.0
         steady = float(ew[tw >= min(start + 3.0, end)].max()) if (tw >= min(start + 3.0, end)).any() else float("nan")
@@ -55,8 +65,8 @@ def tracking_report(log, axis: str, switch_times_s: tuple[float, ...], trim: Tri
         a, c = log.column(f"{name}_deg"), log.column(f"{name}_cmd_deg")
         held_dev[f"{name}_max_abs_error_deg"] = float(abs((a - c + 180.0) % 360.0 - 180.0).max())
     return {"axis": axis, "band_deg": settle_band_deg, "steps": steps,
-            "worst_settling_time_s": max(s["settling_time_s"] for s in steps),
-            "worst_error_after_3s_deg": max(s["max_abs_error_after_3s_deg"] for s in steps),
+            "worst_settling_time_s": _worst(s["settling_time_s"] for s in steps),
+            "worst_error_after_3s_deg": _worst(s["max_abs_error_after_3s_deg"] for s in steps),
             "airspeed_max_abs_deviation_mps": float(abs(log.column("Vt_mps") - trim.airspeed_mps).max()),
             "held_axes": held_dev,
             "saturated_steps": int(log.column("saturated").sum())}

@@ -82,7 +82,24 @@ class RangefinderConfig:
 
 SENSOR_TABLES = {"imu": ImuConfig, "gnss": GnssConfig, "baro": BaroConfig, "pitot": PitotConfig,
                  "magnetometer": MagnetometerConfig, "rangefinder": RangefinderConfig}
-_POSITIVE = {"rate_hz", "position_correlation_time_s", "max_range_m"}  # must be > 0; the rest >= 0
+# Where each entry must lie, (low, high) in its key's unit: from a tactical-grade unit's figures to about a hundred
+# times a hobby-grade one's, so that a typo (a bias of 1000 deg/s, a GNSS at 1e-9 Hz) is refused before it flies.
+# Noises that the EKF divides by (the GNSS, baro, pitot and magnetometer sds) must be above zero.
+SENSOR_RANGES: dict[str, dict[str, tuple[float, float]]] = {
+    "imu": {"rate_hz": (10.0, 1000.0), "delay_s": (0.0, 0.1), "gyro_noise_density_rps_rthz": (0.0, 0.05),
+            "gyro_turn_on_bias_max_dps": (0.0, 10.0), "gyro_bias_walk_rps_rts": (0.0, 1e-2),
+            "accel_noise_density_mps2_rthz": (0.0, 0.5), "accel_turn_on_bias_max_mps2": (0.0, 2.0),
+            "accel_bias_walk_mps2_rts": (0.0, 0.05)},
+    "gnss": {"rate_hz": (0.5, 100.0), "delay_s": (0.0, 1.0), "position_sd_horizontal_m": (0.001, 50.0),
+             "position_sd_vertical_m": (0.001, 50.0), "position_correlation_time_s": (0.1, 3600.0),
+             "velocity_sd_mps": (0.001, 10.0)},
+    "baro": {"rate_hz": (1.0, 1000.0), "delay_s": (0.0, 1.0), "noise_sd_m": (0.001, 20.0),
+             "drift_walk_m_rts": (0.0, 1.0)},
+    "pitot": {"rate_hz": (1.0, 1000.0), "delay_s": (0.0, 1.0), "noise_sd_mps": (0.001, 10.0)},
+    "magnetometer": {"rate_hz": (1.0, 1000.0), "delay_s": (0.0, 1.0), "noise_sd_deg": (0.01, 30.0)},
+    "rangefinder": {"rate_hz": (1.0, 1000.0), "delay_s": (0.0, 1.0), "noise_sd_m": (0.0, 5.0),
+                    "noise_fraction_of_range": (0.0, 0.2), "max_range_m": (1.0, 500.0)},
+}
 
 
 @dataclass(frozen=True)
@@ -114,13 +131,11 @@ def sensor_file(aircraft: str, root: Path | None = None) -> Path:
 def load_sensor_config(path: Path, sim_rate_hz: float) -> SensorSuiteConfig:
     """Read and check a sensor data file; ``sim_rate_hz``: the rate sensors are read at (the autopilot's),
     no sensor may sample faster."""
+    from ..core.textfile import read_text_file
+    text = read_text_file(path, f"{path}", "sensor data file (TOML, one table per sensor: "
+                          f"{', '.join(SENSOR_TABLES)})")
     try:
-        table = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise UserError(f"{path}: no such sensor data file: expected one table per sensor "
-                        f"({', '.join(SENSOR_TABLES)})") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path}: cannot be read ({exc.__class__.__name__}): expected a TOML text file") from None
+        table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"{path}: not valid TOML ({exc}): fix the syntax at that line") from None
     unknown = sorted(set(table) - set(SENSOR_TABLES))
@@ -142,13 +157,11 @@ def load_sensor_config(path: Path, sim_rate_hz: float) -> SensorSuiteConfig:
             if key not in entry:
                 raise UserError(f"{where} is missing: expected a number")
             value = entry[key]
+            lo, hi = SENSOR_RANGES[name][key]
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise UserError(f"{where} is {value!r}: expected a finite number")
-            if key in _POSITIVE and value <= 0:
-                raise UserError(f"{where} is {value}: expected a positive number")
-            if value < 0:
-                raise UserError(f"{where} is {value}: expected a number >= 0 (a noise, a delay or a bias "
-                                f"cannot be negative)")
+                raise UserError(f"{where} is {value!r}: expected a number in {lo:g}..{hi:g}")
+            if not lo <= value <= hi:
+                raise UserError(f"{where} is {value:g}: expected {lo:g}..{hi:g}")
             values[key] = float(value)
         if values["rate_hz"] > sim_rate_hz * (1 + 1e-9):
             raise UserError(f"{path}: entry '{name}.rate_hz' is {values['rate_hz']:g}: expected at most the "

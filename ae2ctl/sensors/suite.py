@@ -67,6 +67,10 @@ class SensorFaults:
                                            self.rangefinder_spike_t_s, self.pitot_frozen_from_s))
 
 
+FAULT_TIME_RANGE_S = (0.0, 7200.0)  # a fault's times, s of simulation time (the longest run, max_duration_s)
+FAULT_RANGES = {"rangefinder_spike_m": (-100.0, 100.0)}  # metres added to one range reading
+
+
 def parse_sensor_faults(table: object, where: str = "") -> SensorFaults:
     """A ``[sensor_faults]`` table, or a UserError naming the key and what is expected."""
     from ..core.errors import UserError
@@ -84,11 +88,15 @@ def parse_sensor_faults(table: object, where: str = "") -> SensorFaults:
                 raise UserError(f"{where}sensor_faults.{key} = {value!r}: expected [start, end] s, 0 <= start < end")
             values[key] = (float(value[0]), float(value[1]))
         else:
+            lo, hi = FAULT_RANGES.get(key, FAULT_TIME_RANGE_S)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or \
-                    (key != "rangefinder_spike_m" and value < 0):
-                raise UserError(f"{where}sensor_faults.{key} = {value!r}: expected a finite number"
-                                + ("" if key == "rangefinder_spike_m" else " >= 0 (s)"))
+                    not lo <= value <= hi:
+                raise UserError(f"{where}sensor_faults.{key} = {value!r}: expected a number in {lo:g}..{hi:g}"
+                                + (" m" if key == "rangefinder_spike_m" else " s"))
             values[key] = float(value)
+    if "rangefinder_spike_m" in values and "rangefinder_spike_t_s" not in values:
+        raise UserError(f"{where}sensor_faults.rangefinder_spike_m without rangefinder_spike_t_s: give the spike's "
+                        f"time (s) too")
     return SensorFaults(**values)
 
 

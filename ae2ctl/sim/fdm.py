@@ -21,6 +21,7 @@ import os
 
 os.environ.setdefault("JSBSIM_DEBUG", "0")  # no banner on stdout (JSBSim reads it per FGFDMExec)
 import jsbsim  # noqa: E402
+import xml.etree.ElementTree as ET  # noqa: E402
 
 from ..core.errors import UserError
 from ..airframe.catalog import AircraftSource, find_aircraft, jsbsim_package_root
@@ -103,6 +104,22 @@ def _ned_to_body(v_ned: tuple[float, float, float], phi: float, theta: float, ps
             (cf * st * cp + sf * sp) * n + (cf * st * sp - sf * cp) * e + cf * ct * d)
 
 
+_POINT_MASS_PROPERTIES = ("inertia/pointmass-weight-lbs", "inertia/pointmass-location-X-inches",
+                          "inertia/pointmass-location-Y-inches", "inertia/pointmass-location-Z-inches")
+
+
+def _point_masses(pm) -> list[tuple[object, float]]:
+    """(property node, value) of each point mass's weight (lbs) and location (inches), as JSBSim loaded them."""
+    out: list[tuple[object, float]] = []
+    i = 0
+    while pm.hasNode(f"{_POINT_MASS_PROPERTIES[0]}[{i}]"):
+        for name in _POINT_MASS_PROPERTIES:
+            node = pm.get_node(f"{name}[{i}]", False)
+            out.append((node, node.get_double_value()))
+        i += 1
+    return out
+
+
 class Fdm:
     """One JSBSim FDM flying one aircraft, reusable across runs: the AE-2 family of the JSBSim root through its PWM
     servos, or any other aircraft (the jsbsim package's, a user's folder; :mod:`~ae2ctl.airframe.catalog`) through
@@ -132,6 +149,15 @@ class Fdm:
             check_generated_files(self.root, aircraft)  # stale or broken generated XML: one clear error, before JSBSim
             fix = f"run `ae2ctl generate --aircraft {aircraft}`"
         name = self.source.name
+        # before JSBSim loads it: a model JSBSim cannot run (no engine) can abort the process when it is destroyed
+        try:
+            self.engines = engine_count(self.source.xml_path)
+        except (ET.ParseError, OSError) as exc:
+            raise UserError(f"JSBSim could not load aircraft {aircraft!r} from {self.source.xml_path} (not "
+                            f"well-formed XML: {exc}): {fix}") from None
+        if self.standard_controls and self.engines == 0:
+            raise UserError(f"aircraft {aircraft!r} has no engine ({self.source.xml_path} has no <engine> in "
+                            f"<propulsion>): ae2ctl flies powered airplanes; add an engine")
         try:
             with quiet_stdout():  # JSBSim reports a broken file on stdout too; ours is the one line below
                 loaded = self.exec.load_model(name)
@@ -140,10 +166,6 @@ class Fdm:
                             f"({' '.join(str(exc).split())}): {fix}") from None
         if not loaded:
             raise UserError(f"JSBSim could not load aircraft {aircraft!r} from {self.source.xml_path}: {fix}")
-        self.engines = engine_count(self.source.xml_path)
-        if self.standard_controls and self.engines == 0:
-            raise UserError(f"aircraft {aircraft!r} has no engine ({self.source.xml_path} has no <engine> in "
-                            f"<propulsion>): ae2ctl flies powered airplanes; add an engine")
         pm = self.exec.get_property_manager()
         properties = dict(_STATE_PROPERTIES, **(_STANDARD_STATE if self.standard_controls else {}))
         # JSBSim's fbx-prop is lbf; the AE-2 family's propulsion/thrust-N is newtons already
@@ -177,6 +199,19 @@ class Fdm:
         # which the reset would put back to the system file's default)
         self.properties_after_reset: dict[str, float] = {}
         self._ic_path: Path | None = None  # the initialisation file initialize() writes (see _load_initial_condition)
+        # every point mass as the XML defines it (weight lbs, location inches): a reset keeps what a run set, so
+        # each initialisation puts them back before the run's own properties (a batch's payload) are applied
+        self._mass_as_loaded = _point_masses(pm)
+
+    def restore_point_masses(self) -> None:
+        """Put every point mass back to its weight and place in the aircraft's XML (JSBSim's reset does not)."""
+        for node, value in self._mass_as_loaded:
+            node.set_double_value(value)
+
+    @property
+    def point_mass_count(self) -> int:
+        """How many point masses the aircraft's XML defines."""
+        return len(self._mass_as_loaded) // 4
 
     def __getitem__(self, name: str) -> float:
         return self.exec[name]
@@ -194,6 +229,7 @@ class Fdm:
         """
         ex = self.exec
         ex.reset_to_initial_conditions(0)  # zeroes the lag states of servos and thrust (see generate.py)
+        self.restore_point_masses()
         for name, value in self.properties_after_reset.items():
             ex[name] = value
         # JSBSim's ground stays at its sea level and the air gets the runway's elevation: its turbulence
@@ -273,6 +309,7 @@ class Fdm:
         """Reset to a still-air start 300 m up with every command at 0 (run_ic done), engines as they were."""
         ex = self.exec
         ex.reset_to_initial_conditions(0)
+        self.restore_point_masses()
         for name in ("fcs/pitch-trim-cmd-norm", "fcs/roll-trim-cmd-norm", "fcs/yaw-trim-cmd-norm",
                      "fcs/elevator-cmd-norm", "fcs/aileron-cmd-norm", "fcs/rudder-cmd-norm", "fcs/flap-cmd-norm"):
             ex[name] = 0.0

@@ -144,8 +144,10 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
         if step % control_every == 0:
             try:
                 state = estimate(measure(fdm, truth))
-            except EstimationFailed as exc:  # this step is logged with the last commands, then the run ends
-                problem, state = problem or str(exc), None
+            except (EstimationFailed, ArithmeticError, ValueError) as exc:  # logged with the last commands, then ended
+                reason = (str(exc) if isinstance(exc, EstimationFailed) else
+                          f"the estimator failed at t = {truth.t:.2f} s ({exc.__class__.__name__}: {exc})")
+                problem, state = problem or reason, None
                 if command is None:  # on the first step: nothing to log
                     result.success = False
                     result.failure_reasons.append(problem)
@@ -174,6 +176,11 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
         if touchdown_step is not None and step - touchdown_step >= rollout_steps:
             break
         if step == n_steps:
+            if touchdown_step is not None and landing and result.success:  # the limit cut the rollout short
+                result.success = False
+                result.failure_reasons.append(
+                    f"the time limit of {duration_s:g} s ended the rollout {(step - touchdown_step) * fdm.dt_s:.2f} s "
+                    f"after touchdown, before its {rollout_s:g} s: raise max_duration_s (0 sizes it from the path)")
             break
         set_inputs(command.inputs)
         if not run():

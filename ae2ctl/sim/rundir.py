@@ -9,8 +9,9 @@
 - Every file is written to a temporary name in DIR and renamed into place (atomic on POSIX), and
   ``summary.json`` is written last: its presence means the run finished.
 
-Only files that ae2ctl writes are ever removed (:data:`RUN_FILES`, the figures, the
-temporaries of an interrupted write, and sub-folders of a landing table that hold nothing else).
+Only files that ae2ctl writes are ever removed (:data:`RUN_FILES`, :data:`FIGURES`, the temporaries of an
+interrupted write), never a folder: a landing table's rows (``DIR/01``...) are run directories of their own,
+each cleared when its row is flown again. A failure to write is an :class:`OutputError`.
 """
 
 from __future__ import annotations
@@ -23,16 +24,15 @@ import re
 from pathlib import Path
 from typing import Callable
 
-from ..core.errors import UserError
+from ..core.errors import OutputError, UserError
 
 SUMMARY = "summary.json"
 RUN_FILES = frozenset({SUMMARY, "log.csv", "scenario.toml", "table.csv"})
 FIGURES = frozenset({"pitch_command.png", "heading_command.png", "bank_command.png", "longitudinal_states.png",
                      "lateral_states.png", "controls.png", "trajectory_3d.png", "paths.png", "flare.png",
-                     "states.png"})
+                     "states.png", "estimation_errors.png", "wind_estimate.png"})
 LOCK = ".ae2ctl-lock"
 _TEMPORARY = re.compile(r"^\..+\.tmp-\d+$")
-_TABLE_ROW_FOLDER = re.compile(r"^\d{2,}$")
 
 
 def _ours(name: str) -> bool:
@@ -62,8 +62,8 @@ class RunDirectory:
         self.flag = flag
         self._lock_fd: int | None = None
 
-    def _error(self, problem: str) -> UserError:
-        return UserError(f"{self.flag} {self.path}: {problem}")
+    def _error(self, problem: str) -> OutputError:
+        return OutputError(f"{self.flag} {self.path}: {problem}")
 
     def check(self) -> None:
         """Prove that DIR is, or can be created as, a folder this process can write to (creates nothing).
@@ -73,6 +73,10 @@ class RunDirectory:
         p = self.path
         if p.exists() and not p.is_dir():
             raise self._error("exists and is not a folder: name a folder (it is created if missing)")
+        for name in sorted(RUN_FILES | FIGURES):
+            if (p / name).is_dir():
+                raise self._error(f"{name} there is a folder, and a run writes a file of that name: move it away "
+                                  f"or choose another folder")
         existing = p
         while not existing.exists():
             if existing.parent == existing:
@@ -95,20 +99,7 @@ class RunDirectory:
             self.path.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise self._error(f"cannot create the folder ({exc.strerror}): choose a folder you can write to") from None
-        lock_path = self.path / LOCK
-        try:
-            fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
-        except OSError as exc:
-            raise self._error(f"cannot create its lock file ({exc.strerror})") from None
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
-            os.close(fd)
-            raise self._error(f"another ae2ctl run (pid {holder}) is writing there: wait for it to end or "
-                              f"choose another folder") from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        fd = lock_folder(self.path, self._error, "run")
         self._lock_fd = fd
         self.clear()
         return self
@@ -120,8 +111,7 @@ class RunDirectory:
     def close(self) -> None:
         """Release the lock (the lock file stays: removing it would race with a waiting run)."""
         if self._lock_fd is not None:
-            fcntl.flock(self._lock_fd, fcntl.LOCK_UN)
-            os.close(self._lock_fd)
+            unlock_folder(self._lock_fd)
             self._lock_fd = None
 
     def __enter__(self) -> "RunDirectory":
@@ -158,28 +148,34 @@ class RunDirectory:
         return self.write_json(SUMMARY, payload)
 
 
+def lock_folder(folder: Path, error: Callable[[str], UserError], what: str = "run") -> int:
+    """Take ``folder``'s lock (an ``flock`` on ``folder/.ae2ctl-lock``, released by the kernel when the process
+    dies) and write this process's pid into it; the open descriptor, for :func:`unlock_folder`. Held by another
+    process: ``error`` of a sentence naming its pid."""
+    try:
+        fd = os.open(folder / LOCK, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+    except OSError as exc:
+        raise error(f"cannot create its lock file ({exc.strerror})") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+        os.close(fd)
+        raise error(f"another ae2ctl {what} (pid {holder}) is writing there: wait for it to end or "
+                    f"choose another folder") from None
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+    return fd
+
+
+def unlock_folder(fd: int) -> None:
+    """Release a lock of :func:`lock_folder` (the lock file stays: removing it would race with a waiting run)."""
+    fcntl.flock(fd, fcntl.LOCK_UN)
+    os.close(fd)
+
+
 def _remove_run_files(folder: Path) -> None:
     (folder / SUMMARY).unlink(missing_ok=True)
     for entry in sorted(folder.iterdir()):
-        if entry.is_file() and _ours(entry.name):
+        if _ours(entry.name) and entry.is_file() and not entry.is_symlink():
             entry.unlink(missing_ok=True)
-        elif entry.is_dir() and _TABLE_ROW_FOLDER.match(entry.name):
-            names = {e.name for e in entry.iterdir()}
-            if all(_ours(n) or n == LOCK for n in names) and not _locked(entry / LOCK):
-                _remove_run_files(entry)
-                (entry / LOCK).unlink(missing_ok=True)
-                entry.rmdir()
-
-
-def _locked(lock_path: Path) -> bool:
-    if not lock_path.exists():
-        return False
-    fd = os.open(lock_path, os.O_RDWR)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        fcntl.flock(fd, fcntl.LOCK_UN)
-        return False
-    except BlockingIOError:
-        return True
-    finally:
-        os.close(fd)
