@@ -354,3 +354,282 @@ def test_the_python_api_runs_a_configuration_file_without_a_folder(two_workers, 
     tmp, results = two_workers
     frame = ae2ctl.batch.run(tmp / "batch.toml", workers=1, progress=False)
     pd.testing.assert_frame_equal(frame.drop(columns=["worker_max_rss_mb"]), results, check_exact=True)
+
+
+# --- nothing lost, mixed or silently wrong (a batch folder's identity, concurrent batches, damaged files, I/O) ---
+
+def _write_config(tmp_path: Path, text: str = SMALL, name: str = "batch.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_a_second_batch_into_a_folder_in_use_is_refused_naming_the_first(tmp_path, capsys):
+    from ae2ctl.batch.runner import open_folder
+    from ae2ctl.cli.main import main
+    from ae2ctl.sim.rundir import unlock_folder
+    out = tmp_path / "busy"
+    lock = open_folder(out)  # as a batch flying there holds it
+    try:
+        assert main(["batch", str(_write_config(tmp_path)), "--out", str(out), "--workers", "1"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"another ae2ctl batch (pid {os.getpid()}) is writing there" in err[0]
+        assert not (out / "results.csv").exists()
+    finally:
+        unlock_folder(lock)
+
+
+def test_two_batches_started_together_into_one_folder_fly_each_run_once(two_workers, tmp_path):
+    tmp, results = two_workers
+    out = tmp_path / "both"
+    args = [sys.executable, "-m", "ae2ctl", "batch", str(tmp / "batch.toml"), "--out", str(out), "--workers", "1"]
+    procs = [subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    outcomes = [(p.wait(timeout=300), p.stderr.read()) for p in procs]
+    assert sorted(code for code, _ in outcomes) == [0, 2], outcomes
+    assert "another ae2ctl batch" in next(err for code, err in outcomes if code == 2)
+    pd.testing.assert_frame_equal(_results(out), results, check_exact=True)
+
+
+def test_a_resume_drops_repeated_runs_and_runs_outside_the_batch(two_workers, tmp_path):
+    tmp, results = two_workers
+    out = tmp_path / "repeats"
+    done = _batch(tmp, "x", "--workers", "1", "--limit", "2")  # noqa: F841 - a folder of SMALL with runs 0, 1
+    import shutil
+    shutil.copytree(tmp / "x", out)
+    lines = (out / "results.csv").read_text().splitlines(keepends=True)
+    foreign = [lines[1].replace("0,", "999,", 1), lines[1].replace("0,", "-3,", 1)]
+    (out / "results.csv").write_text("".join(lines + [lines[1]] + foreign))  # run 0 twice, runs 999 and -3
+    done = subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(tmp / "batch.toml"), "--out", str(out),
+                           "--workers", "1"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout.splitlines()[0])["runs"] == 4
+    pd.testing.assert_frame_equal(_results(out), results, check_exact=True)
+
+
+def test_a_folder_that_lost_its_configuration_is_refused_and_an_empty_results_file_gets_its_header(two_workers,
+                                                                                                    tmp_path):
+    import shutil
+    tmp, results = two_workers
+    out = tmp_path / "lost"
+    shutil.copytree(tmp / "two", out)
+    (out / "batch.toml").unlink()
+    edited = _write_config(tmp_path, SMALL.replace('"wind.from_deg"', "psi0_deg").replace("[0, 360]", "[-30, 30]"),
+                           "edited.toml")
+    done = subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(edited), "--out", str(out), "--workers", "1"],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and "holds results.csv but no batch.toml" in done.stderr, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (empty / "results.csv").write_text("")
+    done = _batch(tmp_path, "empty", "--workers", "1", "--limit", "1")
+    assert done.returncode == 0, done.stderr
+    frame = pd.read_csv(empty / "results.csv")  # a header, then the row
+    assert list(frame["run"]) == [0] and frame.loc[0, "touchdown_x_m"] == results.loc[0, "touchdown_x_m"]
+
+
+def test_a_sensor_file_edited_between_resumes_is_refused_naming_it(tmp_path, root):
+    from ae2ctl.batch.runner import prepare_folder
+    sensors = tmp_path / "sensors.toml"
+    sensors.write_text((root / "aircraft" / "ae2" / "sensors.toml").read_text())
+    config = parse_config(SMALL.replace("h0_m = 60", f"h0_m = 60\nestimator = 'ekf'\nsensor_file = '{sensors}'"))
+    out = tmp_path / "ekf"
+    out.mkdir()
+    results = prepare_folder(config, out)
+    results.write_text("run\n0\n")  # a finished run (the columns do not matter to this check)
+    assert prepare_folder(config, out) == results  # unchanged: resumable
+    sensors.write_text(sensors.read_text().replace("noise_sd_mps = 0.7", "noise_sd_mps = 0.9"))
+    with pytest.raises(UserError, match=r"sensor_file .*sensors.toml changed since its runs were flown"):
+        prepare_folder(config, out)
+    (out / "inputs.json").unlink()
+    with pytest.raises(UserError, match="has no inputs.json"):
+        prepare_folder(config, out)
+
+
+def test_a_batch_whose_sensor_file_is_missing_is_refused_before_any_run(tmp_path):
+    from ae2ctl.batch.runner import referenced_files
+    config = parse_config(SMALL.replace("h0_m = 60", f"h0_m = 60\nestimator = 'ekf'\nsensor_file = "
+                                                     f"'{tmp_path / 'none.toml'}'"))
+    with pytest.raises(UserError, match="none.toml: no such file"):
+        referenced_files(config)
+
+
+def test_a_full_disk_stops_the_batch_keeps_what_finished_and_the_resume_flies_the_rest(two_workers, tmp_path):
+    """--keep-logs on a disk that fills up at run 2's log (a real LocalCluster whose workers load the fault):
+    one line, exit 2, runs 0 and 1 kept, run 2 never recorded as refused; the same command flies the rest."""
+    tmp, results = two_workers
+    preload = Path(__file__).parent / "data" / "batch_full_disk_preload.py"
+    env = dict(os.environ, DASK_DISTRIBUTED__WORKER__PRELOAD=json.dumps([str(preload)]))
+    done = _batch(tmp, "full", "--workers", "1", "--keep-logs", env=env)
+    assert done.returncode == 2, done.stderr
+    assert "No space left on device" in done.stderr and len(done.stderr.strip().splitlines()) == 1, done.stderr
+    kept = pd.read_csv(tmp / "full" / "results.csv")
+    assert 2 not in set(kept["run"]) and not kept["refused"].any()
+    assert {0, 1} <= set(kept["run"])
+    done = _batch(tmp, "full", "--workers", "1", "--keep-logs")
+    assert done.returncode == 0, done.stderr
+    pd.testing.assert_frame_equal(_results(tmp / "full"), results, check_exact=True)
+    assert (tmp / "full" / "runs" / "00002" / "summary.json").exists()
+
+
+def test_a_row_that_cannot_be_appended_is_cut_back_and_stops_the_batch(tmp_path):
+    import errno
+
+    from ae2ctl.batch.runner import _append
+    from ae2ctl.core.errors import OutputError
+    path = tmp_path / "results.csv"
+    path.write_text("run,x\n0,1.5\n")
+
+    class FillingFile:
+        """A file that takes half a line, then reports a full disk."""
+        def __init__(self):
+            self.real = path.open("a")
+
+        def tell(self):
+            return self.real.tell()
+
+        def write(self, text):
+            self.real.write(text[:3])
+            self.real.flush()
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+        def fileno(self):
+            return self.real.fileno()
+
+    handle = FillingFile()
+    with pytest.raises(OutputError, match="No space left on device.*1 runs kept"):
+        _append(handle, "1,2.5\n", path, 1)
+    handle.real.close()
+    assert path.read_text() == "run,x\n0,1.5\n"
+
+
+@pytest.mark.parametrize("content, words", [
+    ("run,seed\nzero,3\n", "line 2: run 'zero' is not a whole number"),
+    ("run,seed\n0,3\n%%% garbage %%%\n", "line 3 has 1 fields"),
+    ("0,3\n1,4\n", "no header"),
+    (b"\x00\x01\x02binary\n", "binary content"),
+    ("run,seed\n", "holds no finished run yet"),
+    ("", "holds no finished run yet"),
+    (None, "is not a regular file"),
+])
+def test_a_damaged_results_file_is_one_line_in_report_and_resume(tmp_path, capsys, content, words):
+    from ae2ctl.batch.runner import prepare_folder
+    from ae2ctl.cli.main import main
+    folder = tmp_path / "damaged"
+    folder.mkdir()
+    config = _write_config(tmp_path)
+    prepare_folder(parse_config(config.read_text()), folder)  # batch.toml and inputs.json, as a batch leaves them
+    if content is None:
+        (folder / "results.csv").mkdir()
+    elif isinstance(content, bytes):
+        (folder / "results.csv").write_bytes(content)
+    else:
+        (folder / "results.csv").write_text(content)
+    assert main(["report", str(folder)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and words in err[0], err
+    if "no finished run" in words:
+        return  # an empty or header-only file is resumed (its header written or checked)
+    assert main(["batch", str(config), "--out", str(folder), "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and (words in err[0] or "its header is not this configuration's" in err[0]), err
+
+
+@pytest.mark.parametrize("address", ["bogus", "http://127.0.0.1:8786", "tcp://", "inproc://x", ":::", "tcp://h:99999"])
+def test_a_scheduler_address_that_is_not_one_is_one_line(tmp_path, capsys, address):
+    from ae2ctl.cli.main import main
+    assert main(["batch", str(_write_config(tmp_path)), "--out", str(tmp_path / "o"), "--scheduler", address]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not a Dask scheduler address: expected tcp://HOST:PORT" in err[0], err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_scheduler_that_is_an_http_server_is_refused_within_seconds(tmp_path, capsys):
+    import http.server
+    import threading
+
+    from ae2ctl.cli.main import main
+    server = http.server.HTTPServer(("127.0.0.1", 0), http.server.SimpleHTTPRequestHandler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        start = time.monotonic()
+        code = main(["batch", str(_write_config(tmp_path)), "--out", str(tmp_path / "o"), "--scheduler",
+                     f"tcp://127.0.0.1:{server.server_port}"])
+        assert time.monotonic() - start < 20
+    finally:
+        server.shutdown()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "not a Dask scheduler" in err[0], err
+
+
+def test_a_scheduler_without_workers_is_refused_with_a_word(tmp_path, capsys, monkeypatch):
+    from ae2ctl.batch import runner
+    from ae2ctl.cli.main import main
+    monkeypatch.setattr(runner, "WORKERS_TIMEOUT_S", 3.0)
+    with _dask_cluster(tmp_path, 0) as address:
+        start = time.monotonic()
+        code = main(["batch", str(_write_config(tmp_path)), "--out", str(tmp_path / "o"), "--scheduler", address])
+        assert time.monotonic() - start < 30
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "has no worker (waited 3 s)" in err[0], err
+
+
+def test_workers_with_a_scheduler_and_empty_flags_are_refused(tmp_path, capsys):
+    from ae2ctl.cli.main import main
+    config = str(_write_config(tmp_path))
+    for argv, words in ((["--scheduler", "tcp://127.0.0.1:8786", "--workers", "2"], "leave out --workers"),
+                        (["--scheduler", ""], "an empty value"), ):
+        assert main(["batch", config, "--out", str(tmp_path / "o"), *argv]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and words in err[0], err
+    assert main(["batch", config, "--out", ""]) == 2
+    assert "an empty value" in capsys.readouterr().err
+
+
+def test_more_workers_than_cores_is_said(monkeypatch, capsys):
+    from ae2ctl.batch import runner
+    monkeypatch.setattr(runner.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(runner, "local_cluster", lambda n: ("cluster", n))
+    import distributed
+    monkeypatch.setattr(distributed, "Client", lambda cluster: ("client", cluster))
+    assert runner._client(None, 3) == (("client", ("cluster", 3)), ("cluster", 3))
+    assert "--workers 3 on 2 cores" in capsys.readouterr().err
+    runner._client(None, 2)
+    assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("vary, words", [
+    ('"x0_m.foo" = {uniform = [-1700, -1600]}', "x0_m is a value, not a table"),
+    ('"wind.gusts.0.speed_mps" = {uniform = [1, 2]}', "reaches into a list"),
+    ('"wind.downburst.radius_m" = {uniform = [100, 200]}', "[scenario] has no table wind.downburst"),
+    ('x0_m = {choice = ["a"]}', "the value 'a' it can draw is refused"),
+    ('x0_m = {choice = [nan]}', "the value nan it can draw is refused"),
+    ('x0_m = {normal = [-1600, 10], min = -1.7e308, max = -1500}', "the value -1.7e+308 it can draw is refused"),
+    ('x0_m = {uniform = [-1700, 1e308]}', "the value 1e+308 it can draw is refused"),
+    ('seed = {uniform = [1, 9]}', "[vary] seed: each run's seed is drawn from the master seed"),
+    ('x0_m = {choice = [-1600, -1700], min = -1650}', "min and max bound a uniform or normal draw, not a choice"),
+    ('"wind.turbulence" = {choice = ["light", "gale"]}', "the value 'gale' it can draw is refused"),
+])
+def test_a_vary_entry_that_can_draw_a_bad_value_is_refused_up_front(vary, words):
+    with pytest.raises(UserError) as info:
+        parse_config("runs = 3\n[scenario]\nh0_m = 60\n[vary]\n" + vary + "\n")
+    assert words in str(info.value)
+
+
+@pytest.mark.parametrize("table, words", [
+    ("aero_scale_sd = 1e300", "aero_scale_sd = 1e+300: expected a number in 0..0.5"),
+    ("payload_mass_sd_kg = 1e12", "payload_mass_sd_kg = 1000000000000.0: expected a number in 0..3"),
+    ("payload_x_sd_m = 2.0", "payload_x_sd_m = 2.0: expected a number in 0..0.5"),
+    ("aero_scale_groups = ['CZ_alpha']", "aero_scale_groups without aero_scale_sd > 0 scales nothing"),
+    ("aero_scale_sd = 0.1\naero_scale_groups = []", "aero_scale_groups = []: aero_scale_sd 0.1 scales no group"),
+])
+def test_an_uncertainty_outside_its_range_is_refused(table, words):
+    with pytest.raises(UserError) as info:
+        parse_config(SMALL + "[uncertainty]\n" + table + "\n")
+    assert words in str(info.value)
+
+
+@pytest.mark.parametrize("table", ["aero_scale_sd = 0.1", "payload_mass_sd_kg = 0.3", "payload_x_sd_m = 0.03"])
+def test_model_uncertainty_on_a_stock_aircraft_is_refused_not_ignored(table):
+    with pytest.raises(UserError, match="aircraft 'c172p' flies its own XML, which has no aerodynamic scale"):
+        parse_config('runs = 2\naircraft = "c172p"\n[uncertainty]\n' + table + "\n")

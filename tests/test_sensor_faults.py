@@ -39,7 +39,7 @@ def test_a_rejected_spike_is_counted():
 @pytest.mark.parametrize("table, message", [
     ({"gnss_dropout_s": [10.0, 5.0]}, "expected [start, end] s, 0 <= start < end"),
     ({"gnss_dropout_s": 3.0}, "expected [start, end]"),
-    ({"pitot_frozen_from_s": -1.0}, "expected a finite number >= 0"),
+    ({"pitot_frozen_from_s": -1.0}, "expected a number in 0..7200 s"),
     ({"lidar_dropout_s": [1.0, 2.0]}, "sensor_faults.lidar_dropout_s is unknown"),
 ])
 def test_bad_fault_tables_are_one_clear_error(table, message):

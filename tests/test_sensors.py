@@ -123,9 +123,9 @@ def _write(tmp_path: Path, text: str) -> Path:
     (lambda t: t.replace("rate_hz = 20.0\ndelay_s = 0.0\nnoise_sd_m = 0.5", "rate_hz = 500.0\ndelay_s = 0.0\nnoise_sd_m = 0.5"),
      "entry 'baro.rate_hz' is 500: expected at most the simulation's rate"),
     (lambda t: t + "\n[lidar]\nrate_hz = 5.0\n", "unknown sensor [lidar]"),
-    (lambda t: t.replace("noise_sd_deg = 1.5", "noise_sd_deg = 'big'"), "expected a finite number"),
+    (lambda t: t.replace("noise_sd_deg = 1.5", "noise_sd_deg = 'big'"), "is 'big': expected a number in 0.01..30"),
     (lambda t: t.replace("[imu]", "[imu"), "not valid TOML"),
-    (lambda t: t.replace("max_range_m = 40.0", "max_range_m = 0.0"), "expected a positive number"),
+    (lambda t: t.replace("max_range_m = 40.0", "max_range_m = 0.0"), "is 0: expected 1..500"),
     (lambda t: t.replace("velocity_sd_mps = 0.2", "velocity_sd = 0.2"), "entry 'gnss.velocity_sd' is unknown"),
 ])
 def test_a_bad_sensor_file_is_one_clear_error(tmp_path, edit, message):
@@ -150,3 +150,36 @@ def test_a_bad_sensor_file_stops_the_cli_before_anything_runs(tmp_path):
     assert "baro.noise_sd_m" in out.stderr and "Traceback" not in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "run" / "summary.json").exists()
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("position_sd_horizontal_m = 1.5", "position_sd_horizontal_m = 1e30", "'gnss.position_sd_horizontal_m' is 1e+30"),
+    ("position_sd_horizontal_m = 1.5", "position_sd_horizontal_m = 0.0", "'gnss.position_sd_horizontal_m' is 0"),
+    ("noise_sd_deg = 1.5", "noise_sd_deg = 1e6", "'magnetometer.noise_sd_deg' is 1e+06: expected 0.01..30"),
+    ("gyro_turn_on_bias_max_dps = 0.5", "gyro_turn_on_bias_max_dps = 1000.0", "'imu.gyro_turn_on_bias_max_dps' is 1000"),
+    ("gyro_turn_on_bias_max_dps = 0.5", "gyro_turn_on_bias_max_dps = 1e6", "'imu.gyro_turn_on_bias_max_dps' is 1e+06"),
+    ("rate_hz = 5.0", "rate_hz = 1e-9", "'gnss.rate_hz' is 1e-09: expected 0.5..100"),
+    ("rate_hz = 120.0", "rate_hz = 0.001", "'imu.rate_hz' is 0.001: expected 10..1000"),
+    ("position_correlation_time_s = 30.0", "position_correlation_time_s = 1e-300",
+     "'gnss.position_correlation_time_s' is 1e-300: expected 0.1..3600"),
+    ("noise_sd_mps = 0.7", "noise_sd_mps = 1e200", "'pitot.noise_sd_mps' is 1e+200"),
+    ("noise_sd_mps = 0.7", "noise_sd_mps = 1.7e308", "'pitot.noise_sd_mps' is 1.7e+308"),
+    ("gyro_noise_density_rps_rthz = 3.4e-4", "gyro_noise_density_rps_rthz = 1e6", "'imu.gyro_noise_density_rps_rthz' is 1e+06"),
+])
+def test_a_sensor_value_beyond_any_real_sensor_is_refused_before_it_flies(tmp_path, old, new, message):
+    text = REFERENCE.read_text()
+    assert old in text
+    path = _write(tmp_path, text.replace(old, new, 1))
+    with pytest.raises(UserError) as info:
+        load_sensor_config(path, 120.0)
+    assert message in str(info.value), str(info.value)
+
+
+@pytest.mark.parametrize("name", ["/dev/zero", "/dev/urandom", "fifo"])
+def test_a_sensor_file_that_is_a_device_or_a_pipe_is_refused_without_reading_it(tmp_path, name):
+    import os
+    path = tmp_path / name if name == "fifo" else Path(name)
+    if name == "fifo":
+        os.mkfifo(path)
+    with pytest.raises(UserError, match="not a regular file"):
+        load_sensor_config(path, 120.0)

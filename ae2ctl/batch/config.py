@@ -104,11 +104,11 @@ class BatchConfig:
         rng = np.random.default_rng([self.seed, index, 1])
         return {g: max(0.0, float(rng.normal(1.0, self.aero_scale_sd))) for g in self.aero_scale_groups}
 
-    def check_vary(self, ranges: dict[str, tuple[float, float]], where: str = "") -> None:
-        """A UserError naming the first ``[vary]`` key whose draws can leave its key's type or range (``ranges``:
-        the aircraft's scenario ranges, :func:`~ae2ctl.scenarios.profile.profile_for`)."""
+    def check_vary(self, ranges: dict[str, tuple[float, float]], where: str = "", base: Scenario = Scenario()) -> None:
+        """A UserError naming the first ``[vary]`` key whose draws can leave its key's type or range (``ranges`` and
+        ``base``: the aircraft's scenario ranges and defaults, :func:`~ae2ctl.scenarios.profile.profile_for`)."""
         for d in self.vary:
-            _check_dispersion(self, d, ranges, where)
+            _check_dispersion(self, d, ranges, where, base)
 
     def criteria_object(self, base: LandingCriteria | None = None) -> LandingCriteria:
         """The ``[criteria]`` over ``base`` (the aircraft's; None: the AE-2's)."""
@@ -237,10 +237,10 @@ def parse_config(text: str, source: Path | None = None) -> BatchConfig:
         raise UserError(f"{where}aircraft = {aircraft!r}: expected an aircraft's name (ae2, c172p, ...) or folder")
     from ..airframe.catalog import find_aircraft
     try:
-        source = find_aircraft(aircraft)
+        found = find_aircraft(aircraft)
     except UserError as exc:
         raise UserError(f"{where}aircraft: {exc}") from None
-    if source.data_file is None and (uncertainty[0] or uncertainty[2] or uncertainty[3]):
+    if found.data_file is None and (uncertainty[0] or uncertainty[2] or uncertainty[3]):
         key = "aero_scale_sd" if uncertainty[0] else "payload_mass_sd_kg" if uncertainty[2] else "payload_x_sd_m"
         raise UserError(f"{where}[uncertainty] {key}: aircraft {aircraft!r} flies its own XML, which has no "
                         f"aerodynamic scale properties or payload point mass: [uncertainty] applies to aircraft "
@@ -248,7 +248,7 @@ def parse_config(text: str, source: Path | None = None) -> BatchConfig:
     config = BatchConfig(runs, seed, scenario, vary, criteria, text, source, *uncertainty, aircraft=aircraft)
     scenario_from_table(copy.deepcopy(scenario), f"{where}[scenario]: ")  # the fixed keys' errors
     ranges = dict(SCENARIO_RANGES)
-    if source.data_file is None:  # another aircraft's speeds and pitches: checked against its profile by the runner
+    if found.data_file is None:  # another aircraft's speeds and pitches: checked against its profile by the runner
         for key in AIRCRAFT_RANGED:
             ranges.pop(key)
     config.check_vary(ranges, where)
@@ -267,7 +267,7 @@ def _dispersion_values(d: Dispersion) -> list:
     return values + [b for b in (d.low, d.high) if b is not None]
 
 
-def _check_dispersion(config: BatchConfig, d: Dispersion, ranges: dict, where: str) -> None:
+def _check_dispersion(config: BatchConfig, d: Dispersion, ranges: dict, where: str, base: Scenario) -> None:
     """A UserError unless every value bounding ``d``'s draws makes a valid scenario (type and range)."""
     if d.key == "seed" or d.key.startswith("seed."):
         raise UserError(f"{where}[vary] seed: each run's seed is drawn from the master seed; remove it")
@@ -289,7 +289,7 @@ def _check_dispersion(config: BatchConfig, d: Dispersion, ranges: dict, where: s
         probe = copy.deepcopy(config.scenario)
         _set_dotted(probe, d.key, value)
         try:
-            scenario_from_table(probe, "").validated(ranges)
+            scenario_from_table(probe, "", base).validated(ranges)
         except UserError as exc:
             if "unknown" in str(exc):
                 raise UserError(f"{where}[vary] {d.key}: not a scenario key ({exc})") from None

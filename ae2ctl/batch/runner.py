@@ -390,7 +390,8 @@ def check_against_aircraft(config: BatchConfig) -> None:
     from ..airframe.model import model_for
     from ..scenarios.profile import profile_for
     from ..sim.fdm import Fdm
-    config.check_vary(profile_for(model_for(Fdm(config.aircraft))).ranges, f"{config.source or ''}: ")
+    profile = profile_for(model_for(Fdm(config.aircraft)))
+    config.check_vary(profile.ranges, f"{config.source}: " if config.source else "", profile.scenario)
 
 
 def _run_locked(config: BatchConfig, out_dir: Path, workers: int | None, scheduler: str | None, limit: int | None,

@@ -44,7 +44,7 @@ def read_text_file(path: Path | str, where: str, expected: str, limit: int = MAX
     if len(data) > limit:
         raise UserError(f"{where}: larger than the {limit:,} bytes read: expected {expected}")
     if b"\0" in data:
-        raise UserError(f"{where}: a binary file (it holds NUL bytes): expected {expected}")
+        raise UserError(f"{where}: not a text file (it holds NUL bytes): expected {expected}")
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError:
