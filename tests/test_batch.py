@@ -462,7 +462,8 @@ def test_a_full_disk_stops_the_batch_keeps_what_finished_and_the_resume_flies_th
     env = dict(os.environ, DASK_DISTRIBUTED__WORKER__PRELOAD=json.dumps([str(preload)]))
     done = _batch(tmp, "full", "--workers", "1", "--keep-logs", env=env)
     assert done.returncode == 2, done.stderr
-    assert "No space left on device" in done.stderr and len(done.stderr.strip().splitlines()) == 1, done.stderr
+    said = [line for line in done.stderr.strip().splitlines() if not line.startswith("[")]  # not the progress bar
+    assert len(said) == 1 and "No space left on device" in said[0] and "run the same command" in said[0], done.stderr
     kept = pd.read_csv(tmp / "full" / "results.csv")
     assert 2 not in set(kept["run"]) and not kept["refused"].any()
     assert {0, 1} <= set(kept["run"])
