@@ -1,6 +1,6 @@
 """Break the code on purpose and show that a test that is not a golden file goes red.
 
-    python tests/mutations.py            # every mutation of issues 7, 8, 9, 10 and 11, a line each
+    python tests/mutations.py            # every mutation of issues 7-11 and 17, a line each
     python tests/mutations.py TEXT       # only those whose description contains TEXT
 
 Each mutation edits one file (a data-file change regenerates the JSBSim files), runs the
@@ -99,6 +99,57 @@ MUTATIONS = [
     ("the thrust-lag lead differentiated through 0.02 s again", "ae2ctl/control/ndi.py",
      "    thrust_cmd_derivative_tau_s: float = 0.2", "    thrust_cmd_derivative_tau_s: float = 0.02", False,
      ["tests/test_landing_in_wind.py::test_the_thrust_lag_lead_does_not_pass_the_turbulences_step_to_step_jitter_to_the_throttle"]),
+    # issue 17, nothing lost, mixed or silently wrong
+    ("point masses not put back at each initialisation", "ae2ctl/sim/fdm.py",
+     "(see generate.py)\n        self.restore_point_masses()", "(see generate.py)", False,
+     ["tests/test_nothing_lost.py::test_a_reset_puts_back_every_point_mass_a_run_changed"]),
+    ("a batch folder not locked", "ae2ctl/batch/runner.py",
+     'return lock_folder(out_dir, lambda problem: UserError(f"--out {out_dir}: {problem}"), "batch")',
+     "return os.open(out_dir, os.O_RDONLY)", False,
+     ["tests/test_batch.py::test_a_second_batch_into_a_folder_in_use_is_refused_naming_the_first"]),
+    ("a resume keeps the rows of runs outside the batch", "ae2ctl/batch/runner.py",
+     "if runs is not None and not 0 <= run < runs:", "if False:", False,
+     ["tests/test_batch.py::test_a_resume_drops_repeated_runs_and_runs_outside_the_batch"]),
+    ("a run whose log cannot be written recorded as a result", "ae2ctl/batch/runner.py",
+     "                    if OUTPUT_ERROR in row:", "                    if False:", False,
+     ["tests/test_batch.py::test_a_full_disk_stops_the_batch_keeps_what_finished_and_the_resume_flies_the_rest"]),
+    ("a changed referenced file not seen on resume", "ae2ctl/batch/runner.py",
+     'if (was or {}).get("sha256") != (now or {}).get("sha256"):', "if False:", False,
+     ["tests/test_batch.py::test_a_sensor_file_edited_between_resumes_is_refused_naming_it"]),
+    ("[vary] draws not checked against their keys", "ae2ctl/batch/config.py", "    config.check_vary(ranges, where)\n",
+     "", False, ["tests/test_batch.py::test_a_vary_entry_that_can_draw_a_bad_value_is_refused_up_front"]),
+    ("[uncertainty] accepted on a stock aircraft", "ae2ctl/batch/config.py", "    if found.data_file is None and (",
+     "    if False and (", False,
+     ["tests/test_batch.py::test_model_uncertainty_on_a_stock_aircraft_is_refused_not_ignored"]),
+    ("the EKF's figures not cleared by a run folder", "ae2ctl/sim/rundir.py", '"estimation_errors.png", ', "", False,
+     ["tests/test_nothing_lost.py::test_the_figures_of_an_earlier_ekf_run_are_removed_with_its_other_files"]),
+    ("the figure process outlives a killed run", "ae2ctl/scenarios/figure_worker.py",
+     "        libc.prctl(1, signal.SIGKILL, 0, 0, 0)", "        pass", False,
+     ["tests/test_nothing_lost.py::test_the_figure_process_dies_with_its_run"]),
+    ("a rollout cut by the time limit called a success", "ae2ctl/sim/loop.py",
+     "if touchdown_step is not None and landing and result.success:", "if False:", False,
+     ["tests/test_nothing_lost.py::test_a_rollout_cut_short_by_the_time_limit_is_a_failure"]),
+    ("a device read as an input file", "ae2ctl/core/textfile.py", "    if not stat.S_ISREG(info.st_mode):",
+     "    if False:", False,
+     ["tests/test_nothing_lost.py::test_an_input_that_is_a_device_or_a_pipe_is_refused_without_reading_it"]),
+    ("an intensity without turbulence accepted", "ae2ctl/environment/wind.py",
+     'if "turbulence_w20_mps" in values and turbulence == "none":', "if False:", False,
+     ["tests/test_nothing_lost.py::test_a_turbulence_intensity_without_turbulence_is_refused"]),
+    ("a manoeuvre's unreached steps indexed", "ae2ctl/scenarios/maneuver.py", "        if not tw.size:",
+     "        if False:", False,
+     ["tests/test_nothing_lost.py::test_a_manoeuvre_that_ends_before_its_sequence_reports_what_was_flown"]),
+    ("an emptied identification cache trusted", "ae2ctl/airframe/identify.py", "if _complete(cached, fdm.source):",
+     "if cached is not None:", False,
+     ["tests/test_nothing_lost.py::test_an_emptied_identification_cache_is_identified_again"]),
+    ("the cache key blind to the engine files", "ae2ctl/airframe/catalog.py", "for path in self.referenced_files():",
+     "for path in []:", False,
+     ["tests/test_nothing_lost.py::test_the_identification_cache_key_follows_an_edited_engine_file"]),
+    ("an estimator's exception crashes the run", "ae2ctl/sim/loop.py",
+     "except (EstimationFailed, ArithmeticError, ValueError) as exc:", "except EstimationFailed as exc:", False,
+     ["tests/test_nothing_lost.py::test_an_estimator_that_raises_mid_flight_ends_as_a_recorded_failure"]),
+    ("sensor values without upper bounds", "ae2ctl/sensors/config.py", "            if not lo <= value <= hi:",
+     "            if value < lo:", False,
+     ["tests/test_sensors.py::test_a_sensor_value_beyond_any_real_sensor_is_refused_before_it_flies"]),
 ]
 
 

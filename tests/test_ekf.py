@@ -380,3 +380,123 @@ def test_after_a_gap_in_the_imu_samples_the_velocity_step_does_not_extrapolate()
     before = f.x[K.U]
     f.predict_with_imu(np.zeros(3), level + np.array([1.0, 0.0, 0.0]), 1.0)  # 1 m/s^2 more along x, after 1 s
     assert f.x[K.U] - before == pytest.approx(1.0, rel=1e-6)  # 1 m/s^2 for 1 s, not 61 m/s
+
+
+# --- Q and G against independent statements of what they must do ----------------------------------------------
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_noise_input_matrix_is_minus_the_process_models_derivative_in_its_imu_inputs(seed):
+    """The gyro's and accelerometer's white noise enters x' as the readings do, with the opposite sign (omega =
+    gyro - bg - n_g, f = accel - ba - n_a): G's first six columns are -df/dgyro and -df/daccel of the process model
+    (itself tested against JSBSim's integration), at any attitude and speed; the rest drive their own states."""
+    rng = np.random.default_rng(seed)
+    x = _random_state(rng)
+    gyro, accel = rng.normal(0, 0.3, 3), rng.normal(0, 3.0, 3) + [0, 0, -9.8]
+    model = K.ProcessModel(9.80665, 2.0, 30.0)
+    d_gyro = _numeric_jacobian(lambda g: model.derivative(x, g, accel), gyro)
+    d_accel = _numeric_jacobian(lambda a: model.derivative(x, gyro, a), accel)
+    G = E.noise_input_matrix(x)
+    np.testing.assert_allclose(G[:, 0:3], -d_gyro, atol=1e-6)
+    np.testing.assert_allclose(G[:, 3:6], -d_accel, atol=1e-6)
+    for column, state in ((6, 9), (7, 10), (8, 11), (9, 12), (10, 13), (11, 14), (12, K.WX), (13, K.WY), (14, K.WD),
+                          (15, K.BBARO), (16, K.EX), (17, K.EY), (18, K.EH)):
+        expected = np.zeros(K.N_STATES)
+        expected[state] = 1.0
+        np.testing.assert_array_equal(G[:, column], expected)
+
+
+def _propagate(config, tuning, seconds: float, period_s: float = 0.05) -> np.ndarray:
+    """P from zero over ``seconds`` with the filter's own F, G, Qc and discretisation (level flight at 18 m/s)."""
+    x = np.zeros(K.N_STATES)
+    x[K.U], x[K.H] = 18.0, 50.0
+    model = K.ProcessModel(9.80665, tuning.wind_vertical_tau_s, config.gnss.position_correlation_time_s)
+    gyro, accel = np.zeros(3), np.array([0.0, 0.0, -9.80665])
+    G, Qc = E.noise_input_matrix(x), E.spectral_densities(config, tuning)
+    Phi, Qd = E.discretise(model.jacobian(x, gyro) * period_s, G @ Qc @ G.T * period_s)
+    P = np.zeros((K.N_STATES, K.N_STATES))
+    for _ in range(int(round(seconds / period_s))):
+        P = Phi @ P @ Phi.T + Qd
+    return P
+
+
+def test_the_process_noise_gives_each_error_model_the_variance_the_sensor_file_states():
+    """Propagated long enough, the Gauss-Markov states settle at their stated variances (the GNSS error at the
+    receiver's sd, the vertical wind at the tuning's), and the random walks grow as density^2 x time: what the
+    spectral densities 2 sd^2 / tau and walk^2 must give, whatever the code writes for them."""
+    config = load_sensor_config(sensor_file("ae2", jsbsim_root()), 120.0)
+    tuning = E.EkfTuning()
+    P = _propagate(config, tuning, 300.0)  # ten of the GNSS error's correlation times
+    assert P[K.EX, K.EX] == pytest.approx(config.gnss.position_sd_horizontal_m ** 2, rel=0.01)
+    assert P[K.EH, K.EH] == pytest.approx(config.gnss.position_sd_vertical_m ** 2, rel=0.01)
+    assert P[K.WD, K.WD] == pytest.approx(tuning.wind_vertical_sd_mps ** 2, rel=0.01)
+    assert P[9, 9] == pytest.approx(config.imu.gyro_bias_walk_rps_rts ** 2 * 300.0, rel=1e-6)
+    assert P[12, 12] == pytest.approx(config.imu.accel_bias_walk_mps2_rts ** 2 * 300.0, rel=1e-6)
+    assert P[K.BBARO, K.BBARO] == pytest.approx(config.baro.drift_walk_m_rts ** 2 * 300.0, rel=1e-6)
+    assert P[K.WX, K.WX] == pytest.approx(tuning.wind_horizontal_walk_mps_rts ** 2 * 300.0, rel=1e-6)
+    short = _propagate(config, tuning, 1.0)  # the roll angle over 1 s: the gyro's white noise integrated
+    assert short[K.PHI, K.PHI] == pytest.approx((tuning.gyro_noise_scale * config.imu.gyro_noise_density_rps_rthz) ** 2,
+                                                rel=0.01)
+
+
+def test_the_filters_covariance_stays_symmetric_through_a_landing(shadow_flight):
+    for P in shadow_flight.covariance:
+        assert np.abs(P - P.T).max() <= 1e-12 * np.abs(P).max()
+        assert np.linalg.eigvalsh(P).min() > 0.0
+
+
+@pytest.mark.parametrize("kind, dim", [("gnss_position", 3), ("baro", 1)])
+def test_the_gate_takes_a_reading_just_inside_its_chi_square_point_and_rejects_one_just_outside(kind, dim):
+    """A reading offset along one axis so that its NIS is 0.9 and 1.1 times the 0.9999 chi-square point: the
+    first is fused, the second rejected and counted (a gate a few times too wide or too narrow fails)."""
+    from ae2ctl.core.types import InitialState, Inputs, Reading
+    from ae2ctl.scenarios.landing import Scenario, ekf_roles
+    from ae2ctl.sim.fdm import Fdm
+    fdm = Fdm()
+    start = fdm.initialize(InitialState(), Inputs(0.3))
+    from ae2ctl.airframe.model import load_model
+    _suite, ekf = ekf_roles(Scenario(estimator="ekf"), fdm, start, 9.80665, fdm.dt_s, load_model())
+    h, H, _wrapped = K.MEASUREMENTS[kind]
+    x, P = ekf.filter.x.copy(), ekf.filter.P.copy()
+    R = ekf._R[kind]  # noqa: SLF001
+    S_inv = np.linalg.inv(H(x) @ P @ H(x).T + R)
+    for share, fused in ((0.9, True), (1.1, False)):
+        offset = math.sqrt(share * E.CHI2_GATE[dim] / S_inv[0, 0])
+        z = h(x).copy()
+        z[0] += offset
+        accepted: list = []
+        before = ekf.rejected[kind]
+        ekf._gate(Reading(kind, 0.0, tuple(z)), R, accepted)  # noqa: SLF001
+        assert bool(accepted) == fused and ekf.rejected[kind] - before == (0 if fused else 1), share
+        if fused:
+            assert ekf.nis_history[-1][1] == pytest.approx(share * E.CHI2_GATE[dim], rel=1e-9)
+
+
+def test_the_measurement_models_at_a_banked_pitched_turned_state_in_wind():
+    """Heading 100 deg from the runway, pitch 10, bank -25, a sideslipping body velocity, a wind from the side and
+    a downdraft: each model against the rotation written independently (scipy's 3-2-1 Euler rotation)."""
+    from scipy.spatial.transform import Rotation
+    x = np.zeros(K.N_STATES)
+    x[[K.X, K.Y, K.H]] = -800.0, 35.0, 42.0
+    x[[K.U, K.V, K.W]] = 18.0, 1.5, 2.0
+    x[[K.PHI, K.THETA, K.PSI]] = np.radians([-25.0, 10.0, 100.0])
+    x[[K.WX, K.WY, K.WD]] = -3.0, 2.5, 0.8
+    x[[K.EX, K.EY, K.EH, K.BBARO]] = 0.4, -0.2, 1.1, -0.7
+    R = Rotation.from_euler("ZYX", x[[K.PSI, K.THETA, K.PHI]]).as_matrix()  # body -> L (z down)
+    ground_L = R @ x[[K.U, K.V, K.W]]
+    air_body = x[[K.U, K.V, K.W]] - R.T @ x[[K.WX, K.WY, K.WD]]
+    np.testing.assert_allclose(K.gnss_velocity(x), [ground_L[0], ground_L[1], -ground_L[2]], atol=1e-12)
+    np.testing.assert_allclose(K.gnss_position(x), [-799.6, 34.8, 43.1], atol=1e-12)
+    np.testing.assert_allclose(K.baro_height(x), [41.3], atol=1e-12)
+    np.testing.assert_allclose(K.air_velocity(x), air_body, atol=1e-12)
+    np.testing.assert_allclose(K.air_data(x), [np.linalg.norm(air_body), air_body[1]], atol=1e-12)
+    np.testing.assert_allclose(K.heading(x), [math.radians(100.0)], atol=1e-12)
+    beam = R @ np.array([0.0, 0.0, 1.0])  # the rangefinder looks along body z; it meets the ground h below
+    np.testing.assert_allclose(K.slant_range(x), [42.0 / beam[2]], atol=1e-12)
+    model = K.ProcessModel(9.80665, 2.0, 30.0)
+    gyro, accel = np.array([0.1, -0.05, 0.2]), np.array([0.5, -0.3, -9.0])
+    f = model.derivative(x, gyro, accel)
+    np.testing.assert_allclose(f[[K.X, K.Y]], ground_L[:2], atol=1e-12)
+    np.testing.assert_allclose(f[K.H], -ground_L[2], atol=1e-12)
+    omega = gyro
+    v_dot = accel + R.T @ np.array([0.0, 0.0, 9.80665]) - np.cross(omega, x[[K.U, K.V, K.W]])
+    np.testing.assert_allclose(f[[K.U, K.V, K.W]], v_dot, atol=1e-12)

@@ -39,19 +39,29 @@ def test_aircraft_model_implementation(model):
     assert model.wheel_height_m(0.0) == pytest.approx(0.25)
 
 
-def test_sensors_and_estimators(root):
+def test_sensors_and_estimators(root, model):
+    """Each sensor model and each estimator the project has (the perfect sensor and its pass-through, the sensor
+    suite and the EKF): the role's methods, measurements at the truth's time, a state near the truth."""
+    from ae2ctl.scenarios.landing import Scenario, ekf_roles
+    from ae2ctl.sensors.suite import SensorSuite
+    from ae2ctl.estimation.ekf import EkfEstimator
     fdm = Fdm(root=root)
-    fdm.initialize(InitialState(), Inputs(0.3))
-    truth = fdm.state()
-    for sensors in (PerfectStateSensor(),):
+    start = fdm.initialize(InitialState(), Inputs(0.3))
+    suite, ekf = ekf_roles(Scenario(estimator="ekf"), fdm, start, 9.80665, fdm.dt_s, model)
+    pairs = ((PerfectStateSensor(), FullStatePassThrough()), (suite, ekf))
+    assert [type(s) for s, _ in pairs] == [PerfectStateSensor, SensorSuite]
+    assert [type(e) for _, e in pairs] == [FullStatePassThrough, EkfEstimator]
+    for sensors, estimator in pairs:
         assert _methods(Sensors) <= set(dir(sensors))
-        m = sensors.measure(fdm, truth)
-        assert isinstance(m, Measurements) and m.t == truth.t
-    for estimator in (FullStatePassThrough(),):
         assert _methods(Estimator) <= set(dir(estimator))
         assert list(inspect.signature(estimator.estimate).parameters) == ["measurements"]  # never the FDM
-        s = estimator.estimate(PerfectStateSensor().measure(fdm, truth))
-        assert isinstance(s, State) and s.x == pytest.approx(-1200.0)
+        for _ in range(3):
+            truth = fdm.state()
+            m = sensors.measure(fdm, truth)
+            assert isinstance(m, Measurements) and m.t == truth.t
+            s = estimator.estimate(m)
+            fdm.step()
+        assert isinstance(s, State) and s.x == pytest.approx(-1200.0, abs=15.0) and s.Vt == pytest.approx(20.0, abs=2)
 
 
 def test_guidance_implementations(model):

@@ -121,20 +121,28 @@ def test_a_summary_that_is_a_folder_is_refused_before_anything_runs(capsys, tmp_
 
 
 def test_the_figure_process_dies_with_its_run(tmp_path):
-    """SIGKILL of the process that forked the figure worker: the kernel ends the worker too (it would otherwise
-    draw into the killed run's folder)."""
-    script = ("import os, signal, sys\n"
+    """SIGKILL of a run while its figure process draws: the kernel ends that process too, and no figure lands in
+    the killed run's folder."""
+    out = tmp_path / "killed"
+    script = ("import os, signal\n"
               "from ae2ctl.scenarios import figure_worker\n"
+              "from ae2ctl.scenarios.landing import Scenario, run_landing\n"
+              "from ae2ctl.sim.rundir import RunDirectory\n"
+              "run = run_landing(Scenario(x0_m=-900.0, h0_m=40.0))\n"
               "w = figure_worker.start()\n"
+              f"d = RunDirectory({str(out)!r}).open()\n"
+              "w.render('landing_figures', (run.result.log, run.path), d)\n"
               "print(w._process.pid, flush=True)\n"
               "os.kill(os.getpid(), signal.SIGKILL)\n")
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
-    assert done.returncode == -signal.SIGKILL
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == -signal.SIGKILL, done.stderr
     child = int(done.stdout.split()[0])
     end = time.monotonic() + 5.0
     while time.monotonic() < end and _alive(child):
         time.sleep(0.05)
     assert not _alive(child)
+    time.sleep(2.0)  # what a surviving process would have drawn by now (the five figures take about a second)
+    assert sorted(p.name for p in out.iterdir() if p.suffix == ".png" or ".png." in p.name) == []
 
 
 def _alive(pid: int) -> bool:

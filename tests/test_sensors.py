@@ -41,13 +41,14 @@ class _FakeFdm:
     exec = _Exec()
 
 
-def _fly(seconds: float, seed: int = 4, faults: SensorFaults | None = None, h: float = 20.0):
-    config = load_sensor_config(REFERENCE, 120.0)
+def _fly(seconds: float, seed: int = 4, faults: SensorFaults | None = None, h: float = 20.0, phi: float = 0.0,
+         theta: float = 0.0, config=None):
+    config = config or load_sensor_config(REFERENCE, 120.0)
     suite = SensorSuite(config, seed, faults=faults)
     fdm = _FakeFdm()
     readings = []
     for k in range(int(round(seconds / DT))):
-        truth = State(t=k * DT, x=10.0, y=-2.0, h=h, Vt=17.0, p=0.01, q=-0.02, r=0.03, phi=0.0, theta=0.0, psi=0.3,
+        truth = State(t=k * DT, x=10.0, y=-2.0, h=h, Vt=17.0, p=0.01, q=-0.02, r=0.03, phi=phi, theta=theta, psi=0.3,
                       x_dot=17.0, y_dot=0.5, h_dot=-1.0, rho=1.2)
         readings += [(k * DT, r) for r in suite.measure(fdm, truth).readings]
     return config, suite, readings
@@ -64,7 +65,7 @@ def test_rates_and_delays_are_those_of_the_data_file():
         got = _of(readings, kind)
         assert len(got) == pytest.approx(20.0 * c.rate_hz, abs=2), kind
         delays = [t - r.t_valid_s for t, r in got]
-        assert np.allclose(delays, c.delay_s, atol=DT + 1e-9), kind
+        assert np.allclose(delays, c.delay_s, atol=1e-9), kind  # to the sample: no step more, none less
 
 
 def test_noise_has_the_configured_standard_deviation_and_no_mean_error():
@@ -82,12 +83,56 @@ def test_noise_has_the_configured_standard_deviation_and_no_mean_error():
     assert rng.std() == pytest.approx(expected, rel=0.15)
 
 
-def test_gnss_position_error_is_correlated_not_white():
-    config, _suite, readings = _fly(120.0)
-    e = np.array([r.values[0] - 10.0 for _t, r in _of(readings, "gnss_position")])
-    lag = int(config.gnss.rate_hz * 5)  # 5 s apart: exp(-5/30) = 0.85 for a Gauss-Markov error
-    corr = np.corrcoef(e[:-lag], e[lag:])[0, 1]
-    assert corr > 0.5
+def test_gnss_position_error_is_a_gauss_markov_process_of_its_sd_and_correlation_time():
+    """Over 300 receivers (seeds): the error 5 s apart correlates as exp(-5/30) = 0.846 (the estimate's sd is about
+    0.02 here; a correlation time 30 % off gives 0.79 or 0.88), with the data file's sd (1.5 m) at both times."""
+    config = load_sensor_config(REFERENCE, 120.0)
+    first, later = [], []
+    for seed in range(300):
+        suite = SensorSuite(config, seed)
+        fdm = _FakeFdm()
+        for k in range(int(round(5.0 / DT)) + 1):
+            suite.measure(fdm, State(t=k * DT, x=10.0, h=20.0, Vt=17.0, rho=1.2))
+            if k == 0:
+                first.append(suite.gnss_error[0])
+        later.append(suite.gnss_error[0])
+    first, later = np.array(first), np.array(later)
+    expected = math.exp(-5.0 / config.gnss.position_correlation_time_s)
+    assert np.corrcoef(first, later)[0, 1] == pytest.approx(expected, abs=0.04)
+    for e in (first, later):
+        assert e.std() == pytest.approx(config.gnss.position_sd_horizontal_m, rel=0.12)  # 300 samples: sd 4 %
+
+
+def test_the_imu_biases_walk_at_the_data_files_rate():
+    """Over 2 s the gyro and accelerometer biases wander by walk x sqrt(2 s) (a random walk), per axis: 400
+    IMUs, 1,200 samples a kind, the sd's estimate within 2 % (a walk 20 % off fails)."""
+    import dataclasses
+    base = load_sensor_config(REFERENCE, 120.0)
+    config = dataclasses.replace(base, imu=dataclasses.replace(base.imu, gyro_bias_walk_rps_rts=1e-3,
+                                                               accel_bias_walk_mps2_rts=1e-2))
+    gyro, accel = [], []
+    for seed in range(400):
+        suite = SensorSuite(config, seed)
+        g0, a0 = list(suite.gyro_bias), list(suite.accel_bias)
+        fdm = _FakeFdm()
+        for k in range(int(round(2.0 / DT))):
+            suite.measure(fdm, State(t=k * DT, h=20.0, Vt=17.0, rho=1.2))
+        gyro += [b - b0 for b, b0 in zip(suite.gyro_bias, g0)]
+        accel += [b - b0 for b, b0 in zip(suite.accel_bias, a0)]
+    for changes, walk in ((gyro, 1e-3), (accel, 1e-2)):
+        assert np.std(changes) == pytest.approx(walk * math.sqrt(2.0), rel=0.1)
+        assert abs(np.mean(changes)) < 4 * walk * math.sqrt(2.0) / math.sqrt(len(changes))
+
+
+@pytest.mark.parametrize("phi_deg, theta_deg", [(0.0, 0.0), (25.0, 0.0), (0.0, 12.0), (-20.0, 8.0)])
+def test_the_rangefinder_measures_the_slant_range_of_a_banked_and_pitched_airplane(phi_deg, theta_deg):
+    """The beam along the body's z axis meets flat ground at h / (cos(phi) cos(theta))."""
+    config, _suite, readings = _fly(30.0, h=10.0, phi=math.radians(phi_deg), theta=math.radians(theta_deg))
+    ranges = np.array([r.values[0] for _t, r in _of(readings, "rangefinder")])
+    slant = 10.0 / (math.cos(math.radians(phi_deg)) * math.cos(math.radians(theta_deg)))
+    sd = config.rangefinder.noise_sd_m + config.rangefinder.noise_fraction_of_range * slant
+    assert ranges.mean() == pytest.approx(slant, abs=4 * sd / math.sqrt(len(ranges)))
+    assert ranges.std() == pytest.approx(sd, rel=0.15)
 
 
 def test_the_same_seed_gives_the_same_readings_and_another_seed_others():

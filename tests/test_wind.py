@@ -176,3 +176,44 @@ def test_bad_wind_is_named_with_its_range(table, words):
     with pytest.raises(UserError) as info:
         parse_wind(table)
     assert words in str(info.value)
+
+
+# --- a runway that does not point north, several gusts -----------------------------------------------------------
+
+@pytest.mark.parametrize("heading_deg", [30.0, 250.0])
+def test_the_wind_in_the_runway_frame_follows_the_runways_heading(heading_deg):
+    """A wind from the runway's own heading is a pure headwind (-x), one from 90 deg to its right a pure wind
+    from the right (-y: it blows towards the left), whatever way the runway points."""
+    from ae2ctl.core.types import InitialState, Inputs
+    fdm = Fdm(runway=Runway(heading_deg=heading_deg))
+    for offset_deg, expected_xy in ((0.0, (-5.0, 0.0)), (90.0, (0.0, -5.0)), (180.0, (5.0, 0.0))):
+        field = WindField(WindConfig(speed_mps=5.0, from_deg=(heading_deg + offset_deg) % 360.0), 1, heading_deg)
+        initial = InitialState(x=-2000.0, h=6.1, Vt=20.0)
+        state = fdm.initialize(initial, Inputs(0.5), field.mean_wind_ned(initial.x, initial.y, initial.h))
+        assert (state.wind_x, state.wind_y) == pytest.approx(expected_xy, abs=1e-6), offset_deg
+
+
+def test_a_downbursts_outflow_is_placed_and_turned_with_the_runway():
+    """The downburst's centre and outflow are in the runway frame: on a runway pointing east (90 deg), the point
+    700 m past the centre along the runway is 700 m east of it, and its outflow blows east."""
+    field = WindField(WindConfig(downburst=DB), 1, 90.0)
+    ux, uy, up = DB.velocity(700.0, 0.0, 40.0)
+    assert ux > 5.0 and uy == 0.0
+    n, e, d = field.mean_wind_ned(700.0, 0.0, 40.0)
+    assert (n, e, d) == pytest.approx((0.0, ux, -up), abs=1e-12)
+    n, e, d = field.mean_wind_ned(0.0, 700.0, 40.0)  # 700 m right of an east-pointing runway: south of the centre
+    assert (n, e) == pytest.approx((-ux, 0.0), abs=1e-12)
+
+
+def test_several_gusts_start_in_the_order_the_airplane_meets_them():
+    """Two gusts listed in reverse order: the nearer starts first, with its own direction, and the second when the
+    airplane passes its point, with its own."""
+    near = Gust(start_x_m=-2950.0, rise_s=0.5, hold_s=0.5, fall_s=0.5, speed_mps=3.0, from_deg=180.0)
+    far = Gust(start_x_m=-2850.0, rise_s=0.5, hold_s=0.5, fall_s=0.5, speed_mps=2.0, from_deg=90.0)
+    log = _fly(WindConfig(gusts=(far, near)), 9.0)
+    x, north, east = log.column("x_m"), log.column("wind_north_mps"), log.column("wind_east_mps")
+    first, second = int(np.argmax(x >= near.start_x_m)), int(np.argmax(x >= far.start_x_m))
+    assert 0 < first < second
+    assert np.abs(east[:second + 1]).max() < 1e-12 and north[first:second].max() == pytest.approx(3.0, abs=1e-6)
+    assert east[second:].min() == pytest.approx(-2.0, abs=1e-6)  # from the east: towards the west
+    assert np.abs(north[second + 1 + int(0.1 / (log.column("t_s")[1] - log.column("t_s")[0])):]).max() < 1e-9

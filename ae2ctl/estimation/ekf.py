@@ -261,7 +261,7 @@ def noise_input_matrix(x: np.ndarray) -> np.ndarray:
     sf, cf, ct = math.sin(phi), math.cos(phi), math.cos(theta)
     tt = math.tan(theta)
     G = _G0.copy()
-    G.flat[_G_CELLS] = [0.0, -w, v, w, 0.0, -u, -v, u, 0.0,
+    G.flat[_G_CELLS] = [0.0, w, -v, -w, 0.0, u, v, -u, 0.0,  # -[v]x
                         -1.0, -sf * tt, -cf * tt, 0.0, -cf, sf, 0.0, -sf / ct, -cf / ct]
     return G
 
