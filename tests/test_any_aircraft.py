@@ -13,7 +13,7 @@ import pytest
 
 from ae2ctl.airframe.catalog import find_aircraft, jsbsim_package_root, package_aircraft
 from ae2ctl.airframe.identified import IdentifiedAircraft, _increasing
-from ae2ctl.airframe.identify import cache_path
+from ae2ctl.airframe.identify import MAX_RELATIVE_RESIDUAL, cache_path
 from ae2ctl.airframe.model import AircraftModel, model_for
 from ae2ctl.cli.main import main
 from ae2ctl.core.errors import UserError
@@ -156,12 +156,13 @@ def test_the_identified_model_is_an_aircraft_model(c172p):
 
 
 def test_the_identified_moments_match_jsbsims_at_states_it_was_not_fitted_on(c172p):
-    """Held-out states (another seed), with the propeller at three speeds: the model's moments against JSBSim's."""
+    """Held-out states (another seed), with the propeller at three speeds: the model's forces and moments against
+    JSBSim's, each within 10 % of JSBSim's spread over those states (RMS)."""
     fdm, model = c172p
     ex = fdm.exec
     rng = np.random.default_rng(7)
-    errors = {"L": [], "M": [], "N": []}
-    spread = {"L": [], "M": [], "N": []}
+    errors = {"X": [], "Y": [], "Z": [], "L": [], "M": [], "N": []}
+    spread = {key: [] for key in errors}
     fdm.start_engines()
     for throttle in (0.1, 0.5, 0.9):
         ex["fcs/throttle-cmd-norm[0]"] = throttle
@@ -185,9 +186,16 @@ def test_the_identified_moments_match_jsbsims_at_states_it_was_not_fitted_on(c17
                 jsbsim_value = ex[f"moments/{prop}-aero-lbsft"] * 1.3558179483314
                 errors[key].append(mine - jsbsim_value)
                 spread[key].append(jsbsim_value)
+            for key, prop, mine in (("X", "x", aero.X), ("Y", "y", aero.Y), ("Z", "z", aero.Z)):
+                jsbsim_value = ex[f"forces/fb{prop}-aero-lbs"] * 4.4482216152605
+                errors[key].append(mine - jsbsim_value)
+                spread[key].append(jsbsim_value)
     for key in errors:
         relative = float(np.sqrt(np.mean(np.square(errors[key])))) / float(np.std(spread[key]))
-        assert relative < 0.1, (key, relative)
+        # the axial force is the loosest fit (JSBSim's c172p drag has |de|, flap and sideslip terms the features
+        # lack: 0.33 of the spread here), held to the identification's own acceptance limit for CX
+        limit = MAX_RELATIVE_RESIDUAL["CX"] if key == "X" else 0.1
+        assert relative < limit, (key, relative)
 
 
 def test_the_model_is_cached_by_the_xmls_digest_and_identified_again_when_it_changes(tmp_path, monkeypatch):
@@ -198,7 +206,7 @@ def test_the_model_is_cached_by_the_xmls_digest_and_identified_again_when_it_cha
     fdm = Fdm(str(folder))
     first = cache_path(fdm.source, fdm.root)
     assert not first.exists()
-    model_for(fdm)
+    light = model_for(fdm)
     assert first.is_file()
     xml = folder / "cub.xml"
     xml.write_text(xml.read_text().replace("<emptywt unit=\"LBS\" >    765.00 </emptywt>",
@@ -207,7 +215,8 @@ def test_the_model_is_cached_by_the_xmls_digest_and_identified_again_when_it_cha
     second = cache_path(fdm.source, fdm.root)
     assert second != first and not second.exists()
     heavier = model_for(fdm)
-    assert second.is_file() and heavier.inertia.mass_kg == pytest.approx(model_for(Fdm(str(folder))).inertia.mass_kg)
+    assert second.is_file()
+    assert heavier.inertia.mass_kg - light.inertia.mass_kg == pytest.approx(100.0 * 0.45359237, rel=1e-6)  # +100 lb
 
 
 # scaled guidance -----------------------------------------------------------------------------------

@@ -140,7 +140,8 @@ def test_nees_of_the_navigation_and_wind_states_stays_in_its_band(shadow_flight)
 
 
 def test_normalised_innovations_have_their_expected_mean(shadow_flight):
-    """The mean NIS of each real sensor is its dimension (within 40 %), and nothing is rejected in clean data.
+    """The mean NIS of each real sensor is its dimension, within 4 standard errors of a mean of n chi-square
+    samples (4 sqrt(2 / (dim n)): 9-20 % here) or 15 %, whichever is wider, and nothing is rejected in clean data.
 
     The air data's NIS is only bounded above: its synthetic sideslip's R covers the sideslip turbulence
     gives, so in calm air it is conservative by design."""
@@ -149,8 +150,10 @@ def test_normalised_innovations_have_their_expected_mean(shadow_flight):
         values = [(nis, dim) for k, nis, dim in run.nis if k == kind]
         assert len(values) > 50, kind
         mean = np.mean([v for v, _ in values])
-        low = 0.0 if kind == "air_data" else 0.6 * values[0][1]
-        assert low <= mean <= 1.4 * values[0][1], f"{kind}: mean NIS {mean:.2f}"
+        dim = values[0][1]
+        band = max(0.15, 4.0 * math.sqrt(2.0 / (dim * len(values))))
+        low = 0.0 if kind == "air_data" else (1.0 - band) * dim
+        assert low <= mean <= (1.0 + band) * dim, f"{kind}: mean NIS {mean:.2f}"
     assert sum(run.rejected.values()) <= 2, run.rejected
 
 
@@ -344,7 +347,8 @@ def test_the_real_sensors_innovations_are_white_zero_mean_and_of_unit_variance(s
     """The whiteness test of the innovations themselves (each whitened by its predicted covariance): the
     barometer's, the pitot's airspeed, the magnetometer's, the GNSS position's and velocity's and the
     rangefinder's have a lag-1 autocorrelation within +-0.1 (2/sqrt(n) for the ~500-2,000 updates of a
-    landing), a mean within +-0.1 and a standard deviation within 20 % of 1. (With a white part of 0.1 m
+    landing), a mean within 4 standard errors of 0 (4/sqrt(n)) and a standard deviation within 4 of its standard
+    errors of 1 (4/sqrt(2n): 6-13 %, so an R 20 % off fails the barometer's and the magnetometer's). (With a white part of 0.1 m
     assumed in each GNSS fix, which the receiver's model does not have, the position's were +0.16 and +0.21.)
     Not asserted, and reported by ``benchmarks/ekf_consistency.py``: the two pseudo-measurements, the
     synthetic sideslip (its error is the airplane's real sideslip, correlated by construction) and the lift
@@ -358,7 +362,9 @@ def test_the_real_sensors_innovations_are_white_zero_mean_and_of_unit_variance(s
         w = white[kind][:, component]
         assert len(w) > 300, kind
         assert abs(lag1_autocorrelation(w)) < 0.1, (kind, component, lag1_autocorrelation(w))
-        assert abs(w.mean()) < 0.1 and 0.8 < w.std() < 1.2, (kind, component, w.mean(), w.std())
+        n = len(w)  # a mean within 4 of its standard errors of 0, a standard deviation within 4 of its own of 1
+        assert abs(w.mean()) < 4.0 / math.sqrt(n) and abs(w.std() - 1.0) < 4.0 / math.sqrt(2 * n), \
+            (kind, component, w.mean(), w.std())
 
 
 def test_lag1_autocorrelation_is_zero_for_white_noise_and_one_for_a_slow_walk():

@@ -39,9 +39,12 @@ def test_the_log_has_each_estimate_and_its_standard_deviation(ekf_run):
     near = flying[flying.h_m < 30.0]
     assert (near.h_est_m - near.h_m).abs().max() < 0.3
     assert (flying.theta_est_deg - flying.theta_deg).abs().iloc[600:].max() < 1.5
-    # and the filter's sigma covers its error most of the time
+    # and the filter's sigma covers its error most of the time, a sigma that is small where the rangefinder reads
+    # (a filter that claimed a metre there would cover any error)
     inside = ((flying.h_est_m - flying.h_m).abs() <= 3 * flying.h_sd_m).mean()
     assert inside > 0.95
+    assert ((flying.h_est_m - flying.h_m).abs() <= flying.h_sd_m).mean() > 0.6
+    assert near.h_sd_m.max() < 0.1 and flying.h_sd_m.max() < 2.0
 
 
 def test_the_figures_show_the_estimation_errors_and_the_wind_estimate(ekf_run):

@@ -220,3 +220,51 @@ def test_the_below_10_deg_polynomials_are_the_full_ones_bit_for_bit(model):
         a = rng.uniform(-6.0, 10.0)
         args = (a, 0.0, *rng.uniform(-10, 10, 4), *rng.uniform(-0.1, 0.1, 3))
         assert full(*args) == low(*args)
+
+
+@pytest.mark.parametrize("wind_xy", [(-4.0, 3.0), (3.0, -2.0), (-5.0, 0.0)])
+def test_the_heavier_airplanes_heading_flies_the_track_its_cross_track_law_asks_in_any_wind(model, wind_xy):
+    """Off the centre line (so the track wanted is not the runway's) in a wind with an along-runway part: the heading
+    commanded, flown at the air speed along the nose, plus the wind, makes good the track of the cross-track law
+    sin(track) = (dy/dx x' - k_y (y - y_cmd)) / V."""
+    from ae2ctl.core.types import State
+    from ae2ctl.guidance.landing_laws import LandingGains, LandingGuidance
+    from ae2ctl.guidance.path import plan_landing
+    gains = LandingGains(bank_rate_filter_tau_s=0.5)  # the heavier airplane's laws
+    path = plan_landing(-2000.0, 40.0, 100.0, 4.0, 60.0, 100.0, 0.3, 16.0)
+    guidance = LandingGuidance(path, model, 20.0, 16.0, 1 / 120, gains)
+    wx, wy = wind_xy
+    u_air, theta = 19.9, 0.05
+    air_speed = u_air * math.cos(theta)
+    s = State(x=-1500.0, y=25.0, h=100.0, u=u_air + wx, v=wy, w=0.0, theta=theta, psi=0.0, Vt=u_air, u_air=u_air,
+              rho=1.225, x_dot=air_speed + wx, y_dot=wy, wind_x=wx, wind_y=wy)
+    sp = guidance.setpoint(s)
+    y_cmd, dy_dx, *_ = path.at(s.x)
+    track = math.asin((dy_dx * s.x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(s.x_dot, s.y_dot))
+    assert abs(track) > 0.01
+    made_good = math.atan2(air_speed * math.sin(sp.psi) + wy, air_speed * math.cos(sp.psi) + wx)
+    assert made_good == pytest.approx(track, abs=1e-9)
+
+
+@pytest.mark.parametrize("wind_x", [-6.0, 2.0])
+def test_the_flare_and_the_decrab_are_timed_with_the_ground_speed_a_headwind_or_tailwind_gives(model, wind_x):
+    """With an along-runway wind (MIL-F-8785C's log profile from the airplane's height down to its wheels), the
+    flare is solved for the touchdown ground speed V_td + wind at the wheels, and the decrab starts 0.8 s of that
+    ground speed before the touchdown point."""
+    from ae2ctl.core.types import State
+    from ae2ctl.guidance.landing_laws import LandingGains, LandingGuidance
+    from ae2ctl.guidance.path import plan_landing, solve_flare
+    V_td = 16.0
+    path = plan_landing(-2000.0, 0.0, 100.0, 4.0, 60.0, 100.0, 0.3, V_td)
+    gains = LandingGains()
+    guidance = LandingGuidance(path, model, 20.0, V_td, 1 / 120, gains, 9.81, 0.25, touchdown_airspeed_mps=V_td)
+    h = 30.0
+    s = State(x=-500.0, h=h, u=19.9 + wind_x, Vt=19.9, u_air=19.9, rho=1.225, x_dot=19.9 + wind_x, wind_x=wind_x)
+    for _ in range(int(60.0 * 120)):  # a minute at one point: the wind's 2 s low-pass has settled
+        guidance.setpoint(s)
+    at_wheels = wind_x * math.log(1.0 / 0.046) / math.log(h / 0.046)  # the profile is held below 1 m (0.25 m here)
+    ground_speed = V_td + at_wheels
+    assert guidance.flare_ground_speed_mps == pytest.approx(ground_speed, rel=1e-6)
+    expected = solve_flare(path.gamma, path.x_aim, path.x_td, path.sink_mps, ground_speed)
+    assert guidance.path.flare.xf == pytest.approx(expected.xf, rel=1e-6)
+    assert guidance._decrab_x() == pytest.approx(path.x_td - gains.decrab_time_s * ground_speed, rel=1e-9)  # noqa: SLF001

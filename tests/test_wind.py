@@ -151,13 +151,12 @@ def test_downburst_peaks_where_its_parameters_say():
 
 def test_jsbsim_flies_through_the_downburst_model():
     db = Downburst(x_m=-2800.0, y_m=50.0, max_outflow_mps=6.0, radius_m=300.0, height_m=30.0)
-    field = WindField(WindConfig(downburst=db))
     log = _fly(WindConfig(downburst=db), 10.0)
     x, y, h = log.column("x_m"), log.column("y_m"), log.column("h_m")
-    for i in range(1, len(x), 50):
-        n, e, d = field.mean_wind_ned(x[i - 1], y[i - 1], h[i - 1])
+    for i in range(1, len(x), 50):  # the runway points north: its x is north, its y east
+        radial_x, radial_y, up = db.velocity(x[i - 1], y[i - 1], h[i - 1])
         assert (log.column("wind_north_mps")[i], log.column("wind_east_mps")[i], log.column("wind_up_mps")[i]) == \
-            pytest.approx((n, e, -d), abs=1e-9)
+            pytest.approx((radial_x, radial_y, up), abs=1e-9)
 
 
 # --- bad input ------------------------------------------------------------------------------------------------

@@ -86,10 +86,10 @@ def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfT
     the side gusts' 2.6 sigma_w (the airplane weathervanes into a side gust in about a second, so the body-y
     air velocity is not zero meanwhile). Below ~40 m the turbulence's scale lengths shrink with the height and
     its horizontal intensity grows: ``turbulence_w20_mps`` makes the filter follow that (the near-ground
-    schedule of :class:`ContinuousDiscreteEKF`). The IMU's densities in Q grow by 1 + 0.13 W20 (2 in light
+    schedule of :class:`ContinuousDiscreteEKF`). The IMU's densities in Q grow by 1 + 0.45 W20 (4.5 in light
     turbulence): even integrated as JSBSim integrates, one step of the kinematics per sample leaves errors in
-    turbulence (measured: with the sensors' own densities 79 % of the NEES samples in band over 16 landings,
-    theta's error 2.3 times its sigma; with 2, 91 % over 30). Calm air keeps the base tuning.
+    turbulence (``python benchmarks/ekf_consistency.py``, 30 light-turbulence landings: 91 % of the NEES samples
+    in band with 1 + 0.45 W20, 90 % with 1 + 0.40 W20, 69 % with 1 + 0.13 W20). Calm air keeps the base tuning.
     """
     if w20_mps <= 0.0:
         return base
@@ -99,8 +99,8 @@ def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfT
                    wind_vertical_tau_s=min(base.wind_vertical_tau_s, 1.0),
                    wind_horizontal_walk_mps_rts=max(base.wind_horizontal_walk_mps_rts, 1.7 * sigma_w * math.sqrt(0.5)),
                    sideslip_sd_mps=max(base.sideslip_sd_mps, 2.6 * sigma_w),
-                   accel_noise_scale=base.accel_noise_scale * (1.0 + 0.13 * w20_mps),
-                   gyro_noise_scale=base.gyro_noise_scale * (1.0 + 0.13 * w20_mps),
+                   accel_noise_scale=base.accel_noise_scale * (1.0 + 0.45 * w20_mps),
+                   gyro_noise_scale=base.gyro_noise_scale * (1.0 + 0.45 * w20_mps),
                    turbulence_w20_mps=w20_mps)
 
 
