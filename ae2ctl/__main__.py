@@ -1,7 +1,5 @@
 """``python -m ae2ctl``."""
 
-import sys
+from .cli.main import console
 
-from .cli.main import main
-
-sys.exit(main())
+console()

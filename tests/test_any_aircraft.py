@@ -14,6 +14,7 @@ import pytest
 from ae2ctl.airframe.catalog import find_aircraft, jsbsim_package_root, package_aircraft
 from ae2ctl.airframe.identified import IdentifiedAircraft, _increasing
 from ae2ctl.airframe.identify import MAX_RELATIVE_RESIDUAL, cache_path
+from ae2ctl.analysis.trim import trim_jsbsim
 from ae2ctl.airframe.model import AircraftModel, model_for
 from ae2ctl.cli.main import main
 from ae2ctl.core.errors import UserError
@@ -232,6 +233,10 @@ def test_approach_and_touchdown_speeds_come_from_the_stall_speed_found_in_jsbsim
     Vs = model.stall_speed_mps
     assert Vs == max(model.data["wing_stall_speed_mps"], model.data["elevator_limited_speed_mps"])
     assert 20.0 < Vs < 30.0  # a Cessna 172 stalls at 44-48 kt clean
+    wing = model.data["wing_stall_speed_mps"]  # JSBSim's own trim brackets it: level flight 2 % above, none 2 % below
+    trim_jsbsim(fdm, 1.02 * wing, 300.0)
+    with pytest.raises(UserError, match="did not converge"):
+        trim_jsbsim(fdm, 0.98 * wing, 300.0)
     assert profile.scenario.airspeed_mps == pytest.approx(1.3 * Vs, abs=0.06)
     _path, V_td = prepare(profile.scenario, model, 1.225, 9.81, profile.guidance)
     assert V_td == pytest.approx(1.1 * Vs, rel=0.05)

@@ -84,6 +84,8 @@ def test_a_batch_lands_its_runs_and_writes_a_report(two_workers):
     tmp, results = two_workers
     assert list(results["run"]) == [0, 1, 2, 3]
     assert results["success"].all(), results["failure_reasons"].tolist()
+    for column in ("seed", "x0_m", "wind.speed_mps", "touchdown_x_m", "touchdown_y_m", "touchdown_t_s"):
+        assert results[column].nunique() == 4, column  # four runs, not one run four times
     assert results["x0_m"].between(-1650, -1500).all() and (results["wind.speed_mps"] >= 0).all()
     memory = pd.read_csv(tmp / "two" / "results.csv")["worker_max_rss_mb"]
     assert memory.between(20, 2000).all()

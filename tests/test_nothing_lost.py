@@ -336,3 +336,35 @@ def test_a_touchdown_sink_too_small_to_flare_is_refused(capsys, tmp_path):
 ])
 def test_an_empty_path_is_refused(capsys, argv, words):
     assert words in _error(capsys, *argv)
+
+
+@pytest.mark.parametrize("delay_s", [0.6, 1.0, 1.6])
+def test_ctrl_c_while_the_local_cluster_starts_is_one_line(tmp_path, delay_s):
+    """SIGINT at moments while Dask's LocalCluster starts (and, later, while the runs fly): "ae2ctl: interrupted",
+    exit 130, nothing else on stderr (distributed's atexit handler once failed on a half-built cluster)."""
+    config = tmp_path / "b.toml"
+    config.write_text("runs = 2\n[scenario]\nh0_m = 60\nx0_m = -1600\n")
+    proc = subprocess.Popen([sys.executable, "-m", "ae2ctl", "batch", str(config), "--out", str(tmp_path / "o"),
+                             "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(delay_s)
+    proc.send_signal(signal.SIGINT)
+    _out, err = proc.communicate(timeout=120)
+    said = [line for line in err.strip().splitlines() if not line.startswith("[")]  # not the progress bar
+    if proc.returncode == 0:  # the batch finished before the signal: nothing to check at this delay
+        return
+    assert proc.returncode == 130 and said == ["ae2ctl: interrupted"], err
+
+
+def test_a_full_disk_while_the_figures_are_drawn_is_one_line_and_no_summary(capsys, tmp_path, monkeypatch):
+    import errno
+
+    from matplotlib.figure import Figure
+
+    def full(self, *args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(Figure, "savefig", full)  # in this process and in the figure process forked from it
+    out = tmp_path / "o"
+    line = _error(capsys, "land", "--x0-m", "-900", "--h0-m", "40", "--out", str(out))
+    assert "No space left on device" in line and ".png failed" in line
+    assert not (out / "summary.json").exists() and (out / "scenario.toml").exists()

@@ -110,22 +110,22 @@ def test_users_files_are_left_alone(tmp_path):
     assert names == {"notes.txt", ".ae2ctl-lock"}
 
 
-def test_files_are_written_atomically_and_the_summary_last(tmp_path):
-    order = []
-    with RunDirectory(tmp_path / "d") as run_dir:
-        original = os.replace
+def test_a_write_that_fails_half_way_leaves_neither_the_file_nor_its_temporary(tmp_path):
+    """Atomic writes: the earlier log.csv stays whole when the new one fails part-written, and no temporary is left.
+    (That summary.json is the last file of a run is tested through run_landing in test_nothing_lost.py.)"""
+    import errno
 
-        def spy(src, dst):
-            order.append(Path(dst).name)
-            assert Path(src).name.startswith(".") and ".tmp-" in Path(src).name
-            return original(src, dst)
-        os.replace = spy
-        try:
-            run_dir.write_text("log.csv", "a\n")
-            run_dir.write_summary({"success": True})
-        finally:
-            os.replace = original
-    assert order == ["log.csv", "summary.json"]
+    from ae2ctl.core.errors import OutputError
+    with RunDirectory(tmp_path / "d") as run_dir:
+        run_dir.write_text("log.csv", "t_s\n0\n")
+
+        def half(path):
+            path.write_text("t_s\n0\n1")
+            raise OSError(errno.ENOSPC, "No space left on device")
+        with pytest.raises(OutputError, match="writing log.csv failed"):
+            run_dir.write_with("log.csv", half)
+        assert (tmp_path / "d" / "log.csv").read_text() == "t_s\n0\n"
+        assert sorted(p.name for p in (tmp_path / "d").iterdir()) == [".ae2ctl-lock", "log.csv"]
 
 
 @pytest.mark.parametrize("make, words", [

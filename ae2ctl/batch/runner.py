@@ -394,8 +394,18 @@ def check_against_aircraft(config: BatchConfig) -> None:
     config.check_vary(profile.ranges, f"{config.source}: " if config.source else "", profile.scenario)
 
 
+def _import_distributed() -> None:
+    """Import Dask distributed with Ctrl-C held back until it is whole (interrupted half-way, its exit handlers
+    ended the process with SIGINT instead of our exit status 130)."""
+    with _signals_deferred() as arrived:
+        import distributed  # noqa: F401
+    if arrived:
+        signal.raise_signal(arrived[0])
+
+
 def _run_locked(config: BatchConfig, out_dir: Path, workers: int | None, scheduler: str | None, limit: int | None,
                 keep_logs: bool, progress: bool):
+    _import_distributed()
     from distributed import as_completed
 
     results = prepare_folder(config, out_dir)

@@ -563,5 +563,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, previous)
 
 
+def console() -> None:
+    """The console script and ``python -m ae2ctl``: :func:`main`, then exit with its status.
+
+    After Ctrl-C (status 130) the exit handlers run here and the process ends with ``os._exit``: CPython marks a
+    KeyboardInterrupt raised inside ``exec`` of a string (a dataclass being created while a module is imported)
+    as unhandled even once caught, and then ends the process with SIGINT instead of the status given."""
+    status = main()
+    if status == 130:
+        import atexit
+        sys.stdout.flush()
+        sys.stderr.flush()
+        atexit._run_exitfuncs()  # noqa: SLF001 - what a normal exit runs (weakref finalizers, Dask's clusters)
+        os._exit(status)
+    sys.exit(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console()
