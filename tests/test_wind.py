@@ -83,17 +83,22 @@ def test_a_seed_reproduces_the_turbulence_bit_for_bit_and_another_changes_it():
 
 @pytest.mark.parametrize("elevation_m", [0.0, 1500.0])
 def test_turbulence_intensity_is_mil_f_8785c_low_altitude_at_any_runway_elevation(elevation_m):
-    """sigma_w = 0.1 W20 below 1000 ft above the ground (W20 = 15 kt for light); above a 1500 m runway too."""
-    log = _fly(LIGHT, 150.0, h_m=30.0, runway=Runway(elevation_m=elevation_m))
+    """sigma_w = 0.1 W20 below 1000 ft above the ground (W20 = 15 kt for light); above a 1500 m runway too.
+
+    Eight seeded flights of 150 s, 1,200 s in all, about 800 of the vertical gust's correlation times L_w / V: the
+    sds' estimates scatter by about 2.5 % (1,200 s flown at once gave 1.006-1.013 and 0.986-1.025 of the standard's
+    over three seeds), so 10 % fails a 20 % error."""
+    logs = [_fly(LIGHT, 150.0, h_m=30.0, seed=seed, runway=Runway(elevation_m=elevation_m)) for seed in range(1, 9)]
+    column = lambda name: np.concatenate([log.column(name) for log in logs])  # noqa: E731
     w20_fps = 15 * 0.514444 / FT
     sigma_w_expected = 0.1 * w20_fps * FT
-    sigma_w = float(np.std(log.column("wind_up_mps")))
-    assert sigma_w == pytest.approx(sigma_w_expected, rel=0.25)  # 150 s is ~100 correlation times of L_w/V
-    h_ft = float(np.mean(log.column("h_m"))) / FT
+    sigma_w = float(np.sqrt(np.mean(column("wind_up_mps") ** 2)))  # the turbulence has no mean
+    assert sigma_w == pytest.approx(sigma_w_expected, rel=0.1)
+    h_ft = float(np.mean(column("h_m"))) / FT
     sigma_u_expected = sigma_w_expected / (0.177 + 0.000823 * h_ft) ** 0.4
-    horizontal = np.hypot(log.column("wind_north_mps"), log.column("wind_east_mps"))
+    horizontal = np.hypot(column("wind_north_mps"), column("wind_east_mps"))
     sigma_h = float(np.sqrt(np.mean(horizontal ** 2) / 2.0))  # u and v share sigma_u
-    assert sigma_h == pytest.approx(sigma_u_expected, rel=0.3)
+    assert sigma_h == pytest.approx(sigma_u_expected, rel=0.1)
 
 
 # --- a 1-cosine gust triggered by the airplane's position ---------------------------------------------------
