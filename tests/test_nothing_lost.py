@@ -17,19 +17,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ae2ctl.cli.main import main
 from ae2ctl.core.errors import UserError
 from ae2ctl.scenarios.landing_scenario import Scenario
 
-
-def _error(capsys, *argv: str) -> str:
-    """The CLI in this process: exit 2, one line on stderr; that line."""
-    code = main(list(argv))
-    err = capsys.readouterr().err
-    assert code == 2, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("ae2ctl: error: "), err
-    return lines[0]
+from test_cli_errors import _error  # the CLI in this process: exit 2, one line on stderr; that line
 
 
 def _cli(*argv: str, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
