@@ -636,3 +636,12 @@ def test_an_uncertainty_outside_its_range_is_refused(table, words):
 def test_model_uncertainty_on_a_stock_aircraft_is_refused_not_ignored(table):
     with pytest.raises(UserError, match="aircraft 'c172p' flies its own XML, which has no aerodynamic scale"):
         parse_config('runs = 2\naircraft = "c172p"\n[uncertainty]\n' + table + "\n")
+
+
+def test_a_row_is_one_line_whatever_its_failure_reason_holds():
+    import csv
+
+    from ae2ctl.batch.runner import _line
+    line = _line(["run", "failure_reasons"], {"run": 3, "failure_reasons": 'run crashed: KilledWorker:\n  "x", y\n'})
+    assert line.count("\n") == 1 and line.endswith("\n")
+    assert next(csv.reader([line])) == ["3", 'run crashed: KilledWorker: "x", y']

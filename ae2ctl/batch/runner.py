@@ -123,8 +123,10 @@ def _columns(config: BatchConfig) -> list[str]:
 
 
 def _line(columns: list[str], row: dict) -> str:
+    """One row of ``results.csv`` on one line (a value's line breaks, as in a multi-line exception, become spaces)."""
     buffer = io.StringIO()
-    csv.writer(buffer, lineterminator="\n").writerow(["" if row.get(c) is None else row.get(c, "") for c in columns])
+    cells = ["" if row.get(c) is None else row.get(c, "") for c in columns]
+    csv.writer(buffer, lineterminator="\n").writerow([" ".join(c.split()) if isinstance(c, str) else c for c in cells])
     return buffer.getvalue()
 
 
