@@ -175,10 +175,14 @@ def test_the_rate_integral_is_bounded_and_holds_while_a_demand_is_clipped(model,
     for _ in range(5000):  # a 1 rad/s pitch-rate error held for 5 s: far beyond the bound
         ctrl.inner_loop(s0, aero, 0.0, -1.0, 0.0, trim.throttle * model.max_thrust_N)
     assert ctrl._rate_integral[1] == pytest.approx(math.radians(1.0))
-    ctrl._command.saturated = True
+    ctrl._command.saturated = True  # the throttle clipped at idle (a glide): the rate loop is not, the integral moves
+    moving = list(ctrl._rate_integral)
+    ctrl.inner_loop(s0, aero, 0.0, 1.0, 0.0, trim.throttle * model.max_thrust_N)
+    assert ctrl._rate_integral[1] < moving[1]
+    ctrl._surfaces_saturated = True
     held = list(ctrl._rate_integral)
     with_integral, _ = ctrl.inner_loop(s0, aero, 0.0, 1.0, 0.0, trim.throttle * model.max_thrust_N)
-    assert ctrl._rate_integral == held  # clipped last step: the integral does not move
+    assert ctrl._rate_integral == held  # a surface clipped last step: the integral does not move
     ctrl._rate_integral = [0.0, 0.0, 0.0]
     without, _ = ctrl.inner_loop(s0, aero, 0.0, 1.0, 0.0, trim.throttle * model.max_thrust_N)
     assert with_integral[0] != without[0]  # but it still acts

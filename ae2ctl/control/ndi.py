@@ -59,10 +59,12 @@ class NdiGains:
     max_heading_rate_dps: float = 15.0  # |psi_dot| asked of (3.18): ~ a 30 deg coordinated turn at 20 m/s
     k_rate_integral: float = 2.0  # 1/s^2: integral of the body-rate errors in (3.24); 0: the thesis's law (see above)
     rate_integral_limit_dps: float = 10.0  # bound on each integral of the rate error (rate error x time), deg
-    # False: the integral holds while anything is clipped (the AE-2's tuning); True: only while a surface is. A
-    # light airplane glides at idle (throttle clipped) for minutes: held there, the J3Cub's integral never took
-    # out its pitching moment's model error and it flew the glideslope 4 deg nose-low
-    integral_held_by_surfaces_only: bool = False
+    # True: the integral holds only while a surface is clipped; False: while anything is, the throttle too. An
+    # airplane descends near idle: the J3Cub glides at idle for minutes, and the AE-2's glideslope throttle (0.014)
+    # touches idle with the EKF's noise 63 % of the time. Held whenever the throttle clips, the integral cannot
+    # take out the rate error an estimate's bias leaves (False, measured: on the EKF with RTK the AE-2 flies the
+    # glideslope 0.26 deg nose-low, 0.15 m under it, and lands 4-7 m short; the J3Cub flies it 4 deg nose-low)
+    integral_held_by_surfaces_only: bool = True
 
     def __post_init__(self) -> None:
         for name, value in vars(self).items():
