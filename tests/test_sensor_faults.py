@@ -75,3 +75,41 @@ def test_a_diverged_filter_ends_the_run_as_a_recorded_failure_with_its_log(landi
     assert not result.success
     assert any("EKF diverged" in reason for reason in result.failure_reasons), result.failure_reasons
     assert 5.0 < result.log.last("t_s") < 6.0 and result.log.rows > 600
+
+
+# the faults of issue 18: each lands within the criteria or ends as a recorded failure whose reason names it
+HARD_FAULTS = {
+    "gnss_lost_30s_from_the_glideslope_into_the_flare": SensorFaults(gnss_dropout_s=(90.0, 120.0)),
+    "airspeed_frozen_from_the_start": SensorFaults(pitot_frozen_from_s=0.0),
+    "magnetometer_10_deg_off": SensorFaults(magnetometer_offset_deg=10.0),
+    "no_rangefinder_at_all": SensorFaults(rangefinder_dropout_s=(0.0, 7200.0)),
+    "rangefinder_stuck_on_the_glideslope": SensorFaults(rangefinder_stuck_from_s=100.0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(HARD_FAULTS))
+def test_a_hard_fault_lands_or_fails_naming_itself(name):
+    import math
+    faults = HARD_FAULTS[name]
+    s = run_landing(replace(Scenario(), estimator="ekf", sensor_faults=faults), None, figures=False).summary
+    assert all(math.isfinite(s[k]) for k in ("touchdown_x_m", "touchdown_sink_mps")) or s["failure_reasons"]
+    if not s["success"]:
+        assert any(faults.description() in r for r in s["failure_reasons"]), s["failure_reasons"]
+
+
+def test_a_stuck_rangefinder_is_found_and_no_longer_fused():
+    s = run_landing(replace(Scenario(), estimator="ekf", sensor_faults=SensorFaults(rangefinder_stuck_from_s=100.0)),
+                    None, figures=False).summary
+    found = s["estimator"]["rangefinder_failed_at_s"]
+    assert found is not None and 100.0 <= found <= 100.0 + 6 / 20.0 + 0.01  # five repeats at 20 Hz after the first
+    assert s["estimator"]["rejected_readings"]["rangefinder"] > 100
+
+
+@pytest.mark.parametrize("table, message", [
+    ({"magnetometer_offset_deg": 400.0}, "magnetometer_offset_deg = 400.0: expected a number in -180..180 deg"),
+    ({"rangefinder_stuck_from_s": -2.0}, "rangefinder_stuck_from_s = -2.0: expected a number in 0..7200 s"),
+])
+def test_the_new_fault_keys_are_checked_like_the_others(table, message):
+    with pytest.raises(UserError) as info:
+        parse_sensor_faults(table)
+    assert message in str(info.value)

@@ -374,6 +374,8 @@ class EkfEstimator:
         }
         self._pitot_last, self._pitot_repeats = math.nan, 0
         self.airspeed_failed_at_s: float | None = None  # when the airspeed reading was found frozen
+        self._range_last, self._range_repeats = math.nan, 0
+        self.rangefinder_failed_at_s: float | None = None  # when the range reading was found stuck
         self._lift = K.LiftMeasurement(model) if model is not None else None
         self._lift_every = max(1, int(round(1.0 / (tuning.lift_rate_hz * dt_s))))
         self._imu_count = 0
@@ -436,6 +438,8 @@ class EkfEstimator:
             if reading.kind == "imu":
                 imu = reading
             elif reading.kind == "rangefinder":
+                if self._rangefinder_stuck(reading.values[0]):
+                    continue
                 R = self.config.rangefinder.noise_sd_m + self.config.rangefinder.noise_fraction_of_range * \
                     reading.values[0]
                 self._gate(reading, np.array([[R * R]]), gated)
@@ -473,6 +477,20 @@ class EkfEstimator:
         self.rejected["pitot"] += 1
         return True
 
+
+    def _rangefinder_stuck(self, value: float) -> bool:
+        """True once the range has repeated bit for bit ``frozen_after_repeats`` times (noise never does): a stuck
+        rangefinder, not used from then on (the barometer and the GNSS carry the height)."""
+        if self.rangefinder_failed_at_s is not None:
+            self.rejected["rangefinder"] += 1
+            return True
+        self._range_repeats = self._range_repeats + 1 if value == self._range_last else 0
+        self._range_last = value
+        if self._range_repeats < self.tuning.frozen_after_repeats:
+            return False
+        self.rangefinder_failed_at_s = self._last_t
+        self.rejected["rangefinder"] += 1
+        return True
 
     def _state_at(self, t_valid: float) -> np.ndarray:
         """The current estimate moved back to a past time along the prediction (the propagation steps since

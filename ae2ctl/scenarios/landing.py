@@ -230,6 +230,13 @@ def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, mod
     summary["aircraft"] = fdm.aircraft
     if problem and not summary["success"]:
         summary["failure_reasons"].append(problem)
+    estimator = loop.estimator
+    if hasattr(estimator, "rejected"):  # what the filter found wrong with its sensors (the EKF)
+        summary["estimator"] = {"airspeed_failed_at_s": getattr(estimator, "airspeed_failed_at_s", None),
+                                "rangefinder_failed_at_s": getattr(estimator, "rangefinder_failed_at_s", None),
+                                "rejected_readings": dict(estimator.rejected)}
+    if scenario.sensor_faults.any and not summary["success"]:
+        summary["failure_reasons"].append(f"flown with injected sensor faults: {scenario.sensor_faults.description()}")
     if run_dir is not None:
         if figures is not None:
             write_run(run_dir, result.log, summary, ("landing_figures", (result.log, path)), worker=figures[0])

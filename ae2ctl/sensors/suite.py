@@ -51,7 +51,10 @@ class SensorFaults:
 
     ``gnss_dropout_s``: (start, end) with no GNSS report; ``rangefinder_dropout_s``: (start, end) with
     no range; ``rangefinder_spike_t_s`` and ``rangefinder_spike_m``: metres added to the one reading at
-    that time; ``pitot_frozen_from_s``: the airspeed reading stays at its value from that time on.
+    that time; ``pitot_frozen_from_s``: the airspeed reading stays at its value from that time on;
+    ``rangefinder_stuck_from_s``: the range reading stays at its value from that time on (reported at the
+    sensor's rate, whatever the height); ``magnetometer_offset_deg``: added to every heading reading (a
+    misaligned or uncalibrated magnetometer). No rangefinder at all: ``rangefinder_dropout_s = [0, 7200]``.
     The scenario file's ``[sensor_faults]`` table takes the same keys.
     """
 
@@ -60,15 +63,25 @@ class SensorFaults:
     rangefinder_spike_t_s: float | None = None
     rangefinder_spike_m: float = 0.0
     pitot_frozen_from_s: float | None = None
+    rangefinder_stuck_from_s: float | None = None
+    magnetometer_offset_deg: float | None = None
 
     @property
     def any(self) -> bool:
         return any(v is not None for v in (self.gnss_dropout_s, self.rangefinder_dropout_s,
-                                           self.rangefinder_spike_t_s, self.pitot_frozen_from_s))
+                                           self.rangefinder_spike_t_s, self.pitot_frozen_from_s,
+                                           self.rangefinder_stuck_from_s, self.magnetometer_offset_deg))
+
+    def description(self) -> str:
+        """The injected faults as their keys and values (``gnss_dropout_s = [90.0, 120.0]``), for a failure reason."""
+        return ", ".join(f"{k} = {list(v) if isinstance(v, tuple) else v!r}" for k, v in vars(self).items()
+                         if v is not None and not (k == "rangefinder_spike_m" and self.rangefinder_spike_t_s is None))
 
 
 FAULT_TIME_RANGE_S = (0.0, 7200.0)  # a fault's times, s of simulation time (the longest run, max_duration_s)
-FAULT_RANGES = {"rangefinder_spike_m": (-100.0, 100.0)}  # metres added to one range reading
+FAULT_RANGES = {"rangefinder_spike_m": (-100.0, 100.0),  # metres added to one range reading
+                "magnetometer_offset_deg": (-180.0, 180.0)}  # degrees added to every heading reading
+_FAULT_UNITS = {"rangefinder_spike_m": " m", "magnetometer_offset_deg": " deg"}
 
 
 def parse_sensor_faults(table: object, where: str = "") -> SensorFaults:
@@ -92,7 +105,7 @@ def parse_sensor_faults(table: object, where: str = "") -> SensorFaults:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or \
                     not lo <= value <= hi:
                 raise UserError(f"{where}sensor_faults.{key} = {value!r}: expected a number in {lo:g}..{hi:g}"
-                                + (" m" if key == "rangefinder_spike_m" else " s"))
+                                + _FAULT_UNITS.get(key, " s"))
             values[key] = float(value)
     if "rangefinder_spike_m" in values and "rangefinder_spike_t_s" not in values:
         raise UserError(f"{where}sensor_faults.rangefinder_spike_m without rangefinder_spike_t_s: give the spike's "
@@ -159,6 +172,7 @@ class SensorSuite:
         self._mag_noise = _Normals(rngs["magnetometer"], 1)
         self._range_noise = _Normals(rngs["rangefinder"], 1)
         self._pitot_frozen: float | None = None
+        self._range_stuck: float | None = None
         self._accel_getters = None
         self._measurements = Measurements()
 
@@ -228,6 +242,8 @@ class SensorSuite:
         reading = None
         if sch["magnetometer"].due(t):
             psi = s.psi + math.radians(c.magnetometer.noise_sd_deg) * self._mag_noise()[0]
+            if faults.magnetometer_offset_deg is not None:
+                psi += math.radians(faults.magnetometer_offset_deg)
             reading = Reading("magnetometer", t, ((psi + math.pi) % (2 * math.pi) - math.pi,))
         self._release("magnetometer", t, reading, out)
 
@@ -244,6 +260,12 @@ class SensorSuite:
                 if spike_t is not None and spike_t <= t < spike_t + 1.0 / rf.rate_hz:
                     value += faults.rangefinder_spike_m
                 reading = Reading("rangefinder", t, (value,))
+            stuck_t = faults.rangefinder_stuck_from_s
+            if stuck_t is not None and t >= stuck_t and not dropped:
+                if self._range_stuck is None and reading is not None:
+                    self._range_stuck = reading.values[0]
+                if self._range_stuck is not None:
+                    reading = Reading("rangefinder", t, (self._range_stuck,))
         self._release("rangefinder", t, reading, out)
 
         m = self._measurements
