@@ -143,16 +143,15 @@ def test_normalised_innovations_have_their_expected_mean(shadow_flight):
     """The mean NIS of each real sensor is its dimension, within 4 standard errors of a mean of n chi-square
     samples (4 sqrt(2 / (dim n)): 9-20 % here) or 15 %, whichever is wider, and nothing is rejected in clean data.
 
-    The air data's NIS is only bounded above: its synthetic sideslip's R covers the sideslip turbulence
-    gives, so in calm air it is conservative by design."""
+    (The airspeed is the pitot's alone: the EKF with the on-board model measures the sideslip by the side force.)"""
     run = shadow_flight
-    for kind in ("gnss_position", "gnss_velocity", "baro", "air_data", "magnetometer", "rangefinder"):
+    for kind in ("gnss_position", "gnss_velocity", "baro", "airspeed", "magnetometer", "rangefinder"):
         values = [(nis, dim) for k, nis, dim in run.nis if k == kind]
         assert len(values) > 50, kind
         mean = np.mean([v for v, _ in values])
         dim = values[0][1]
         band = max(0.15, 4.0 * math.sqrt(2.0 / (dim * len(values))))
-        low = 0.0 if kind == "air_data" else (1.0 - band) * dim
+        low = (1.0 - band) * dim
         assert low <= mean <= (1.0 + band) * dim, f"{kind}: mean NIS {mean:.2f}"
     assert sum(run.rejected.values()) <= 2, run.rejected
 
@@ -166,6 +165,36 @@ def test_lift_measurement_jacobian_matches_finite_differences(seed):
     x[K.WX:K.WD + 1] = rng.normal(0.0, 1.0, 3)
     lift.inputs = (0.05, -0.1, 0.02, -0.03, 0.01, 0.02, 1.2)
     np.testing.assert_allclose(lift.H(x), _numeric_jacobian(lift.h, x, eps=1e-5), atol=1e-4, rtol=1e-4)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_side_force_measurement_jacobian_matches_finite_differences(seed):
+    from ae2ctl.airframe.model import load_model
+    side = K.SideForceMeasurement(load_model("ae2", jsbsim_root()))
+    rng = np.random.default_rng(seed)
+    x = _random_state(rng)
+    x[K.WX:K.WD + 1] = rng.normal(0.0, 1.0, 3)
+    side.inputs = (0.05, -0.1, 0.02, -0.03, 0.01, 0.02, 1.2)
+    np.testing.assert_allclose(side.H(x), _numeric_jacobian(side.h, x, eps=1e-5), atol=1e-4, rtol=1e-4)
+
+
+def test_side_force_measurement_reads_the_sideslip_a_crosswind_decrab_flies():
+    """Wings level, the nose and the track along the runway in a 2 m/s wind from the right (the decrab: the crab
+    taken out, the airplane slips): the measurement is the model's Y / m plus the accelerometer's y bias, a
+    force well above the accelerometer's noise."""
+    from ae2ctl.airframe.model import load_model
+    model = load_model("ae2", jsbsim_root())
+    side = K.SideForceMeasurement(model)
+    x = np.zeros(K.N_STATES)
+    x[K.U], x[K.H] = 16.0, 5.0  # nose and ground track along x
+    x[K.WY] = -2.0  # wind towards -y: from the right
+    x[13] = 0.05  # an accelerometer-y bias
+    side.inputs = (0.0, 0.0, 0.0, 0.0, 0.0, math.radians(-6.0), 1.225)
+    Vt, alpha, beta = side._air(x)[:3]  # noqa: SLF001
+    assert beta == pytest.approx(math.asin(2.0 / math.hypot(16.0, 2.0)))  # the relative wind from the right
+    expected = model.aero(Vt, alpha, beta, 0.0, 0.0, 0.0, 0.0, 0.0, math.radians(-6.0), 1.225).Y / model.inertia.mass_kg
+    assert side.h(x)[0] == pytest.approx(expected + 0.05, rel=1e-12)
+    assert abs(expected) > 0.5  # a sideslip of this size is seen well above the accelerometer's noise
 
 
 def test_lift_measurement_is_the_model_normal_force_over_the_mass():
@@ -356,7 +385,7 @@ def test_the_real_sensors_innovations_are_white_zero_mean_and_of_unit_variance(s
     from ae2ctl.analysis.consistency import lag1_autocorrelation, whitened_innovations
 
     white = whitened_innovations(shadow_flight)
-    for kind, component in (("baro", 0), ("air_data", 0), ("magnetometer", 0), ("gnss_position", 0),
+    for kind, component in (("baro", 0), ("airspeed", 0), ("magnetometer", 0), ("gnss_position", 0),
                             ("gnss_position", 1), ("gnss_position", 2), ("gnss_velocity", 0), ("gnss_velocity", 1),
                             ("gnss_velocity", 2), ("rangefinder", 0)):
         w = white[kind][:, component]

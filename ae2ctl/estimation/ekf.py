@@ -57,6 +57,7 @@ class EkfTuning:
     accel_noise_scale: float = 1.0  # Q's accelerometer density over the sensor's (covers what one step per sample misses)
     gyro_noise_scale: float = 1.0  # the same for the gyros
     lift_sd_mps2: float = 0.1  # the lift measurement (accelerometer z against the model's Z/m): IMU noise and model error
+    side_force_sd_mps2: float = 0.1  # the side-force measurement (accelerometer y against the model's Y/m), the same
     lift_rate_hz: float = 20.0  # how often the lift measurement is made (from that step's IMU sample)
     lift_min_height_m: float = 1.0  # below this estimated height the gear may carry weight: no lift measurement
     frozen_after_repeats: int = 5  # an airspeed reading repeated bit for bit this many times is a frozen sensor
@@ -377,12 +378,18 @@ class EkfEstimator:
         self._range_last, self._range_repeats = math.nan, 0
         self.rangefinder_failed_at_s: float | None = None  # when the range reading was found stuck
         self._lift = K.LiftMeasurement(model) if model is not None else None
+        # with the model, the sideslip is measured by the side force (and the pitot gives the airspeed alone);
+        # without it, the synthetic "no sideslip" reading stands in
+        self._side = K.SideForceMeasurement(model) if model is not None else None
         self._lift_every = max(1, int(round(1.0 / (tuning.lift_rate_hz * dt_s))))
         self._imu_count = 0
         self._measurements = dict(K.MEASUREMENTS)
         if self._lift is not None:
             self._measurements["lift"] = (self._lift.h, self._lift.H, ())
             self._R["lift"] = np.array([[tuning.lift_sd_mps2 ** 2]])
+            self._measurements["side_force"] = (self._side.h, self._side.H, ())
+            self._R["side_force"] = np.array([[tuning.side_force_sd_mps2 ** 2]])
+            self._R["airspeed"] = np.array([[c.pitot.noise_sd_mps ** 2]])
         self._residuals = {kind: _wrap_residual(wrapped) for kind, (_h, _H, wrapped) in self._measurements.items()}
         self._history: deque[tuple[float, np.ndarray]] = deque(maxlen=int(math.ceil(1.0 / dt_s)) + 2)  # (t, dx)
         self._gyro = np.zeros(3)
@@ -443,17 +450,21 @@ class EkfEstimator:
                 R = self.config.rangefinder.noise_sd_m + self.config.rangefinder.noise_fraction_of_range * \
                     reading.values[0]
                 self._gate(reading, np.array([[R * R]]), gated)
-            elif reading.kind == "pitot":  # with the synthetic sideslip: (airspeed, body-y air velocity = 0)
+            elif reading.kind == "pitot":  # without the model, with the synthetic sideslip (body-y air velocity = 0)
                 if self._pitot_frozen(reading.values[0]):
-                    self._gate(Reading("sideslip", reading.t_valid_s, (0.0,)), self._R["sideslip"], gated)
+                    if self._side is None:
+                        self._gate(Reading("sideslip", reading.t_valid_s, (0.0,)), self._R["sideslip"], gated)
+                elif self._side is not None:
+                    self._gate(Reading("airspeed", reading.t_valid_s, (reading.values[0],)), self._R["airspeed"], gated)
                 else:
                     self._gate(Reading("air_data", reading.t_valid_s, (reading.values[0], 0.0)), self._R["air_data"],
                                gated)
             elif reading.kind in self._R:
                 self._gate(reading, self._R[reading.kind], gated)
         if imu is not None and lift_due:
-            self._lift.inputs = (*imu.values[0:3], *self._servos, self._rho)
+            self._lift.inputs = self._side.inputs = (*imu.values[0:3], *self._servos, self._rho)
             self._gate(Reading("lift", imu.t_valid_s, (imu.values[5],)), self._R["lift"], gated)
+            self._gate(Reading("side_force", imu.t_valid_s, (imu.values[4],)), self._R["side_force"], gated)
         if gated:
             self._update(gated)
         self._check(t)

@@ -350,12 +350,60 @@ class LiftMeasurement:
         return row[None, :]
 
 
+class SideForceMeasurement(LiftMeasurement):
+    """The accelerometer's y reading as a measurement of the sideslip (model-aided), as
+    :class:`LiftMeasurement` is of the angle of attack: f_y = Y(Vt, alpha, beta, p, q, r, surfaces, rho) / m
+    + bay. It measures the sideslip the airplane flies, commanded or not (the decrab's, a crosswind's), where a
+    synthetic "no sideslip" reading would be wrong: ~0.17 m/s^2 of f_y per degree of beta at 16 m/s for the AE-2.
+    H: analytic through the air velocity; the model's partials dY/d(Vt, alpha, beta, p, r) by forward differences.
+    """
+
+    def _y(self, Vt: float, alpha: float, beta: float, x: np.ndarray, dp: float = 0.0, dr_rate: float = 0.0) -> float:
+        gp, gq, gr, de, da, dr, rho = self.inputs
+        p, q, r = gp - x[9] + dp, gq - x[10], gr - x[11] + dr_rate
+        return float(self.model.aero(Vt, alpha, beta, p, q, r, de, da, dr, rho).Y) / self.mass
+
+    def h(self, x: np.ndarray) -> np.ndarray:
+        Vt, alpha, beta = self._air(x)[:3]
+        return np.array([self._y(Vt, alpha, beta, x) + x[BA][1]])
+
+    def H(self, x: np.ndarray) -> np.ndarray:
+        Vt, alpha, beta, ua, va, wa = self._air(x)
+        J = air_velocity_jacobian(x)
+        dVt = (ua * J[0] + va * J[1] + wa * J[2]) / Vt
+        dalpha = (ua * J[2] - wa * J[0]) / (ua * ua + wa * wa)
+        dbeta = (J[1] - va / Vt * dVt) / (Vt * math.sqrt(1.0 - (va / Vt) ** 2))
+        e = 1e-6
+        y0 = self._y(Vt, alpha, beta, x)
+        y_V = (self._y(Vt + e, alpha, beta, x) - y0) / e
+        y_a = (self._y(Vt, alpha + e, beta, x) - y0) / e
+        y_b = (self._y(Vt, alpha, beta + e, x) - y0) / e
+        y_p = (self._y(Vt, alpha, beta, x, dp=e) - y0) / e
+        y_r = (self._y(Vt, alpha, beta, x, dr_rate=e) - y0) / e
+        row = y_V * dVt + y_a * dalpha + y_b * dbeta
+        row[9] -= y_p  # p = gyro p - bgx
+        row[11] -= y_r  # r = gyro r - bgz
+        row[13] += 1.0  # bay
+        return row[None, :]
+
+
+def airspeed(x: np.ndarray) -> np.ndarray:
+    """The pitot's true airspeed |v_air| (m/s), alone (the sideslip measured by :class:`SideForceMeasurement`)."""
+    ua, va, wa = _air_velocity_terms(x)
+    return np.array([math.sqrt(ua * ua + va * va + wa * wa)])
+
+
+def airspeed_jacobian(x: np.ndarray) -> np.ndarray:
+    return air_data_jacobian(x)[0:1, :]
+
+
 MEASUREMENTS = {  # sensor kind -> (h, H, indices of angle components in z that wrap)
     "gnss_position": (gnss_position, gnss_position_jacobian, ()),
     "gnss_velocity": (gnss_velocity, gnss_velocity_jacobian, ()),
     "baro": (baro_height, baro_height_jacobian, ()),
     "sideslip": (side_air_velocity, side_air_velocity_jacobian, ()),
     "air_data": (air_data, air_data_jacobian, ()),
+    "airspeed": (airspeed, airspeed_jacobian, ()),
     "magnetometer": (heading, heading_jacobian, (0,)),
     "rangefinder": (slant_range, slant_range_jacobian, ()),
 }
