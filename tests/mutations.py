@@ -199,6 +199,17 @@ MUTATIONS = [
      "at_touchdown = wind_x * shear_speed_mps(1.0, self.wheel_height_m) / shear_speed_mps(1.0, s.h)",
      "at_touchdown = wind_x", False,
      ["tests/test_specifications.py::test_the_flare_and_the_decrab_are_timed_with_the_ground_speed_a_headwind_or_tailwind_gives"]),
+    # issue 18
+    ("the rate integral held while the throttle is clipped", "ae2ctl/control/ndi.py",
+     "    integral_held_by_surfaces_only: bool = True", "    integral_held_by_surfaces_only: bool = False", False,
+     ["tests/test_ndi_model_plant.py::test_the_rate_integral_is_bounded_and_holds_while_a_demand_is_clipped"]),
+    ("the side force's accelerometer bias on the wrong axis", "ae2ctl/estimation/kinematics.py",
+     "        row[13] += 1.0  # bay", "        row[12] += 1.0  # bay", False,
+     ["tests/test_ekf.py::test_side_force_measurement_jacobian_matches_finite_differences"]),
+    ("a stuck rangefinder fused", "ae2ctl/estimation/ekf.py",
+     "                if self._rangefinder_stuck(reading.values[0]):\n                    continue",
+     "                if False:\n                    continue", False,
+     ["tests/test_sensor_faults.py::test_a_stuck_rangefinder_is_found_and_no_longer_fused"]),
 ]
 
 
