@@ -304,7 +304,10 @@ def test_a_batch_with_a_payload_logs_and_flies_it(two_workers, tmp_path):
     _tmp, nominal = two_workers
     run = _one_run_with(tmp_path, "payload_mass_sd_kg = 1.0\npayload_x_sd_m = 0.05\n")
     assert run["payload_mass_kg"] > 0
-    assert abs(run["touchdown_x_m"] - nominal.loc[0, "touchdown_x_m"]) > 0.05
+    # runs are bit for bit reproducible, so any difference is the payload's: the autopilot (its rate integral
+    # works through the glide at idle) now holds the touchdown within 1 cm of the nominal one
+    for key in ("touchdown_x_m", "touchdown_t_s", "touchdown_theta_deg"):
+        assert run[key] != nominal.loc[0, key], key
 
 
 def test_the_progress_bar_shows_runs_successes_and_time_left():
