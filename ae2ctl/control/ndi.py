@@ -6,8 +6,9 @@ Beyond the thesis: the throttle leads the first-order thrust lag (2.47) that eq.
 k_u/(1 - k_u tau); set it False for the law as printed.
 Inner loop (3.19-3.25): p*, q*, r* -> elevator, aileron, rudder by inverting the moment
 equations with the aircraft model. Beyond the thesis: the rate error's integral is added to its
-error dynamics (``NdiGains.k_rate_integral``, 2 1/s^2 with k_p = k_q = k_r = 5 1/s: the rate error's
-poles at -0.44 and -4.56 1/s, s^2 + k s + k_i = 0, so the fast decay stays; the integral is bounded by ``rate_integral_limit_dps``). An inversion is exact only
+error dynamics (``NdiGains.k_rate_integral``, 6 1/s^2 with k_p = k_q = k_r = 5 1/s: the rate error's
+poles at -2 and -3 1/s, s^2 + k s + k_i = 0, real, fast enough for the flare's changing bias; the integral is
+bounded by ``rate_integral_limit_dps``). An inversion is exact only
 with the exact state and model: flown on the EKF, an angle-of-attack estimate 0.15 deg off leaves a
 steady pitch-rate error that the error dynamics alone never remove (the airplane held the flare
 1 deg nose-high and landed 10-23 m long); the integral takes it out. On the true state it changes
@@ -57,7 +58,7 @@ class NdiGains:
     thrust_cmd_derivative_tau_s: float = 0.2
     compensate_thrust_lag: bool = True  # throttle leads the thrust lag (2.47); False: eq. 3.30 as printed
     max_heading_rate_dps: float = 15.0  # |psi_dot| asked of (3.18): ~ a 30 deg coordinated turn at 20 m/s
-    k_rate_integral: float = 2.0  # 1/s^2: integral of the body-rate errors in (3.24); 0: the thesis's law (see above)
+    k_rate_integral: float = 6.0  # 1/s^2: integral of the body-rate errors in (3.24); 0: the thesis's law (see above)
     rate_integral_limit_dps: float = 10.0  # bound on each integral of the rate error (rate error x time), deg
     # True: the integral holds only while a surface is clipped; False: while anything is, the throttle too. An
     # airplane descends near idle: the J3Cub glides at idle for minutes, and the AE-2's glideslope throttle (0.014)
