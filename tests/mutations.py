@@ -205,7 +205,7 @@ MUTATIONS = [
      ["tests/test_ndi_model_plant.py::test_the_rate_integral_is_bounded_and_holds_while_a_demand_is_clipped"]),
     ("the side force's accelerometer bias on the wrong axis", "ae2ctl/estimation/kinematics.py",
      "        row[13] += 1.0  # bay", "        row[12] += 1.0  # bay", False,
-     ["tests/test_ekf.py::test_side_force_measurement_jacobian_matches_finite_differences"]),
+     ["tests/test_ekf.py::test_lift_measurement_jacobian_matches_finite_differences"]),
     ("a stuck rangefinder fused", "ae2ctl/estimation/ekf.py",
      "                if self._rangefinder_stuck(reading.values[0]):\n                    continue",
      "                if False:\n                    continue", False,

@@ -157,25 +157,16 @@ def test_normalised_innovations_have_their_expected_mean(shadow_flight):
 
 
 @pytest.mark.parametrize("seed", range(3))
-def test_lift_measurement_jacobian_matches_finite_differences(seed):
+@pytest.mark.parametrize("kind", ["LiftMeasurement", "SideForceMeasurement"])
+def test_lift_measurement_jacobian_matches_finite_differences(seed, kind):
+    """The model-aided measurements (the lift's and the side force's) against finite differences."""
     from ae2ctl.airframe.model import load_model
-    lift = K.LiftMeasurement(load_model("ae2", jsbsim_root()))
+    lift = getattr(K, kind)(load_model("ae2", jsbsim_root()))
     rng = np.random.default_rng(seed)
     x = _random_state(rng)
     x[K.WX:K.WD + 1] = rng.normal(0.0, 1.0, 3)
     lift.inputs = (0.05, -0.1, 0.02, -0.03, 0.01, 0.02, 1.2)
     np.testing.assert_allclose(lift.H(x), _numeric_jacobian(lift.h, x, eps=1e-5), atol=1e-4, rtol=1e-4)
-
-
-@pytest.mark.parametrize("seed", range(3))
-def test_side_force_measurement_jacobian_matches_finite_differences(seed):
-    from ae2ctl.airframe.model import load_model
-    side = K.SideForceMeasurement(load_model("ae2", jsbsim_root()))
-    rng = np.random.default_rng(seed)
-    x = _random_state(rng)
-    x[K.WX:K.WD + 1] = rng.normal(0.0, 1.0, 3)
-    side.inputs = (0.05, -0.1, 0.02, -0.03, 0.01, 0.02, 1.2)
-    np.testing.assert_allclose(side.H(x), _numeric_jacobian(side.h, x, eps=1e-5), atol=1e-4, rtol=1e-4)
 
 
 def test_side_force_measurement_reads_the_sideslip_a_crosswind_decrab_flies():

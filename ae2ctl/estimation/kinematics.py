@@ -332,12 +332,18 @@ class LiftMeasurement:
         Vt, alpha, beta = self._air(x)[:3]
         return np.array([self._z(Vt, alpha, beta, x) + x[BA][2]])
 
-    def H(self, x: np.ndarray) -> np.ndarray:
-        Vt, alpha, beta, ua, va, wa = self._air(x)
+    @classmethod
+    def _air_partials(cls, x: np.ndarray) -> tuple:
+        """(Vt, alpha, beta) and their gradients over the state (through the air velocity)."""
+        Vt, alpha, beta, ua, va, wa = cls._air(x)
         J = air_velocity_jacobian(x)
         dVt = (ua * J[0] + va * J[1] + wa * J[2]) / Vt
         dalpha = (ua * J[2] - wa * J[0]) / (ua * ua + wa * wa)
         dbeta = (J[1] - va / Vt * dVt) / (Vt * math.sqrt(1.0 - (va / Vt) ** 2))
+        return Vt, alpha, beta, dVt, dalpha, dbeta
+
+    def H(self, x: np.ndarray) -> np.ndarray:
+        Vt, alpha, beta, dVt, dalpha, dbeta = self._air_partials(x)
         e = 1e-6  # forward differences from the one base value (the model is a smooth polynomial)
         z0 = self._z(Vt, alpha, beta, x)
         z_V = (self._z(Vt + e, alpha, beta, x) - z0) / e
@@ -368,11 +374,7 @@ class SideForceMeasurement(LiftMeasurement):
         return np.array([self._y(Vt, alpha, beta, x) + x[BA][1]])
 
     def H(self, x: np.ndarray) -> np.ndarray:
-        Vt, alpha, beta, ua, va, wa = self._air(x)
-        J = air_velocity_jacobian(x)
-        dVt = (ua * J[0] + va * J[1] + wa * J[2]) / Vt
-        dalpha = (ua * J[2] - wa * J[0]) / (ua * ua + wa * wa)
-        dbeta = (J[1] - va / Vt * dVt) / (Vt * math.sqrt(1.0 - (va / Vt) ** 2))
+        Vt, alpha, beta, dVt, dalpha, dbeta = self._air_partials(x)
         e = 1e-6
         y0 = self._y(Vt, alpha, beta, x)
         y_V = (self._y(Vt + e, alpha, beta, x) - y0) / e
