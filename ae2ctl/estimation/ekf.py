@@ -21,9 +21,11 @@ is a state, so its white part is small); Q from the IMU's noise densities and bi
 barometer's drift and the GNSS error's Gauss-Markov process (the same data file), and for the
 wind a random walk whose density covers the mean wind's shear on the glideslope and the slow part
 of light turbulence; P0 from the start's uncertainty (an in-flight alignment) and the sensors'
-turn-on biases. A synthetic sideslip measurement (the body-y air velocity is ~0 because the
-guidance's eq. 4.19 flies coordinated, as PX4's EKF2 does for fixed wings) makes the crosswind
-observable from the pitot.
+turn-on biases. With the on-board model, the accelerometer's z and y readings measure the angle of attack
+and the sideslip (:class:`~ae2ctl.estimation.kinematics.LiftMeasurement`, ``SideForceMeasurement``), which
+makes the crosswind observable from the pitot; without it, a synthetic sideslip measurement (the body-y air
+velocity is ~0 because the guidance's eq. 4.19 flies coordinated, as PX4's EKF2 assumes for fixed wings)
+stands in, wrong where the airplane slips on purpose (the decrab).
 """
 
 from __future__ import annotations
@@ -52,7 +54,7 @@ class EkfTuning:
     wind_horizontal_walk_mps_rts: float = 0.3  # random-walk density of the horizontal wind states
     wind_vertical_sd_mps: float = 0.1  # Gauss-Markov vertical wind: steady-state sd and time constant
     wind_vertical_tau_s: float = 2.0
-    sideslip_sd_mps: float = 0.5  # synthetic measurement: body-y air velocity = 0 +- this
+    sideslip_sd_mps: float = 0.5  # synthetic measurement (a filter without the model): body-y air velocity = 0 +- this
     gnss_white_sd_m: float = 0.03  # white part of a GNSS position fix (the correlated part is a state): see the README
     accel_noise_scale: float = 1.0  # Q's accelerometer density over the sensor's (covers what one step per sample misses)
     gyro_noise_scale: float = 1.0  # the same for the gyros
