@@ -39,7 +39,8 @@ MUTATIONS = [
      '("ixz", data.Ixz_kgm2)', True),
     # issues 9 and 10 (sixth field: the tests that must catch it)
     ("late GNSS fused against the estimate now (no moving back)", "ae2ctl/estimation/ekf.py",
-     "return x if back is None else x - back", "return x", False, ["tests/test_ekf.py"]),
+     "return x if back is None else x - back", "return x", False,
+     ["tests/test_ekf.py::test_a_late_reading_is_fused_against_the_estimate_moved_back_to_its_time"]),
     ("lift measurement without the accelerometer's bias", "ae2ctl/estimation/kinematics.py",
      "row[14] += 1.0  # baz", "row[14] += 0.0  # baz", False, ["tests/test_ekf.py"]),
     ("gyro noise not scaled by sqrt(rate)", "ae2ctl/sensors/suite.py",

@@ -526,3 +526,26 @@ def test_the_measurement_models_at_a_banked_pitched_turned_state_in_wind():
     omega = gyro
     v_dot = accel + R.T @ np.array([0.0, 0.0, 9.80665]) - np.cross(omega, x[[K.U, K.V, K.W]])
     np.testing.assert_allclose(f[[K.U, K.V, K.W]], v_dot, atol=1e-12)
+
+
+def test_a_late_reading_is_fused_against_the_estimate_moved_back_to_its_time():
+    """The GNSS reports 0.15 s late: its innovation is formed against the estimate at its time of validity. Flown
+    on IMU readings alone (no correction), the estimate moved back to each earlier sample is the one the filter
+    had then; a position 0.15 s old differs from the current one by ~3 m at 20 m/s."""
+    from ae2ctl.core.types import InitialState, Inputs, Measurements
+    from ae2ctl.scenarios.landing import Scenario, ekf_roles
+    from ae2ctl.sim.fdm import Fdm
+    fdm = Fdm()
+    start = fdm.initialize(InitialState(x=-1500.0, h=80.0, Vt=20.0), Inputs(0.4))
+    suite, ekf = ekf_roles(Scenario(estimator="ekf"), fdm, start, 9.80665, fdm.dt_s, None)  # no lift, no side force
+    seen = []
+    for _ in range(60):
+        m = suite.measure(fdm, fdm.state())
+        imu_only = Measurements(t=m.t, readings=[r for r in m.readings if r.kind in ("imu", "servos", "air")])
+        ekf.estimate(imu_only)
+        seen.append((ekf._last_t, ekf.filter.x.copy()))  # noqa: SLF001
+        fdm.step()
+    now = ekf.filter.x
+    for t_valid, then in seen[-19:-1]:  # the last 0.15 s
+        np.testing.assert_allclose(ekf._state_at(t_valid), then, atol=1e-9)  # noqa: SLF001
+    assert abs(seen[-19][1][K.X] - now[K.X]) > 2.5
