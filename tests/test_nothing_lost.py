@@ -220,7 +220,8 @@ def test_an_estimator_that_raises_mid_flight_ends_as_a_recorded_failure(landing_
     loop.estimator.estimate = singular_after_a_while
     result = loop.fly(fdm, model, 3.0)
     assert not result.success
-    assert result.failure_reasons == ["the sensors or the estimator failed at t = 2.00 s (LinAlgError: Singular matrix)"]
+    assert result.failure_reasons == \
+        ["the sensors or the estimator failed at t = 2.00 s (LinAlgError: Singular matrix)"]
 
 
 def test_a_manoeuvre_that_ends_before_its_sequence_reports_what_was_flown():

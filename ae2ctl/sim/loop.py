@@ -146,7 +146,8 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
                 state = estimate(measure(fdm, truth))
             except (EstimationFailed, ArithmeticError, ValueError) as exc:  # logged with the last commands, then ended
                 reason = (str(exc) if isinstance(exc, EstimationFailed) else
-                          f"the sensors or the estimator failed at t = {truth.t:.2f} s ({exc.__class__.__name__}: {exc})")
+                          f"the sensors or the estimator failed at t = {truth.t:.2f} s "
+                          f"({exc.__class__.__name__}: {exc})")
                 problem, state = problem or reason, None
                 if command is None:  # on the first step: nothing to log
                     result.success = False
