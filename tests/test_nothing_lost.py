@@ -343,9 +343,7 @@ def test_ctrl_c_while_the_local_cluster_starts_is_one_line(tmp_path, delay_s):
     proc.send_signal(signal.SIGINT)
     _out, err = proc.communicate(timeout=120)
     said = [line for line in err.strip().splitlines() if not line.startswith("[")]  # not the progress bar
-    if proc.returncode == 0:  # the batch finished before the signal: nothing to check at this delay
-        return
-    assert proc.returncode == 130 and said == ["ae2ctl: interrupted"], err
+    assert proc.returncode == 130 and said == ["ae2ctl: interrupted"], err  # two landings take longer than 1.6 s
 
 
 def test_a_full_disk_while_the_figures_are_drawn_is_one_line_and_no_summary(capsys, tmp_path, monkeypatch):

@@ -46,7 +46,6 @@ def fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | No
     (Catching here rather than letting Dask retry an erred task: a task error's traceback travels to the
     client, and a test that injected one hung the client in distributed's error handling.)
     """
-    from ..core.errors import OutputError
     first = None
     for _attempt in range(2):
         try:
@@ -68,7 +67,6 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
     """
     from ..airframe.generate import scale_property
     from ..airframe.model import model_for
-    from ..core.errors import OutputError
     from ..scenarios.landing import run_landing
     from ..sim.fdm import Fdm
     from .config import parse_config

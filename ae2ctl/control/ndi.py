@@ -61,10 +61,9 @@ class NdiGains:
     k_rate_integral: float = 6.0  # 1/s^2: integral of the body-rate errors in (3.24); 0: the thesis's law (see above)
     rate_integral_limit_dps: float = 10.0  # bound on each integral of the rate error (rate error x time), deg
     # True: the integral holds only while a surface is clipped; False: while anything is, the throttle too. An
-    # airplane descends near idle: the J3Cub glides at idle for minutes, and the AE-2's glideslope throttle (0.014)
-    # touches idle with the EKF's noise 63 % of the time. Held whenever the throttle clips, the integral cannot
-    # take out the rate error an estimate's bias leaves (False, measured: on the EKF with RTK the AE-2 flies the
-    # glideslope 0.26 deg nose-low, 0.15 m under it, and lands 4-7 m short; the J3Cub flies it 4 deg nose-low)
+    # airplane descends near idle (the J3Cub glides at idle for minutes; the AE-2's glideslope throttle, 0.014,
+    # touches idle with the EKF's noise most of the time): held whenever the throttle clips, the integral cannot
+    # take out the rate error an estimate's bias leaves, and the airplane flies the glideslope nose-low
     integral_held_by_surfaces_only: bool = True
 
     def __post_init__(self) -> None:

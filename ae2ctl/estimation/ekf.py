@@ -91,8 +91,8 @@ def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfT
     its horizontal intensity grows: ``turbulence_w20_mps`` makes the filter follow that (the near-ground
     schedule of :class:`ContinuousDiscreteEKF`). The IMU's densities in Q grow by 1 + 0.45 W20 (4.5 in light
     turbulence): even integrated as JSBSim integrates, one step of the kinematics per sample leaves errors in
-    turbulence (``python benchmarks/ekf_consistency.py``, 30 light-turbulence landings: 91 % of the NEES samples
-    in band with 1 + 0.45 W20, 90 % with 1 + 0.40 W20, 69 % with 1 + 0.13 W20). Calm air keeps the base tuning.
+    turbulence (``python benchmarks/ekf_consistency.py`` prints the NEES this gives over 30 light-turbulence
+    landings). Calm air keeps the base tuning.
     """
     if w20_mps <= 0.0:
         return base
@@ -178,9 +178,8 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
     def propagate_covariance(self) -> None:
         """Move P over the time the state has moved since P last did, Delta.
 
-        A is the integral of F over Delta by the trapezoid rule (F where P last moved and F now; measured
-        during issue 9, before issue 8's thrust-lag filter, over 30 landings in light turbulence: F at the
-        end alone left 90.3 % of the NEES samples in band, the trapezoid 91.1 %, F at every sample 91.0 %); Phi = I + A + A^2/2 and Qd = Q Delta + (A Q + Q A^T)
+        A is the integral of F over Delta by the trapezoid rule (F where P last moved and F now: as consistent as F
+        at every sample, at a fraction of the cost); Phi = I + A + A^2/2 and Qd = Q Delta + (A Q + Q A^T)
         Delta/2 + A Q A^T Delta/3 with Q = G Qc G^T at the current state (:func:`discretise`: van Loan's
         series to second order, tested against filterpy's ``van_loan_discretization``); filterpy's
         ``predict`` applies them. Called before every update, so that each update sees the covariance of
@@ -375,10 +374,8 @@ class EkfEstimator:
             "sideslip": np.array([[tuning.sideslip_sd_mps ** 2]]),
             "magnetometer": np.array([[math.radians(c.magnetometer.noise_sd_deg) ** 2]]),
         }
-        self._pitot_last, self._pitot_repeats = math.nan, 0
-        self.airspeed_failed_at_s: float | None = None  # when the airspeed reading was found frozen
-        self._range_last, self._range_repeats = math.nan, 0
-        self.rangefinder_failed_at_s: float | None = None  # when the range reading was found stuck
+        self._pitot_repeats = _RepeatedReading(tuning.frozen_after_repeats)  # a frozen airspeed
+        self._range_repeats = _RepeatedReading(tuning.frozen_after_repeats)  # a stuck rangefinder
         self._lift = K.LiftMeasurement(model) if model is not None else None
         # with the model, the sideslip is measured by the side force (and the pitot gives the airspeed alone);
         # without it, the synthetic "no sideslip" reading stands in
@@ -476,34 +473,32 @@ class EkfEstimator:
     _NOT_GATED = frozenset(("imu", "servos", "air"))  # readings that update no covariance
 
     def _pitot_frozen(self, value: float) -> bool:
-        """True once the airspeed has repeated bit for bit ``frozen_after_repeats`` times (noise never does):
-        from then on it is not used, and the wind, no longer observable along the track, is held nearly still."""
-        if self.airspeed_failed_at_s is not None:
+        """True once the airspeed is found frozen (:class:`_RepeatedReading`): from then on it is not used, and the
+        wind, no longer observable along the track, is held nearly still."""
+        frozen, found_now = self._pitot_repeats.check(value, self._last_t)
+        if found_now:
+            self.filter.hold_horizontal_wind(self.tuning.wind_walk_without_airspeed_mps_rts)
+        if frozen:
             self.rejected["pitot"] += 1
-            return True
-        self._pitot_repeats = self._pitot_repeats + 1 if value == self._pitot_last else 0
-        self._pitot_last = value
-        if self._pitot_repeats < self.tuning.frozen_after_repeats:
-            return False
-        self.airspeed_failed_at_s = self._last_t
-        self.filter.hold_horizontal_wind(self.tuning.wind_walk_without_airspeed_mps_rts)
-        self.rejected["pitot"] += 1
-        return True
+        return frozen
 
+    @property
+    def airspeed_failed_at_s(self) -> float | None:
+        """When the airspeed reading was found frozen (s), None while it is not."""
+        return self._pitot_repeats.failed_at_s
 
     def _rangefinder_stuck(self, value: float) -> bool:
-        """True once the range has repeated bit for bit ``frozen_after_repeats`` times (noise never does): a stuck
-        rangefinder, not used from then on (the barometer and the GNSS carry the height)."""
-        if self.rangefinder_failed_at_s is not None:
+        """True once the range is found stuck (:class:`_RepeatedReading`): not used from then on (the barometer and
+        the GNSS carry the height)."""
+        stuck, _found_now = self._range_repeats.check(value, self._last_t)
+        if stuck:
             self.rejected["rangefinder"] += 1
-            return True
-        self._range_repeats = self._range_repeats + 1 if value == self._range_last else 0
-        self._range_last = value
-        if self._range_repeats < self.tuning.frozen_after_repeats:
-            return False
-        self.rangefinder_failed_at_s = self._last_t
-        self.rejected["rangefinder"] += 1
-        return True
+        return stuck
+
+    @property
+    def rangefinder_failed_at_s(self) -> float | None:
+        """When the range reading was found stuck (s), None while it is not."""
+        return self._range_repeats.failed_at_s
 
     def _state_at(self, t_valid: float) -> np.ndarray:
         """The current estimate moved back to a past time along the prediction (the propagation steps since
@@ -614,6 +609,26 @@ class EkfEstimator:
     def standard_deviations(self) -> np.ndarray:
         """sqrt of the covariance's diagonal, in the state's order (:data:`~ae2ctl.estimation.kinematics.STATE_NAMES`)."""
         return np.sqrt(np.diag(self.filter.P))
+
+
+class _RepeatedReading:
+    """A sensor whose reading repeats bit for bit ``limit`` times is failed (noise never repeats): the time it was
+    found, once and for all."""
+
+    def __init__(self, limit: int) -> None:
+        self.limit, self.last, self.repeats = limit, math.nan, 0
+        self.failed_at_s: float | None = None
+
+    def check(self, value: float, t: float | None) -> tuple[bool, bool]:
+        """(failed, found at this reading) for the next reading ``value`` at time ``t`` (s)."""
+        if self.failed_at_s is not None:
+            return True, False
+        self.repeats = self.repeats + 1 if value == self.last else 0
+        self.last = value
+        if self.repeats < self.limit:
+            return False, False
+        self.failed_at_s = t
+        return True, True
 
 
 def true_state_vector(truth: State, sensors) -> np.ndarray:
