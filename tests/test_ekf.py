@@ -102,6 +102,29 @@ def test_the_second_order_discretisation_matches_van_loan_over_the_covariance_pe
         assert np.linalg.norm(Qd - Qd_vl) < 0.2 * np.linalg.norm(first_order - Qd_vl)
 
 
+@pytest.mark.parametrize("rows", [1, 2, 6])
+def test_the_update_is_filterpys_joseph_update_with_the_readings_stacked(rows):
+    """filter_equations.update against filterpy's ExtendedKalmanFilter.update (Joseph form, S inverted) on a random
+    covariance, Jacobian and diagonal R: the same state and covariance, and the covariance exactly symmetric."""
+    from filterpy.kalman import ExtendedKalmanFilter
+    rng = np.random.default_rng(rows)
+    A = rng.normal(size=(K.N_STATES, K.N_STATES))
+    P = A @ A.T / K.N_STATES + np.eye(K.N_STATES) * 0.01
+    x = rng.normal(size=K.N_STATES)
+    Hm = rng.normal(size=(rows, K.N_STATES))
+    r = rng.uniform(0.05, 2.0, rows)
+    y = rng.normal(size=rows)
+    reference = ExtendedKalmanFilter(dim_x=K.N_STATES, dim_z=rows)
+    reference.x, reference.P = x.copy(), P.copy()
+    reference.update(y, lambda _x: Hm, lambda _x: np.zeros(rows), R=np.diag(r))
+    from ae2ctl.estimation import filter_equations as FE
+    x_new, P_new = FE.update(x, P, y, Hm, r)
+    np.testing.assert_allclose(x_new, reference.x, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(P_new, reference.P, rtol=1e-9, atol=1e-12)
+    np.testing.assert_array_equal(P_new, P_new.T)
+    assert np.abs(x_new - x).max() > 1e-3 and np.abs(P_new - P).max() > 1e-3  # the update moved both
+
+
 def test_gate_thresholds_are_the_chi_square_points():
     for dof, value in E.CHI2_GATE.items():
         assert value == pytest.approx(chi2.ppf(0.9999, dof), rel=1e-6)

@@ -15,6 +15,11 @@ from typing import Sequence
 
 from ..core.errors import UserError
 
+# One BLAS thread (as a Dask worker sets for its tasks): the EKF's 22 x 22 products are too small to share, and with
+# threads each costs about twice as long. Set before numpy is imported; a value the user exported wins.
+for _threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_threads, "1")
+
 
 # argparse takes "-3e3" for an option unless it looks like a negative number; it only knows "-3" and "-3.5"
 _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)

@@ -7,9 +7,8 @@ covariance with its Jacobian every ``EkfTuning.covariance_period_s`` and before 
 to second order in the period (:func:`discretise`; within 1 % of filterpy's ``van_loan_discretization``
 over 0.05 s, see the tests). Each
 other sensor updates the filter when its report arrives, against the state at the report's time of
-validity (a ring of the last second's states: GNSS arrives 0.15 s late), with filterpy's
-``ExtendedKalmanFilter.update`` (Joseph form). filterpy's ``predict`` is linear, so
-:class:`ContinuousDiscreteEKF` overrides the state's prediction and hands filterpy F and Q.
+validity (a ring of the last second's states: GNSS arrives 0.15 s late), with the Joseph-form update of
+:mod:`~ae2ctl.estimation.filter_equations` (the equations, each tested against filterpy's statement of it).
 
 Innovation gate: a report whose normalised innovation squared exceeds the chi-square 99.99 %
 point of its dimension is rejected and counted (a rangefinder spike, a frozen airspeed once it
@@ -35,13 +34,14 @@ from collections import deque
 from dataclasses import dataclass, replace
 
 import numpy as np
-from filterpy.kalman import ExtendedKalmanFilter
 
 from ..core.errors import EstimationFailed
 from ..core.types import Measurements, Reading, State
 from ..core.units import FT_TO_M
 from ..sensors.config import SensorSuiteConfig
+from . import filter_equations as FE
 from . import kinematics as K
+from .filter_equations import N_NOISE, discretise, noise_input_matrix  # noqa: F401 - the filter's equations
 
 # chi-square 99.99 % points for 1, 2, 3 degrees of freedom (scipy.stats.chi2.ppf(0.9999, k); tested)
 CHI2_GATE = {1: 15.136705, 2: 18.420681, 3: 21.107513}
@@ -107,13 +107,6 @@ def tuning_for_turbulence(w20_mps: float, base: EkfTuning = EkfTuning()) -> EkfT
                    turbulence_w20_mps=w20_mps)
 
 
-def discretise(A: np.ndarray, Q_dt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Phi and Qd of x' = F x + G w over Delta from A = F Delta and Q_dt = G Qc G^T Delta, to second order:
-    Phi = I + A + A^2/2, Qd = Q_dt + (A Q_dt + Q_dt A^T)/2 + A Q_dt A^T/3 (van Loan's series, truncated)."""
-    AQ = A @ Q_dt
-    return np.eye(len(A)) + A + 0.5 * (A @ A), Q_dt + 0.5 * (AQ + AQ.T) + (AQ @ A.T) / 3.0
-
-
 def low_altitude_wind_densities(w20_mps: float, height_m: float, speed_mps: float) -> tuple[float, float]:
     """Spectral densities ((m/s)^2/s) of the horizontal and the vertical wind's noise inputs for Dryden
     turbulence of ``w20_mps`` at ``height_m`` flown at ``speed_mps``: 2 sigma^2 V / L, the white-noise density
@@ -132,16 +125,19 @@ def low_altitude_wind_densities(w20_mps: float, height_m: float, speed_mps: floa
     return 2.0 * sigma_u ** 2 * V / L_u_m, 2.0 * sigma_w ** 2 * V / L_w_m
 
 
-class ContinuousDiscreteEKF(ExtendedKalmanFilter):
-    """filterpy's EKF with the nonlinear prediction of :class:`~ae2ctl.estimation.kinematics.ProcessModel`."""
+class ContinuousDiscreteEKF:
+    """The continuous-discrete EKF: the state ``x`` and its covariance ``P`` (state order of
+    :mod:`~ae2ctl.estimation.kinematics`), predicted with the nonlinear
+    :class:`~ae2ctl.estimation.kinematics.ProcessModel` driven by the IMU and corrected with
+    :func:`~ae2ctl.estimation.filter_equations.update`."""
 
     def __init__(self, process: K.ProcessModel, x0: np.ndarray, P0: np.ndarray, Qc: np.ndarray,
                  turbulence_w20_mps: float = 0.0, covariance_period_s: float = 0.0) -> None:
-        """``turbulence_w20_mps`` > 0: the wind states' noise densities follow :func:`low_altitude_wind_densities`
-        at the estimated height and airspeed, never below ``Qc``'s. ``covariance_period_s``: the covariance
-        propagates once this much time has gathered (and whenever :meth:`propagate_covariance` is called,
-        as before every update); 0: at every IMU sample."""
-        super().__init__(dim_x=K.N_STATES, dim_z=1)
+        """``Qc``: the continuous spectral densities of the noise inputs (diagonal; see
+        :func:`~ae2ctl.estimation.filter_equations.noise_input_matrix`). ``turbulence_w20_mps`` > 0: the wind states'
+        noise densities follow :func:`low_altitude_wind_densities` at the estimated height and airspeed, never below
+        ``Qc``'s. ``covariance_period_s``: the covariance propagates once this much time has gathered (and whenever
+        :meth:`propagate_covariance` is called, as before every update); 0: at every IMU sample."""
         self.covariance_period_s = covariance_period_s
         self._pending_s = 0.0  # time the state has moved on since the covariance last did
         self._F_start: np.ndarray | None = None  # F's state-dependent entries where the covariance last moved
@@ -149,7 +145,7 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         self.process = process
         self.x = np.array(x0, dtype=float)
         self.P = np.array(P0, dtype=float)
-        self.Qc = Qc  # continuous process-noise spectral density of the noise inputs (see noise_input_matrix)
+        self.Qc = Qc
         self._qc = np.diag(Qc).copy()  # Qc is diagonal
         self._w20 = turbulence_w20_mps
         self._last_imu: tuple[np.ndarray, np.ndarray, float] | None = None  # the previous sample and its interval
@@ -180,10 +176,10 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
 
         A is the integral of F over Delta by the trapezoid rule (F where P last moved and F now: as consistent as F
         at every sample, at a fraction of the cost); Phi = I + A + A^2/2 and Qd = Q Delta + (A Q + Q A^T)
-        Delta/2 + A Q A^T Delta/3 with Q = G Qc G^T at the current state (:func:`discretise`: van Loan's
-        series to second order, tested against filterpy's ``van_loan_discretization``); filterpy's
-        ``predict`` applies them. Called before every update, so that each update sees the covariance of
-        the state it corrects.
+        Delta/2 + A Q A^T Delta/3 with Q = G Qc G^T at the current state
+        (:func:`~ae2ctl.estimation.filter_equations.propagate_covariance`: van Loan's series to second order, tested
+        against filterpy's ``van_loan_discretization``). Called before every update, so that each update sees the
+        covariance of the state it corrects.
         """
         dt = self._pending_s
         if dt <= 0.0:
@@ -191,17 +187,12 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         self._pending_s = 0.0
         if self._w20 > 0.0:
             self._schedule_wind_noise()
-        end = np.array(self.process.jacobian_values(self.x, self._rates))
+        process = self.process
+        end = process.jacobian_values(self.x, self._rates)
         start = self._F_start if self._F_start is not None else end
         self._F_start = end
-        A = self.process.jacobian_from_values((0.5 * dt) * (start + end), dt)  # F's integral by the trapezoid rule
-        G = noise_input_matrix(self.x)
-        self.F, self.Q = discretise(A, (G * (self._qc * dt)) @ G.T)
-        self.predict()
-
-    def predict_x(self, u=0) -> None:
-        """Nothing: filterpy's ``predict`` calls this, and the state has been propagated sample by sample
-        (:meth:`propagate_state`) by the time the covariance follows it."""
+        self.P = FE.propagate_covariance(self.P, self.x, process.F0, process.cells, (0.5 * dt) * (start + end),
+                                         self._qc, dt)
 
     def propagate_state(self, rates: np.ndarray, specific_force: np.ndarray, dt_s: float) -> None:
         """One step of the kinematics, integrated as JSBSim integrates the airplane the IMU samples: the
@@ -213,8 +204,9 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
         sample misses the next state by 0.8 deg/s of roll rate and 0.15 m/s^2 of body-z acceleration (rms, the
         acceleration's spread); this, by 0.001 deg/s and 0.002 m/s^2. With instantaneous samples, that is
         what a real IMU's delta angles and delta velocities give a filter."""
-        self.x = self.x + self.process.derivative(self.x, rates, specific_force) * dt_s
-        self.x[K.PSI] = (self.x[K.PSI] + math.pi) % (2 * math.pi) - math.pi
+        x = self.x + self.process.derivative(self.x, rates, specific_force) * dt_s
+        x[K.PSI] = (x[K.PSI] + math.pi) % (2 * math.pi) - math.pi
+        self.x = x
 
     def hold_horizontal_wind(self, walk_mps_rts: float) -> None:
         """From now on the horizontal wind walks at ``walk_mps_rts`` only (the airspeed is lost: the wind is no
@@ -231,41 +223,6 @@ class ContinuousDiscreteEKF(ExtendedKalmanFilter):
             self._qc[12] = max(floor[0], horizontal)
             self._qc[13] = max(floor[1], horizontal)
         self._qc[14] = max(floor[2], vertical)
-
-
-# noise inputs: gyro noise (3), accel noise (3), gyro bias walk (3), accel bias walk (3), horizontal wind (2),
-# vertical wind (1), baro drift (1), GNSS error (3)
-N_NOISE = 19
-
-
-def _noise_input_template() -> tuple[np.ndarray, np.ndarray]:
-    G = np.zeros((K.N_STATES, N_NOISE))
-    G[K.U:K.W + 1, 3:6] = -np.eye(3)
-    G[K.BG, 6:9] = np.eye(3)
-    G[K.BA, 9:12] = np.eye(3)
-    G[K.WX, 12] = G[K.WY, 13] = G[K.WD, 14] = 1.0
-    G[K.BBARO, 15] = 1.0
-    G[K.EX, 16] = G[K.EY, 17] = G[K.EH, 18] = 1.0
-    cells = [i * N_NOISE + j for i in (K.U, K.V, K.W, K.PHI, K.THETA, K.PSI) for j in (0, 1, 2)]
-    return G, np.array(cells)
-
-
-_G0, _G_CELLS = _noise_input_template()
-
-
-def noise_input_matrix(x: np.ndarray) -> np.ndarray:
-    """G: how each continuous noise input enters x' (N_STATES x N_NOISE).
-
-    omega = gyro - bg - n_g: the Euler rates get -E n_g and the velocity's -omega x v gets -[v]x n_g;
-    v' gets -n_a; the biases, the wind, the barometer's and the GNSS's errors are driven by their own.
-    """
-    u, v, w, phi, theta = x[K.U], x[K.V], x[K.W], x[K.PHI], x[K.THETA]
-    sf, cf, ct = math.sin(phi), math.cos(phi), math.cos(theta)
-    tt = math.tan(theta)
-    G = _G0.copy()
-    G.flat[_G_CELLS] = [0.0, w, -v, -w, 0.0, u, v, -u, 0.0,  # -[v]x
-                        -1.0, -sf * tt, -cf * tt, 0.0, -cf, sf, 0.0, -sf / ct, -cf / ct]
-    return G
 
 
 def spectral_densities(config: SensorSuiteConfig, tuning: EkfTuning) -> np.ndarray:
@@ -299,20 +256,6 @@ def initial_covariance(config: SensorSuiteConfig, tuning: EkfTuning) -> np.ndarr
     sd[K.EX] = sd[K.EY] = gnss.position_sd_horizontal_m
     sd[K.EH] = gnss.position_sd_vertical_m
     return np.diag(sd ** 2)
-
-
-_ZERO = np.zeros(64)
-
-
-def _block_diagonal(blocks: list[np.ndarray]) -> np.ndarray:
-    n = sum(len(b) for b in blocks)
-    out = np.zeros((n, n))
-    i = 0
-    for b in blocks:
-        k = len(b)
-        out[i:i + k, i:i + k] = b
-        i += k
-    return out
 
 
 def _wrap_residual(wrapped: tuple[int, ...]):
@@ -540,22 +483,22 @@ class EkfEstimator:
         accepted.append((reading.kind, y, Hm, R))
 
     def _update(self, gated: list) -> None:
-        """One filterpy update (Joseph form) with every accepted reading of this step stacked.
+        """One update (:func:`~ae2ctl.estimation.filter_equations.update`, Joseph form) with every accepted reading
+        of this step stacked.
 
         Each innovation was formed at its reading's time of validity; the correction applies to the state
         now (the estimate's error taken as unchanged over a report's delay). The readings' noises are
-        independent, so one stacked update equals updating with each in turn.
+        independent (each R diagonal), so one stacked update equals updating with each in turn.
         """
         f = self.filter
         if len(gated) == 1:
             _kind, y, Hm, R = gated[0]
+            r = np.diagonal(R)
         else:
             y = np.concatenate([g[1] for g in gated])
             Hm = np.vstack([g[2] for g in gated])
-            R = _block_diagonal([g[3] for g in gated])
-        f.dim_z = len(y)
-        # filterpy forms z - h(x) with its residual: hand it z = y and h(x) = 0, the innovations already formed
-        f.update(y, lambda _x: Hm, lambda _x: _ZERO[:len(y)], R=R)
+            r = np.concatenate([np.diagonal(g[3]) for g in gated])
+        f.x, f.P = FE.update(f.x, f.P, y, Hm, r)
 
     def _check(self, t: float) -> None:
         """The state every step; the covariance whenever it has moved (a NaN anywhere makes a sum non-finite)."""

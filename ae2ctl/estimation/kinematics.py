@@ -115,7 +115,7 @@ class ProcessModel:
 
     def __init__(self, gravity_mps2: float, tau_wd_s: float, tau_gnss_s: float) -> None:
         self.g, self.tau_wd, self.tau_gnss = gravity_mps2, tau_wd_s, tau_gnss_s
-        self._F0, self._cells = _jacobian_template(tau_wd_s, tau_gnss_s)
+        self.F0, self.cells = _jacobian_template(tau_wd_s, tau_gnss_s)  # F's constant entries; the others' flat indices
 
     def derivative(self, x: np.ndarray, gyro, accel) -> np.ndarray:
         """x' = f(x, u)."""
@@ -137,18 +137,11 @@ class ProcessModel:
 
     def jacobian(self, x: np.ndarray, gyro) -> np.ndarray:
         """F = df/dx at (x, u) (analytic; tests compare it with finite differences)."""
-        F = self._F0.copy()
-        F.flat[self._cells] = self.jacobian_values(x, gyro)
+        F = self.F0.copy()
+        F.flat[self.cells] = self.jacobian_values(x, gyro)
         return F
 
-    def jacobian_from_values(self, values: np.ndarray, dt_s: float) -> np.ndarray:
-        """The integral of F over ``dt_s``, given the integral of its state-dependent entries (``values``, in
-        :meth:`jacobian_values`' order); the constant entries are multiplied by ``dt_s``."""
-        A = self._F0 * dt_s
-        A.flat[self._cells] = values
-        return A
-
-    def jacobian_values(self, x: np.ndarray, gyro) -> list[float]:
+    def jacobian_values(self, x: np.ndarray, gyro) -> np.ndarray:
         """The entries of F that depend on (x, u), in the order of the template's cells."""
         (_x, _y, _h, u, v, w, phi, theta, psi, bgx, bgy, bgz) = x[:12].tolist()
         p, q, r = gyro[0] - bgx, gyro[1] - bgy, gyro[2] - bgz
@@ -173,7 +166,7 @@ class ProcessModel:
             -a, 0.0, 0.0, -cf, sf,
             b / ct, a * st / (ct * ct), 0.0, -sf / ct, -cf / ct,
         ]
-        return values
+        return np.array(values)
 
 
 # --- measurement models: h(x) and H = dh/dx -------------------------------------------------------
