@@ -1,13 +1,15 @@
 """The EKF's consistency over seeded landings flown on it (issue 9, point 3): NEES, NIS, RMS errors.
 
     python benchmarks/ekf_consistency.py [--landings 30] [--turbulence light] [--wind-speed-mps 0] [--json]
+    python benchmarks/ekf_consistency.py --wind calm|steady|gust|downburst [--sensor-file FILE]
 
 Each landing is the default scenario with seed 1..N (turbulence and sensor noise from the seed), flown on
 the EKF; the truth, the estimate and the covariance are sampled every 0.5 s in flight after the first
 10 s. Prints the fraction of samples whose NEES (position, velocity, attitude, wind: 12 states) lies in
 the two-sided 95 % chi-square band, the mean NIS of each sensor over its dimension (1 when consistent),
 the lag-1 autocorrelation of the NIS series and of each component of the whitened innovations (0 when
-white), the RMS error of each state and of the wind.
+white), the RMS error of each state and of the wind. ``--wind`` flies one of the wind table's non-turbulent
+winds instead (steady: its 5 m/s quartering wind; gust and downburst: its glideslope gust and its downburst).
 Not a test: it takes minutes (two processes) and reports what it measures.
 """
 
@@ -22,11 +24,19 @@ from ae2ctl.analysis.consistency import consistency, record_landing
 from ae2ctl.environment.wind import WindConfig
 from ae2ctl.scenarios.landing import Scenario
 
+try:  # the wind table's winds (benchmarks/ is not a package: run from the repository root or benchmarks/)
+    from wind_table import WINDS
+except ImportError:  # pragma: no cover - run as benchmarks/ekf_consistency.py from elsewhere
+    from benchmarks.wind_table import WINDS
+
+NAMED_WINDS = {"calm": "calm", "steady": "5 m/s quartering (from 45 deg)",
+               "gust": "gust on the glideslope (4 m/s from the right at x = -800 m)",
+               "downburst": "downburst on the approach (6 m/s outflow, R 400 m, at x = -900 m)"}
+
 
 def _one(args):
-    seed, turbulence, wind_speed = args
-    scenario = replace(Scenario(), seed=seed, estimator="ekf",
-                       wind=WindConfig(speed_mps=wind_speed, from_deg=30.0, turbulence=turbulence))
+    seed, wind, sensor_file = args
+    scenario = replace(Scenario(), seed=seed, estimator="ekf", wind=wind, sensor_file=sensor_file)
     return record_landing(scenario)
 
 
@@ -35,16 +45,23 @@ def main() -> None:
     parser.add_argument("--landings", type=int, default=30)
     parser.add_argument("--turbulence", default="light", choices=("none", "light", "moderate", "severe"))
     parser.add_argument("--wind-speed-mps", type=float, default=0.0)
+    parser.add_argument("--wind", choices=tuple(NAMED_WINDS), help="a wind of the wind table instead of the two above")
+    parser.add_argument("--sensor-file", default="", help="a sensor data file (default: the aircraft's sensors.toml)")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
+    if args.wind:
+        wind = WINDS[NAMED_WINDS[args.wind]]
+        args.turbulence, args.wind_speed_mps = "none", wind.speed_mps
+    else:
+        wind = WindConfig(speed_mps=args.wind_speed_mps, from_deg=30.0, turbulence=args.turbulence)
     with ProcessPoolExecutor(2) as pool:
-        runs = list(pool.map(_one, [(seed, args.turbulence, args.wind_speed_mps)
-                                    for seed in range(1, args.landings + 1)]))
+        runs = list(pool.map(_one, [(seed, wind, args.sensor_file) for seed in range(1, args.landings + 1)]))
     figures = consistency(runs)
     if args.json:
         print(json.dumps(figures, indent=2))
         return
-    print(f"{figures['landings']} landings on the EKF, turbulence {args.turbulence}, mean wind {args.wind_speed_mps:g} m/s: "
+    what = args.wind or f"turbulence {args.turbulence}, mean wind {args.wind_speed_mps:g} m/s"
+    print(f"{figures['landings']} landings on the EKF, {what}: "
           f"{figures['landings_within_criteria']} within the criteria; {figures['samples']} samples")
     lo, hi = figures["nees_band_12_dof"]
     print(f"NEES (12 states) inside [{lo:.2f}, {hi:.2f}]: {figures['nees_inside_band_fraction']:.1%} "

@@ -91,11 +91,11 @@ def main() -> None:
         scenario = Scenario(x0_m=-3000.0, y0_m=300.0, h0_m=150.0, psi0_deg=-90.0, airspeed_mps=20.0)
     scenario = replace(scenario, sensor_file=args.sensor_file)
     target = scenario.touchdown_x_m
-    print(f"{'estimate flown':48s} {'touchdown x m':>14s} {'along error m':>14s} {'sink m/s':>9s}")
+    print(f"{'estimate flown':56s} {'touchdown x m':>14s} {'along error m':>14s} {'sink m/s':>9s}")
     cases = [("the true state (no EKF)", None), ("the EKF", ())] + [(f"the EKF, {k} true", v) for k, v in GROUPS.items()]
     for label, fields in cases:
         s = fly(scenario, fields)
-        print(f"{label:48s} {s['touchdown_x_m']:14.2f} {s['touchdown_x_m'] - target:+14.2f} "
+        print(f"{label:56s} {s['touchdown_x_m']:14.2f} {s['touchdown_x_m'] - target:+14.2f} "
               f"{s['touchdown_sink_mps']:9.3f}", flush=True)
 
 
