@@ -468,6 +468,18 @@ def _propagate(config, tuning, seconds: float, period_s: float = 0.05) -> np.nda
     return P
 
 
+def test_the_vertical_wind_starts_at_its_own_sd_and_settles_at_its_priors():
+    """P0's vertical wind is the start's (0.1 m/s: the approach begins in still air), tighter than the Gauss-Markov
+    process it then follows (0.5 m/s over 30 s, a downburst's): the filter learns the vertical wind's changes
+    from the start's level rather than the level itself."""
+    config = load_sensor_config(sensor_file("ae2", jsbsim_root()), 120.0)
+    tuning = E.EkfTuning()
+    P0 = E.initial_covariance(config, tuning)
+    assert math.sqrt(P0[K.WD, K.WD]) == pytest.approx(tuning.p0_wind_vertical_sd_mps) == pytest.approx(0.1)
+    assert tuning.wind_vertical_sd_mps == pytest.approx(0.5) and tuning.wind_vertical_tau_s == pytest.approx(30.0)
+    assert math.sqrt(_propagate(config, tuning, 300.0)[K.WD, K.WD]) == pytest.approx(0.5, rel=0.01)
+
+
 def test_the_process_noise_gives_each_error_model_the_variance_the_sensor_file_states():
     """Propagated long enough, the Gauss-Markov states settle at their stated variances (the GNSS error at the
     receiver's sd, the vertical wind at the tuning's), and the random walks grow as density^2 x time: what the

@@ -69,3 +69,22 @@ def test_another_seed_gives_other_sensor_noise(ekf_run, tmp_path):
     a = pd.read_csv(ekf_run / "log.csv").h_est_m.iloc[:100]
     b = pd.read_csv(other / "log.csv").h_est_m.iloc[:100]
     assert not a.equals(b)
+
+
+def test_a_downburst_on_the_approach_is_estimated_as_vertical_wind_and_landed_on_the_ekf():
+    """The wind table's downburst (6 m/s outflow, R 400 m, at x = -900 m) on the EKF with RTK positioning: the
+    filter's vertical wind follows the downdraft (a tight prior on it, 0.1 m/s over 2 s, lagged it by ~1 m/s and then
+    read an updraft that was not there, the pitch estimate 2.6-3.1 deg low, and the landing failed on sink), the
+    pitch estimate stays within a degree, and the landing meets every criterion."""
+    from ae2ctl.environment.wind import Downburst, WindConfig
+    from ae2ctl.scenarios.landing import Scenario, run_landing
+    wind = WindConfig(downburst=Downburst(x_m=-900.0, max_outflow_mps=6.0, radius_m=400.0, height_m=40.0))
+    scenario = Scenario(wind=wind, estimator="ekf", sensor_file="aircraft/ae2/sensors_rtk.toml")
+    run = run_landing(scenario, None, figures=False)
+    assert run.summary["success"], run.summary["failure_reasons"]
+    log = pd.DataFrame(run.result.log.array(), columns=run.result.log.columns)
+    inside = log[(log["x_m"] > -1400.0) & (log["x_m"] < -400.0)]  # the downburst's outflow
+    assert inside["wind_up_mps"].min() < -0.5  # there is a downdraft to follow
+    error = inside["wind_up_est_mps"] - inside["wind_up_mps"]
+    assert float((error ** 2).mean() ** 0.5) < 0.3, float((error ** 2).mean() ** 0.5)
+    assert float((inside["theta_est_deg"] - inside["theta_deg"]).abs().max()) < 1.0

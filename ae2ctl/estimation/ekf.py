@@ -52,8 +52,10 @@ class EkfTuning:
     """The filter's choices beyond the sensor data file (SI)."""
 
     wind_horizontal_walk_mps_rts: float = 0.3  # random-walk density of the horizontal wind states
-    wind_vertical_sd_mps: float = 0.1  # Gauss-Markov vertical wind: steady-state sd and time constant
-    wind_vertical_tau_s: float = 2.0
+    # Gauss-Markov vertical wind: steady-state sd and time constant, a downburst's (tens of seconds); it starts at
+    # p0_wind_vertical_sd_mps, so that its level is the start's and only its changes are learnt on the way
+    wind_vertical_sd_mps: float = 0.5
+    wind_vertical_tau_s: float = 30.0
     sideslip_sd_mps: float = 0.5  # synthetic measurement (a filter without the model): body-y air velocity = 0 +- this
     gnss_white_sd_m: float = 0.03  # white part of a GNSS position fix (the correlated part is a state): see the README
     accel_noise_scale: float = 1.0  # Q's accelerometer density over the sensor's (covers what one step per sample misses)
@@ -70,6 +72,7 @@ class EkfTuning:
     p0_attitude_sd_deg: float = 2.0
     p0_heading_sd_deg: float = 5.0
     p0_wind_sd_mps: float = 2.0
+    p0_wind_vertical_sd_mps: float = 0.1  # the vertical wind at the start (the approach begins in still air above)
     p0_baro_bias_sd_m: float = 1.0
     # > 0: the forecast turbulence's W20 (m/s). The wind states' process noise then follows MIL-F-8785C's
     # low-altitude intensities and scale lengths at the estimated height (see ContinuousDiscreteEKF), never
@@ -251,7 +254,7 @@ def initial_covariance(config: SensorSuiteConfig, tuning: EkfTuning) -> np.ndarr
     sd[K.BG] = math.radians(imu.gyro_turn_on_bias_max_dps) / math.sqrt(3.0)
     sd[K.BA] = imu.accel_turn_on_bias_max_mps2 / math.sqrt(3.0)
     sd[K.WX] = sd[K.WY] = t.p0_wind_sd_mps
-    sd[K.WD] = t.wind_vertical_sd_mps
+    sd[K.WD] = t.p0_wind_vertical_sd_mps
     sd[K.BBARO] = t.p0_baro_bias_sd_m
     sd[K.EX] = sd[K.EY] = gnss.position_sd_horizontal_m
     sd[K.EH] = gnss.position_sd_vertical_m
