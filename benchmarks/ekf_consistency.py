@@ -75,6 +75,8 @@ def main() -> None:
         f"{k} {'/'.join(f'{c:+.2f}' for c in v)}" for k, v in figures["innovation_lag1_autocorrelation"].items()))
     print("RMS error: " + "  ".join(f"{k} {v:.3g}" for k, v in figures["rms_error"].items()))
     print(f"wind estimate error (RMS of the vector): {figures['wind_error_rms_mps']:.2f} m/s; rejected: {figures['rejected']}")
+    print(f"height error below 10 m (RMS): {figures['height_error_rms_below_10_m_m']:.3f} m; horizontal wind error after "
+          f"30 s (RMS of the vector): {figures['horizontal_wind_error_rms_after_30_s_mps']:.2f} m/s")
 
 
 if __name__ == "__main__":

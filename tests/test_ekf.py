@@ -584,3 +584,24 @@ def test_a_late_reading_is_fused_against_the_estimate_moved_back_to_its_time():
     for t_valid, then in seen[-19:-1]:  # the last 0.15 s
         np.testing.assert_allclose(ekf._state_at(t_valid), then, atol=1e-9)  # noqa: SLF001
     assert abs(seen[-19][1][K.X] - now[K.X]) > 2.5
+
+
+def test_the_consistency_figures_take_the_low_height_error_and_the_settled_wind_error_from_their_own_samples():
+    """consistency() on two made-up landings with known errors: the height error below 10 m (0.1 m there, 2 m above)
+    and the horizontal wind error after 30 s (0.3 m/s north and 0.4 m/s east there, 3 m/s before) are those of
+    their samples alone."""
+    from ae2ctl.analysis.consistency import RecordedLanding, consistency
+    runs = []
+    for _ in range(2):
+        t = np.arange(10.0, 60.0, 0.5)
+        truth = np.zeros((len(t), K.N_STATES))
+        truth[:, K.H] = np.linspace(60.0, 0.5, len(t))
+        estimate = truth.copy()
+        estimate[:, K.H] += np.where(truth[:, K.H] < 10.0, 0.1, 2.0)
+        estimate[:, K.WX] += np.where(t >= 30.0, 0.3, 3.0)
+        estimate[:, K.WY] += np.where(t >= 30.0, 0.4, 3.0)
+        runs.append(RecordedLanding({"success": True}, t, truth, estimate,
+                                    np.tile(np.eye(K.N_STATES), (len(t), 1, 1)), [], {}))
+    figures = consistency(runs)
+    assert figures["height_error_rms_below_10_m_m"] == pytest.approx(0.1)
+    assert figures["horizontal_wind_error_rms_after_30_s_mps"] == pytest.approx(0.5)

@@ -85,6 +85,10 @@ def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s
                            list(estimator.innovation_history))
 
 
+LOW_HEIGHT_M = 10.0  # the height below which the height error is reported on its own (the flare's)
+WIND_SETTLED_AFTER_S = 30.0  # the flight time after which the horizontal wind error is reported on its own
+
+
 def errors(run: RecordedLanding) -> np.ndarray:
     """Estimate minus truth (heading wrapped), N x 22."""
     e = run.estimate - run.truth
@@ -148,6 +152,9 @@ def consistency(runs: list[RecordedLanding]) -> dict:
     rms = {f"{K.STATE_NAMES[i]}_{units.get(i, 'si')}": float(np.sqrt(np.mean(e[:, i] ** 2)) * scale.get(i, 1.0))
            for i in range(K.N_STATES)}
     wind = e[:, [K.WX, K.WY, K.WD]]
+    times = np.concatenate([r.t for r in runs])
+    low = heights < LOW_HEIGHT_M
+    settled = times >= WIND_SETTLED_AFTER_S
     return {
         "landings": len(runs), "landings_within_criteria": sum(bool(r.summary["success"]) for r in runs),
         "samples": int(len(values)), "nees_band_12_dof": [lo, hi],
@@ -162,5 +169,10 @@ def consistency(runs: list[RecordedLanding]) -> dict:
                                             for k, v in sorted(innovation_lag1.items())},
         "rms_error": rms,
         "wind_error_rms_mps": float(np.sqrt(np.mean(np.sum(wind ** 2, axis=1)))),
+        # the height above the runway where the flare flies it, and the horizontal wind once the filter has had
+        # WIND_SETTLED_AFTER_S to find it (NaN where no sample qualifies)
+        "height_error_rms_below_10_m_m": float(np.sqrt(np.mean(e[low, K.H] ** 2))) if low.any() else math.nan,
+        "horizontal_wind_error_rms_after_30_s_mps": (float(np.sqrt(np.mean(np.sum(wind[settled, :2] ** 2, axis=1))))
+                                                     if settled.any() else math.nan),
         "rejected": {k: sum(r.rejected.get(k, 0) for r in runs) for k in runs[0].rejected} if runs else {},
     }
