@@ -605,3 +605,34 @@ def test_the_consistency_figures_take_the_low_height_error_and_the_settled_wind_
     figures = consistency(runs)
     assert figures["height_error_rms_below_10_m_m"] == pytest.approx(0.1)
     assert figures["horizontal_wind_error_rms_after_30_s_mps"] == pytest.approx(0.5)
+
+
+def test_the_lift_and_side_force_share_the_models_evaluations_and_give_what_each_gives_alone():
+    """A step's lift and side-force measurements need the model at the state and at finite differences in (Vt,
+    alpha, beta, p, q, r): shared, the two call the model 7 times instead of 13 and give bit for bit what each gives
+    alone; new inputs (the next step) forget what was evaluated."""
+    from ae2ctl.airframe.model import load_model
+    model = load_model("ae2", jsbsim_root())
+    calls = []
+
+    class Counting:
+        inertia = model.inertia
+
+        def aero(self, *args):
+            calls.append(args)
+            return model.aero(*args)
+
+    x = _random_state(np.random.default_rng(4))
+    inputs = (0.05, -0.1, 0.02, -0.03, 0.01, 0.02, 1.2)
+    alone_lift, alone_side = K.LiftMeasurement(model), K.SideForceMeasurement(model)
+    lift = K.LiftMeasurement(Counting())
+    side = K.SideForceMeasurement(Counting(), lift.evaluations)
+    for m in (alone_lift, alone_side, lift, side):
+        m.inputs = inputs
+    values = [lift.h(x), lift.H(x), side.h(x), side.H(x)]
+    assert len(calls) == 7
+    for got, expected in zip(values, [alone_lift.h(x), alone_lift.H(x), alone_side.h(x), alone_side.H(x)]):
+        np.testing.assert_array_equal(got, expected)
+    lift.inputs = side.inputs = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.225)
+    lift.h(x)
+    assert len(calls) == 8

@@ -325,7 +325,7 @@ class EkfEstimator:
         self._lift = K.LiftMeasurement(model) if model is not None else None
         # with the model, the sideslip is measured by the side force (and the pitot gives the airspeed alone);
         # without it, the synthetic "no sideslip" reading stands in
-        self._side = K.SideForceMeasurement(model) if model is not None else None
+        self._side = K.SideForceMeasurement(model, self._lift.evaluations) if model is not None else None
         self._lift_every = max(1, int(round(1.0 / (tuning.lift_rate_hz * dt_s))))
         self._imu_count = 0
         self._measurements = dict(K.MEASUREMENTS)

@@ -306,14 +306,40 @@ class LiftMeasurement:
     differences (the model interface gives forces, not their derivatives).
     """
 
-    def __init__(self, model) -> None:
+    def __init__(self, model, evaluations: dict | None = None) -> None:
+        """``evaluations``: the model's forces already evaluated this step, shared with another measurement of the
+        same model (:class:`SideForceMeasurement`): the two need the same evaluation at the state and at four of
+        their finite differences, and the model is the costly part."""
         self.model, self.mass = model, model.inertia.mass_kg
+        self.evaluations = {} if evaluations is None else evaluations
         self.inputs = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.225)  # gyro p, q, r (bias not removed), surfaces, rho
 
+    @property
+    def inputs(self) -> tuple[float, ...]:
+        """(gyro p, q, r (rad/s, bias not removed), elevator, aileron, rudder (rad), density (kg/m^3)): set each step
+        before the measurement is used; setting them forgets the evaluations made with the last ones."""
+        return self._inputs
+
+    @inputs.setter
+    def inputs(self, values: tuple[float, ...]) -> None:
+        self._inputs = tuple(values)
+        self.evaluations.clear()
+
+    def _aero(self, Vt: float, alpha: float, beta: float, p: float, q: float, r: float):
+        """The model's aerodynamics at the air data and body rates given and this step's inputs (memoised)."""
+        key = (Vt, alpha, beta, p, q, r)
+        found = self.evaluations.get(key)
+        if found is None:
+            if len(self.evaluations) > 64:  # many states without new inputs (a finite-difference test): stay small
+                self.evaluations.clear()
+            _gp, _gq, _gr, de, da, dr, rho = self._inputs
+            found = self.evaluations[key] = self.model.aero(Vt, alpha, beta, p, q, r, de, da, dr, rho)
+        return found
+
     def _z(self, Vt: float, alpha: float, beta: float, x: np.ndarray, dq: float = 0.0) -> float:
-        gp, gq, gr, de, da, dr, rho = self.inputs
+        gp, gq, gr, _de, _da, _dr, _rho = self._inputs
         p, q, r = gp - x[9], gq - x[10] + dq, gr - x[11]
-        return float(self.model.aero(Vt, alpha, beta, p, q, r, de, da, dr, rho).Z) / self.mass
+        return float(self._aero(Vt, alpha, beta, p, q, r).Z) / self.mass
 
     @staticmethod
     def _air(x: np.ndarray) -> tuple[float, float, float, float, float, float]:
@@ -358,9 +384,9 @@ class SideForceMeasurement(LiftMeasurement):
     """
 
     def _y(self, Vt: float, alpha: float, beta: float, x: np.ndarray, dp: float = 0.0, dr_rate: float = 0.0) -> float:
-        gp, gq, gr, de, da, dr, rho = self.inputs
+        gp, gq, gr, _de, _da, _dr, _rho = self._inputs
         p, q, r = gp - x[9] + dp, gq - x[10], gr - x[11] + dr_rate
-        return float(self.model.aero(Vt, alpha, beta, p, q, r, de, da, dr, rho).Y) / self.mass
+        return float(self._aero(Vt, alpha, beta, p, q, r).Y) / self.mass
 
     def h(self, x: np.ndarray) -> np.ndarray:
         Vt, alpha, beta = self._air(x)[:3]
