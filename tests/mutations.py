@@ -1,6 +1,6 @@
 """Break the code on purpose and show that a test that is not a golden file goes red.
 
-    python tests/mutations.py            # every mutation of issues 7-11 and 17, a line each
+    python tests/mutations.py            # every mutation, a line each
     python tests/mutations.py TEXT       # only those whose description contains TEXT
 
 Each mutation edits one file (a data-file change regenerates the JSBSim files), runs the

@@ -41,7 +41,7 @@ from ..core.units import FT_TO_M
 from ..sensors.config import SensorSuiteConfig
 from . import filter_equations as FE
 from . import kinematics as K
-from .filter_equations import N_NOISE, discretise, noise_input_matrix  # noqa: F401 - the filter's equations
+from .filter_equations import N_NOISE, discretise, noise_input_matrix  # noqa: F401 - part of this module's interface
 
 # chi-square 99.99 % points for 1, 2, 3 degrees of freedom (scipy.stats.chi2.ppf(0.9999, k); tested)
 CHI2_GATE = {1: 15.136705, 2: 18.420681, 3: 21.107513}
