@@ -633,6 +633,7 @@ def test_the_lift_and_side_force_share_the_models_evaluations_and_give_what_each
     assert len(calls) == 7
     for got, expected in zip(values, [alone_lift.h(x), alone_lift.H(x), alone_side.h(x), alone_side.H(x)]):
         np.testing.assert_array_equal(got, expected)
-    lift.inputs = side.inputs = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.225)
-    lift.h(x)
+    later = (0.05, -0.1, 0.02, 0.04, 0.0, 0.0, 1.1)  # the same rates, other surfaces and air: the same keys
+    lift.inputs = side.inputs = alone_lift.inputs = later
+    np.testing.assert_array_equal(lift.h(x), alone_lift.h(x))
     assert len(calls) == 8
