@@ -1,13 +1,14 @@
 """What a wrong model breaks: the default landing on the true state with the airplane JSBSim flies differing from the
 model the autopilot inverts in one thing at a time, a Markdown row per case.
 
-    python benchmarks/model_sensitivity.py [--factors 0.8,0.9,1.1,1.2] [--only TEXT]
+    python benchmarks/model_sensitivity.py [--factors 0.8,0.9,1.1,1.2] [--only TEXT] [--inner-loops ndi,indi]
 
 Each aerodynamic term group of the AE-2 (``airframe/polynomials.py``: ``aero/<name>/scale/<group>`` in JSBSim) is
 scaled by each factor; then a payload of 10 % and 20 % of the mass at the CG; then the CG moved aft and forward by
 10 % and 20 % of the chord with a payload of 20 % of the mass (the row names the pitch inertia it adds: a lighter
 payload moved farther adds more, and an inertia the inversion does not know is another error). The on-board model stays nominal, as in a batch's
-``[uncertainty]``. Each row: the touchdown's along-runway error, sink and pitch, and the criteria's verdict.
+``[uncertainty]``. Each row: for each rate loop asked for (``--inner-loops``, the scenario's ``inner_loop``), the
+touchdown's along-runway error, sink and pitch, and the criteria's verdict.
 """
 
 from __future__ import annotations
@@ -26,9 +27,13 @@ PAYLOAD_WEIGHT = "inertia/pointmass-weight-lbs"
 PAYLOAD_X = "inertia/pointmass-location-X-inches"  # JSBSim's structural frame: x aft
 
 
-def _fly(fdm: Fdm, model, properties: dict[str, float]) -> str:
+def _fly(fdm: Fdm, model, properties: dict[str, float], inner_loops: list[str]) -> str:
+    return " | ".join(_fly_one(fdm, model, properties, inner_loop) for inner_loop in inner_loops)
+
+
+def _fly_one(fdm: Fdm, model, properties: dict[str, float], inner_loop: str) -> str:
     fdm.properties_after_reset = properties
-    s = run_landing(Scenario(), None, fdm=fdm, model=model, figures=False).summary
+    s = run_landing(Scenario(inner_loop=inner_loop), None, fdm=fdm, model=model, figures=False).summary
     fdm.properties_after_reset = {}
     x = s.get("touchdown_x_m")
     if x is None or math.isnan(x):
@@ -42,22 +47,25 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--factors", default="0.8,0.9,1.1,1.2", help="the term groups' scale factors, comma-separated")
     parser.add_argument("--only", default="", help="only the cases whose name contains this text")
+    parser.add_argument("--inner-loops", default="ndi", help="the rate loops to fly, comma-separated (ndi, indi)")
     args = parser.parse_args()
+    loops = args.inner_loops.split(",")
     factors = [float(f) for f in args.factors.split(",")]
     fdm, model = Fdm(), load_model()
     mass, chord = model.inertia.mass_kg, model.chord_m
-    print("| case | along-runway error m | sink m/s | pitch deg | within the criteria |")
-    print("|---|---|---|---|---|")
-    print(f"| nominal | {_fly(fdm, model, {})} |", flush=True)
+    columns = " | ".join(f"{name}: along-runway error m | sink m/s | pitch deg | within the criteria" for name in loops)
+    print(f"| case | {columns} |")
+    print("|---|" + "---|" * (4 * len(loops)))
+    print(f"| nominal | {_fly(fdm, model, {}, loops)} |", flush=True)
     for group in GROUPS:
         for k in factors:
             name = f"{group.name} x {k:g}"
             if args.only in name:
-                print(f"| {name} | {_fly(fdm, model, {scale_property(group.name): k})} |", flush=True)
+                print(f"| {name} | {_fly(fdm, model, {scale_property(group.name): k}, loops)} |", flush=True)
     for share in (0.1, 0.2):
         name = f"payload {share:.0%} of the mass ({share * mass:.2f} kg) at the CG"
         if args.only in name:
-            print(f"| {name} | {_fly(fdm, model, {PAYLOAD_WEIGHT: share * mass * KG_TO_LB, PAYLOAD_X: 0.0})} |",
+            print(f"| {name} | {_fly(fdm, model, {PAYLOAD_WEIGHT: share * mass * KG_TO_LB, PAYLOAD_X: 0.0}, loops)} |",
                   flush=True)
     payload = 0.2 * mass
     for share in (0.1, 0.2, -0.1, -0.2):
@@ -67,7 +75,7 @@ def main() -> None:
         name = (f"CG {abs(share):.0%} of the chord {'aft' if share > 0 else 'forward'} ({payload:.2f} kg at {x:+.2f} m "
                 f"aft of the CG: Iyy +{added:.0%})")
         if args.only in name:
-            print(f"| {name} | {_fly(fdm, model, {PAYLOAD_WEIGHT: payload * KG_TO_LB, PAYLOAD_X: x * M_TO_IN})} |",
+            print(f"| {name} | {_fly(fdm, model, {PAYLOAD_WEIGHT: payload * KG_TO_LB, PAYLOAD_X: x * M_TO_IN}, loops)} |",
                   flush=True)
 
 

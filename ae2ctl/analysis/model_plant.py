@@ -27,6 +27,8 @@ class ModelPlant:
         self.x = np.zeros(16)
         self.t = 0.0
         self._gain = model.servo_a_per_s / -model.servo_b_per_s
+        # a moment the model does not know, body axes (roll, pitch, yaw), N m: what a wrong model or a gust adds
+        self.disturbance_moment_Nm = (0.0, 0.0, 0.0)
 
     def set_state(self, s: State, thrust_N: float) -> None:
         """Start from a state (its surfaces and the thrust included)."""
@@ -56,9 +58,11 @@ class ModelPlant:
         du = r * v - q * w - g * sth + (a.X + T) / mass                     # (2.1)
         dv = p * w - r * u + g * sphi * cth + a.Y / mass                     # (2.2)
         dw = q * u - p * v + g * cphi * cth + a.Z / mass                     # (2.3)
-        dp = (c[1] * r + c[2] * p) * q + c[3] * a.L + c[4] * a.N            # (2.4)
-        dq = c[5] * p * r - c[6] * (p * p - r * r) + c[7] * (a.M + Mt)      # (2.5)
-        dr_ = (c[8] * p - c[2] * r) * q + c[4] * a.L + c[9] * a.N           # (2.6)
+        dL, dM, dN = self.disturbance_moment_Nm
+        L, M, N = a.L + dL, a.M + dM, a.N + dN
+        dp = (c[1] * r + c[2] * p) * q + c[3] * L + c[4] * N                # (2.4)
+        dq = c[5] * p * r - c[6] * (p * p - r * r) + c[7] * (M + Mt)        # (2.5)
+        dr_ = (c[8] * p - c[2] * r) * q + c[4] * L + c[9] * N               # (2.6)
         dphi = p + (q * sphi + r * cphi) * sth / cth                         # (2.7)
         dtheta = q * cphi - r * sphi                                         # (2.8)
         dpsi = (q * sphi + r * cphi) / cth                                   # (2.9)

@@ -271,6 +271,10 @@ def _add_estimator_flag(p: argparse.ArgumentParser, default: str | None = None, 
                    help="what the autopilot flies on: truth (JSBSim's true state, the default) or ekf (the sensors "
                         "of aircraft/<name>/sensors.toml and the EKF)")
     if sensor_file:
+        from ..scenarios.landing_scenario import INNER_LOOPS
+        p.add_argument("--inner-loop", choices=INNER_LOOPS, default=None,
+                       help="the autopilot's rate loop: ndi (the thesis's inversion of the model's moments, the "
+                            "default) or indi (incremental: the moments measured, only the surfaces' effect modelled)")
         p.add_argument("--sensor-file", type=_non_empty("a sensor data file"), default=None, metavar="FILE",
                        help="another sensor data file for --estimator ekf (default aircraft/<name>/sensors.toml)")
 
@@ -315,7 +319,7 @@ def _cmd_land(args: argparse.Namespace) -> int:
     overrides = {name: getattr(args, name) for name in ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps",
                                                         "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
                                                         "aim_point_x_m", "touchdown_pitch_deg", "control_rate_hz",
-                                                        "seed", "estimator", "sensor_file", *WIND_FLAGS)
+                                                        "seed", "estimator", "sensor_file", "inner_loop", *WIND_FLAGS)
                  if getattr(args, name) is not None}
     flying, profile = _aircraft_defaults(args.aircraft)
     base = profile.scenario
@@ -332,7 +336,7 @@ def _cmd_landing_table(args: argparse.Namespace) -> int:
     from ..scenarios.landing import load_criteria, load_scenario
     from ..scenarios.landing_scenario import WIND_FLAGS, with_overrides
     from ..scenarios.landing_table import landing_table, table_markdown
-    overrides = {name: getattr(args, name) for name in ("seed", "estimator", "sensor_file", *WIND_FLAGS)
+    overrides = {name: getattr(args, name) for name in ("seed", "estimator", "sensor_file", "inner_loop", *WIND_FLAGS)
                  if getattr(args, name) is not None}
     _flying, profile = _aircraft_defaults(args.aircraft)
     base = (load_scenario(args.scenario, overrides, profile.scenario) if args.scenario

@@ -75,3 +75,41 @@ class DirtyDerivative3:
         v1 = self.v1 = a * self.v1 + b * (s1 - p[1])
         v2 = self.v2 = a * self.v2 + b * (s2 - p[2])
         return v0, v1, v2
+
+
+class SecondOrderLowPass:
+    """Channels of the low-pass omega^2 / (s^2 + 2 zeta omega s + omega^2), each giving the filtered signal and
+    its derivative; exact discretisation for an input held over each step (zero-order hold).
+
+    The derivative output is the signal's derivative through the same filter, so that two signals passed
+    through two of these (a rate and a surface deflection, say) are delayed alike. ``omega_rad_s``: natural
+    frequency (rad/s); ``zeta``: damping ratio; ``dt_s``: the step (s).
+    """
+
+    __slots__ = ("_p11", "_p12", "_p21", "_p22", "_g1", "_g2", "values", "rates")
+
+    def __init__(self, channels: int, omega_rad_s: float, zeta: float, dt_s: float) -> None:
+        import numpy as np
+        from scipy.linalg import expm
+        w = omega_rad_s
+        augmented = np.zeros((3, 3))
+        augmented[0, 1] = 1.0
+        augmented[1, 0], augmented[1, 1], augmented[1, 2] = -w * w, -2.0 * zeta * w, w * w
+        M = expm(augmented * dt_s)
+        (self._p11, self._p12, self._g1), (self._p21, self._p22, self._g2) = M[0].tolist(), M[1].tolist()
+        self.values = [0.0] * channels  # the filtered signals
+        self.rates = [0.0] * channels  # their derivatives, per second
+
+    def reset(self, signals: list[float] | tuple[float, ...]) -> None:
+        """At rest on ``signals``: the filtered values equal them and their derivatives are 0."""
+        self.values = [float(v) for v in signals]
+        self.rates = [0.0] * len(self.values)
+
+    def __call__(self, signals: list[float] | tuple[float, ...]) -> None:
+        """One step with the inputs ``signals`` (one per channel), held over the step; read ``values``, ``rates``."""
+        p11, p12, p21, p22, g1, g2 = self._p11, self._p12, self._p21, self._p22, self._g1, self._g2
+        values, rates = self.values, self.rates
+        for i, u in enumerate(signals):
+            y, yd = values[i], rates[i]
+            values[i] = p11 * y + p12 * yd + g1 * u
+            rates[i] = p21 * y + p22 * yd + g2 * u

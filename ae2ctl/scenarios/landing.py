@@ -168,6 +168,15 @@ class LandingLoop:
                         control_every=self.control_every, envelope=self.envelope)
 
 
+def controller_for(inner_loop: str, model: AircraftModel, period_s: float, ndi_gains: NdiGains,
+                   gravity_mps2: float) -> NdiController:
+    """The autopilot with the scenario's rate loop: ``"ndi"`` (the thesis's) or ``"indi"`` (incremental)."""
+    if inner_loop == "indi":
+        from ..control.indi import IndiController
+        return IndiController(model, period_s, ndi_gains, gravity_mps2=gravity_mps2)
+    return NdiController(model, period_s, ndi_gains, gravity_mps2=gravity_mps2)
+
+
 def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim, path: LandingPath, V_td: float,
                  guidance_gains: LandingGains = LandingGains(), ndi_gains: NdiGains = NdiGains()) -> LandingLoop:
     """Put the airplane at the start in trimmed level flight at (x0, y0, h0), heading psi0; set up the roles."""
@@ -180,7 +189,7 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
     period = fdm.dt_s * every
     guidance = LandingGuidance(path, model, start.u_air, V_td * math.cos(alpha_td), period, guidance_gains,
                                trim.gravity_mps2, model.wheel_height_m(alpha_td), touchdown_airspeed_mps=V_td)
-    controller = NdiController(model, period, ndi_gains, gravity_mps2=trim.gravity_mps2)
+    controller = controller_for(scenario.inner_loop, model, period, ndi_gains, trim.gravity_mps2)
     controller.reset(start, trim.throttle)
     loop = LandingLoop(guidance, controller, duration_limit_s(scenario, path, V_td, guidance_gains,
                                                               trim.gravity_mps2), None if scenario.wind.calm else wind,

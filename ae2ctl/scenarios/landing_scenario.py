@@ -31,6 +31,9 @@ SEED_RANGE = (0, 2**31 - 1)
 # scenario's check names the aircraft's range, before the run
 AIRCRAFT_RANGED = ("airspeed_mps", "touchdown_pitch_deg")
 ESTIMATORS = ("truth", "ekf")  # what the autopilot flies on: the true state, or the EKF on the sensor suite
+# the autopilot's rate loop: the thesis's inversion of the model's moments, or the incremental one
+# (ae2ctl.control.indi) that measures them
+INNER_LOOPS = ("ndi", "indi")
 FDM_RATE_HZ = 120.0  # JSBSim's rate (ae2ctl.sim.fdm.DEFAULT_DT_S): the autopilot's rate divides it
 
 
@@ -54,6 +57,7 @@ class Scenario:
     control_rate_hz: float = 120.0  # the autopilot's rate (sensors to inputs); 120: every JSBSim step
     estimator: str = "truth"  # "truth": the true state; "ekf": the sensors of aircraft/<name>/sensors.toml and the EKF
     sensor_file: str = ""  # another sensor data file for the EKF ("": aircraft/<name>/sensors.toml)
+    inner_loop: str = "ndi"  # "ndi": the thesis's rate loop (3.19-3.25); "indi": incremental (ae2ctl.control.indi)
     wind: WindConfig = WindConfig()  # the [wind] table (ae2ctl.environment.wind)
     sensor_faults: SensorFaults = SensorFaults()  # the [sensor_faults] table (ae2ctl.sensors.suite), for the EKF
 
@@ -65,6 +69,8 @@ class Scenario:
             raise UserError(f"--seed {self.seed!r}: expected a whole number in {SEED_RANGE[0]}..{SEED_RANGE[1]}")
         if self.estimator not in ESTIMATORS:
             raise UserError(f"--estimator {self.estimator!r}: expected one of {', '.join(ESTIMATORS)}")
+        if self.inner_loop not in INNER_LOOPS:
+            raise UserError(f"--inner-loop {self.inner_loop!r}: expected one of {', '.join(INNER_LOOPS)}")
         if self.sensor_file and self.estimator != "ekf":
             raise UserError("--sensor-file is the EKF's sensor suite: set estimator = 'ekf' (or --estimator ekf)")
         if self.sensor_faults.any and self.estimator != "ekf":
@@ -139,6 +145,10 @@ def scenario_from_table(raw: dict, where: str = "", base: Scenario = Scenario())
             if value not in ESTIMATORS:
                 raise UserError(f"{where}estimator = {value!r}: expected one of {', '.join(ESTIMATORS)}")
             values["estimator"] = value
+        elif key == "inner_loop":
+            if value not in INNER_LOOPS:
+                raise UserError(f"{where}inner_loop = {value!r}: expected one of {', '.join(INNER_LOOPS)}")
+            values["inner_loop"] = value
         elif isinstance(value, bool) or not isinstance(value, (int, float)):
             raise UserError(f"{where}{key} = {value!r}: expected a number")
         else:

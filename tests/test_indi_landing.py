@@ -1,0 +1,48 @@
+"""The incremental rate loop flying the AE-2 in JSBSim: selected by the scenario's ``inner_loop``, it lands where
+the airplane's centre of gravity is not the model's, which the thesis's inversion cannot (its pitching moment
+is then wrong by the weight times the CG's move, more than its bounded rate integral supplies)."""
+
+from __future__ import annotations
+
+import pytest
+
+from ae2ctl.batch.runner import KG_TO_LB, M_TO_IN
+from ae2ctl.core.errors import UserError
+from ae2ctl.scenarios.landing import Scenario, run_landing
+from ae2ctl.scenarios.landing_scenario import scenario_from_table
+
+
+def _cg_moved(fdm, model, fraction_of_chord: float) -> dict[str, float]:
+    """JSBSim's point mass that moves the CG ``fraction_of_chord`` aft (negative: forward), 20 % of the mass."""
+    mass, payload = model.inertia.mass_kg, 0.2 * model.inertia.mass_kg
+    x = fraction_of_chord * model.chord_m * (mass + payload) / payload
+    return {"inertia/pointmass-weight-lbs": payload * KG_TO_LB, "inertia/pointmass-location-X-inches": x * M_TO_IN}
+
+
+@pytest.mark.parametrize("fraction", [0.1, -0.1])
+def test_indi_lands_with_the_cg_a_tenth_of_the_chord_off_where_ndi_does_not(fdm, model, fraction):
+    fdm.properties_after_reset = _cg_moved(fdm, model, fraction)
+    try:
+        ndi = run_landing(Scenario(), None, fdm=fdm, model=model, figures=False).summary
+        indi = run_landing(Scenario(inner_loop="indi"), None, fdm=fdm, model=model, figures=False).summary
+    finally:
+        fdm.properties_after_reset = {}
+    assert not ndi["success"]
+    assert indi["success"], indi["failure_reasons"]
+    assert abs(indi["touchdown_x_m"] - indi["target_x_m"]) < 1.0
+
+
+def test_indi_lands_the_default_start_as_the_ndi_does(fdm, model):
+    ndi = run_landing(Scenario(), None, fdm=fdm, model=model, figures=False).summary
+    indi = run_landing(Scenario(inner_loop="indi"), None, fdm=fdm, model=model, figures=False).summary
+    assert indi["success"] and ndi["success"]
+    assert abs(indi["touchdown_x_m"] - ndi["touchdown_x_m"]) < 0.5
+    assert abs(indi["touchdown_sink_mps"] - ndi["touchdown_sink_mps"]) < 0.02
+
+
+def test_the_inner_loop_key_is_checked():
+    assert scenario_from_table({"inner_loop": "indi"}).inner_loop == "indi"
+    with pytest.raises(UserError, match="inner_loop = 'pid': expected one of ndi, indi"):
+        scenario_from_table({"inner_loop": "pid"}, "--scenario s.toml: ")
+    with pytest.raises(UserError, match="--inner-loop 'pid'"):
+        Scenario(inner_loop="pid").validated()
