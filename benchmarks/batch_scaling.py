@@ -1,4 +1,4 @@
-"""Batch throughput: the same landings with 1 and with 2 local workers, in one command (issue 10's speed).
+"""Batch throughput: the same landings with 1 and with 2 local workers, in one command.
 
     python benchmarks/batch_scaling.py [--runs 40] [--config examples/dispersion.toml]
 

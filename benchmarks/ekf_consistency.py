@@ -1,4 +1,4 @@
-"""The EKF's consistency over seeded landings flown on it (issue 9, point 3): NEES, NIS, RMS errors.
+"""The EKF's consistency over seeded landings flown on it: NEES, NIS, RMS errors.
 
     python benchmarks/ekf_consistency.py [--landings 30] [--turbulence light] [--wind-speed-mps 0] [--json]
     python benchmarks/ekf_consistency.py --wind calm|steady|gust|downburst [--sensor-file FILE]

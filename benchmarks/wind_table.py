@@ -1,6 +1,7 @@
-"""The twelve landing-table starts in each wind of issue 8, one summary row per wind (the README's wind table).
+"""The twelve landing-table starts in each wind below, one summary row per wind (the README's wind table).
 
-    python benchmarks/wind_table.py [--seed N] [--estimator truth|ekf] [--sensor-file FILE] [--only TEXT]
+    python benchmarks/wind_table.py [--seed N] [--estimator truth|ekf] [--sensor-file FILE] [--inner-loop ndi|indi]
+                                    [--only TEXT]
 
 Each wind is flown as `ae2ctl landing-table` flies it (true state, default targets and criteria).
 Not a test: it takes a few minutes and reports what it measures, failures included.
@@ -43,6 +44,8 @@ def main() -> None:
                         help="fly on the true state (default) or on the EKF")
     parser.add_argument("--sensor-file", default="", help="the EKF's sensor data file (default aircraft/ae2/sensors.toml;"
                         " aircraft/ae2/sensors_rtk.toml for an RTK GNSS)")
+    parser.add_argument("--inner-loop", choices=("ndi", "indi"), default=None,
+                        help="the autopilot's rate loop (default: the scenario's)")
     parser.add_argument("--only", default=None, help="only the winds whose name contains this text")
     args = parser.parse_args()
     print("| wind | result (the 12 starts of `ae2ctl landing-table`) |")
@@ -50,8 +53,10 @@ def main() -> None:
     for name, wind in WINDS.items():
         if args.only and args.only not in name:
             continue
-        rows = landing_table(base=replace(Scenario(), wind=wind, seed=args.seed, estimator=args.estimator,
-                                          sensor_file=args.sensor_file).validated())
+        base = replace(Scenario(), wind=wind, seed=args.seed, estimator=args.estimator, sensor_file=args.sensor_file)
+        if args.inner_loop:
+            base = replace(base, inner_loop=args.inner_loop)
+        rows = landing_table(base=base.validated())
         counts: dict[str, int] = {}
         for r in rows:
             kinds = {kind for reason in r["failure_reasons"].split("; ") if reason

@@ -46,3 +46,18 @@ def test_the_inner_loop_key_is_checked():
         scenario_from_table({"inner_loop": "pid"}, "--scenario s.toml: ")
     with pytest.raises(UserError, match="--inner-loop 'pid'"):
         Scenario(inner_loop="pid").validated()
+
+
+@pytest.mark.parametrize("factor", [0.8, 1.2])
+def test_an_elevator_effectiveness_20_percent_off_moves_the_ndi_touchdown_metres_and_the_indi_one_less_than_1_m(
+        fdm, model, factor):
+    """docs/model_sensitivity.md: Cm_de is the term group that moves the NDI's touchdown most."""
+    fdm.properties_after_reset = {"aero/ae2/scale/Cm_de": factor}
+    try:
+        ndi = run_landing(Scenario(), None, fdm=fdm, model=model, figures=False).summary
+        indi = run_landing(Scenario(inner_loop="indi"), None, fdm=fdm, model=model, figures=False).summary
+    finally:
+        fdm.properties_after_reset = {}
+    assert ndi["success"] and indi["success"]
+    assert abs(ndi["touchdown_x_m"] - ndi["target_x_m"]) > 3.0
+    assert abs(indi["touchdown_x_m"] - indi["target_x_m"]) < 1.0

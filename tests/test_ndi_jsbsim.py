@@ -1,4 +1,4 @@
-"""The NDI autopilot flying JSBSim's AE-2 through the 3-2-1-1 manoeuvres of section 3.6."""
+"""The NDI autopilot flying JSBSim's AE-2 through the 3-2-1-1 manoeuvres of section 3.6, with either rate loop."""
 
 from __future__ import annotations
 
@@ -20,10 +20,14 @@ from ae2ctl.analysis.zero_dynamics import zero_dynamics
 def runs(root):
     from ae2ctl.sim.fdm import Fdm
     fdm = Fdm(root=root)
-    return {axis: run_maneuver(axis, None, fdm=fdm, figures=False) for axis in ("pitch", "heading", "bank")}
+    runs = {axis: run_maneuver(axis, None, fdm=fdm, figures=False) for axis in ("pitch", "heading", "bank")}
+    runs.update({(axis, "indi"): run_maneuver(axis, None, fdm=fdm, figures=False, inner_loop="indi")
+                 for axis in ("pitch", "heading", "bank")})
+    return runs
 
 
-@pytest.mark.parametrize("axis", ["pitch", "heading", "bank"])
+@pytest.mark.parametrize("axis", ["pitch", "heading", "bank", ("pitch", "indi"), ("heading", "indi"),
+                                  ("bank", "indi")])
 def test_each_step_settles_within_3_s_and_stays(runs, axis):
     run = runs[axis]
     assert run.result.success, run.result.failure_reasons
@@ -34,7 +38,8 @@ def test_each_step_settles_within_3_s_and_stays(runs, axis):
         assert s["max_abs_error_after_3s_deg"] < 0.5, s
 
 
-@pytest.mark.parametrize("axis", ["pitch", "heading", "bank"])
+@pytest.mark.parametrize("axis", ["pitch", "heading", "bank", ("pitch", "indi"), ("heading", "indi"),
+                                  ("bank", "indi")])
 def test_airspeed_and_held_axes(runs, axis):
     tr = runs[axis].tracking
     assert tr["airspeed_max_abs_deviation_mps"] < 0.5

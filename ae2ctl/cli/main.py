@@ -172,6 +172,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--airspeed-mps", type=AIRSPEED, default=None,
                    help="trim airspeed, m/s (default: the aircraft's approach speed, the AE-2's 20)")
     p.add_argument("--altitude-m", type=ALTITUDE, default=100.0, help="trim height, m (default 100)")
+    p.add_argument("--inner-loop", choices=("ndi", "indi"), default="ndi",
+                   help="the autopilot's rate loop: ndi (the thesis's, the default) or indi (incremental)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--out", type=_out_dir, required=True, metavar="DIR", help="output folder")
 
@@ -398,7 +400,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.run_kind == "maneuver":
         from ..scenarios.maneuver import run_maneuver
         run = run_maneuver(args.axis, args.out, args.airspeed_mps, args.altitude_m, args.amplitude_deg, args.unit_s,
-                           aircraft=args.aircraft, figures=not args.no_figures)
+                           aircraft=args.aircraft, figures=not args.no_figures, inner_loop=args.inner_loop)
         tr = run.tracking
         status = "ok" if run.result.success else "FAILED: " + "; ".join(run.result.failure_reasons)
         print(f"{args.axis} 3-2-1-1 of {args.amplitude_deg:g} deg: {status}")

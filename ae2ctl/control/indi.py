@@ -37,7 +37,7 @@ from .ndi import NdiController, NdiGains
 class IndiGains:
     """The measurement filter of the incremental inversion (applied to the gyro, the surfaces and the thrust)."""
 
-    filter_frequency_rad_s: float = 40.0  # natural frequency of the second-order low-pass
+    filter_frequency_rad_s: float = 80.0  # natural frequency of the second-order low-pass
     filter_damping: float = 0.7071  # its damping ratio (Butterworth)
 
     def __post_init__(self) -> None:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..airframe.model import AircraftModel, model_for
 from ..analysis.trim import Trim, level_throttle, trim_airspeed_for_alpha, trim_jsbsim
+from ..control.choice import controller_for
 from ..control.ndi import NdiController, NdiGains
 from ..core.errors import UserError
 from ..core.roles import Estimator, Sensors
@@ -166,15 +167,6 @@ class LandingLoop:
                         self.limit_s, model=model, landing=True, rollout_s=rollout_s,
                         on_touchdown=self.guidance.touchdown, environment=self.environment,
                         control_every=self.control_every, envelope=self.envelope)
-
-
-def controller_for(inner_loop: str, model: AircraftModel, period_s: float, ndi_gains: NdiGains,
-                   gravity_mps2: float) -> NdiController:
-    """The autopilot with the scenario's rate loop: ``"ndi"`` (the thesis's) or ``"indi"`` (incremental)."""
-    if inner_loop == "indi":
-        from ..control.indi import IndiController
-        return IndiController(model, period_s, ndi_gains, gravity_mps2=gravity_mps2)
-    return NdiController(model, period_s, ndi_gains, gravity_mps2=gravity_mps2)
 
 
 def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim, path: LandingPath, V_td: float,

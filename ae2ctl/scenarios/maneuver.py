@@ -8,7 +8,8 @@ from pathlib import Path
 
 from ..airframe.model import AircraftModel, model_for
 from ..analysis.trim import Trim, trim_jsbsim, trim_model
-from ..control.ndi import NdiController, NdiGains
+from ..control.choice import controller_for
+from ..control.ndi import NdiGains
 from ..core.errors import UserError
 from ..estimation.truth import FullStatePassThrough
 from ..guidance.sequence_3211 import AXES, ManeuverGuidance, Sequence3211
@@ -75,16 +76,20 @@ def tracking_report(log, axis: str, switch_times_s: tuple[float, ...], trim: Tri
 def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | None = None, altitude_m: float = 100.0,
                  amplitude_deg: float = 5.0, unit_s: float = 5.0, duration_s: float | None = None,
                  aircraft: str = "ae2", fdm: Fdm | None = None, model: AircraftModel | None = None,
-                 figures: bool = True, gains=None, start_s: float = 5.0) -> ManeuverRun:
+                 figures: bool = True, gains=None, start_s: float = 5.0, inner_loop: str = "ndi") -> ManeuverRun:
     """Section 3.6: the 20 m/s, 100 m trim at x = -1200 m; a 3-2-1-1 on ``axis`` after ``start_s`` (5 s).
 
     ``airspeed_mps`` None: the aircraft's approach speed (the AE-2's 20 m/s, another's 1.3 x its stall speed,
-    :mod:`~ae2ctl.scenarios.profile`); ``gains`` None: the aircraft's NDI gains.
+    :mod:`~ae2ctl.scenarios.profile`); ``gains`` None: the aircraft's NDI gains; ``inner_loop``: the rate loop
+    (``"ndi"`` or ``"indi"``, as a landing scenario's key).
     """
     if not (math.isfinite(amplitude_deg) and 0 < abs(amplitude_deg) <= 45):
         raise UserError(f"--amplitude-deg {amplitude_deg}: expected 0 < |amplitude| <= 45 deg")
     if not (math.isfinite(unit_s) and 0.5 <= unit_s <= 60):
         raise UserError(f"--unit-s {unit_s}: expected 0.5..60 s")
+    from .landing_scenario import INNER_LOOPS
+    if inner_loop not in INNER_LOOPS:
+        raise UserError(f"--inner-loop {inner_loop!r}: expected one of {', '.join(INNER_LOOPS)}")
     if axis not in AXES:
         raise UserError(f"--axis {axis!r}: expected one of {', '.join(AXES)}")
     sequence = Sequence3211(math.radians(amplitude_deg), unit_s, start_s)
@@ -103,7 +108,7 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | N
         run_dir = open_run_directory(out_dir)
         try:
             return _fly_maneuver(fdm, model, trim, axis, sequence, amplitude_deg, unit_s, duration_s, run_dir,
-                                 aircraft, figures, gains, worker, profile.envelope)
+                                 aircraft, figures, gains, worker, profile.envelope, inner_loop)
         finally:
             if run_dir is not None:
                 run_dir.close()
@@ -114,10 +119,11 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | N
 
 def _fly_maneuver(fdm: Fdm, model: AircraftModel, trim: Trim, axis: str, sequence: Sequence3211,
                   amplitude_deg: float, unit_s: float, duration_s: float | None, run_dir, aircraft: str,
-                  figures: bool, gains, worker=None, envelope: Envelope = Envelope()) -> ManeuverRun:
+                  figures: bool, gains, worker=None, envelope: Envelope = Envelope(),
+                  inner_loop: str = "ndi") -> ManeuverRun:
     inputs = inputs_from_trim(trim, model)
     start = fdm.initialize(initial_from_trim(trim), inputs)
-    controller = NdiController(model, fdm.dt_s, gains or NdiGains(), gravity_mps2=trim.gravity_mps2)
+    controller = controller_for(inner_loop, model, fdm.dt_s, gains or NdiGains(), trim.gravity_mps2)
     controller.reset(start, trim.throttle)
     guidance = ManeuverGuidance(axis, trim.theta, start.u_air, start.psi, sequence)
     duration = duration_s if duration_s is not None else sequence.switch_times_s[-1] + 20.0
