@@ -22,7 +22,7 @@ import math
 import time
 
 from ..airframe.model import model_for
-from ..control.ndi import NdiController
+from ..control.choice import controller_for
 from ..environment.wind import WindConfig, WindField
 from ..estimation.truth import FullStatePassThrough
 from ..guidance.sequence_3211 import ManeuverGuidance, Sequence3211
@@ -37,7 +37,8 @@ LOOPS = ("landing", "maneuver")
 
 
 def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str = "ae2", loop: str = "landing",
-              wind: WindConfig = WindConfig(), control_rate_hz: float = 120.0, estimator: str = "truth") -> dict:
+              wind: WindConfig = WindConfig(), control_rate_hz: float = 120.0, estimator: str = "truth",
+              inner_loop: str | None = None) -> dict:
     """Steps per second, raw and closed loop, and their ratio (``loop``: which closed loop is timed).
 
     With ``wind`` (landing loop only) the closed loop includes the wind update every step, and the raw
@@ -51,8 +52,8 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
     fdm = Fdm(aircraft)  # an identified model is identified (or read from its cache) here, before any timing
     model = model_for(fdm)
     profile = profile_for(model)
-    scenario = replace(profile.scenario, wind=wind, control_rate_hz=control_rate_hz,
-                       estimator=estimator).validated(profile.ranges)
+    scenario = replace(profile.scenario, wind=wind, control_rate_hz=control_rate_hz, estimator=estimator,
+                       inner_loop=inner_loop or profile.scenario.inner_loop).validated(profile.ranges)
     trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m if loop == "landing" else 100.0)
     inputs = inputs_from_trim(trim, model)
 
@@ -64,7 +65,7 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
             result = setup.fly(fdm, model, scenario.rollout_s)
         else:
             start = fdm.initialize(initial_from_trim(trim), inputs)
-            controller = NdiController(model, fdm.dt_s, profile.ndi, gravity_mps2=trim.gravity_mps2)
+            controller = controller_for(scenario.inner_loop, model, fdm.dt_s, profile.ndi, trim.gravity_mps2)
             controller.reset(start, trim.throttle)
             guidance = ManeuverGuidance("bank", trim.theta, start.u_air, start.psi,
                                         Sequence3211(math.radians(5.0), 2.0))
@@ -92,13 +93,14 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
         raw.append(steps / (time.perf_counter() - t0))
     best_raw, best_closed = max(raw), max(closed)
     what = ("the default landing (ae2ctl land), start to end of rollout" if loop == "landing"
-            else f"3-2-1-1 bank sequence, {seconds_per_block:g} s")
+            else f"3-2-1-1 bank sequence, {seconds_per_block:g} s") + f", rate loop {scenario.inner_loop}"
     if estimator != "truth":
         what += f", flown on the {estimator} estimator (landing {'succeeded' if result.success else 'failed'})"
     if not wind.calm:
         what += (f", in wind {wind.speed_mps:g} m/s from {wind.from_deg:g} deg, turbulence {wind.turbulence}"
                  f" (landing {'succeeded' if result.success else 'failed: ' + '; '.join(result.failure_reasons)})")
     return {"aircraft": aircraft, "loop": loop, "loop_description": what, "dt_s": fdm.dt_s, "estimator": estimator,
+            "inner_loop": scenario.inner_loop,
             "wind": {"speed_mps": wind.speed_mps, "from_deg": wind.from_deg, "turbulence": wind.turbulence},
             "control_rate_hz": control_rate_hz if loop == "landing" else 1.0 / fdm.dt_s, "steps_per_block": steps,
             "repeats": repeats,

@@ -53,15 +53,14 @@ class IndiController(NdiController):
                  indi: IndiGains = IndiGains(), gravity_mps2: float = 9.81) -> None:
         super().__init__(model, dt_s, gains, gravity_mps2=gravity_mps2)
         self.indi = indi
-        self._rates_filter = SecondOrderLowPass(3, indi.filter_frequency_rad_s, indi.filter_damping, dt_s)
-        self._surfaces_filter = SecondOrderLowPass(4, indi.filter_frequency_rad_s, indi.filter_damping, dt_s)
-        self._filters_started = False
+        # one filter for the rates (p, q, r), the deflections (de, da, dr) and the thrust: the same delay for all
+        self._filter = SecondOrderLowPass(7, indi.filter_frequency_rad_s, indi.filter_damping, dt_s)
+        self._filter_started = False
 
     def reset(self, state: State, throttle: float) -> None:  # noqa: D102 - see NdiController
         super().reset(state, throttle)
-        self._rates_filter.reset((state.p, state.q, state.r))
-        self._surfaces_filter.reset((state.elevator, state.aileron, state.rudder, self._thrust.value))
-        self._filters_started = True
+        self._filter.reset((state.p, state.q, state.r, state.elevator, state.aileron, state.rudder, self._thrust.value))
+        self._filter_started = True
 
     def inner_loop(self, s: State, aero: Aero, p_cmd: float, q_cmd: float, r_cmd: float,
                    thrust_N: float) -> tuple[list[float], bool]:
@@ -70,15 +69,14 @@ class IndiController(NdiController):
         previous demands are kept)."""
         g = self.gains
         p, q, r = s.p, s.q, s.r
-        rates, surfaces = self._rates_filter, self._surfaces_filter
-        if not self._filters_started:
-            rates.reset((p, q, r))
-            surfaces.reset((s.elevator, s.aileron, s.rudder, thrust_N))
-            self._filters_started = True
-        rates((p, q, r))
-        surfaces((s.elevator, s.aileron, s.rudder, thrust_N))
-        dp_f, dq_f, dr_f = rates.rates
-        de_f, da_f, dr_surface_f, thrust_f = surfaces.values
+        measured = (p, q, r, s.elevator, s.aileron, s.rudder, thrust_N)
+        f = self._filter
+        if not self._filter_started:
+            f.reset(measured)
+            self._filter_started = True
+        f(measured)
+        dp_f, dq_f, dr_f = f.rates[0], f.rates[1], f.rates[2]
+        de_f, da_f, dr_surface_f, thrust_f = f.values[3], f.values[4], f.values[5], f.values[6]
         _, _c1, _c2, c3, c4, _c5, _c6, c7, _c8, c9 = self._c
         dp_cmd, dq_cmd, dr_cmd = self._d_rate(p_cmd, q_cmd, r_cmd)
         b1 = dp_cmd - g.k_p * (p - p_cmd) - dp_f
