@@ -231,7 +231,9 @@ def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(two_workers, t
     _tmp, nominal = two_workers  # run 0 is the same scenario without the uncertainty
     run = _one_run_with(tmp_path, "aero_scale_sd = 0.05\n")
     assert "scale.CZ_alpha" in run.index and run["x0_m"] == nominal.loc[0, "x0_m"]
-    assert abs(run["touchdown_x_m"] - nominal.loc[0, "touchdown_x_m"]) > 0.05
+    # the touchdown pitch is what the lift needs: a normal force the model does not know moves it, whatever the law
+    assert abs(run["touchdown_theta_deg"] - nominal.loc[0, "touchdown_theta_deg"]) > 0.05, \
+        (run["scale.CZ_alpha"], run["touchdown_theta_deg"], nominal.loc[0, "touchdown_theta_deg"])
 
 
 def test_a_batch_killed_with_sigkill_resumes_and_loses_nothing_finished(two_workers, tmp_path):

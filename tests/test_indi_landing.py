@@ -4,6 +4,8 @@ is then wrong by the weight times the CG's move, more than its bounded rate inte
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from ae2ctl.batch.runner import KG_TO_LB, M_TO_IN
@@ -23,7 +25,7 @@ def _cg_moved(fdm, model, fraction_of_chord: float) -> dict[str, float]:
 def test_indi_lands_with_the_cg_a_tenth_of_the_chord_off_where_ndi_does_not(fdm, model, fraction):
     fdm.properties_after_reset = _cg_moved(fdm, model, fraction)
     try:
-        ndi = run_landing(Scenario(), None, fdm=fdm, model=model, figures=False).summary
+        ndi = run_landing(Scenario(inner_loop="ndi"), None, fdm=fdm, model=model, figures=False).summary
         indi = run_landing(Scenario(inner_loop="indi"), None, fdm=fdm, model=model, figures=False).summary
     finally:
         fdm.properties_after_reset = {}
@@ -33,7 +35,7 @@ def test_indi_lands_with_the_cg_a_tenth_of_the_chord_off_where_ndi_does_not(fdm,
 
 
 def test_indi_lands_the_default_start_as_the_ndi_does(fdm, model):
-    ndi = run_landing(Scenario(), None, fdm=fdm, model=model, figures=False).summary
+    ndi = run_landing(Scenario(inner_loop="ndi"), None, fdm=fdm, model=model, figures=False).summary
     indi = run_landing(Scenario(inner_loop="indi"), None, fdm=fdm, model=model, figures=False).summary
     assert indi["success"] and ndi["success"]
     assert abs(indi["touchdown_x_m"] - ndi["touchdown_x_m"]) < 0.5
@@ -54,10 +56,25 @@ def test_an_elevator_effectiveness_20_percent_off_moves_the_ndi_touchdown_metres
     """docs/model_sensitivity.md: Cm_de is the term group that moves the NDI's touchdown most."""
     fdm.properties_after_reset = {"aero/ae2/scale/Cm_de": factor}
     try:
-        ndi = run_landing(Scenario(), None, fdm=fdm, model=model, figures=False).summary
+        ndi = run_landing(Scenario(inner_loop="ndi"), None, fdm=fdm, model=model, figures=False).summary
         indi = run_landing(Scenario(inner_loop="indi"), None, fdm=fdm, model=model, figures=False).summary
     finally:
         fdm.properties_after_reset = {}
     assert ndi["success"] and indi["success"]
     assert abs(ndi["touchdown_x_m"] - ndi["target_x_m"]) > 3.0
     assert abs(indi["touchdown_x_m"] - indi["target_x_m"]) < 1.0
+
+
+def test_with_the_cg_a_fifth_of_the_chord_aft_the_elevator_has_no_nose_down_travel_left(fdm, model, tmp_path):
+    """docs/model_sensitivity.md: no law lands this airplane; the elevator sits at its +5 deg limit on final."""
+    import pandas as pd
+    fdm.properties_after_reset = _cg_moved(fdm, model, 0.2)
+    try:
+        run = run_landing(Scenario(inner_loop="indi"), tmp_path / "run", fdm=fdm, model=model, figures=False)
+    finally:
+        fdm.properties_after_reset = {}
+    assert not run.summary["success"]
+    log = pd.read_csv(tmp_path / "run" / "log.csv")
+    final = log[(log.x_m > -300) & (log.phase != "rollout")]
+    limit_deg = math.degrees(model.limits.elevator_rad[1])
+    assert (final.elevator_deg > limit_deg - 0.01).mean() > 0.8

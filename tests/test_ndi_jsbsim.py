@@ -20,7 +20,7 @@ from ae2ctl.analysis.zero_dynamics import zero_dynamics
 def runs(root):
     from ae2ctl.sim.fdm import Fdm
     fdm = Fdm(root=root)
-    runs = {axis: run_maneuver(axis, None, fdm=fdm, figures=False) for axis in ("pitch", "heading", "bank")}
+    runs = {axis: run_maneuver(axis, None, fdm=fdm, figures=False, inner_loop="ndi") for axis in ("pitch", "heading", "bank")}
     runs.update({(axis, "indi"): run_maneuver(axis, None, fdm=fdm, figures=False, inner_loop="indi")
                  for axis in ("pitch", "heading", "bank")})
     return runs

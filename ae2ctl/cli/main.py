@@ -172,8 +172,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--airspeed-mps", type=AIRSPEED, default=None,
                    help="trim airspeed, m/s (default: the aircraft's approach speed, the AE-2's 20)")
     p.add_argument("--altitude-m", type=ALTITUDE, default=100.0, help="trim height, m (default 100)")
-    p.add_argument("--inner-loop", choices=("ndi", "indi"), default="ndi",
-                   help="the autopilot's rate loop: ndi (the thesis's, the default) or indi (incremental)")
+    p.add_argument("--inner-loop", choices=("ndi", "indi"), default=None,
+                   help="the autopilot's rate loop: indi (incremental, the AE-2's default) or ndi (the thesis's, the "
+                        "stock aircraft's default)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--out", type=_out_dir, required=True, metavar="DIR", help="output folder")
 
@@ -235,6 +236,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--control-rate-hz", type=_ranged("--control-rate-hz", 10.0, 120.0, "Hz"), default=120.0,
                    help="the autopilot's rate in the landing loop, dividing JSBSim's 120 Hz (default 120)")
     _add_estimator_flag(p, "truth", sensor_file=False)
+    p.add_argument("--inner-loop", choices=("ndi", "indi"), default=None,
+                   help="the autopilot's rate loop (default: the aircraft's, the AE-2's indi)")
     p.add_argument("--json", action="store_true", help="print JSON")
 
     p = sub.add_parser("zero-dynamics", help="eigenvalues of the v, w internal dynamics (chapter 3 appendix)")
@@ -275,8 +278,9 @@ def _add_estimator_flag(p: argparse.ArgumentParser, default: str | None = None, 
     if sensor_file:
         from ..scenarios.landing_scenario import INNER_LOOPS
         p.add_argument("--inner-loop", choices=INNER_LOOPS, default=None,
-                       help="the autopilot's rate loop: ndi (the thesis's inversion of the model's moments, the "
-                            "default) or indi (incremental: the moments measured, only the surfaces' effect modelled)")
+                       help="the autopilot's rate loop: indi (incremental: the moments measured, only the surfaces' "
+                            "effect modelled; the AE-2's default) or ndi (the thesis's inversion of the model's "
+                            "moments; the stock aircraft's default)")
         p.add_argument("--sensor-file", type=_non_empty("a sensor data file"), default=None, metavar="FILE",
                        help="another sensor data file for --estimator ekf (default aircraft/<name>/sensors.toml)")
 
@@ -428,7 +432,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     if args.loop != "landing" and args.estimator != "truth":
         raise UserError("bench: --estimator applies to --loop landing only")
     figures = benchmark(args.seconds, args.repeats, args.aircraft, args.loop, wind, args.control_rate_hz,
-                        args.estimator)
+                        args.estimator, args.inner_loop)
     if args.json:
         print(json.dumps(figures, indent=2))
     else:

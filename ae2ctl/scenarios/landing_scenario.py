@@ -57,7 +57,9 @@ class Scenario:
     control_rate_hz: float = 120.0  # the autopilot's rate (sensors to inputs); 120: every JSBSim step
     estimator: str = "truth"  # "truth": the true state; "ekf": the sensors of aircraft/<name>/sensors.toml and the EKF
     sensor_file: str = ""  # another sensor data file for the EKF ("": aircraft/<name>/sensors.toml)
-    inner_loop: str = "ndi"  # "ndi": the thesis's rate loop (3.19-3.25); "indi": incremental (ae2ctl.control.indi)
+    # "indi": the incremental rate loop (ae2ctl.control.indi), the AE-2's; "ndi": the thesis's (3.19-3.25), the
+    # stock aircraft's (ae2ctl.scenarios.profile)
+    inner_loop: str = "indi"
     wind: WindConfig = WindConfig()  # the [wind] table (ae2ctl.environment.wind)
     sensor_faults: SensorFaults = SensorFaults()  # the [sensor_faults] table (ae2ctl.sensors.suite), for the EKF
 

@@ -76,19 +76,19 @@ def tracking_report(log, axis: str, switch_times_s: tuple[float, ...], trim: Tri
 def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | None = None, altitude_m: float = 100.0,
                  amplitude_deg: float = 5.0, unit_s: float = 5.0, duration_s: float | None = None,
                  aircraft: str = "ae2", fdm: Fdm | None = None, model: AircraftModel | None = None,
-                 figures: bool = True, gains=None, start_s: float = 5.0, inner_loop: str = "ndi") -> ManeuverRun:
+                 figures: bool = True, gains=None, start_s: float = 5.0, inner_loop: str | None = None) -> ManeuverRun:
     """Section 3.6: the 20 m/s, 100 m trim at x = -1200 m; a 3-2-1-1 on ``axis`` after ``start_s`` (5 s).
 
     ``airspeed_mps`` None: the aircraft's approach speed (the AE-2's 20 m/s, another's 1.3 x its stall speed,
     :mod:`~ae2ctl.scenarios.profile`); ``gains`` None: the aircraft's NDI gains; ``inner_loop``: the rate loop
-    (``"ndi"`` or ``"indi"``, as a landing scenario's key).
+    (``"ndi"`` or ``"indi"``, as a landing scenario's key; None: the aircraft's).
     """
     if not (math.isfinite(amplitude_deg) and 0 < abs(amplitude_deg) <= 45):
         raise UserError(f"--amplitude-deg {amplitude_deg}: expected 0 < |amplitude| <= 45 deg")
     if not (math.isfinite(unit_s) and 0.5 <= unit_s <= 60):
         raise UserError(f"--unit-s {unit_s}: expected 0.5..60 s")
     from .landing_scenario import INNER_LOOPS
-    if inner_loop not in INNER_LOOPS:
+    if inner_loop is not None and inner_loop not in INNER_LOOPS:
         raise UserError(f"--inner-loop {inner_loop!r}: expected one of {', '.join(INNER_LOOPS)}")
     if axis not in AXES:
         raise UserError(f"--axis {axis!r}: expected one of {', '.join(AXES)}")
@@ -100,6 +100,7 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | N
     profile = profile_for(model)
     airspeed_mps = profile.scenario.airspeed_mps if airspeed_mps is None else airspeed_mps
     gains = gains or profile.ndi
+    inner_loop = inner_loop or profile.scenario.inner_loop
     trim = trim_jsbsim(fdm, airspeed_mps, altitude_m)
     if axis == "pitch":
         _check_pitch_reach(model, trim, amplitude_deg)

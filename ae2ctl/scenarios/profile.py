@@ -89,7 +89,7 @@ def _light_airplane(model) -> AircraftProfile:
     scenario = replace(base, x0_m=float(round(base.x0_m * k)), h0_m=float(round(min(1000.0, base.h0_m * k))),
                        airspeed_mps=V_app, touchdown_x_m=float(round(base.touchdown_x_m * k)),
                        aim_point_x_m=float(round(base.aim_point_x_m * k)), touchdown_sink_mps=TOUCHDOWN_SINK_MPS,
-                       touchdown_pitch_deg=td_pitch, glideslope_deg=3.0)
+                       touchdown_pitch_deg=td_pitch, glideslope_deg=3.0, inner_loop="ndi")
     ranges = dict(SCENARIO_RANGES, airspeed_mps=(round(1.15 * Vs, 1), round(2.5 * Vs, 1)),
                   touchdown_pitch_deg=(0.0, round(math.degrees(model.alpha_range_rad[1]), 1)))
     criteria = LandingCriteria(max_along_error_m=max(LIGHT_AIRPLANE_ALONG_M, round(10.0 * k, 1)), max_cross_error_m=max(1.0, round(model.span_m / 4, 1)),
