@@ -4,6 +4,7 @@ the approach from above, the throttle off its limits, and the scenario file repl
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from dataclasses import replace
@@ -192,3 +193,27 @@ def test_a_reused_fdm_lands_bit_for_bit_as_a_fresh_one_in_wind_and_turbulence(ro
     fresh = run_landing(scenario, None, fdm=Fdm(root=root), model=model, figures=False).result.log
     for name in ("x_m", "y_m", "h_m", "theta_deg", "phi_deg", "Vt_mps"):
         assert np.array_equal(again.column(name), fresh.column(name)), name
+
+
+@pytest.mark.parametrize("from_deg", [90.0, 270.0])
+def test_the_decrab_yaws_faster_than_a_turn_and_so_holds_a_4_5_mps_crosswind(fdm_and_model, from_deg):
+    """A 4.5 m/s W20 crosswind (2.8 m/s at 1 m) lands from either side with the decrab's 30 deg/s of heading rate;
+    held to a turn's 15 deg/s the yaw-out outlasts the decrab and the airplane touches down drifting."""
+    wind = WindConfig(speed_mps=4.5, from_deg=from_deg)
+    run = _land(fdm_and_model, wind)
+    quick, log = run.summary, run.result.log
+    slow = _land(fdm_and_model, wind, guidance_gains=LandingGains(decrab_heading_rate_dps=15.0)).summary
+    assert quick["success"], quick["failure_reasons"]
+    assert not slow["success"] and any("sideways drift" in r for r in slow["failure_reasons"])
+    decrab = np.array(log.text("phase")) == "decrab"
+    assert np.abs(log.column("r_cmd_dps")[decrab]).max() > 20.0  # more than a turn's bound was asked for
+
+
+def test_a_setpoint_s_heading_rate_bound_replaces_the_controller_s(model):
+    from ae2ctl.control.ndi import NdiController, NdiGains
+    from ae2ctl.core.types import Setpoint, State
+    ctrl = NdiController(model, 1.0 / 120.0, NdiGains())
+    s = State(u=20.0, Vt=20.0, psi=math.radians(40.0))  # level, 40 deg right of the heading wanted
+    assert math.degrees(ctrl.outer_loop(s, Setpoint(u=20.0))[2]) == pytest.approx(-15.0)
+    assert math.degrees(ctrl.outer_loop(s, Setpoint(u=20.0, max_heading_rate=math.radians(30.0)))[2]) == \
+        pytest.approx(-30.0)

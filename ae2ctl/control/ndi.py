@@ -140,10 +140,11 @@ class NdiController:
         p_cmd = sp.phi_dot - g.k_phi * (s.phi - sp.phi) - (q * sphi + r * cphi) * ttheta
         q_cmd = (sp.theta_dot - g.k_theta * (s.theta - sp.theta) + r * sphi) / cphi
         psi_rate = sp.psi_dot - g.k_psi * wrap_angle(s.psi - sp.psi)  # (3.16)
-        if psi_rate > self._max_psi_rate:
-            psi_rate = self._max_psi_rate
-        elif psi_rate < -self._max_psi_rate:
-            psi_rate = -self._max_psi_rate
+        bound = sp.max_heading_rate if sp.max_heading_rate == sp.max_heading_rate else self._max_psi_rate
+        if psi_rate > bound:
+            psi_rate = bound
+        elif psi_rate < -bound:
+            psi_rate = -bound
         r_cmd = ctheta / cphi * psi_rate - q * sphi / cphi
         return p_cmd, q_cmd, r_cmd
 

@@ -101,6 +101,8 @@ class Setpoint:
 
     ``h_cmd``/``y_cmd`` (m) and ``phase`` describe the planned path for the log (NaN/'' when none).
     ``throttle_idle`` asks the controller for idle throttle (rollout after touchdown).
+    ``max_heading_rate`` (rad/s) bounds the heading rate the controller asks for in place of its own bound (NaN:
+    the controller's; the decrab's quick yaw asks for more than a turn's).
     """
 
     phi: float = 0.0
@@ -115,6 +117,7 @@ class Setpoint:
     y_cmd: float = math.nan
     phase: str = ""
     throttle_idle: bool = False
+    max_heading_rate: float = math.nan
 
 
 @dataclass(slots=True)

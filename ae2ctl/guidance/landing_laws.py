@@ -56,6 +56,9 @@ class LandingGains:
     flare_replan_period_s: float = 0.25  # how often the flare is solved again before it begins
     decrab_time_s: float = 0.8  # the crab is taken out this long before the planned touchdown (0: land crabbed)
     decrab_max_bank_deg: float = 4.0  # bank allowed into the wind while decrabbed (touchdown criterion: 5 deg)
+    # the heading rate the decrab may ask for (the controller's bound for turns, 15 deg/s, takes 0.9 s to yaw out
+    # the 13 deg crab of a 6 m/s crosswind: longer than the decrab lasts)
+    decrab_heading_rate_dps: float = 30.0
     # 0: the thesis's laws. > 0: laws for a heavier, slower-answering airplane (the c172p, w ~ 3.6 m/s on the
     # approach), on which the thesis's closed loops through the guidance: bank -> heading (the w sin(phi) term)
     # -> yaw rate -> bank (the r u term), the measured p back through phi* -> p* (a roll oscillation that grew
@@ -106,6 +109,7 @@ class LandingGuidance:
         self._max_turn_rate = math.radians(gains.max_turn_rate_dps)
         self._sin_bank = math.sin(math.radians(gains.max_bank_deg))
         self._sin_decrab_bank = math.sin(math.radians(gains.decrab_max_bank_deg))
+        self._decrab_heading_rate = math.radians(gains.decrab_heading_rate_dps)
         self._pitch = (math.radians(gains.pitch_min_deg), math.radians(gains.pitch_max_deg))
         self._flare_pitch = (math.radians(gains.flare_pitch_min_deg), math.radians(gains.flare_pitch_max_deg))
         # the speed falls to the touchdown speed on the approach, before the glideslope: on it the throttle is
@@ -164,6 +168,7 @@ class LandingGuidance:
         sp.phi_dot, sp.theta_dot, sp.psi_dot = self._d_attitude(phi, theta, psi_track)
         sp.u, sp.u_dot = u_cmd, du_dx * x_dot
         sp.h_cmd, sp.y_cmd, sp.phase, sp.throttle_idle = h_cmd, y_cmd, "decrab", False
+        sp.max_heading_rate = self._decrab_heading_rate
         return sp
 
     def touchdown(self, state: State) -> None:
@@ -187,6 +192,7 @@ class LandingGuidance:
             sp.theta, sp.psi, sp.u = 0.0, 0.0, 0.0
             sp.throttle_idle, sp.phase = True, "rollout"
             sp.h_cmd, sp.y_cmd = self.wheel_height_m, 0.0
+            sp.max_heading_rate = math.nan
             return sp
         x, x_dot = s.x, s.x_dot
         self._steps += 1
@@ -249,4 +255,5 @@ class LandingGuidance:
         sp.phi_dot, sp.theta_dot, sp.psi_dot = self._d_attitude(phi, theta, psi)
         sp.u, sp.u_dot = u_cmd, du_dx * x_dot
         sp.h_cmd, sp.y_cmd, sp.phase, sp.throttle_idle = h_cmd, y_cmd, phase, False
+        sp.max_heading_rate = math.nan
         return sp
