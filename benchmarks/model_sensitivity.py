@@ -19,7 +19,7 @@ import math
 from ae2ctl.airframe.generate import scale_property
 from ae2ctl.airframe.model import load_model
 from ae2ctl.airframe.polynomials import GROUPS
-from ae2ctl.batch.runner import KG_TO_LB, M_TO_IN
+from ae2ctl.core.units import KG_TO_LB, M_TO_IN
 from ae2ctl.scenarios.landing import Scenario, run_landing
 from ae2ctl.sim.fdm import Fdm
 

@@ -236,6 +236,24 @@ def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(two_workers, t
         (run["scale.CZ_alpha"], run["touchdown_theta_deg"], nominal.loc[0, "touchdown_theta_deg"])
 
 
+def test_the_scenario_file_of_an_uncertain_run_flies_the_same_airplane_again(tmp_path):
+    """--scenario-of N prints the run's [airframe] (its scales and payload): `ae2ctl land --scenario` replays the
+    batch's touchdown bit for bit."""
+    run = _one_run_with(tmp_path, "aero_scale_sd = 0.1\npayload_mass_sd_kg = 0.3\npayload_x_sd_m = 0.03\n")
+    printed = subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(tmp_path / "batch.toml"), "--scenario-of",
+                              "0"], capture_output=True, text=True, timeout=120)
+    assert printed.returncode == 0, printed.stderr
+    assert "[airframe]" in printed.stdout and f"payload_mass_kg = {float(run['payload_mass_kg'])!r}" in printed.stdout
+    (tmp_path / "run0.toml").write_text(printed.stdout)
+    again = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(tmp_path / "run0.toml"),
+                            "--no-figures", "--out", str(tmp_path / "again")], capture_output=True, text=True,
+                           timeout=120)
+    assert again.returncode in (0, 1), again.stderr
+    summary = json.loads((tmp_path / "again" / "summary.json").read_text())
+    for key in ("touchdown_x_m", "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_t_s"):
+        assert summary[key] == run[key], key
+
+
 def test_a_batch_killed_with_sigkill_resumes_and_loses_nothing_finished(two_workers, tmp_path):
     """kill -9 of the whole batch (client, scheduler and workers) once two runs are in results.csv: the same
     command flies only the rest, and the results equal an uninterrupted batch's."""

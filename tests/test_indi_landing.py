@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from ae2ctl.batch.runner import KG_TO_LB, M_TO_IN
+from ae2ctl.core.units import KG_TO_LB, M_TO_IN
 from ae2ctl.core.errors import UserError
 from ae2ctl.scenarios.landing import Scenario, run_landing
 from ae2ctl.scenarios.landing_scenario import scenario_from_table

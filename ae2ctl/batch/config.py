@@ -19,12 +19,13 @@ from __future__ import annotations
 import copy
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from ..core.errors import UserError
+from ..scenarios.airframe_differences import AirframeDifferences
 from ..scenarios.landing_scenario import (AIRCRAFT_RANGED, SCENARIO_RANGES, LandingCriteria, Scenario,
                                           scenario_from_table)
 
@@ -77,7 +78,7 @@ class BatchConfig:
 
     def run_scenario(self, index: int, base: Scenario = Scenario()) -> tuple[Scenario, dict]:
         """Run ``index``'s scenario (over ``base``, the aircraft's defaults) and the values drawn for it (named as
-        in ``[vary]``)."""
+        in ``[vary]``); the ``[uncertainty]``'s draws are its ``airframe`` (they override the ``[scenario]``'s own)."""
         rng = np.random.default_rng([self.seed, index])
         table = copy.deepcopy(self.scenario)
         drawn = {}
@@ -87,7 +88,14 @@ class BatchConfig:
             _set_dotted(table, d.key, value)
         table["seed"] = int(rng.integers(0, 2**31 - 1))
         drawn["seed"] = table["seed"]
-        return scenario_from_table(table, f"run {index}: ", base), drawn
+        scenario = scenario_from_table(table, f"run {index}: ", base)
+        scales, payload = self.run_model_scale(index), self.run_payload(index)
+        if scales or payload is not None:  # the run's airplane: its scenario file flies it again
+            own = scenario.airframe
+            factors = dict(own.aero_scale) | scales
+            mass, x = payload if payload is not None else (own.payload_mass_kg, own.payload_x_m)
+            scenario = replace(scenario, airframe=AirframeDifferences(tuple(factors.items()), mass, x))
+        return scenario, drawn
 
     def run_payload(self, index: int) -> tuple[float, float] | None:
         """Run ``index``'s unknown payload (mass kg, structural x m), None without one; its own stream."""

@@ -36,8 +36,7 @@ RESULT_KEYS = ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdow
                "touchdown_t_s", "target_x_m", "target_sink_mps")
 
 OUTPUT_ERROR = "output_error"  # a worker's row key: the run's files could not be written (the row is no result)
-_WORKER_FDMS: dict = {}
-KG_TO_LB, M_TO_IN = 1.0 / 0.45359237, 1.0 / 0.0254  # one FDM and model per aircraft in each worker process
+_WORKER_FDMS: dict = {}  # one FDM and model per aircraft in each worker process
 
 
 def fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | None = None) -> dict:
@@ -65,7 +64,6 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
     A scenario that cannot be flown (a UserError: e.g. a start too close to the glideslope) is a refused
     run with its reason, not an error.
     """
-    from ..airframe.generate import scale_property
     from ..airframe.model import model_for
     from ..scenarios.landing import run_landing
     from ..sim.fdm import Fdm
@@ -87,14 +85,10 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
     row.update(drawn)
     scales = config.run_model_scale(index)
     row.update({f"scale.{g}": v for g, v in scales.items()})
-    out = Path(keep_logs_dir) / f"{index:05d}" if keep_logs_dir else None
-    # the airplane JSBSim flies differs from the model the autopilot inverts (which stays nominal)
-    fdm.properties_after_reset = {scale_property(g): v for g, v in scales.items()}
     payload = config.run_payload(index)
     if payload is not None:
         row["payload_mass_kg"], row["payload_x_m"] = payload
-        fdm.properties_after_reset["inertia/pointmass-weight-lbs"] = payload[0] * KG_TO_LB
-        fdm.properties_after_reset["inertia/pointmass-location-X-inches"] = payload[1] * M_TO_IN
+    out = Path(keep_logs_dir) / f"{index:05d}" if keep_logs_dir else None
     try:
         landing = run_landing(scenario, out, aircraft, fdm=fdm, model=model,
                               criteria=config.criteria_object(profile.criteria), figures=False)
@@ -103,8 +97,6 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
     except UserError as exc:
         row.update(success=False, refused=True, failure_reasons=str(exc))
         return row
-    finally:
-        fdm.properties_after_reset = {}  # the next initialisation restores the XML's point masses and scales
     s = landing.summary
     row.update({k: s.get(k, math.nan) for k in RESULT_KEYS})
     row.update(success=bool(s["success"]), refused=False, failure_reasons="; ".join(s["failure_reasons"]))

@@ -115,11 +115,28 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
     locked and cleared, ``scenario.toml`` written (an interrupted run can be replayed), the landing
     flown, and ``log.csv``, the figures and ``summary.json`` (last) written.
     ``criteria``, ``guidance_gains``, ``ndi_gains``: None for the aircraft's (:func:`~ae2ctl.scenarios.profile.profile_for`).
+    The scenario's ``airframe`` is set on JSBSim's airplane for this run (the on-board model stays nominal).
     """
-    from .profile import profile_for
-
     fdm = fdm or Fdm(aircraft)
     model = model or model_for(fdm)
+    if not scenario.airframe.any:
+        return _run_landing(scenario, out_dir, aircraft, fdm, model, criteria, guidance_gains, ndi_gains, figures)
+    if model.standard_controls:
+        raise UserError("[airframe]: the term-group scales and the payload are properties of the aircraft ae2ctl "
+                        "generates (the AE-2); a stock aircraft has neither: remove the [airframe] table")
+    nominal = fdm.properties_after_reset
+    fdm.properties_after_reset = {**nominal, **scenario.airframe.jsbsim_properties()}
+    try:
+        return _run_landing(scenario, out_dir, aircraft, fdm, model, criteria, guidance_gains, ndi_gains, figures)
+    finally:
+        fdm.properties_after_reset = nominal  # the next initialisation restores the XML's point masses and scales
+
+
+def _run_landing(scenario: Scenario, out_dir: Path | None, aircraft: str, fdm: Fdm, model: AircraftModel,
+                 criteria: LandingCriteria | None, guidance_gains: LandingGains | None, ndi_gains: NdiGains | None,
+                 figures: bool) -> LandingRun:
+    from .profile import profile_for
+
     profile = profile_for(model)
     criteria = criteria or profile.criteria
     guidance_gains = guidance_gains or profile.guidance

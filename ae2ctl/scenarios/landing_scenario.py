@@ -16,6 +16,7 @@ from ..core.units import R2D
 from ..environment.wind import WindConfig, parse_wind, wind_toml
 from ..guidance.path import GLIDESLOPE_RANGE_DEG
 from ..sensors.suite import SensorFaults, parse_sensor_faults, sensor_faults_toml
+from .airframe_differences import AirframeDifferences, airframe_toml, parse_airframe
 
 
 # Where each scenario value must lie (in its key's unit); the CLI's flags take the same ranges.
@@ -62,6 +63,8 @@ class Scenario:
     inner_loop: str = "indi"
     wind: WindConfig = WindConfig()  # the [wind] table (ae2ctl.environment.wind)
     sensor_faults: SensorFaults = SensorFaults()  # the [sensor_faults] table (ae2ctl.sensors.suite), for the EKF
+    # the [airframe] table (ae2ctl.scenarios.airframe_differences): JSBSim's airplane differs from the autopilot's model
+    airframe: AirframeDifferences = AirframeDifferences()
 
     def validated(self, ranges: dict[str, tuple[float, float]] | None = None) -> "Scenario":
         """This scenario, or a UserError naming the first value out of its range (``ranges``: the aircraft's,
@@ -77,6 +80,8 @@ class Scenario:
             raise UserError("--sensor-file is the EKF's sensor suite: set estimator = 'ekf' (or --estimator ekf)")
         if self.sensor_faults.any and self.estimator != "ekf":
             raise UserError("[sensor_faults] act on the sensor suite: set estimator = 'ekf' (or --estimator ekf)")
+        if not isinstance(self.airframe, AirframeDifferences):
+            raise UserError(f"airframe {self.airframe!r}: expected an [airframe] table")
         if not isinstance(self.wind, WindConfig):
             raise UserError(f"wind {self.wind!r}: expected a [wind] table")
         every = FDM_RATE_HZ / self.control_rate_hz if isinstance(self.control_rate_hz, (int, float)) else math.nan
@@ -139,6 +144,8 @@ def scenario_from_table(raw: dict, where: str = "", base: Scenario = Scenario())
             values["seed"] = value
         elif key == "sensor_faults":
             values["sensor_faults"] = parse_sensor_faults(value, where=where)
+        elif key == "airframe":
+            values["airframe"] = parse_airframe(value, where=where)
         elif key == "sensor_file":
             if not isinstance(value, str):
                 raise UserError(f"{where}sensor_file = {value!r}: expected a path (a string)")
@@ -179,13 +186,16 @@ def with_overrides(scenario: Scenario, overrides: dict) -> Scenario:
 def scenario_toml(s: Scenario, criteria: "LandingCriteria | None" = None) -> str:
     """The scenario (and its success criteria) as a TOML file a user can edit and pass back with --scenario."""
     lines = ["# ae2ctl landing scenario (ae2ctl land --scenario FILE); units in the key names"]
-    lines += [f"{f.name} = {getattr(s, f.name)!r}" for f in fields(s) if f.name not in ("wind", "sensor_faults")]
+    lines += [f"{f.name} = {getattr(s, f.name)!r}" for f in fields(s)
+              if f.name not in ("wind", "sensor_faults", "airframe")]
     c = criteria or LandingCriteria()
     lines += ["", "[criteria]  # what counts as a successful touchdown"]
     lines += [f"{k} = {list(v) if isinstance(v, tuple) else v!r}" for k, v in asdict(c).items()]
     lines += [""] + wind_toml(s.wind)
     faults = sensor_faults_toml(s.sensor_faults)
     lines += ([""] + faults) if faults else []
+    airframe = airframe_toml(s.airframe)
+    lines += ([""] + airframe) if airframe else []
     return "\n".join(lines) + "\n"
 
 
