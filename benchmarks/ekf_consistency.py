@@ -1,7 +1,7 @@
 """The EKF's consistency over seeded landings flown on it: NEES, NIS, RMS errors.
 
     python benchmarks/ekf_consistency.py [--landings 30] [--turbulence light] [--wind-speed-mps 0] [--json]
-    python benchmarks/ekf_consistency.py --wind calm|steady|gust|downburst [--sensor-file FILE]
+    python benchmarks/ekf_consistency.py --wind calm|steady|gust|downburst [--sensor-file FILE] [--aero-scale-sd 0.1]
 
 Each landing is the default scenario with seed 1..N (turbulence and sensor noise from the seed), flown on
 the EKF; the truth, the estimate and the covariance are sampled every 0.5 s in flight after the first
@@ -10,6 +10,8 @@ the two-sided 95 % chi-square band, the mean NIS of each sensor over its dimensi
 the lag-1 autocorrelation of the NIS series and of each component of the whitened innovations (0 when
 white), the RMS error of each state and of the wind. ``--wind`` flies one of the wind table's non-turbulent
 winds instead (steady: its 5 m/s quartering wind; gust and downburst: its glideslope gust and its downburst).
+``--aero-scale-sd``: every aerodynamic term group of the airplane JSBSim flies times N(1, sd), drawn per landing
+from its seed (the scenario's ``[airframe]``), the filter keeping the nominal model.
 Not a test: it takes minutes (two processes) and reports what it measures.
 """
 
@@ -20,7 +22,11 @@ import json
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 
+import numpy as np
+
+from ae2ctl.airframe.polynomials import GROUPS
 from ae2ctl.analysis.consistency import consistency, record_landing
+from ae2ctl.scenarios.airframe_differences import AirframeDifferences
 from ae2ctl.environment.wind import WindConfig
 from ae2ctl.scenarios.landing import Scenario
 
@@ -35,8 +41,12 @@ NAMED_WINDS = {"calm": "calm", "steady": "5 m/s quartering (from 45 deg)",
 
 
 def _one(args):
-    seed, wind, sensor_file = args
+    seed, wind, sensor_file, aero_scale_sd = args
     scenario = replace(Scenario(), seed=seed, estimator="ekf", wind=wind, sensor_file=sensor_file)
+    if aero_scale_sd > 0.0:
+        rng = np.random.default_rng([seed, 1])
+        factors = tuple((g.name, max(0.0, float(rng.normal(1.0, aero_scale_sd)))) for g in GROUPS)
+        scenario = replace(scenario, airframe=AirframeDifferences(aero_scale=factors))
     return record_landing(scenario)
 
 
@@ -47,6 +57,8 @@ def main() -> None:
     parser.add_argument("--wind-speed-mps", type=float, default=0.0)
     parser.add_argument("--wind", choices=tuple(NAMED_WINDS), help="a wind of the wind table instead of the two above")
     parser.add_argument("--sensor-file", default="", help="a sensor data file (default: the aircraft's sensors.toml)")
+    parser.add_argument("--aero-scale-sd", type=float, default=0.0,
+                        help="the airplane's aerodynamic term groups times N(1, sd), per landing (default 0)")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     if args.wind:
@@ -55,7 +67,8 @@ def main() -> None:
     else:
         wind = WindConfig(speed_mps=args.wind_speed_mps, from_deg=30.0, turbulence=args.turbulence)
     with ProcessPoolExecutor(2) as pool:
-        runs = list(pool.map(_one, [(seed, wind, args.sensor_file) for seed in range(1, args.landings + 1)]))
+        runs = list(pool.map(_one, [(seed, wind, args.sensor_file, args.aero_scale_sd)
+                                    for seed in range(1, args.landings + 1)]))
     figures = consistency(runs)
     if args.json:
         print(json.dumps(figures, indent=2))

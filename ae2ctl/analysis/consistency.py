@@ -52,6 +52,7 @@ def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s
     scenario = replace(scenario, estimator="ekf").validated()
     fdm = Fdm(aircraft)
     model = model_for(fdm)
+    fdm.properties_after_reset = scenario.airframe.jsbsim_properties()  # the scenario's wrong airplane, if any
     trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
     path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
     loop = landing_loop(scenario, fdm, model, trim, path, V_td)
