@@ -19,6 +19,7 @@ from .types import Command, Measurements, Setpoint, State
 
 if TYPE_CHECKING:
     from ..airframe.model import Aero
+    from ..guidance.path import LandingPath
     from ..sim.fdm import Fdm
 
 
@@ -43,7 +44,11 @@ class Sensors(Protocol):
 
 
 class Estimator(Protocol):
-    """Turn measurements into the state that guidance and control work from."""
+    """Turn measurements into the state that guidance and control work from.
+
+    An estimator may also log: ``log_columns`` ((name, description) pairs, names with their units) and
+    ``log_row()`` (this step's values in that order, SI, angles rad); the loop adds them to log.csv when present.
+    """
 
     def estimate(self, measurements: Measurements) -> State:
         """The estimated state at this step."""
@@ -55,6 +60,23 @@ class Guidance(Protocol):
 
     def setpoint(self, state: State, aero: "Aero | None") -> Setpoint:
         """The setpoint at this state; ``aero`` is the on-board model at this state (None without one)."""
+        ...
+
+
+class LandingGuidanceRole(Guidance, Protocol):
+    """A landing's guidance: what the landing loop and its summary use beyond :class:`Guidance`.
+
+    ``path``: the landing path flown (its flare as last solved), for the summary and the figures;
+    ``flare_ground_speed_mps``: the ground speed the flare was last solved for (None: the planned touchdown
+    speed); ``flare_problem``: why the last re-solve of the flare found none (None when it did).
+    """
+
+    path: "LandingPath"
+    flare_ground_speed_mps: float | None
+    flare_problem: str | None
+
+    def touchdown(self, state: State) -> None:
+        """Called once, at the step the wheels touch: switch to the rollout."""
         ...
 
 

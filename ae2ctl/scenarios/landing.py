@@ -108,7 +108,7 @@ def duration_limit_s(scenario: Scenario, path: LandingPath, V_td: float,
 def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str = "ae2", fdm: Fdm | None = None,
                 model: AircraftModel | None = None, criteria: LandingCriteria | None = None,
                 guidance_gains: LandingGains | None = None, ndi_gains: NdiGains | None = None,
-                figures: bool = True) -> LandingRun:
+                figures: bool = True, roles: dict | None = None) -> LandingRun:
     """Fly a landing from the scenario's start to touchdown and the rollout.
 
     With ``out_dir``: every input error is raised before the folder is touched; then the folder is
@@ -116,25 +116,28 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
     flown, and ``log.csv``, the figures and ``summary.json`` (last) written.
     ``criteria``, ``guidance_gains``, ``ndi_gains``: None for the aircraft's (:func:`~ae2ctl.scenarios.profile.profile_for`).
     The scenario's ``airframe`` is set on JSBSim's airplane for this run (the on-board model stays nominal).
+    ``roles``: {"guidance" | "controller" | "estimator" | "sensors": object} flown in place of the default ones.
     """
     fdm = fdm or Fdm(aircraft)
     model = model or model_for(fdm)
     if not scenario.airframe.any:
-        return _run_landing(scenario, out_dir, aircraft, fdm, model, criteria, guidance_gains, ndi_gains, figures)
+        return _run_landing(scenario, out_dir, aircraft, fdm, model, criteria, guidance_gains, ndi_gains, figures,
+                            roles)
     if model.standard_controls:
         raise UserError("[airframe]: the term-group scales and the payload are properties of the aircraft ae2ctl "
                         "generates (the AE-2); a stock aircraft has neither: remove the [airframe] table")
     nominal = fdm.properties_after_reset
     fdm.properties_after_reset = {**nominal, **scenario.airframe.jsbsim_properties()}
     try:
-        return _run_landing(scenario, out_dir, aircraft, fdm, model, criteria, guidance_gains, ndi_gains, figures)
+        return _run_landing(scenario, out_dir, aircraft, fdm, model, criteria, guidance_gains, ndi_gains, figures,
+                            roles)
     finally:
         fdm.properties_after_reset = nominal  # the next initialisation restores the XML's point masses and scales
 
 
 def _run_landing(scenario: Scenario, out_dir: Path | None, aircraft: str, fdm: Fdm, model: AircraftModel,
                  criteria: LandingCriteria | None, guidance_gains: LandingGains | None, ndi_gains: NdiGains | None,
-                 figures: bool) -> LandingRun:
+                 figures: bool, roles: dict | None = None) -> LandingRun:
     from .profile import profile_for
 
     profile = profile_for(model)
@@ -150,7 +153,8 @@ def _run_landing(scenario: Scenario, out_dir: Path | None, aircraft: str, fdm: F
     if run_dir is None:
         trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
         path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
-        return _fly_landing(scenario, None, fdm, model, criteria, guidance_gains, ndi_gains, None, trim, path, V_td)
+        return _fly_landing(scenario, None, fdm, model, criteria, guidance_gains, ndi_gains, None, trim, path, V_td,
+                            roles)
     run_dir.check()
     worker = figure_worker.start() if figures else None  # forked before the lock exists: it never holds it
     try:
@@ -159,7 +163,7 @@ def _run_landing(scenario: Scenario, out_dir: Path | None, aircraft: str, fdm: F
         with run_dir:
             run_dir.write_text("scenario.toml", scenario_toml(scenario, criteria))
             return _fly_landing(scenario, run_dir, fdm, model, criteria, guidance_gains, ndi_gains,
-                                (worker,) if figures else None, trim, path, V_td)
+                                (worker,) if figures else None, trim, path, V_td, roles)
     finally:
         if worker is not None:
             worker.close()
@@ -211,6 +215,20 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
     return loop
 
 
+def build_landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel,
+                       guidance_gains: LandingGains | None = None, ndi_gains: NdiGains | None = None) -> LandingLoop:
+    """The loop of one landing of ``scenario``, ready to fly: checked, trimmed, its path planned, its roles built
+    (the FDM initialised at the start)."""
+    from .profile import profile_for
+    profile = profile_for(model)
+    guidance_gains = guidance_gains or profile.guidance
+    ndi_gains = ndi_gains or profile.ndi
+    scenario.validated(profile.ranges)
+    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
+    path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
+    return landing_loop(scenario, fdm, model, trim, path, V_td, guidance_gains, ndi_gains)
+
+
 def scenario_sensor_file(scenario: Scenario, aircraft: str, root: Path | None) -> Path:
     """The scenario's sensor data file: its ``sensor_file``, else ``aircraft/<name>/sensors.toml``."""
     from ..sensors.config import sensor_file
@@ -236,9 +254,14 @@ def ekf_roles(scenario: Scenario, fdm: Fdm, start: State, gravity_mps2: float, p
 
 def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, model: AircraftModel,
                  criteria: LandingCriteria, guidance_gains: LandingGains, ndi_gains: NdiGains,
-                 figures: tuple | None, trim: Trim, path: LandingPath, V_td: float) -> LandingRun:
-    """``figures``: None for none, else (the figure worker or None to draw here,)."""
+                 figures: tuple | None, trim: Trim, path: LandingPath, V_td: float,
+                 roles: dict | None = None) -> LandingRun:
+    """``figures``: None for none, else (the figure worker or None to draw here,). ``roles``: see run_landing."""
     loop = landing_loop(scenario, fdm, model, trim, path, V_td, guidance_gains, ndi_gains)
+    for name, role in (roles or {}).items():
+        if name not in ("guidance", "controller", "estimator", "sensors"):
+            raise ValueError(f"role {name!r}: expected guidance, controller, estimator or sensors")
+        setattr(loop, name, role)
     result = loop.fly(fdm, model, scenario.rollout_s)
     path = loop.guidance.path  # the path flown: its flare solved again for the ground speed the wind gave
     summary = landing_summary(scenario, path, V_td, result, criteria, trim, loop.limit_s,

@@ -66,6 +66,30 @@ class Scenario:
     # the [airframe] table (ae2ctl.scenarios.airframe_differences): JSBSim's airplane differs from the autopilot's model
     airframe: AirframeDifferences = AirframeDifferences()
 
+    @classmethod
+    def from_toml(cls, path: "str | Path", base: "Scenario | None" = None) -> "Scenario":
+        """The scenario of a TOML file (top-level keys, ``[wind]``, ``[sensor_faults]``, ``[airframe]``) over
+        ``base`` (None: the AE-2's defaults); its ``[criteria]`` are read by :func:`load_criteria`."""
+        return load_scenario(Path(path), base=base if base is not None else cls())
+
+    def replace(self, **keys) -> "Scenario":
+        """This scenario with ``keys`` over it, each as a scenario file gives it (``x0_m=-1500``,
+        ``wind={"speed_mps": 4, "from_deg": 90}``: a table replaces the whole table) or as the object itself
+        (a :class:`~ae2ctl.environment.wind.WindConfig`, ...). A bad key or value: a UserError naming it."""
+        objects = {k: v for k, v in keys.items() if isinstance(v, (WindConfig, SensorFaults, AirframeDifferences))}
+        table = {k: v for k, v in keys.items() if k not in objects}
+        known = {f.name for f in fields(Scenario)}
+        for name, value in objects.items():
+            expected = {"wind": WindConfig, "sensor_faults": SensorFaults, "airframe": AirframeDifferences}.get(name)
+            if expected is None or not isinstance(value, expected):
+                raise UserError(f"{name} = {value!r}: expected {'a ' + expected.__name__ if expected else 'one of '}"
+                                f"{'' if expected else ', '.join(sorted(known))}")
+        return replace(scenario_from_table(table, "", self), **objects)
+
+    def to_toml(self, criteria: "LandingCriteria | None" = None) -> str:
+        """This scenario (and ``criteria``) as a TOML scenario file (:func:`scenario_toml`)."""
+        return scenario_toml(self, criteria)
+
     def validated(self, ranges: dict[str, tuple[float, float]] | None = None) -> "Scenario":
         """This scenario, or a UserError naming the first value out of its range (``ranges``: the aircraft's,
         :func:`~ae2ctl.scenarios.profile.profile_for`; None: the AE-2's ``SCENARIO_RANGES``)."""

@@ -1,0 +1,103 @@
+"""ae2ctl from Python: land(), its result, the scenario's methods and the roles a user plugs in."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+import ae2ctl
+from ae2ctl.scenarios.landing import run_landing
+
+
+@pytest.fixture(scope="module")
+def default_run():
+    return ae2ctl.land()
+
+
+def test_land_flies_the_default_landing_as_the_engine_does(default_run, fdm, model):
+    engine = run_landing(ae2ctl.Scenario(), None, fdm=fdm, model=model, figures=False).summary
+    assert default_run.success and default_run.failure_reasons == []
+    for key in ("touchdown_x_m", "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_t_s"):
+        assert default_run.summary[key] == engine[key], key
+
+
+def test_the_result_s_scenario_replays_the_run_bit_for_bit(default_run):
+    windy = ae2ctl.land(x0_m=-1500, wind={"speed_mps": 4, "from_deg": 90}, seed=5)
+    assert windy.scenario.x0_m == -1500.0 and windy.scenario.wind.speed_mps == 4.0
+    again = ae2ctl.land(windy.scenario)
+    pd.testing.assert_frame_equal(again.to_dataframe(), windy.to_dataframe(), check_exact=True)
+
+
+def test_the_dataframe_is_log_csv(default_run, tmp_path):
+    out = default_run.save(tmp_path / "run", figures=False)
+    written = pd.read_csv(out / "log.csv")
+    frame = default_run.to_dataframe()
+    assert list(frame.columns) == list(written.columns)
+    pd.testing.assert_frame_equal(frame, written, check_exact=False, check_dtype=False, rtol=1e-8, atol=1e-9)
+    assert {p.name for p in out.iterdir()} >= {"scenario.toml", "log.csv", "summary.json"}
+    assert ae2ctl.Scenario.from_toml(out / "scenario.toml") == default_run.scenario
+
+
+def test_a_controller_with_only_the_protocol_s_member_wrapping_the_default_flies_bit_for_bit(default_run):
+    roles = ae2ctl.default_roles()
+
+    class Wrapped:
+        def __init__(self, inner):
+            self.inner, self.calls = inner, 0
+
+        def command(self, state, setpoint, aero):
+            self.calls += 1
+            return self.inner.command(state, setpoint, aero)
+
+    wrapped = Wrapped(roles.controller)
+    run = ae2ctl.land(controller=wrapped)
+    assert wrapped.calls > 10000
+    pd.testing.assert_frame_equal(run.to_dataframe(), default_run.to_dataframe(), check_exact=True)
+
+
+def test_a_guidance_with_the_landing_protocol_s_members_flies_bit_for_bit(default_run):
+    inner = ae2ctl.default_roles().guidance
+
+    class Wrapped:
+        def setpoint(self, state, aero):
+            return inner.setpoint(state, aero)
+
+        def touchdown(self, state):
+            inner.touchdown(state)
+
+        path = property(lambda self: inner.path)
+        flare_ground_speed_mps = property(lambda self: inner.flare_ground_speed_mps)
+        flare_problem = property(lambda self: inner.flare_problem)
+
+    run = ae2ctl.land(guidance=Wrapped())
+    pd.testing.assert_frame_equal(run.to_dataframe(), default_run.to_dataframe(), check_exact=True)
+    assert run.summary["path"] == default_run.summary["path"]
+
+
+def test_a_role_missing_a_member_is_a_user_error_naming_it():
+    class OnlySetpoint:
+        def setpoint(self, state, aero):
+            raise AssertionError("never flown")
+
+    with pytest.raises(ae2ctl.UserError, match="guidance OnlySetpoint: lacks touchdown, path, flare_ground_speed_mps, "
+                                               "flare_problem"):
+        ae2ctl.land(guidance=OnlySetpoint())
+
+
+@pytest.mark.parametrize("keys, words", [
+    ({"x0_m": "far"}, "x0_m = 'far': expected a number"),
+    ({"x0_m": 50}, "--x0-m 50: expected -20000..-100"),
+    ({"x0": -1500}, "unknown keys x0; expected some of"),
+    ({"wind": {"speed_mps": -3}}, "wind"),
+    ({"estimator": "kalman"}, "estimator = 'kalman': expected one of truth, ekf"),
+])
+def test_bad_keys_raise_the_command_line_s_one_line_error(keys, words):
+    with pytest.raises(ae2ctl.UserError, match=words.replace("(", r"\(").replace(".", r"\.")) as caught:
+        ae2ctl.land(**keys)
+    assert "\n" not in str(caught.value)
+
+
+def test_scenario_replace_and_to_toml():
+    s = ae2ctl.Scenario().replace(h0_m=80, wind={"speed_mps": 3, "from_deg": 270})
+    assert s.h0_m == 80.0 and s.wind.from_deg == 270.0 and s.x0_m == ae2ctl.Scenario().x0_m
+    assert "h0_m = 80.0" in s.to_toml() and "from_deg = 270.0" in s.to_toml()
