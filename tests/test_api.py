@@ -101,3 +101,22 @@ def test_scenario_replace_and_to_toml():
     s = ae2ctl.Scenario().replace(h0_m=80, wind={"speed_mps": 3, "from_deg": 270})
     assert s.h0_m == 80.0 and s.wind.from_deg == 270.0 and s.x0_m == ae2ctl.Scenario().x0_m
     assert "h0_m = 80.0" in s.to_toml() and "from_deg = 270.0" in s.to_toml()
+
+
+@pytest.mark.parametrize("script, words", [
+    ("land_and_plot.py", ["calm: within the criteria", "4 m/s crosswind from the right: within the criteria",
+                          "approaches.png"]),
+    ("wrap_a_role.py", ["pushed: pitch up to", "within the criteria: touchdown"]),
+])
+def test_the_python_examples_run_and_say_what_they_show(tmp_path, script, words):
+    import subprocess
+    import sys
+    from pathlib import Path
+    path = Path(__file__).resolve().parent.parent / "examples" / script
+    done = subprocess.run([sys.executable, str(path), str(tmp_path)], capture_output=True, text=True, timeout=120,
+                          cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    for w in words:
+        assert w in done.stdout, done.stdout
+    if script == "land_and_plot.py":
+        assert (tmp_path / "approaches.png").stat().st_size > 10000
