@@ -62,6 +62,9 @@ class EkfTuning:
     gyro_noise_scale: float = 1.0  # the same for the gyros
     lift_sd_mps2: float = 0.1  # the lift measurement (accelerometer z against the model's Z/m): IMU noise and model error
     side_force_sd_mps2: float = 0.1  # the side-force measurement (accelerometer y against the model's Y/m), the same
+    # the on-board model's normal force is uncertain by this fraction: the lift measurement's variance gets
+    # (fraction x the measured specific force)^2 more (0: the model taken as exact)
+    lift_model_error_fraction: float = 0.0
     lift_rate_hz: float = 20.0  # how often the lift measurement is made (from that step's IMU sample)
     lift_min_height_m: float = 1.0  # below this estimated height the gear may carry weight: no lift measurement
     frozen_after_repeats: int = 5  # an airspeed reading repeated bit for bit this many times is a frozen sensor
@@ -408,7 +411,11 @@ class EkfEstimator:
                 self._gate(reading, self._R[reading.kind], gated)
         if imu is not None and lift_due:
             self._lift.inputs = self._side.inputs = (*imu.values[0:3], *self._servos, self._rho)
-            self._gate(Reading("lift", imu.t_valid_s, (imu.values[5],)), self._R["lift"], gated)
+            R_lift = self._R["lift"]
+            if self.tuning.lift_model_error_fraction:
+                model_sd = self.tuning.lift_model_error_fraction * imu.values[5]
+                R_lift = R_lift + model_sd * model_sd
+            self._gate(Reading("lift", imu.t_valid_s, (imu.values[5],)), R_lift, gated)
             self._gate(Reading("side_force", imu.t_valid_s, (imu.values[4],)), self._R["side_force"], gated)
         if gated:
             self._update(gated)
