@@ -668,3 +668,20 @@ def test_a_row_is_one_line_whatever_its_failure_reason_holds():
     line = _line(["run", "failure_reasons"], {"run": 3, "failure_reasons": 'run crashed: KilledWorker:\n  "x", y\n'})
     assert line.count("\n") == 1 and line.endswith("\n")
     assert next(csv.reader([line])) == ["3", 'run crashed: KilledWorker: "x", y']
+
+
+def test_the_report_counts_failures_by_kind_and_quotes_one_in_full(tmp_path):
+    from ae2ctl.batch.report import write_report
+    from ae2ctl.scenarios.landing_scenario import LandingCriteria
+    rows = [dict(run=i, success=ok, refused=False, failure_reasons=why, touchdown_x_m=x, touchdown_y_m=0.1,
+                 touchdown_sink_mps=sink, touchdown_theta_deg=5.0, touchdown_phi_deg=0.0, target_x_m=100.0)
+            for i, (ok, why, x, sink) in enumerate([
+                (True, "", 100.5, 0.3),
+                (False, "sink rate 0.62 m/s (limit 0.5 m/s)", 99.0, 0.62),
+                (False, "sink rate 0.71 m/s (limit 0.5 m/s); touchdown +12.3 m from the target along the runway "
+                        "(limit 10 m)", 112.3, 0.71)])]
+    pd.DataFrame(rows).to_csv(tmp_path / "results.csv", index=False)
+    text = write_report(tmp_path, LandingCriteria()).read_text()
+    assert "- sink rate m/s: 2 (for example: sink rate 0.62 m/s (limit 0.5 m/s))" in text
+    assert ("- touchdown m from the target along the runway: 1 (for example: touchdown +12.3 m from the target "
+            "along the runway (limit 10 m))") in text

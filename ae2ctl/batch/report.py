@@ -70,10 +70,15 @@ def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -
     fig = plt.figure(figsize=(9, 4))
     ax1, ax2 = fig.subplots(1, 2)
     ax1.hist(touched["touchdown_theta_deg"], bins=30)
-    ax1.set_xlabel("touchdown pitch (deg)")
+    for limit in criteria.pitch_range_deg:
+        ax1.axvline(limit, linestyle="--", color="k")
+    ax1.set_xlabel("touchdown pitch (deg); dashed: the criteria's range")
+    ax1.set_ylabel("runs")
     ax2.hist(touched["touchdown_sink_mps"], bins=30)
     ax2.axvline(criteria.max_sink_mps, linestyle="--", color="k")
-    ax2.set_xlabel("touchdown sink rate (m/s)")
+    ax2.set_xlabel("touchdown sink rate (m/s); dashed: the criterion")
+    ax2.set_ylabel("runs")
+    fig.tight_layout()
     fig.savefig(out_dir / "touchdown_histograms.png", dpi=90)
     plt.close(fig)
 
@@ -84,7 +89,11 @@ def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -
             return "| - | - | - |"
         return f"| {v.mean():.2f} | {v.std():.2f} | {np.percentile(np.abs(v), 99):.2f} |"
 
-    reasons = Counter(_reason_kind(r) for rs in flown["failure_reasons"].dropna() for r in str(rs).split("; ") if r)
+    every_reason = [r for rs in flown["failure_reasons"].dropna() for r in str(rs).split("; ") if r]
+    reasons = Counter(_reason_kind(r) for r in every_reason)
+    example: dict[str, str] = {}
+    for r in every_reason:  # the first run's own words for each kind
+        example.setdefault(_reason_kind(r), r)
     refusals = Counter(_reason_kind(str(r).split(":")[1] if ":" in str(r) else str(r))
                        for r in frame[refused]["failure_reasons"].dropna())
     lines = [f"# Batch report ({out_dir})", "",
@@ -98,7 +107,8 @@ def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -
              "| pitch (deg) " + stats(touched["touchdown_theta_deg"]),
              "| bank (deg) " + stats(touched["touchdown_phi_deg"]), "",
              "Failure reasons (a run may have several):", ""]
-    lines += [f"- {kind}: {count}" for kind, count in reasons.most_common()] or ["- none"]
+    lines += [f"- {kind}: {count} (for example: {example[kind]})" for kind, count in reasons.most_common()] or \
+        ["- none"]
     if refusals:
         lines += ["", "Refused runs (their sampled scenario cannot be flown), by reason:", ""]
         lines += [f"- {kind}: {count}" for kind, count in refusals.most_common()]
