@@ -120,3 +120,11 @@ def test_the_python_examples_run_and_say_what_they_show(tmp_path, script, words)
         assert w in done.stdout, done.stdout
     if script == "land_and_plot.py":
         assert (tmp_path / "approaches.png").stat().st_size > 10000
+
+
+def test_a_batch_from_a_dict_in_python():
+    from ae2ctl import batch
+    frame = batch.run({"runs": 2, "seed": 4, "scenario": {"h0_m": 60.0},
+                       "vary": {"x0_m": {"uniform": [-1650, -1500]}}}, workers=1, progress=False)
+    assert list(frame["run"]) == [0, 1] and frame["success"].all()
+    assert frame["x0_m"].between(-1650, -1500).all()

@@ -334,12 +334,13 @@ def _signals_deferred():
             signal.signal(sig, handler)
 
 
-def run(config: "BatchConfig | str | Path", out_dir: Path | None = None, workers: int | None = None,
+def run(config: "BatchConfig | dict | str | Path", out_dir: Path | None = None, workers: int | None = None,
         scheduler: str | None = None, limit: int | None = None, aircraft: str | None = None, keep_logs: bool = False,
         progress: bool = True):
     """Fly the batch's runs not yet in ``out_dir/results.csv``; returns every finished row (pandas DataFrame).
 
-    ``config``: a :class:`BatchConfig` or the path of a configuration file. ``out_dir`` None: the batch is flown in
+    ``config``: a :class:`BatchConfig`, the path of a configuration file, or its tables as a dict
+    (``{"runs": 20, "seed": 1, "vary": {"x0_m": {"uniform": [-3000, -1500]}}}``). ``out_dir`` None: the batch is flown in
     a temporary folder, removed after its rows are read (nothing to resume from; for scripts that only want the
     frame). The aircraft is the configuration's (``aircraft = ...``, the AE-2 by default): the folder's copy of
     the configuration then says what its runs flew. ``aircraft``, when given, must be the same. The folder is
@@ -347,7 +348,11 @@ def run(config: "BatchConfig | str | Path", out_dir: Path | None = None, workers
     appended to (a full disk), stop the batch with an :class:`~ae2ctl.core.errors.OutputError`: every run
     finished before stays, and the same call flies the rest.
     """
-    if not isinstance(config, BatchConfig):
+    if isinstance(config, dict):  # the configuration file's tables, from a script
+        from ..core.toml_text import toml_text
+        from .config import parse_config
+        config = parse_config(toml_text(config))
+    elif not isinstance(config, BatchConfig):
         from .config import load_config
         config = load_config(Path(config))
     if out_dir is None:
