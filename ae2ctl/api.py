@@ -162,3 +162,60 @@ def land(scenario: Scenario | str | Path | None = None, *, guidance: LandingGuid
                             f"ae2ctl.roles.{_PROTOCOLS[name]}); subclass or wrap ae2ctl.default_roles().{name}")
     run = run_landing(scenario, None, aircraft, fdm, model, criteria=criteria, figures=False, roles=roles)
     return LandingResult(run, scenario, criteria, aircraft)
+
+
+class ManeuverResult:
+    """A 3-2-1-1 flown by :func:`fly_maneuver`: success, the tracking figures, the summary and the log."""
+
+    def __init__(self, run) -> None:
+        self._run = run
+
+    @property
+    def success(self) -> bool:
+        """True when the run flew to its end without a failure."""
+        return bool(self._run.result.success)
+
+    @property
+    def failure_reasons(self) -> list[str]:
+        """Why not (empty on a success)."""
+        return list(self._run.result.failure_reasons)
+
+    @property
+    def tracking(self) -> dict:
+        """Per step: settling time into +-0.5 deg (s), the worst error after 3 s (deg); the held axes' excursions."""
+        return self._run.tracking
+
+    @property
+    def summary(self) -> dict:
+        """``summary.json``'s content (the CLI's ``ae2ctl run maneuver``)."""
+        return self._run.summary
+
+    def to_dataframe(self):
+        """The log as a pandas DataFrame (log.csv's columns)."""
+        import pandas as pd
+        log = self._run.result.log
+        frame = pd.DataFrame(log.array(), columns=list(log.columns))
+        for name in log.text_columns:
+            frame[name] = log.text(name)
+        return frame
+
+
+def fly_maneuver(axis: str, *, amplitude_deg: float = 5.0, unit_s: float = 5.0, airspeed_mps: float | None = None,
+                 altitude_m: float = 100.0, aircraft: str = "ae2", inner_loop: str | None = None) -> ManeuverResult:
+    """The 3-2-1-1 of thesis section 3.6 on ``axis`` ("pitch", "heading" or "bank"): steps of ``amplitude_deg``
+    about trim, ``unit_s`` per unit, from the trim at ``airspeed_mps`` (None: the aircraft's approach speed) and
+    ``altitude_m``; ``inner_loop``: "ndi" or "indi" (None: the aircraft's)."""
+    from .scenarios.maneuver import run_maneuver
+    fdm, model = _flying(aircraft)
+    return ManeuverResult(run_maneuver(axis, None, airspeed_mps, altitude_m, amplitude_deg, unit_s, aircraft=aircraft,
+                                       fdm=fdm, model=model, figures=False, inner_loop=inner_loop))
+
+
+def trim(airspeed_mps: float | None = None, altitude_m: float = 100.0, *, aircraft: str = "ae2") -> dict:
+    """JSBSim's level trim at ``airspeed_mps`` (None: the aircraft's approach speed) and ``altitude_m``: alpha,
+    theta, throttle and the surfaces, with their units in the keys (``ae2ctl trim --json``'s)."""
+    from .analysis.trim import trim_jsbsim
+    from .scenarios.profile import profile_for
+    fdm, model = _flying(aircraft)
+    speed = profile_for(model).scenario.airspeed_mps if airspeed_mps is None else airspeed_mps
+    return trim_jsbsim(fdm, speed, altitude_m).as_json()

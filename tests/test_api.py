@@ -128,3 +128,11 @@ def test_a_batch_from_a_dict_in_python():
                        "vary": {"x0_m": {"uniform": [-1650, -1500]}}}, workers=1, progress=False)
     assert list(frame["run"]) == [0, 1] and frame["success"].all()
     assert frame["x0_m"].between(-1650, -1500).all()
+
+
+def test_fly_maneuver_and_trim_from_python():
+    m = ae2ctl.fly_maneuver("pitch", amplitude_deg=3.0, unit_s=2.0)
+    assert m.success and m.tracking["worst_settling_time_s"] < 3.0
+    assert {"t_s", "theta_deg", "theta_cmd_deg"} <= set(m.to_dataframe().columns)
+    t = ae2ctl.trim(20.0)
+    assert t["airspeed_mps"] == pytest.approx(20.0) and 0.0 < t["throttle"] < 1.0 and "alpha_deg" in t
