@@ -2,6 +2,7 @@
 
     python benchmarks/ekf_consistency.py [--landings 30] [--turbulence light] [--wind-speed-mps 0] [--json]
     python benchmarks/ekf_consistency.py --wind calm|steady|gust|downburst [--sensor-file FILE] [--aero-scale-sd 0.1]
+                                         [--lift-model-error-fraction 0]
 
 Each landing is the default scenario with seed 1..N (turbulence and sensor noise from the seed), flown on
 the EKF; the truth, the estimate and the covariance are sampled every 0.5 s in flight after the first
@@ -41,7 +42,14 @@ NAMED_WINDS = {"calm": "calm", "steady": "5 m/s quartering (from 45 deg)",
 
 
 def _one(args):
-    seed, wind, sensor_file, aero_scale_sd = args
+    seed, wind, sensor_file, aero_scale_sd, lift_fraction = args
+    if lift_fraction is not None:  # another EkfTuning.lift_model_error_fraction for this process's filters
+        import dataclasses
+
+        import ae2ctl.estimation.ekf as E
+        base = E.tuning_for_turbulence
+        E.tuning_for_turbulence = lambda w20, b=E.EkfTuning(): dataclasses.replace(
+            base(w20, b), lift_model_error_fraction=lift_fraction)
     scenario = replace(Scenario(), seed=seed, estimator="ekf", wind=wind, sensor_file=sensor_file)
     if aero_scale_sd > 0.0:
         rng = np.random.default_rng([seed, 1])
@@ -59,6 +67,8 @@ def main() -> None:
     parser.add_argument("--sensor-file", default="", help="a sensor data file (default: the aircraft's sensors.toml)")
     parser.add_argument("--aero-scale-sd", type=float, default=0.0,
                         help="the airplane's aerodynamic term groups times N(1, sd), per landing (default 0)")
+    parser.add_argument("--lift-model-error-fraction", type=float, default=None,
+                        help="the filter's EkfTuning.lift_model_error_fraction (default: the tuning's, 0.05)")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     if args.wind:
@@ -67,7 +77,7 @@ def main() -> None:
     else:
         wind = WindConfig(speed_mps=args.wind_speed_mps, from_deg=30.0, turbulence=args.turbulence)
     with ProcessPoolExecutor(2) as pool:
-        runs = list(pool.map(_one, [(seed, wind, args.sensor_file, args.aero_scale_sd)
+        runs = list(pool.map(_one, [(seed, wind, args.sensor_file, args.aero_scale_sd, args.lift_model_error_fraction)
                                     for seed in range(1, args.landings + 1)]))
     figures = consistency(runs)
     if args.json:

@@ -64,7 +64,7 @@ class EkfTuning:
     side_force_sd_mps2: float = 0.1  # the side-force measurement (accelerometer y against the model's Y/m), the same
     # the on-board model's normal force is uncertain by this fraction: the lift measurement's variance gets
     # (fraction x the measured specific force)^2 more (0: the model taken as exact)
-    lift_model_error_fraction: float = 0.0
+    lift_model_error_fraction: float = 0.05
     lift_rate_hz: float = 20.0  # how often the lift measurement is made (from that step's IMU sample)
     lift_min_height_m: float = 1.0  # below this estimated height the gear may carry weight: no lift measurement
     frozen_after_repeats: int = 5  # an airspeed reading repeated bit for bit this many times is a frozen sensor
