@@ -59,6 +59,15 @@ def _scenario(scenario: Scenario | str | Path | None, aircraft: str, keys: dict[
     return base.replace(**keys).validated(profile.ranges)
 
 
+def _log_frame(log):
+    """A run's log (:class:`~ae2ctl.sim.log.RunLog`) as a DataFrame: its numeric columns in their units, then text."""
+    import pandas as pd
+    frame = pd.DataFrame(log.array(), columns=list(log.columns))
+    for name in log.text_columns:
+        frame[name] = log.text(name)
+    return frame
+
+
 @dataclass
 class Roles:
     """The objects one landing flies with (:mod:`ae2ctl.roles`); wrap or subclass one and give it to :func:`land`."""
@@ -104,12 +113,7 @@ class LandingResult:
 
     def to_dataframe(self):
         """The log as a pandas DataFrame: log.csv's columns, names and units (one row per JSBSim step)."""
-        import pandas as pd
-        log = self._run.result.log
-        frame = pd.DataFrame(log.array(), columns=list(log.columns))
-        for name in log.text_columns:
-            frame[name] = log.text(name)
-        return frame
+        return _log_frame(self._run.result.log)
 
     def save(self, out_dir: str | Path, figures: bool = True) -> Path:
         """Write the run directory as ``ae2ctl land --out`` does (scenario.toml, log.csv, the figures, summary.json
@@ -192,12 +196,7 @@ class ManeuverResult:
 
     def to_dataframe(self):
         """The log as a pandas DataFrame (log.csv's columns)."""
-        import pandas as pd
-        log = self._run.result.log
-        frame = pd.DataFrame(log.array(), columns=list(log.columns))
-        for name in log.text_columns:
-            frame[name] = log.text(name)
-        return frame
+        return _log_frame(self._run.result.log)
 
 
 def fly_maneuver(axis: str, *, amplitude_deg: float = 5.0, unit_s: float = 5.0, airspeed_mps: float | None = None,

@@ -233,8 +233,9 @@ MUTATIONS = [
      "dp_f, dq_f, dr_f = f.rates[0], f.rates[1], f.rates[2]", "dp_f, dq_f, dr_f = 0.0, 0.0, 0.0", False,
      ["tests/test_indi.py"]),
     ("INDI's increment added to the demand, not to the measured deflection", "ae2ctl/control/indi.py",
-     "de, da, dr = de_f + inc_e, da_f + inc_a, dr_surface_f + inc_r",
-     "de, da, dr = self._delta_cmd[0] + inc_e, self._delta_cmd[1] + inc_a, self._delta_cmd[2] + inc_r", False,
+     "de, da, dr = de_f + increment[0], da_f + increment[1], dr_surface_f + increment[2]",
+     "de, da, dr = self._delta_cmd[0] + increment[0], self._delta_cmd[1] + increment[1], "
+     "self._delta_cmd[2] + increment[2]", False,
      ["tests/test_indi.py"]),
     ("INDI's thrust-moment increment with the wrong sign", "ae2ctl/control/indi.py",
      "+ c7 * self._thrust_arm * (thrust_N - thrust_f)", "- c7 * self._thrust_arm * (thrust_N - thrust_f)", False,

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from ..airframe.model import Aero, AircraftModel
 from ..core.types import State
 from .filters import SecondOrderLowPass
-from .ndi import NdiController, NdiGains
+from .ndi import NdiController, NdiGains, surfaces_for_accelerations
 
 
 @dataclass(frozen=True)
@@ -77,21 +77,14 @@ class IndiController(NdiController):
         f(measured)
         dp_f, dq_f, dr_f = f.rates[0], f.rates[1], f.rates[2]
         de_f, da_f, dr_surface_f, thrust_f = f.values[3], f.values[4], f.values[5], f.values[6]
-        _, _c1, _c2, c3, c4, _c5, _c6, c7, _c8, c9 = self._c
+        c7 = self._c[7]
         dp_cmd, dq_cmd, dr_cmd = self._d_rate(p_cmd, q_cmd, r_cmd)
         b1 = dp_cmd - g.k_p * (p - p_cmd) - dp_f
         b2 = dq_cmd - g.k_q * (q - q_cmd) - dq_f + c7 * self._thrust_arm * (thrust_N - thrust_f)
         b3 = dr_cmd - g.k_r * (r - r_cmd) - dr_f
-        (dL1, dL2, dL3), (dM1, dM2, dM3), (dN1, dN2, dN3) = aero.dL, aero.dM, aero.dN
-        a11, a12, a13 = c3 * dL1 + c4 * dN1, c3 * dL2 + c4 * dN2, c3 * dL3 + c4 * dN3
-        a21, a22, a23 = c7 * dM1, c7 * dM2, c7 * dM3
-        a31, a32, a33 = c4 * dL1 + c9 * dN1, c4 * dL2 + c9 * dN2, c4 * dL3 + c9 * dN3
-        det = a11 * (a22 * a33 - a23 * a32) - a12 * (a21 * a33 - a23 * a31) + a13 * (a21 * a32 - a22 * a31)
-        if abs(det) > 1e-12:
-            inc_e = (b1 * (a22 * a33 - a23 * a32) - a12 * (b2 * a33 - a23 * b3) + a13 * (b2 * a32 - a22 * b3)) / det
-            inc_a = (a11 * (b2 * a33 - a23 * b3) - b1 * (a21 * a33 - a23 * a31) + a13 * (a21 * b3 - b2 * a31)) / det
-            inc_r = (a11 * (a22 * b3 - b2 * a32) - a12 * (a21 * b3 - b2 * a31) + b1 * (a21 * a32 - a22 * a31)) / det
-            de, da, dr = de_f + inc_e, da_f + inc_a, dr_surface_f + inc_r
+        increment = surfaces_for_accelerations(aero, self._c, b1, b2, b3)
+        if increment is not None:
+            de, da, dr = de_f + increment[0], da_f + increment[1], dr_surface_f + increment[2]
             if math.isfinite(de) and math.isfinite(da) and math.isfinite(dr):
                 return [de, da, dr], False
         return list(self._delta_cmd), True

@@ -37,6 +37,27 @@ from .filters import DirtyDerivative, DirtyDerivative3, FirstOrderLag
 TWO_PI = 2.0 * math.pi
 
 
+def surfaces_for_accelerations(aero: Aero, c, b1: float, b2: float, b3: float) -> list[float] | None:
+    """The deflections (de, da, dr), rad, whose moments give the body angular accelerations (b1, b2, b3), rad/s^2:
+    g_r^-1 b with g_r the moments' derivatives ``aero.dL, dM, dN`` through the inertia terms ``c`` (c1..c9 of
+    section 2.1), by Cramer's rule. None when g_r is singular or the result is not finite."""
+    _, _c1, _c2, c3, c4, _c5, _c6, c7, _c8, c9 = c
+    (dL1, dL2, dL3), (dM1, dM2, dM3), (dN1, dN2, dN3) = aero.dL, aero.dM, aero.dN
+    # g_r: rows are the roll, pitch, yaw accelerations per unit (de, da, dr)
+    a11, a12, a13 = c3 * dL1 + c4 * dN1, c3 * dL2 + c4 * dN2, c3 * dL3 + c4 * dN3
+    a21, a22, a23 = c7 * dM1, c7 * dM2, c7 * dM3
+    a31, a32, a33 = c4 * dL1 + c9 * dN1, c4 * dL2 + c9 * dN2, c4 * dL3 + c9 * dN3
+    det = a11 * (a22 * a33 - a23 * a32) - a12 * (a21 * a33 - a23 * a31) + a13 * (a21 * a32 - a22 * a31)
+    if not abs(det) > 1e-12:
+        return None
+    de = (b1 * (a22 * a33 - a23 * a32) - a12 * (b2 * a33 - a23 * b3) + a13 * (b2 * a32 - a22 * b3)) / det
+    da = (a11 * (b2 * a33 - a23 * b3) - b1 * (a21 * a33 - a23 * a31) + a13 * (a21 * b3 - b2 * a31)) / det
+    dr = (a11 * (a22 * b3 - b2 * a32) - a12 * (a21 * b3 - b2 * a31) + b1 * (a21 * a32 - a22 * a31)) / det
+    if math.isfinite(de) and math.isfinite(da) and math.isfinite(dr):
+        return [de, da, dr]
+    return None
+
+
 @dataclass(frozen=True)
 class NdiGains:
     """Gains of the error dynamics, 1/s (Table 3.1), and the derivative filters' time constants, s."""
@@ -178,19 +199,9 @@ class NdiController:
             b1 -= ki * I[0]
             b2 -= ki * I[1]
             b3 -= ki * I[2]
-        (dL1, dL2, dL3), (dM1, dM2, dM3), (dN1, dN2, dN3) = aero.dL, aero.dM, aero.dN
-        # g_r: rows are the roll, pitch, yaw accelerations per unit (de, da, dr)
-        a11, a12, a13 = c3 * dL1 + c4 * dN1, c3 * dL2 + c4 * dN2, c3 * dL3 + c4 * dN3
-        a21, a22, a23 = c7 * dM1, c7 * dM2, c7 * dM3
-        a31, a32, a33 = c4 * dL1 + c9 * dN1, c4 * dL2 + c9 * dN2, c4 * dL3 + c9 * dN3
-        det = a11 * (a22 * a33 - a23 * a32) - a12 * (a21 * a33 - a23 * a31) + a13 * (a21 * a32 - a22 * a31)
-        if abs(det) > 1e-12:
-            # U_a = g_r^-1 (b_r - f_r) (3.25), by Cramer's rule
-            de = (b1 * (a22 * a33 - a23 * a32) - a12 * (b2 * a33 - a23 * b3) + a13 * (b2 * a32 - a22 * b3)) / det
-            da = (a11 * (b2 * a33 - a23 * b3) - b1 * (a21 * a33 - a23 * a31) + a13 * (a21 * b3 - b2 * a31)) / det
-            dr = (a11 * (a22 * b3 - b2 * a32) - a12 * (a21 * b3 - b2 * a31) + b1 * (a21 * a32 - a22 * a31)) / det
-            if math.isfinite(de) and math.isfinite(da) and math.isfinite(dr):
-                return [de, da, dr], False
+        solved = surfaces_for_accelerations(aero, self._c, b1, b2, b3)  # U_a = g_r^-1 (b_r - f_r) (3.25)
+        if solved is not None:
+            return solved, False
         return list(self._delta_cmd), True
 
     def velocity_loop(self, s: State, aero: Aero, sp: Setpoint) -> float:
