@@ -252,6 +252,8 @@ MUTATIONS = [
     ("a batch run's draws left out of its scenario", "ae2ctl/batch/config.py",
      "scenario = replace(scenario, airframe=AirframeDifferences(tuple(factors.items()), mass, x))", "pass", False,
      ["tests/test_batch.py::test_the_scenario_file_of_an_uncertain_run_flies_the_same_airplane_again"]),
+    ("the lift reading's model uncertainty left out of its variance", "ae2ctl/estimation/ekf.py",
+     "R_lift = R_lift + model_sd * model_sd", "R_lift = R_lift", False, ["tests/test_ekf_wrong_model.py"]),
 ]
 
 
