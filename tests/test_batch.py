@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import os
 import subprocess
@@ -212,7 +213,10 @@ def test_the_model_scale_reaches_jsbsim_and_survives_its_reset():
 def test_model_uncertainty_changes_the_airplane_not_the_scenario():
     config = parse_config(SMALL + "[uncertainty]\naero_scale_sd = 0.1\n")
     plain = parse_config(SMALL)
-    assert config.run_scenario(1) == plain.run_scenario(1)  # the scenario's draws are the same
+    (uncertain, drawn), (nominal, drawn_plain) = config.run_scenario(1), plain.run_scenario(1)
+    assert drawn == drawn_plain  # the scenario's draws are the same
+    assert dataclasses.replace(uncertain, airframe=nominal.airframe) == nominal  # and so is all but the airplane
+    assert dict(uncertain.airframe.aero_scale) == config.run_model_scale(1)  # which carries the run's factors
     scales = config.run_model_scale(1)
     from ae2ctl.airframe.polynomials import GROUPS
     assert len(scales) == len(GROUPS) and 0.6 < min(scales.values()) and max(scales.values()) < 1.4

@@ -107,4 +107,7 @@ def test_readme_layout_table_matches_the_tree(root):
         modules = {p.name for p in (root / folder).glob("*.py") if p.name != "__init__.py"}
         assert named == modules, f"{folder}: not in the README {modules - named}, not in the tree {named - modules}"
     top = {p.name for p in (root / "ae2ctl").glob("*.py")}
-    assert top == {"__init__.py", "__main__.py"}, f"modules outside a role's folder: {top}"
+    # the package's face: the Python API and the role protocols users import (README's `ae2ctl/` row)
+    facade = {"__init__.py", "__main__.py", "api.py", "roles.py"}
+    assert top == facade, f"modules outside a role's folder: {top - facade}"
+    assert "| `ae2ctl/` | `api.py`" in layout and "`roles.py`" in layout

@@ -545,9 +545,9 @@ def _on_sigterm(signum: int, frame: object) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ae2ctl`` console script and ``python -m ae2ctl``."""
-    parser = build_parser()
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
+        parser = build_parser()  # inside: a Ctrl-C while its modules import is one line too
         args = parser.parse_args(argv)
         if args.command is None:
             parser.print_help()
