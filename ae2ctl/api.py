@@ -85,12 +85,9 @@ def default_roles(scenario: Scenario | str | Path | None = None, *, aircraft: st
     from .scenarios.landing import build_landing_loop
     scenario = _scenario(scenario, aircraft, keys)
     fdm, model = _flying(aircraft)
-    nominal = fdm.properties_after_reset
-    fdm.properties_after_reset = {**nominal, **scenario.airframe.jsbsim_properties()}  # the scenario's airplane
-    try:
+    from .scenarios.airframe_differences import flying
+    with flying(fdm, scenario.airframe):  # the scenario's airplane
         loop = build_landing_loop(scenario, fdm, model)
-    finally:
-        fdm.properties_after_reset = nominal
     return Roles(loop.sensors, loop.estimator, loop.guidance, loop.controller)
 
 

@@ -16,25 +16,20 @@ from __future__ import annotations
 import argparse
 import math
 
-from ae2ctl.airframe.generate import scale_property
 from ae2ctl.airframe.model import load_model
 from ae2ctl.airframe.polynomials import GROUPS
-from ae2ctl.core.units import KG_TO_LB, M_TO_IN
+from ae2ctl.scenarios.airframe_differences import AirframeDifferences
 from ae2ctl.scenarios.landing import Scenario, run_landing
 from ae2ctl.sim.fdm import Fdm
 
-PAYLOAD_WEIGHT = "inertia/pointmass-weight-lbs"
-PAYLOAD_X = "inertia/pointmass-location-X-inches"  # JSBSim's structural frame: x aft
+
+def _fly(fdm: Fdm, model, airframe: AirframeDifferences, inner_loops: list[str]) -> str:
+    return " | ".join(_fly_one(fdm, model, airframe, inner_loop) for inner_loop in inner_loops)
 
 
-def _fly(fdm: Fdm, model, properties: dict[str, float], inner_loops: list[str]) -> str:
-    return " | ".join(_fly_one(fdm, model, properties, inner_loop) for inner_loop in inner_loops)
-
-
-def _fly_one(fdm: Fdm, model, properties: dict[str, float], inner_loop: str) -> str:
-    fdm.properties_after_reset = properties
-    s = run_landing(Scenario(inner_loop=inner_loop), None, fdm=fdm, model=model, figures=False).summary
-    fdm.properties_after_reset = {}
+def _fly_one(fdm: Fdm, model, airframe: AirframeDifferences, inner_loop: str) -> str:
+    s = run_landing(Scenario(inner_loop=inner_loop, airframe=airframe), None, fdm=fdm, model=model,
+                    figures=False).summary
     x = s.get("touchdown_x_m")
     if x is None or math.isnan(x):
         return f"no touchdown | | | no: {'; '.join(s['failure_reasons'])[:80]}"
@@ -56,16 +51,16 @@ def main() -> None:
     columns = " | ".join(f"{name}: along-runway error m | sink m/s | pitch deg | within the criteria" for name in loops)
     print(f"| case | {columns} |")
     print("|---|" + "---|" * (4 * len(loops)))
-    print(f"| nominal | {_fly(fdm, model, {}, loops)} |", flush=True)
+    print(f"| nominal | {_fly(fdm, model, AirframeDifferences(), loops)} |", flush=True)
     for group in GROUPS:
         for k in factors:
             name = f"{group.name} x {k:g}"
             if args.only in name:
-                print(f"| {name} | {_fly(fdm, model, {scale_property(group.name): k}, loops)} |", flush=True)
+                print(f"| {name} | {_fly(fdm, model, AirframeDifferences(((group.name, k),)), loops)} |", flush=True)
     for share in (0.1, 0.2):
         name = f"payload {share:.0%} of the mass ({share * mass:.2f} kg) at the CG"
         if args.only in name:
-            print(f"| {name} | {_fly(fdm, model, {PAYLOAD_WEIGHT: share * mass * KG_TO_LB, PAYLOAD_X: 0.0}, loops)} |",
+            print(f"| {name} | {_fly(fdm, model, AirframeDifferences((), share * mass, 0.0), loops)} |",
                   flush=True)
     payload = 0.2 * mass
     for share in (0.1, 0.2, -0.1, -0.2):
@@ -75,7 +70,7 @@ def main() -> None:
         name = (f"CG {abs(share):.0%} of the chord {'aft' if share > 0 else 'forward'} ({payload:.2f} kg at {x:+.2f} m "
                 f"aft of the CG: Iyy +{added:.0%})")
         if args.only in name:
-            print(f"| {name} | {_fly(fdm, model, {PAYLOAD_WEIGHT: payload * KG_TO_LB, PAYLOAD_X: x * M_TO_IN}, loops)} |",
+            print(f"| {name} | {_fly(fdm, model, AirframeDifferences((), payload, x), loops)} |",
                   flush=True)
 
 

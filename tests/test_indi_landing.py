@@ -8,27 +8,23 @@ import math
 
 import pytest
 
-from ae2ctl.core.units import KG_TO_LB, M_TO_IN
+from ae2ctl.scenarios.airframe_differences import AirframeDifferences
 from ae2ctl.core.errors import UserError
 from ae2ctl.scenarios.landing import Scenario, run_landing
 from ae2ctl.scenarios.landing_scenario import scenario_from_table
 
 
-def _cg_moved(fdm, model, fraction_of_chord: float) -> dict[str, float]:
-    """JSBSim's point mass that moves the CG ``fraction_of_chord`` aft (negative: forward), 20 % of the mass."""
+def _cg_moved(model, fraction_of_chord: float) -> AirframeDifferences:
+    """A payload of 20 % of the mass that moves the CG ``fraction_of_chord`` aft (negative: forward)."""
     mass, payload = model.inertia.mass_kg, 0.2 * model.inertia.mass_kg
-    x = fraction_of_chord * model.chord_m * (mass + payload) / payload
-    return {"inertia/pointmass-weight-lbs": payload * KG_TO_LB, "inertia/pointmass-location-X-inches": x * M_TO_IN}
+    return AirframeDifferences((), payload, fraction_of_chord * model.chord_m * (mass + payload) / payload)
 
 
 @pytest.mark.parametrize("fraction", [0.1, -0.1])
 def test_indi_lands_with_the_cg_a_tenth_of_the_chord_off_where_ndi_does_not(fdm, model, fraction):
-    fdm.properties_after_reset = _cg_moved(fdm, model, fraction)
-    try:
-        ndi = run_landing(Scenario(inner_loop="ndi"), None, fdm=fdm, model=model, figures=False).summary
-        indi = run_landing(Scenario(inner_loop="indi"), None, fdm=fdm, model=model, figures=False).summary
-    finally:
-        fdm.properties_after_reset = {}
+    moved = _cg_moved(model, fraction)
+    ndi = run_landing(Scenario(inner_loop="ndi", airframe=moved), None, fdm=fdm, model=model, figures=False).summary
+    indi = run_landing(Scenario(inner_loop="indi", airframe=moved), None, fdm=fdm, model=model, figures=False).summary
     assert not ndi["success"]
     assert indi["success"], indi["failure_reasons"]
     assert abs(indi["touchdown_x_m"] - indi["target_x_m"]) < 1.0
@@ -54,12 +50,9 @@ def test_the_inner_loop_key_is_checked():
 def test_an_elevator_effectiveness_20_percent_off_moves_the_ndi_touchdown_metres_and_the_indi_one_less_than_1_m(
         fdm, model, factor):
     """docs/model_sensitivity.md: Cm_de is the term group that moves the NDI's touchdown most."""
-    fdm.properties_after_reset = {"aero/ae2/scale/Cm_de": factor}
-    try:
-        ndi = run_landing(Scenario(inner_loop="ndi"), None, fdm=fdm, model=model, figures=False).summary
-        indi = run_landing(Scenario(inner_loop="indi"), None, fdm=fdm, model=model, figures=False).summary
-    finally:
-        fdm.properties_after_reset = {}
+    wrong = AirframeDifferences((("Cm_de", factor),))
+    ndi = run_landing(Scenario(inner_loop="ndi", airframe=wrong), None, fdm=fdm, model=model, figures=False).summary
+    indi = run_landing(Scenario(inner_loop="indi", airframe=wrong), None, fdm=fdm, model=model, figures=False).summary
     assert ndi["success"] and indi["success"]
     assert abs(ndi["touchdown_x_m"] - ndi["target_x_m"]) > 3.0
     assert abs(indi["touchdown_x_m"] - indi["target_x_m"]) < 1.0
@@ -68,11 +61,8 @@ def test_an_elevator_effectiveness_20_percent_off_moves_the_ndi_touchdown_metres
 def test_with_the_cg_a_fifth_of_the_chord_aft_the_elevator_has_no_nose_down_travel_left(fdm, model, tmp_path):
     """docs/model_sensitivity.md: no law lands this airplane; the elevator sits at its +5 deg limit on final."""
     import pandas as pd
-    fdm.properties_after_reset = _cg_moved(fdm, model, 0.2)
-    try:
-        run = run_landing(Scenario(inner_loop="indi"), tmp_path / "run", fdm=fdm, model=model, figures=False)
-    finally:
-        fdm.properties_after_reset = {}
+    run = run_landing(Scenario(inner_loop="indi", airframe=_cg_moved(model, 0.2)), tmp_path / "run", fdm=fdm,
+                      model=model, figures=False)
     assert not run.summary["success"]
     log = pd.read_csv(tmp_path / "run" / "log.csv")
     final = log[(log.x_m > -300) & (log.phase != "rollout")]

@@ -14,6 +14,7 @@ flies the same airplane again.
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 from ..core.errors import UserError
@@ -47,6 +48,18 @@ class AirframeDifferences:
             props["inertia/pointmass-weight-lbs"] = self.payload_mass_kg * KG_TO_LB
             props["inertia/pointmass-location-X-inches"] = self.payload_x_m * M_TO_IN
         return props
+
+
+@contextmanager
+def flying(fdm, airframe: AirframeDifferences):
+    """Within the block, JSBSim's airplane (``fdm``, an :class:`~ae2ctl.sim.fdm.Fdm`) has ``airframe``'s differences
+    after every reset; after it, the properties it had (the next initialisation restores the XML's values)."""
+    nominal = fdm.properties_after_reset
+    fdm.properties_after_reset = {**nominal, **airframe.jsbsim_properties()}
+    try:
+        yield fdm
+    finally:
+        fdm.properties_after_reset = nominal
 
 
 def parse_airframe(table: object, where: str = "") -> AirframeDifferences:

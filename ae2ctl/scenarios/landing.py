@@ -126,13 +126,10 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
     if model.standard_controls:
         raise UserError("[airframe]: the term-group scales and the payload are properties of the aircraft ae2ctl "
                         "generates (the AE-2); a stock aircraft has neither: remove the [airframe] table")
-    nominal = fdm.properties_after_reset
-    fdm.properties_after_reset = {**nominal, **scenario.airframe.jsbsim_properties()}
-    try:
+    from .airframe_differences import flying
+    with flying(fdm, scenario.airframe):
         return _run_landing(scenario, out_dir, aircraft, fdm, model, criteria, guidance_gains, ndi_gains, figures,
                             roles)
-    finally:
-        fdm.properties_after_reset = nominal  # the next initialisation restores the XML's point masses and scales
 
 
 def _run_landing(scenario: Scenario, out_dir: Path | None, aircraft: str, fdm: Fdm, model: AircraftModel,
