@@ -35,7 +35,7 @@ _FLYING: dict[str, tuple] = {}  # aircraft name -> (Fdm, AircraftModel), built o
 def _flying(aircraft: str):
     """The FDM and on-board model of ``aircraft`` (the CLI's names: ae2, c172p, ...), built on first use."""
     if aircraft not in _FLYING:
-        from .airframe.model import model_for
+        from .analysis.identify import model_for
         from .sim.fdm import Fdm
         fdm = Fdm(aircraft)
         _FLYING[aircraft] = (fdm, model_for(fdm))

@@ -12,7 +12,7 @@ from __future__ import annotations
 import sys
 from dataclasses import replace
 
-from ae2ctl.airframe.model import model_for
+from ae2ctl.analysis.identify import model_for
 from ae2ctl.core.errors import UserError
 from ae2ctl.environment.wind import WindConfig
 from ae2ctl.scenarios.landing import run_landing

@@ -26,7 +26,7 @@ from dataclasses import replace
 import numpy as np
 
 from ae2ctl.airframe.polynomials import GROUPS
-from ae2ctl.analysis.consistency import consistency, record_landing
+from ae2ctl.studies.consistency import consistency, record_landing
 from ae2ctl.scenarios.airframe_differences import AirframeDifferences
 from ae2ctl.environment.wind import WindConfig
 from ae2ctl.scenarios.landing import Scenario

@@ -70,7 +70,7 @@ MUTATIONS = [
     ("crosswind's sign in the heavier airplane's heading law", "ae2ctl/guidance/landing_laws.py",
      "+ s.wind_y * math.cos(track)) / air_speed", "- s.wind_y * math.cos(track)) / air_speed", False,
      ["tests/test_any_aircraft.py::test_the_c172p_lands_within_its_criteria"]),
-    ("the elevator's reach left out of the stall speed", "ae2ctl/airframe/identify.py",
+    ("the elevator's reach left out of the stall speed", "ae2ctl/analysis/identify.py",
      '"stall_speed_mps": max(v_stall, v_held),', '"stall_speed_mps": v_stall,', False,
      ["tests/test_any_aircraft.py::test_the_j3cub_lands_within_its_criteria"]),
     # issue 9, the filter's propagation
@@ -140,7 +140,7 @@ MUTATIONS = [
     ("a manoeuvre's unreached steps indexed", "ae2ctl/scenarios/maneuver.py", "        if not tw.size:",
      "        if False:", False,
      ["tests/test_nothing_lost.py::test_a_manoeuvre_that_ends_before_its_sequence_reports_what_was_flown"]),
-    ("an emptied identification cache trusted", "ae2ctl/airframe/identify.py", "if _complete(cached, fdm.source):",
+    ("an emptied identification cache trusted", "ae2ctl/analysis/identify.py", "if _complete(cached, fdm.source):",
      "if cached is not None:", False,
      ["tests/test_nothing_lost.py::test_an_emptied_identification_cache_is_identified_again"]),
     ("the cache key blind to the engine files", "ae2ctl/airframe/catalog.py", "for path in self.referenced_files():",

@@ -29,14 +29,12 @@ def sample_states(rng: np.random.Generator, n: int, model):
 def test_jsbsim_aero_matches_python_model(fdm, model):
     rng = np.random.default_rng(20261213)
     s = sample_states(rng, N_STATES, model)
-    gain = model.data.servo_dc_gain
     jsb = np.empty((N_STATES, 6))
     seen = {k: np.empty(N_STATES) for k in ("Vt", "alpha", "beta", "p", "q", "r", "de", "da", "dr", "rho")}
     for i in range(N_STATES):
         ic = InitialState(x=0.0, h=200.0, Vt=s["Vt"][i], alpha=s["alpha"][i], beta=s["beta"][i],
                           theta=s["alpha"][i], p=s["p"][i], q=s["q"][i], r=s["r"][i])
-        inputs = Inputs(0.0, math.degrees(s["de"][i]) / gain, math.degrees(s["da"][i]) / gain,
-                        math.degrees(s["dr"][i]) / gain)
+        inputs = Inputs(0.0, s["de"][i], s["da"][i], s["dr"][i])
         fdm.initialize(ic, inputs)
         jsb[i] = fdm.aero_forces_moments()
         # the model is evaluated at JSBSim's own air-relative state

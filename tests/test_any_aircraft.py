@@ -13,9 +13,10 @@ import pytest
 
 from ae2ctl.airframe.catalog import find_aircraft, jsbsim_package_root, package_aircraft
 from ae2ctl.airframe.identified import IdentifiedAircraft, _increasing
-from ae2ctl.airframe.identify import MAX_RELATIVE_RESIDUAL, cache_path
+from ae2ctl.analysis.identify import MAX_RELATIVE_RESIDUAL, cache_path
 from ae2ctl.analysis.trim import trim_jsbsim
-from ae2ctl.airframe.model import AircraftModel, model_for
+from ae2ctl.airframe.model import AircraftModel
+from ae2ctl.analysis.identify import model_for
 from ae2ctl.cli.main import main
 from ae2ctl.core.errors import UserError
 from ae2ctl.environment.wind import WindConfig
@@ -123,13 +124,14 @@ def test_a_stock_aircraft_takes_jsbsims_standard_commands_with_its_engine_runnin
     from ae2ctl.scenarios.common import initial_from_trim, inputs_from_trim
 
     trim = trim_jsbsim(fdm, 35.0, 300.0)
-    inputs = inputs_from_trim(trim, model)
+    inputs = inputs_from_trim(trim)
     fdm.initialize(initial_from_trim(trim), inputs)
     assert fdm["propulsion/engine/set-running"] == 1.0 and fdm["propulsion/engine/engine-rpm"] > 1000.0
-    assert fdm["fcs/elevator-cmd-norm"] == pytest.approx(inputs.elevator)
+    assert fdm["fcs/elevator-cmd-norm"] == pytest.approx(model.command_of(0, trim.elevator))
     assert fdm["fcs/elevator-pos-rad"] == pytest.approx(trim.elevator, abs=1e-9)  # the command of the trim's deflection
-    inputs.elevator = 0.5
+    inputs.elevator = model.data["surface_maps_rad"]["elevator"][3]  # the deflection of the command 0.5
     fdm.set_inputs(inputs)
+    assert fdm["fcs/elevator-cmd-norm"] == pytest.approx(0.5)
     fdm.step()
     assert fdm["fcs/elevator-pos-rad"] == pytest.approx(model.data["surface_maps_rad"]["elevator"][3], abs=1e-9)
 
@@ -308,7 +310,7 @@ def test_the_j3cub_tracks_the_largest_pitch_3211_its_power_holds(j3cub):
 
 @pytest.fixture(scope="module")
 def sweep_rows():
-    from ae2ctl.analysis.sweep import sweep
+    from ae2ctl.studies.sweep import sweep
     return {r.aircraft: r for r in sweep()}
 
 

@@ -141,7 +141,7 @@ def test_nan_for_a_landing_flag_names_its_real_range(capsys, tmp_path, flag):
 
 
 def test_an_airspeed_out_of_another_aircrafts_range_names_that_range(capsys, tmp_path):
-    from ae2ctl.airframe.model import model_for
+    from ae2ctl.analysis.identify import model_for
     from ae2ctl.scenarios.profile import profile_for
     from ae2ctl.sim.fdm import Fdm
 

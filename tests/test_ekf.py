@@ -140,7 +140,7 @@ def test_the_angle_residual_wraps():
 def shadow_flight():
     """The landing from 1.6 km flown on the true state, the sensors and the EKF beside it (seed 3), sampled every
     0.5 s after the first 10 s."""
-    from ae2ctl.analysis.consistency import record_landing
+    from ae2ctl.studies.consistency import record_landing
     from ae2ctl.scenarios.landing import Scenario
     return record_landing(replace(Scenario(), seed=3, x0_m=-1600.0), shadow=True)
 
@@ -227,7 +227,7 @@ def test_lift_measurement_is_the_model_normal_force_over_the_mass():
 
 
 def test_the_nees_band_is_the_chi_square_band_of_12_degrees_of_freedom():
-    from ae2ctl.analysis.consistency import NEES_BAND_12, NEES_STATES
+    from ae2ctl.studies.consistency import NEES_BAND_12, NEES_STATES
     assert len(NEES_STATES) == 12
     assert NEES_BAND_12 == pytest.approx((chi2.ppf(0.025, 12), chi2.ppf(0.975, 12)), rel=1e-6)
 
@@ -396,7 +396,7 @@ def test_the_real_sensors_innovations_are_white_zero_mean_and_of_unit_variance(s
     Not asserted, and reported by ``benchmarks/ekf_consistency.py``: the two pseudo-measurements, the
     synthetic sideslip (its error is the airplane's real sideslip, correlated by construction) and the lift
     (its R is generous: sd 0.33)."""
-    from ae2ctl.analysis.consistency import lag1_autocorrelation, whitened_innovations
+    from ae2ctl.studies.consistency import lag1_autocorrelation, whitened_innovations
 
     white = whitened_innovations(shadow_flight)
     for kind, component in (("baro", 0), ("airspeed", 0), ("magnetometer", 0), ("gnss_position", 0),
@@ -411,7 +411,7 @@ def test_the_real_sensors_innovations_are_white_zero_mean_and_of_unit_variance(s
 
 
 def test_lag1_autocorrelation_is_zero_for_white_noise_and_one_for_a_slow_walk():
-    from ae2ctl.analysis.consistency import lag1_autocorrelation
+    from ae2ctl.studies.consistency import lag1_autocorrelation
 
     rng = np.random.default_rng(5)
     assert abs(lag1_autocorrelation(rng.standard_normal(4000))) < 0.05
@@ -590,7 +590,7 @@ def test_the_consistency_figures_take_the_low_height_error_and_the_settled_wind_
     """consistency() on two made-up landings with known errors: the height error below 10 m (0.1 m there, 2 m above)
     and the horizontal wind error after 30 s (0.3 m/s north and 0.4 m/s east there, 3 m/s before) are those of
     their samples alone."""
-    from ae2ctl.analysis.consistency import RecordedLanding, consistency
+    from ae2ctl.studies.consistency import RecordedLanding, consistency
     runs = []
     for _ in range(2):
         t = np.arange(10.0, 60.0, 0.5)

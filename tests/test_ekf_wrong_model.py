@@ -9,7 +9,7 @@ import dataclasses
 import pytest
 
 import ae2ctl.estimation.ekf as E
-from ae2ctl.analysis.consistency import consistency, record_landing
+from ae2ctl.studies.consistency import consistency, record_landing
 from ae2ctl.scenarios.airframe_differences import AirframeDifferences
 from ae2ctl.scenarios.landing import Scenario
 

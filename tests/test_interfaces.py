@@ -111,3 +111,16 @@ def test_readme_layout_table_matches_the_tree(root):
     facade = {"__init__.py", "__main__.py", "api.py", "roles.py"}
     assert top == facade, f"modules outside a role's folder: {top - facade}"
     assert "| `ae2ctl/` | `api.py`" in layout and "`roles.py`" in layout
+
+
+def test_a_commanded_deflection_is_where_the_ae2s_servo_settles(root):
+    """Inputs are deflections (rad) for every aircraft: the AE-2's servo PWM is the one whose steady deflection is
+    the command, so a held command is where each surface comes to rest."""
+    fdm = Fdm(root=root)
+    fdm.initialize(InitialState(x=0.0, h=300.0, Vt=20.0), Inputs(0.3))
+    command = Inputs(0.3, 0.03, -0.02, 0.01)
+    fdm.set_inputs(command)
+    for _ in range(int(1.0 / fdm.dt_s)):
+        fdm.step()
+    for surface in ("elevator", "aileron", "rudder"):
+        assert math.radians(fdm[f"fcs/{surface}-pos-deg"]) == pytest.approx(getattr(command, surface), abs=1e-5)

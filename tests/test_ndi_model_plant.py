@@ -140,7 +140,7 @@ def test_actuator_controller_makes_the_servo_first_order_with_k_delta(model):
     sub = 10  # integrate the servo (2.46) finely between controller steps
     for k in range(int(0.4 / DT)):
         ctrl._d_single[0].reset(target * 180 / math.pi)  # a held command: zero derivative
-        u = ctrl.actuator(0, delta, target)
+        u = ctrl.actuator(0, delta, target) * (180 / math.pi) * (-b / a)  # the PWM of the commanded deflection
         t.append(k * DT)
         err.append(delta - target)
         for _ in range(sub):

@@ -236,7 +236,7 @@ def test_a_manoeuvre_that_ends_before_its_sequence_reports_what_was_flown():
 
 @pytest.mark.parametrize("content", ["{}", "null", '{"version": 5}', "[1, 2]"])
 def test_an_emptied_identification_cache_is_identified_again(tmp_path, monkeypatch, content):
-    from ae2ctl.airframe.identify import CACHED_KEYS, cache_path, identified_data
+    from ae2ctl.analysis.identify import CACHED_KEYS, cache_path, identified_data
     from ae2ctl.sim.fdm import Fdm
     monkeypatch.setenv("AE2CTL_CACHE", str(tmp_path / "cache"))
     fdm = Fdm("c172p")

@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from ae2ctl.airframe.model import load_model
 from ae2ctl.core.types import InitialState, Inputs
 from ae2ctl.sim.fdm import Fdm
 from ae2ctl.scenarios.common import initial_from_trim, inputs_from_trim
@@ -35,7 +34,7 @@ def test_jsbsim_position_in_runway_frame(root):
     runway = Runway(13.0, 77.6, 20.0, 30.0)
     fdm = Fdm(root=root, runway=runway)
     trim = trim_jsbsim(fdm, 20.0, 100.0)
-    start = fdm.initialize(initial_from_trim(trim, x=-1000.0, y=50.0), inputs_from_trim(trim, load_model("ae2", root)))
+    start = fdm.initialize(initial_from_trim(trim, x=-1000.0, y=50.0), inputs_from_trim(trim))
     assert (start.x, start.y, start.h) == pytest.approx((-1000.0, 50.0, 100.0), abs=1e-6)
     assert start.psi == pytest.approx(0.0, abs=1e-9)
     # the runway's elevation is in the air, not in JSBSim's ground (see ae2ctl.sim.runway): at 100 m above a

@@ -30,7 +30,7 @@ def test_the_landing_on_the_ekf_survives(name):
 
 def test_a_rejected_spike_is_counted():
     """The spike is rejected by the innovation gate, not fused."""
-    from ae2ctl.analysis.consistency import record_landing
+    from ae2ctl.studies.consistency import record_landing
     run = record_landing(replace(Scenario(), sensor_faults=SensorFaults(rangefinder_spike_t_s=119.0,
                                                                         rangefinder_spike_m=3.0)))
     assert run.rejected["rangefinder"] >= 1

@@ -31,7 +31,7 @@ def _fly(wind: WindConfig, seconds: float, h_m: float = 30.0, seed: int = 1, run
     trim = trim_jsbsim(fdm, 20.0, h_m)
     field = WindField(wind, seed, fdm.runway.heading_deg)
     initial = initial_from_trim(trim, x=x0_m)
-    start = fdm.initialize(initial, inputs_from_trim(trim, model), field.mean_wind_ned(initial.x, 0.0, initial.h))
+    start = fdm.initialize(initial, inputs_from_trim(trim), field.mean_wind_ned(initial.x, 0.0, initial.h))
     controller = NdiController(model, fdm.dt_s, gravity_mps2=trim.gravity_mps2)
     controller.reset(start, trim.throttle)
     guidance = ManeuverGuidance("pitch", trim.theta, start.u_air, 0.0, Sequence3211(start_s=1e9))

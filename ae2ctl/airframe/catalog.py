@@ -24,7 +24,7 @@ class AircraftSource:
     """One aircraft definition: its name, its XML, the folder JSBSim finds it in, and how ae2ctl models it.
 
     ``data_file``: the aircraft data file (``NAME.toml``, the polynomial model) when the project has one,
-    else None (the on-board model is identified from JSBSim, :mod:`ae2ctl.airframe.identify`).
+    else None (the on-board model is identified from JSBSim, :mod:`ae2ctl.analysis.identify`).
     """
 
     name: str

@@ -1,6 +1,6 @@
-"""An :class:`~ae2ctl.airframe.model.AircraftModel` identified from JSBSim (:mod:`ae2ctl.airframe.identify`).
+"""An :class:`~ae2ctl.airframe.model.AircraftModel` identified from JSBSim (:mod:`ae2ctl.analysis.identify`).
 
-The aerodynamic coefficients are the least-squares fits of :data:`~ae2ctl.airframe.identify.FEATURES`,
+The aerodynamic coefficients are the least-squares fits of :data:`FEATURES`,
 linear in the deflections (rad): ``L = L0 + dL . delta`` holds exactly, as the NDI's inversion needs (3.24).
 The airplane is flown through JSBSim's standard commands (``standard_controls``): a wanted deflection becomes a
 command by the identified command -> deflection map of its surface (:meth:`command_of`); there is no servo model
@@ -13,8 +13,25 @@ import math
 
 import numpy as np
 
-from .identify import FEATURES, SURFACES
-from .model import Aero, Inertia, Limits
+from ..core.types import Aero
+from .model import Inertia, Limits
+
+SURFACES = ("elevator", "aileron", "rudder")
+
+# features of each coefficient: a alpha (rad), b beta (rad), ph, qh, rh the rates times b/2V, c/2V, b/2V,
+# de, da, dr the deflections (rad), T the thrust coefficient T/(qbar S) (the slipstream's dynamic pressure over
+# the free stream's grows with it, momentum theory), deT = de T, drT = dr T, adh the rate of alpha times c/2V
+# (JSBSim computes it at run_ic from the state's accelerations: an unsteady sample carries it, and the
+# c172p's and J3Cub's pitching moments have a Cm_alpha-dot of -7.3 and -7.6). Longitudinal coefficients carry
+# only de, lateral ones only da and dr, each linearly: (3.24) is inverted exactly.
+FEATURES: dict[str, tuple[str, ...]] = {
+    "CX": ("1", "a", "a2", "b2", "qh", "de", "T"),
+    "CZ": ("1", "a", "a2", "a3", "b2", "qh", "adh", "T", "de", "deT"),
+    "Cm": ("1", "a", "a2", "a3", "b2", "qh", "adh", "T", "de", "deT"),
+    "CY": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
+    "Cl": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
+    "Cn": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
+}
 
 _new_aero = tuple.__new__
 _LONG = ("1", "a", "a2", "a3", "b2", "qh", "T", "de", "deT")  # the order aero() unpacks them in
@@ -39,7 +56,7 @@ def _increasing(values: tuple[float, ...], points: tuple[float, ...]) -> tuple[t
 
 
 class IdentifiedAircraft:
-    """The on-board model of an aircraft without a data file, from :func:`~ae2ctl.airframe.identify.identify`."""
+    """The on-board model of an aircraft without a data file, from :func:`~ae2ctl.analysis.identify.identify`."""
 
     standard_controls = True
     servo_a_per_s = math.nan  # no servo model: the aircraft's FCS moves its surfaces

@@ -11,40 +11,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from .data import AircraftData, data_file, load_aircraft_data
 from .polynomials import REQUIRED_COEFFICIENTS, compile_coefficients
+from ..core.types import Aero, ArrayLike
 from ..core.units import R2D
 
-ArrayLike = float | np.ndarray
 _R2D = R2D
 _new_aero = tuple.__new__
-
-
-class Aero(NamedTuple):
-    """Aerodynamic forces and moments at one state (or arrays of states), SI body axes.
-
-    ``Y0`` is the side force and ``L0, M0, N0`` the moments with every deflection's term removed, and
-    ``dL[i], dM[i], dN[i]`` the moments per radian of deflection i (elevator, aileron,
-    rudder), so that ``L = L0 + dL . delta`` exactly (eq. 3.24's f_r and g_r).
-    """
-
-    X: ArrayLike
-    Y: ArrayLike
-    Z: ArrayLike
-    L: ArrayLike
-    M: ArrayLike
-    N: ArrayLike
-    Y0: ArrayLike
-    L0: ArrayLike
-    M0: ArrayLike
-    N0: ArrayLike
-    dL: tuple[ArrayLike, ArrayLike, ArrayLike]
-    dM: tuple[ArrayLike, ArrayLike, ArrayLike]
-    dN: tuple[ArrayLike, ArrayLike, ArrayLike]
 
 
 @dataclass(frozen=True)
@@ -199,14 +176,3 @@ def _wheel_height(data: AircraftData, theta: float) -> float:
 def load_model(name: str = "ae2", root: Path | None = None) -> PolynomialAircraft:
     """The aerodynamic model of aircraft ``name`` from its data file under the JSBSim root."""
     return PolynomialAircraft(load_aircraft_data(data_file(name, root), REQUIRED_COEFFICIENTS))
-
-
-def model_for(fdm) -> AircraftModel:
-    """The on-board model of the FDM's aircraft: its data file's polynomials, or the model identified from JSBSim
-    (:mod:`ae2ctl.airframe.identify`, cached) for an aircraft without one."""
-    if fdm.source.data_file is not None:
-        return load_model(fdm.aircraft, fdm.root)
-    from .identified import IdentifiedAircraft
-    from .identify import identified_data
-
-    return IdentifiedAircraft(identified_data(fdm))

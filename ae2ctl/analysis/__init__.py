@@ -1,1 +1,1 @@
-"""Analyses of the airplane and the loop: trims, zero dynamics, the model as a plant, the benchmark."""
+"""Analyses of the airplane: trims, zero dynamics, the model as a plant, the on-board model identified from JSBSim."""

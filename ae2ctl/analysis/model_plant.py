@@ -15,7 +15,6 @@ import numpy as np
 
 from ..airframe.model import AircraftModel
 from ..core.types import Inputs, State
-from ..core.units import R2D
 
 
 class ModelPlant:
@@ -73,9 +72,9 @@ class ModelPlant:
         if self.ideal:
             dsurf: tuple[float, ...] = (0.0, 0.0, 0.0)
         else:
-            b, a_act = m.servo_b_per_s, m.servo_a_per_s
-            dsurf = tuple((b * (d * R2D) + a_act * pwm) / R2D for d, pwm in
-                          ((de, inputs.elevator), (da, inputs.aileron), (dr, inputs.rudder)))
+            # (2.46) with the PWM whose steady deflection is the command: delta_dot = b_act (delta - command)
+            b = m.servo_b_per_s
+            dsurf = (b * (de - inputs.elevator), b * (da - inputs.aileron), b * (dr - inputs.rudder))
         dT = (m.max_thrust_N * min(1.0, max(0.0, inputs.throttle)) - T) / m.thrust_lag_s  # (2.47)
         return np.array([du, dv, dw, dp, dq, dr_, dphi, dtheta, dpsi, dx, dy, dh, *dsurf, dT])
 

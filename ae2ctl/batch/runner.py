@@ -64,7 +64,7 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
     A scenario that cannot be flown (a UserError: e.g. a start too close to the glideslope) is a refused
     run with its reason, not an error.
     """
-    from ..airframe.model import model_for
+    from ..analysis.identify import model_for
     from ..scenarios.landing import run_landing
     from ..sim.fdm import Fdm
     from .config import parse_config
@@ -384,7 +384,7 @@ def check_against_aircraft(config: BatchConfig) -> None:
     from ..airframe.catalog import find_aircraft
     if find_aircraft(config.aircraft).data_file is not None:
         return  # checked by parse_config against the AE-2's ranges
-    from ..airframe.model import model_for
+    from ..analysis.identify import model_for
     from ..scenarios.profile import profile_for
     from ..sim.fdm import Fdm
     profile = profile_for(model_for(Fdm(config.aircraft)))

@@ -116,7 +116,7 @@ def _aircraft_defaults(aircraft: str):
     from ..scenarios.profile import AircraftProfile, profile_for
     if find_aircraft(aircraft).data_file is not None:
         return None, AircraftProfile()
-    from ..airframe.model import model_for
+    from ..analysis.identify import model_for
     from ..sim.fdm import Fdm
     fdm = Fdm(aircraft)
     model = model_for(fdm)
@@ -419,7 +419,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from ..analysis.bench import benchmark
+    from ..studies.bench import benchmark
     from ..environment.wind import parse_wind
     table = {k: v for k, v in (("speed_mps", args.wind_speed_mps), ("from_deg", args.wind_from_deg),
                                ("turbulence", args.turbulence), ("turbulence_w20_mps", args.turbulence_w20_mps))
@@ -450,7 +450,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _model_of(aircraft: str):
     """The on-board model: the data file's (no JSBSim), or identified from JSBSim for another aircraft."""
     from ..airframe.catalog import find_aircraft
-    from ..airframe.model import load_model, model_for
+    from ..airframe.model import load_model
+    from ..analysis.identify import model_for
     if find_aircraft(aircraft).data_file is not None:
         return load_model(aircraft)
     from ..sim.fdm import Fdm
@@ -522,7 +523,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 def _cmd_aircraft_sweep(args: argparse.Namespace) -> int:
     import dataclasses
 
-    from ..analysis.sweep import sweep, table_markdown
+    from ..studies.sweep import sweep, table_markdown
     rows = sweep(tuple(args.names) or None, args.workers)
     if args.json:
         print(json.dumps([dataclasses.asdict(r) for r in rows], indent=1))

@@ -27,7 +27,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..airframe.model import Aero, AircraftModel
+from ..airframe.model import AircraftModel
+from ..core.types import Aero
 from ..core.types import State
 from .filters import SecondOrderLowPass
 from .ndi import NdiController, NdiGains, surfaces_for_accelerations

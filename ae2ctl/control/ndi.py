@@ -13,8 +13,10 @@ with the exact state and model: flown on the EKF, an angle-of-attack estimate 0.
 steady pitch-rate error that the error dynamics alone never remove (the airplane held the flare
 1 deg nose-high and landed 10-23 m long); the integral takes it out. On the true state it changes
 the touchdowns by millimetres. Velocity loop (3.26-3.30): u* -> throttle. Actuator
-controller (3.31-3.32): surface demands -> servo PWM commands, making each servo first order
-with k_delta.
+controller (3.31-3.32), for an aircraft with servos (the AE-2 family): surface demands -> the servo PWM that makes
+each servo first order with k_delta, handed to JSBSim as the deflection whose steady PWM it is
+(:class:`~ae2ctl.core.types.Inputs` are deflections for every aircraft; ``NdiGains.servo_inversion`` False commands
+the demands themselves and leaves the servo's own lag).
 
 The controller knows the airplane only through :class:`~ae2ctl.airframe.model.AircraftModel`.
 The one integrator (the rate errors') is bounded and holds still while a demand is clipped, so it
@@ -29,7 +31,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..airframe.model import Aero, AircraftModel
+from ..airframe.model import AircraftModel
+from ..core.types import Aero
 from ..core.types import Command, Inputs, Setpoint, State
 from ..core.units import R2D
 from .filters import DirtyDerivative, DirtyDerivative3, FirstOrderLag
@@ -86,6 +89,10 @@ class NdiGains:
     # touches idle with the EKF's noise most of the time): held whenever the throttle clips, the integral cannot
     # take out the rate error an estimate's bias leaves, and the airplane flies the glideslope nose-low
     integral_held_by_surfaces_only: bool = True
+    # True: the actuator controller (3.31-3.32) inverts the servo (2.46) of the AE-2 family; False: the deflection
+    # demands are commanded as they are (the servo's own first-order lag, -b_act = 1/tau). No effect on an aircraft
+    # flown through its own FCS (JSBSim's standard commands)
+    servo_inversion: bool = True
 
     def __post_init__(self) -> None:
         for name, value in vars(self).items():
@@ -128,8 +135,10 @@ class NdiController:
         self._max_thrust, self._thrust_lag_s = model.max_thrust_N, model.thrust_lag_s
         self._idle_thrust = model.idle_thrust_N
         self._thrust_range = model.max_thrust_N - model.idle_thrust_N
-        # True: JSBSim's standard commands through the aircraft's FCS (model.command_of); False: PWM servos (3.31)
-        self._standard = model.standard_controls
+        # False: the deflection demands go to JSBSim as they are (an aircraft's own FCS moves its surfaces, or the
+        # servo inversion is off); True: through the actuator controller (3.31-3.32)
+        self._invert_servos = gains.servo_inversion and not model.standard_controls
+        self._rad_per_pwm = -model.servo_a_per_s / model.servo_b_per_s / R2D  # steady deflection per PWM unit
         self._thrust_arm = model.thrust_offset_above_cg_m
         self._d_thrust = DirtyDerivative(gains.thrust_cmd_derivative_tau_s, dt_s)
         self._a_act, self._b_act = model.servo_a_per_s, model.servo_b_per_s
@@ -216,10 +225,10 @@ class NdiController:
             self._thrust_range
 
     def actuator(self, i: int, measured_rad: float, demand_rad: float) -> float:
-        """Servo PWM command for surface i (0 elevator, 1 aileron, 2 rudder) by :func:`servo_pwm`, the demand's
-        derivative taken here."""
-        return servo_pwm(self._b_act, self._a_act, self.gains.k_delta, measured_rad * R2D, demand_rad * R2D,
-                         self._d_single[i](demand_rad * R2D))
+        """The deflection to command (rad) for surface i (0 elevator, 1 aileron, 2 rudder): the steady deflection of
+        :func:`servo_pwm`'s PWM, the demand's derivative taken here."""
+        return self._rad_per_pwm * servo_pwm(self._b_act, self._a_act, self.gains.k_delta, measured_rad * R2D,
+                                             demand_rad * R2D, self._d_single[i](demand_rad * R2D))
 
     def command(self, s: State, sp: Setpoint | None, aero: Aero | None = None) -> Command:
         """One step of the autopilot: the JSBSim inputs for state ``s`` and setpoint ``sp``.
@@ -255,18 +264,16 @@ class NdiController:
         delta_cmd = self._delta_cmd
         delta_cmd[0], delta_cmd[1], delta_cmd[2] = ce, ca, cr
         inputs = self._inputs
-        if self._standard:  # the aircraft's FCS moves the surface: the command of the wanted deflection
-            command_of = self.model.command_of  # type: ignore[attr-defined]
-            inputs.elevator, inputs.aileron, inputs.rudder = command_of(0, ce), command_of(1, ca), command_of(2, cr)
-            inputs.throttle = throttle
+        inputs.throttle = throttle
+        if not self._invert_servos:  # the wanted deflections themselves
+            inputs.elevator, inputs.aileron, inputs.rudder = ce, ca, cr
             return self._finish(p_cmd, q_cmd, r_cmd, demand, throttle_demand, saturated)
-        b, a, k = self._b_act, self._a_act, g.k_delta
+        b, a, k, to_rad = self._b_act, self._a_act, g.k_delta, self._rad_per_pwm
         xe, xa, xr = ce * R2D, ca * R2D, cr * R2D
         de_dot, da_dot, dr_dot = self._d_surface(xe, xa, xr)
-        inputs.elevator = servo_pwm(b, a, k, s.elevator * R2D, xe, de_dot)
-        inputs.aileron = servo_pwm(b, a, k, s.aileron * R2D, xa, da_dot)
-        inputs.rudder = servo_pwm(b, a, k, s.rudder * R2D, xr, dr_dot)
-        inputs.throttle = throttle
+        inputs.elevator = to_rad * servo_pwm(b, a, k, s.elevator * R2D, xe, de_dot)
+        inputs.aileron = to_rad * servo_pwm(b, a, k, s.aileron * R2D, xa, da_dot)
+        inputs.rudder = to_rad * servo_pwm(b, a, k, s.rudder * R2D, xr, dr_dot)
         return self._finish(p_cmd, q_cmd, r_cmd, demand, throttle_demand, saturated)
 
     def _finish(self, p_cmd: float, q_cmd: float, r_cmd: float, demand: list[float], throttle_demand: float,

@@ -15,10 +15,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Protocol
 
-from .types import Command, Measurements, Setpoint, State
+from .types import Aero, Command, Measurements, Setpoint, State
 
 if TYPE_CHECKING:
-    from ..airframe.model import Aero
     from ..guidance.path import LandingPath
     from ..sim.fdm import Fdm
 

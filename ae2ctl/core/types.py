@@ -8,6 +8,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+ArrayLike = float | np.ndarray
 
 
 @dataclass(slots=True)
@@ -75,10 +80,12 @@ class InitialState:
 
 @dataclass(slots=True)
 class Inputs:
-    """JSBSim inputs: throttle command 0..1 and the surface commands in the aircraft's input unit.
+    """What a controller commands, for every aircraft: throttle 0..1 and the surface deflections (rad, the aircraft
+    model's signs, as :class:`State`'s ``elevator, aileron, rudder``).
 
-    The AE-2 family: servo PWM commands (eq. 2.46 units, ``fcs/*-pwm-cmd``); any other aircraft: JSBSim's
-    standard normalised commands -1..1 (``fcs/{elevator,aileron,rudder}-cmd-norm``) through its own FCS.
+    :meth:`~ae2ctl.sim.fdm.Fdm.set_inputs` turns them into the aircraft's own inputs: the AE-2 family's servo PWM
+    (eq. 2.46: the PWM whose steady deflection is the one commanded), or JSBSim's standard commands -1..1 of any
+    other aircraft (the deflection's command on the aircraft's own FCS map, :attr:`~ae2ctl.sim.fdm.Fdm.command_of`).
     """
 
     throttle: float = 0.0
@@ -158,3 +165,26 @@ class Measurements:
     t: float = 0.0
     full_state: State | None = None
     readings: list = field(default_factory=list)
+
+
+class Aero(NamedTuple):
+    """Aerodynamic forces and moments at one state (or arrays of states), SI body axes.
+
+    ``Y0`` is the side force and ``L0, M0, N0`` the moments with every deflection's term removed, and
+    ``dL[i], dM[i], dN[i]`` the moments per radian of deflection i (elevator, aileron,
+    rudder), so that ``L = L0 + dL . delta`` exactly (eq. 3.24's f_r and g_r).
+    """
+
+    X: ArrayLike
+    Y: ArrayLike
+    Z: ArrayLike
+    L: ArrayLike
+    M: ArrayLike
+    N: ArrayLike
+    Y0: ArrayLike
+    L0: ArrayLike
+    M0: ArrayLike
+    N0: ArrayLike
+    dL: tuple[ArrayLike, ArrayLike, ArrayLike]
+    dM: tuple[ArrayLike, ArrayLike, ArrayLike]
+    dN: tuple[ArrayLike, ArrayLike, ArrayLike]

@@ -351,7 +351,7 @@ class EkfEstimator:
         self.rejected: dict[str, int] = {kind: 0 for kind in (*self._measurements, "pitot")}
         self.nis_history: list[tuple[str, float, int]] = []  # (kind, NIS, dimension) of every update made
         # (kind, innovation, its predicted covariance S) of every update made, when record_innovations is set (the
-        # whiteness test's data: analysis.consistency.record_landing sets it)
+        # whiteness test's data: studies.consistency.record_landing sets it)
         self.record_innovations = False
         self.innovation_history: list[tuple[str, np.ndarray, np.ndarray]] = []
         self._checked_P: np.ndarray | None = None  # the covariance array _check last looked at

@@ -25,7 +25,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from ..airframe.model import Aero, AircraftModel
+from ..airframe.model import AircraftModel
+from ..core.types import Aero
 from ..control.filters import DirtyDerivative3, FirstOrderLag
 from ..control.ndi import wrap_angle
 from ..core.types import Setpoint, State

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..airframe.model import AircraftModel
 from ..analysis.trim import Trim
 from ..core.types import InitialState, Inputs, State
 from ..core.units import R2D
@@ -18,15 +17,9 @@ def initial_from_trim(trim: Trim, x: float = -1200.0, y: float = 0.0, psi: float
                         theta=trim.theta, psi=psi)
 
 
-def inputs_from_trim(trim: Trim, model: AircraftModel) -> Inputs:
-    """The JSBSim inputs that hold a trim: throttle and the commands of its deflections (steady PWM, 2.46, or the
-    standard commands of an aircraft's own FCS)."""
-    if model.standard_controls:
-        command_of = model.command_of  # type: ignore[attr-defined]
-        return Inputs(trim.throttle, command_of(0, trim.elevator), command_of(1, trim.aileron),
-                      command_of(2, trim.rudder))
-    gain = -model.servo_a_per_s / model.servo_b_per_s  # steady deg per PWM unit
-    return Inputs(trim.throttle, trim.elevator * R2D / gain, trim.aileron * R2D / gain, trim.rudder * R2D / gain)
+def inputs_from_trim(trim: Trim) -> Inputs:
+    """The inputs that hold a trim: its throttle (0..1) and deflections (rad)."""
+    return Inputs(trim.throttle, trim.elevator, trim.aileron, trim.rudder)
 
 
 def state_json(s: State) -> dict[str, float]:

@@ -6,7 +6,8 @@ import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from ..airframe.model import AircraftModel, model_for
+from ..airframe.model import AircraftModel
+from ..analysis.identify import model_for
 from ..analysis.trim import Trim, level_throttle, trim_airspeed_for_alpha, trim_jsbsim
 from ..control.choice import controller_for
 from ..control.ndi import NdiController, NdiGains
@@ -193,7 +194,7 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
     initial = InitialState(x=scenario.x0_m, y=scenario.y0_m, h=scenario.h0_m, Vt=trim.airspeed_mps,
                            alpha=trim.alpha, theta=trim.theta, psi=math.radians(scenario.psi0_deg))
     wind = WindField(scenario.wind, scenario.seed, fdm.runway.heading_deg)
-    start = fdm.initialize(initial, inputs_from_trim(trim, model), wind.mean_wind_ned(initial.x, initial.y, initial.h))
+    start = fdm.initialize(initial, inputs_from_trim(trim), wind.mean_wind_ned(initial.x, initial.y, initial.h))
     alpha_td = math.radians(scenario.touchdown_pitch_deg)
     every = int(round(1.0 / (fdm.dt_s * scenario.control_rate_hz)))  # JSBSim steps per autopilot step
     period = fdm.dt_s * every

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from ..airframe.model import model_for
+from ..analysis.identify import model_for
 from ..sim.fdm import Fdm
 from ..sim.rundir import RunDirectory
 from .landing import LandingCriteria, Scenario, run_landing

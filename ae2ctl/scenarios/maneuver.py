@@ -6,7 +6,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..airframe.model import AircraftModel, model_for
+from ..airframe.model import AircraftModel
+from ..analysis.identify import model_for
 from ..analysis.trim import Trim, trim_jsbsim, trim_model
 from ..control.choice import controller_for
 from ..control.ndi import NdiGains
@@ -122,7 +123,7 @@ def _fly_maneuver(fdm: Fdm, model: AircraftModel, trim: Trim, axis: str, sequenc
                   amplitude_deg: float, unit_s: float, duration_s: float | None, run_dir, aircraft: str,
                   figures: bool, gains, worker=None, envelope: Envelope = Envelope(),
                   inner_loop: str = "ndi") -> ManeuverRun:
-    inputs = inputs_from_trim(trim, model)
+    inputs = inputs_from_trim(trim)
     start = fdm.initialize(initial_from_trim(trim), inputs)
     controller = controller_for(inner_loop, model, fdm.dt_s, gains or NdiGains(), trim.gravity_mps2)
     controller.reset(start, trim.throttle)

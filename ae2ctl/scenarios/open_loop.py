@@ -6,7 +6,8 @@ import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ..airframe.model import AircraftModel, model_for
+from ..airframe.model import AircraftModel
+from ..analysis.identify import model_for
 from ..analysis.trim import Trim, trim_jsbsim
 from ..control.hold import HoldInputs
 from ..core.errors import UserError
@@ -114,7 +115,7 @@ def run_open_loop(airspeed_mps: float = 20.0, altitude_m: float = 100.0, duratio
 def _fly_open_loop(fdm: Fdm, model: AircraftModel, trim: Trim, airspeed_mps: float, altitude_m: float,
                    duration_s: float, perturbation: dict[str, float], run_dir, aircraft: str,
                    log_every: int) -> OpenLoopRun:
-    inputs = inputs_from_trim(trim, model)
+    inputs = inputs_from_trim(trim)
     start = fdm.initialize(perturbed(initial_from_trim(trim), perturbation), inputs)
     result = simulate(fdm, PerfectStateSensor(), FullStatePassThrough(), None, HoldInputs(inputs), duration_s,
                       log_every=log_every)

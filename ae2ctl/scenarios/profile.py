@@ -3,7 +3,7 @@
 The AE-2 family (an aircraft data file) keeps the defaults of :class:`~ae2ctl.scenarios.landing_scenario.Scenario`,
 :class:`~ae2ctl.scenarios.landing_scenario.LandingCriteria` and
 :class:`~ae2ctl.guidance.landing_laws.LandingGains` unchanged. Any other aircraft (a light airplane, its on-board
-model identified from JSBSim, :mod:`ae2ctl.airframe.identify`) gets, from its stall speed V_s found in JSBSim:
+model identified from JSBSim, :mod:`ae2ctl.analysis.identify`) gets, from its stall speed V_s found in JSBSim:
 
 - approach speed 1.3 V_s and touchdown speed 1.1 V_s (the stall-margin rule of light-airplane practice); the
   touchdown pitch is the angle of attack that holds the weight at 1.1 V_s (at least the lowest pitch from

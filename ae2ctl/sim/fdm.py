@@ -14,7 +14,7 @@ import weakref
 from math import atan2, hypot
 from operator import call
 import sys
-from typing import Iterator
+from typing import Callable, Iterator
 from pathlib import Path
 
 import os
@@ -29,7 +29,7 @@ from ..core.paths import jsbsim_root
 from ..core.types import Contacts, InitialState, Inputs, State
 from .aircraft_xml import check_generated_files, contact_list, engine_count, servo_dc_gain
 from .runway import Runway
-from ..core.units import DEG, FT_TO_M, LBF_TO_N, LBFFT_TO_NM, M_TO_FT, SLUGFT3_TO_KGM3
+from ..core.units import DEG, FT_TO_M, LBF_TO_N, LBFFT_TO_NM, M_TO_FT, R2D, SLUGFT3_TO_KGM3
 
 DEFAULT_DT_S = 1.0 / 120.0
 
@@ -192,7 +192,11 @@ class Fdm:
             node = pm.get_node(f"{'gear' if c.kind == 'BOGEY' else 'contact'}/unit[{i}]/WOW", True)
             (self._wheels if c.is_wheel else self._structure).append((c.name, node))
         self.exec["ic/terrain-elevation-ft"] = 0.0
-        self._servo_gain = None if self.standard_controls else servo_dc_gain(self.root, aircraft)
+        # the AE-2 family: PWM per radian of steady deflection (eq. 2.46's DC gain, deg per PWM unit, inverted)
+        self._pwm_per_rad = 0.0 if self.standard_controls else R2D / servo_dc_gain(self.root, aircraft)
+        # any other aircraft: (surface 0 elevator, 1 aileron, 2 rudder; deflection rad) -> standard command -1..1,
+        # its FCS's map as identified (IdentifiedAircraft.command_of; set by analysis.identify.model_for)
+        self.command_of: Callable[[int, float], float] | None = None
         self._frame = self.runway.frame_constants()
         self.row: tuple[float, ...] = ()  # the last state read as a log row (see state)
         # JSBSim property -> value set after every reset (a batch's model uncertainty: aero/<name>/scale/<group>,
@@ -299,10 +303,9 @@ class Fdm:
 
     def _settle_lags(self, inputs: Inputs) -> None:
         """Start servos and thrust lag at the steady response to ``inputs`` (their init properties)."""
-        gain = self._servo_gain
-        for name, pwm in (("elevator", inputs.elevator), ("aileron", inputs.aileron),
-                          ("rudder", inputs.rudder)):
-            self.exec[f"fcs/{name}-servo-init-deg"] = gain * pwm
+        for name, deflection_rad in (("elevator", inputs.elevator), ("aileron", inputs.aileron),
+                                     ("rudder", inputs.rudder)):
+            self.exec[f"fcs/{name}-servo-init-deg"] = deflection_rad * R2D
         self.exec["fcs/thrust-lag-init-norm"] = min(1.0, max(0.0, inputs.throttle))
 
     def initialize_for_identification(self) -> None:
@@ -332,13 +335,30 @@ class Fdm:
         ex.get_propulsion().init_running(-1)
 
     def set_inputs(self, inputs: Inputs) -> None:
-        """Write the throttle and surface commands (the aircraft's input units); they act on the next step."""
+        """Write the throttle (0..1) and the commanded deflections (rad) as the aircraft's own inputs: the AE-2
+        family's servo PWM whose steady deflection they are (eq. 2.46), or any other aircraft's standard commands
+        (:attr:`command_of`). They act on the next step."""
         for throttle in self._throttle_setters:
             throttle(inputs.throttle)
         elevator, aileron, rudder = self._input_setters
-        elevator(inputs.elevator)
-        aileron(inputs.aileron)
-        rudder(inputs.rudder)
+        if not self.standard_controls:
+            k = self._pwm_per_rad
+            elevator(inputs.elevator * k)
+            aileron(inputs.aileron * k)
+            rudder(inputs.rudder * k)
+            return
+        command_of = self.command_of
+        if command_of is None:
+            if inputs.elevator or inputs.aileron or inputs.rudder:
+                raise RuntimeError(f"{self.aircraft}: a deflection needs the FCS's command map first "
+                                   f"(Fdm.command_of, set by ae2ctl.analysis.identify.model_for)")
+            elevator(0.0)
+            aileron(0.0)
+            rudder(0.0)
+            return
+        elevator(command_of(0, inputs.elevator))
+        aileron(command_of(1, inputs.aileron))
+        rudder(command_of(2, inputs.rudder))
 
     def step(self) -> bool:
         """Advance one time step; False when JSBSim says it should stop."""

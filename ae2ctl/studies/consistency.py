@@ -44,7 +44,7 @@ def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s
     ``shadow``: fly on the true state instead, the sensors and the EKF running beside it (the filter judged
     on a flight its errors do not steer).
     """
-    from ..airframe.model import model_for
+    from ..analysis.identify import model_for
     from ..analysis.trim import trim_jsbsim
     from ..scenarios.landing import LandingCriteria, landing_loop, landing_summary, prepare
     from ..sim.fdm import Fdm

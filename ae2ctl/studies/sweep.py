@@ -1,7 +1,7 @@
 """``ae2ctl aircraft-sweep``: every aircraft the jsbsim package ships, loaded, identified, trimmed and flown 10 s.
 
 For each aircraft: does JSBSim load it; has it an engine and wheels (a BOGEY below the CG that brakes or
-steers); is an on-board model identified from it (:mod:`ae2ctl.airframe.identify`); does JSBSim trim it in
+steers); is an on-board model identified from it (:mod:`ae2ctl.analysis.identify`); does JSBSim trim it in
 level flight at its approach speed (1.3 x its stall speed); and does the autopilot (the NDI with the
 aircraft's gains) hold that trim for 10 s while flying a 3-2-1-1 of 5 deg of bank with 1 s units from t = 2 s
 (the table's bank error is the largest at the end of a unit, before the next step).
@@ -40,7 +40,7 @@ class SweepRow:
 
 def fly_one(name: str) -> SweepRow:
     """Load, identify, trim and fly ``name`` for 10 s (in this process)."""
-    from ..airframe.model import model_for
+    from ..analysis.identify import model_for
     from ..scenarios.maneuver import run_maneuver
     from ..scenarios.profile import profile_for
     from ..sim.fdm import Fdm
@@ -71,7 +71,7 @@ def fly_one(name: str) -> SweepRow:
 
 def _run_in_process(name: str) -> SweepRow:
     try:
-        done = subprocess.run([sys.executable, "-m", "ae2ctl.analysis.sweep", name], capture_output=True, text=True,
+        done = subprocess.run([sys.executable, "-m", "ae2ctl.studies.sweep", name], capture_output=True, text=True,
                               timeout=TIMEOUT_S)
     except subprocess.TimeoutExpired:
         return SweepRow(name, "timeout", False, f"no answer within {TIMEOUT_S:g} s")

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 import time
 
-from ..airframe.model import model_for
+from ..analysis.identify import model_for
 from ..control.choice import controller_for
 from ..environment.wind import WindConfig, WindField
 from ..estimation.truth import FullStatePassThrough
@@ -30,7 +30,7 @@ from ..scenarios.common import initial_from_trim, inputs_from_trim
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
 from ..sim.loop import RunResult, simulate
-from .trim import trim_jsbsim
+from ..analysis.trim import trim_jsbsim
 
 TARGET_RATIO = 0.25
 LOOPS = ("landing", "maneuver")
@@ -55,7 +55,7 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
     scenario = replace(profile.scenario, wind=wind, control_rate_hz=control_rate_hz, estimator=estimator,
                        inner_loop=inner_loop or profile.scenario.inner_loop).validated(profile.ranges)
     trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m if loop == "landing" else 100.0)
-    inputs = inputs_from_trim(trim, model)
+    inputs = inputs_from_trim(trim)
 
     def fly_closed_loop() -> tuple[RunResult, float]:
         if loop == "landing":

@@ -40,6 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..airframe.identified import FEATURES, SURFACES, IdentifiedAircraft
+from ..airframe.model import AircraftModel, load_model
 from ..core.errors import UserError
 from ..core.units import FT_TO_M, LBF_TO_N, LBFFT_TO_NM, SLUG_TO_KG
 
@@ -49,24 +51,9 @@ N_SAMPLES = 1500
 # are what the NDI inverts; the axial force (drag and thrust's reaction) only feeds the speed loop
 MAX_RELATIVE_RESIDUAL = {"CX": 0.5, "CY": 0.25, "CZ": 0.25, "Cl": 0.25, "Cm": 0.25, "Cn": 0.25}
 SLUGFT2_TO_KGM2 = SLUG_TO_KG * FT_TO_M * FT_TO_M
-SURFACES = ("elevator", "aileron", "rudder")
 POSITION_PROPERTIES = ("fcs/elevator-pos-rad", "fcs/left-aileron-pos-rad", "fcs/rudder-pos-rad")
 COMMAND_POINTS = (-1.0, -0.5, 0.0, 0.5, 1.0)
 
-# features of each coefficient: a alpha (rad), b beta (rad), ph, qh, rh the rates times b/2V, c/2V, b/2V,
-# de, da, dr the deflections (rad), T the thrust coefficient T/(qbar S) (the slipstream's dynamic pressure over
-# the free stream's grows with it, momentum theory), deT = de T, drT = dr T, adh the rate of alpha times c/2V
-# (JSBSim computes it at run_ic from the state's accelerations: an unsteady sample carries it, and the
-# c172p's and J3Cub's pitching moments have a Cm_alpha-dot of -7.3 and -7.6). Longitudinal coefficients carry
-# only de, lateral ones only da and dr, each linearly: (3.24) is inverted exactly.
-FEATURES: dict[str, tuple[str, ...]] = {
-    "CX": ("1", "a", "a2", "b2", "qh", "de", "T"),
-    "CZ": ("1", "a", "a2", "a3", "b2", "qh", "adh", "T", "de", "deT"),
-    "Cm": ("1", "a", "a2", "a3", "b2", "qh", "adh", "T", "de", "deT"),
-    "CY": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
-    "Cl": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
-    "Cn": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
-}
 THROTTLE_LEVELS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)  # the propeller's rpm is set at each, then held over its samples
 
 
@@ -89,7 +76,7 @@ def cache_path(source, root: Path) -> Path:
 
 def identified_data(fdm) -> dict:
     """The identified model of the FDM's aircraft: from the cache when its XML is unchanged, else identified now,
-    in a child process (``python -m ae2ctl.airframe.identify NAME``).
+    in a child process (``python -m ae2ctl.analysis.identify NAME``).
 
     Some stock aircraft make JSBSim abort the process (an uncaught C++ exception: the fokker50 asks for a
     FlightGear property, ``/controls/engines/engine/throttle``); in a child, that ends as a one-line error
@@ -108,7 +95,7 @@ def identified_data(fdm) -> dict:
             return cached  # else (broken, emptied, of another version) identified again and rewritten
     env = dict(os.environ, AE2CTL_ROOT=str(fdm.root), JSBSIM_DEBUG="0")
     try:
-        done = subprocess.run([sys.executable, "-m", "ae2ctl.airframe.identify", fdm.aircraft], capture_output=True,
+        done = subprocess.run([sys.executable, "-m", "ae2ctl.analysis.identify", fdm.aircraft], capture_output=True,
                               text=True, timeout=600, env=env)
     except subprocess.TimeoutExpired:
         raise UserError(f"aircraft {fdm.aircraft!r}: identifying its on-board model took over 600 s") from None
@@ -321,7 +308,7 @@ def _wheels(fdm):
 
 def trim_level(fdm, V_mps: float):
     """JSBSim's level trim at ``V_mps``, 300 m up; UserError naming the aircraft when there is none."""
-    from ..analysis.trim import trim_jsbsim
+    from .trim import trim_jsbsim
     from ..core.errors import NoTrimError
 
     try:
@@ -333,7 +320,7 @@ def trim_level(fdm, V_mps: float):
 
 def _identify_thrust(fdm, V_mps: float) -> dict:
     """Thrust against throttle, its offset and its lag, from JSBSim's trims at ``V_mps`` (see the module docstring)."""
-    from ..analysis.trim import trim_jsbsim
+    from .trim import trim_jsbsim
     from ..core.errors import NoTrimError
 
     ex = fdm.exec
@@ -387,3 +374,15 @@ if __name__ == "__main__":  # the child process of identified_data: identify, ca
         print(f"ae2ctl: error: {error}", file=sys.stderr)
         sys.exit(2)
     print(json.dumps(model_data))
+
+
+def model_for(fdm) -> AircraftModel:
+    """The on-board model of the FDM's aircraft: its data file's polynomials
+    (:class:`~ae2ctl.airframe.model.PolynomialAircraft`), or the model identified from JSBSim (:func:`identified_data`,
+    cached) for an aircraft without one (:class:`~ae2ctl.airframe.identified.IdentifiedAircraft`), whose command
+    map it gives the FDM (:attr:`~ae2ctl.sim.fdm.Fdm.command_of`)."""
+    if fdm.source.data_file is not None:
+        return load_model(fdm.aircraft, fdm.root)
+    model = IdentifiedAircraft(identified_data(fdm))
+    fdm.command_of = model.command_of  # how the FDM turns a commanded deflection into the FCS's command
+    return model
