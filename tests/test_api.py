@@ -107,6 +107,11 @@ def test_scenario_replace_and_to_toml():
     ("land_and_plot.py", ["calm: within the criteria", "4 m/s crosswind from the right: within the criteria",
                           "approaches.png"]),
     ("wrap_a_role.py", ["pushed: pitch up to", "within the criteria: touchdown"]),
+    ("own_pid_controller.py", ["NDI (thesis)  : within the criteria", "own PID       : within the criteria"]),
+    ("own_flare.py", ["exponential flare (thesis) : within the criteria", "sink-rate flare            : within the criteria"]),
+    ("own_estimator.py", ["EKF                  : within the criteria", "complementary filter : within the criteria",
+                          "largest errors: roll"]),
+    ("batch_with_pandas.py", ["landings within the criteria", "worst_drift_mps"]),
 ])
 def test_the_python_examples_run_and_say_what_they_show(tmp_path, script, words):
     import subprocess
@@ -120,6 +125,8 @@ def test_the_python_examples_run_and_say_what_they_show(tmp_path, script, words)
         assert w in done.stdout, done.stdout
     if script == "land_and_plot.py":
         assert (tmp_path / "approaches.png").stat().st_size > 10000
+    if script == "batch_with_pandas.py":  # a script's batch at its top level (no __main__ guard), a folder given
+        assert (tmp_path / "report.md").exists() and (tmp_path / "results.csv").exists()
 
 
 def test_a_batch_from_a_dict_in_python():
@@ -136,3 +143,18 @@ def test_fly_maneuver_and_trim_from_python():
     assert {"t_s", "theta_deg", "theta_cmd_deg"} <= set(m.to_dataframe().columns)
     t = ae2ctl.trim(20.0)
     assert t["airspeed_mps"] == pytest.approx(20.0) and 0.0 < t["throttle"] < 1.0 and "alpha_deg" in t
+
+
+def test_a_users_role_that_raises_on_a_state_ends_as_a_recorded_failure():
+    """An estimator whose state the on-board model cannot use (no airspeed: a division by zero in the model) ends
+    the landing as a failure naming the exception, with no traceback out of land()."""
+    from ae2ctl.roles import State
+
+    class NoAirspeed:
+        def estimate(self, measurements):
+            return State(t=measurements.t, h=100.0, Vt=0.0)
+
+    run = ae2ctl.land(ae2ctl.Scenario(estimator="ekf"), estimator=NoAirspeed())
+    assert not run.success
+    assert run.failure_reasons == ["the on-board model, the guidance or the controller failed at t = 0.00 s "
+                                   "(ZeroDivisionError: float division by zero)"]

@@ -108,6 +108,7 @@ def test_users_files_are_left_alone(tmp_path):
     with RunDirectory(out):
         names = {p.name for p in out.iterdir()}
     assert names == {"notes.txt", ".ae2ctl-lock"}
+    assert {p.name for p in out.iterdir()} == {"notes.txt"}  # the lock file gone with the run
 
 
 def test_a_write_that_fails_half_way_leaves_neither_the_file_nor_its_temporary(tmp_path):
@@ -197,3 +198,37 @@ def test_no_process_outlives_a_killed_run(tmp_path):
         time.sleep(0.1)
     assert not left, f"processes still running for {out}: {left}"
     RunDirectory(out).open().close()  # and nothing holds the folder's lock
+
+
+def test_the_lock_file_goes_with_the_lock_and_a_replaced_one_is_locked_again(tmp_path, monkeypatch):
+    """A run's lock file is removed when its lock is released; a lock taken on a file that was removed and made
+    anew between the open and the lock (its holder finished, a third run started) is let go and taken again on
+    the file the name is now, so that two runs never both believe they hold the folder."""
+    import fcntl
+    import os
+
+    from ae2ctl.core.errors import UserError
+    from ae2ctl.sim import rundir
+
+    folder = tmp_path / "f"
+    folder.mkdir()
+    (folder / rundir.LOCK).write_text("12345\n")  # left by a killed run: unlocked, reused
+    fd = rundir.lock_folder(folder, UserError)
+    assert (folder / rundir.LOCK).read_text() == f"{os.getpid()}\n"
+    rundir.unlock_folder(fd)
+    assert not (folder / rundir.LOCK).exists()
+
+    real_flock, replaced = fcntl.flock, []
+
+    def flock_after_a_replacement(fd, operation):
+        if not replaced:  # between this open and this lock, the file is removed and made anew
+            (folder / rundir.LOCK).unlink()
+            (folder / rundir.LOCK).write_text("")
+            replaced.append(os.fstat(fd).st_ino)
+        return real_flock(fd, operation)
+
+    monkeypatch.setattr(rundir.fcntl, "flock", flock_after_a_replacement)
+    fd = rundir.lock_folder(folder, UserError)
+    assert os.fstat(fd).st_ino == os.stat(folder / rundir.LOCK).st_ino != replaced[0]
+    rundir.unlock_folder(fd)
+    assert list(folder.iterdir()) == []

@@ -335,14 +335,17 @@ def _signals_deferred():
 
 
 def run(config: "BatchConfig | dict | str | Path", out_dir: Path | None = None, workers: int | None = None,
-        scheduler: str | None = None, limit: int | None = None, aircraft: str | None = None, keep_logs: bool = False,
-        progress: bool = True):
+        report: bool = True, *, scheduler: str | None = None, limit: int | None = None, aircraft: str | None = None,
+        keep_logs: bool = False, progress: bool = True):
     """Fly the batch's runs not yet in ``out_dir/results.csv``; returns every finished row (pandas DataFrame).
 
     ``config``: a :class:`BatchConfig`, the path of a configuration file, or its tables as a dict
     (``{"runs": 20, "seed": 1, "vary": {"x0_m": {"uniform": [-3000, -1500]}}}``). ``out_dir`` None: the batch is flown in
-    a temporary folder, removed after its rows are read (nothing to resume from; for scripts that only want the
-    frame). The aircraft is the configuration's (``aircraft = ...``, the AE-2 by default): the folder's copy of
+    a temporary folder, removed after its rows are read (nothing to resume from, no report; for scripts that only
+    want the frame). ``workers``: local Dask workers (None: one per core); ``scheduler``: a running Dask scheduler's
+    address instead. ``report``: write ``report.md`` and its figures into ``out_dir`` at the end, as ``ae2ctl batch``
+    does. ``limit``: fly at most this many of the runs left. ``keep_logs``: keep each run's ``log.csv`` under
+    ``out_dir/runs/``. ``progress``: the progress line on stderr. The aircraft is the configuration's (``aircraft = ...``, the AE-2 by default): the folder's copy of
     the configuration then says what its runs flew. ``aircraft``, when given, must be the same. The folder is
     locked while the batch runs. A run's files that cannot be written, or a ``results.csv`` that cannot be
     appended to (a full disk), stop the batch with an :class:`~ae2ctl.core.errors.OutputError`: every run
@@ -358,7 +361,8 @@ def run(config: "BatchConfig | dict | str | Path", out_dir: Path | None = None, 
     if out_dir is None:
         import tempfile
         with tempfile.TemporaryDirectory(prefix="ae2ctl-batch-") as folder:
-            return run(config, Path(folder) / "batch", workers, scheduler, limit, aircraft, keep_logs, progress)
+            return run(config, Path(folder) / "batch", workers, False, scheduler=scheduler, limit=limit,
+                       aircraft=aircraft, keep_logs=keep_logs, progress=progress)
     if aircraft is not None and aircraft != config.aircraft:
         raise UserError(f"--aircraft {aircraft}: the configuration flies {config.aircraft!r}; set aircraft = "
                         f"{aircraft!r} in it (its folder keeps the configuration with the runs)")
@@ -373,9 +377,25 @@ def run(config: "BatchConfig | dict | str | Path", out_dir: Path | None = None, 
     from ..sim.rundir import unlock_folder
     lock = open_folder(out_dir)
     try:
-        return _run_locked(config, Path(out_dir), workers, scheduler, limit, keep_logs, progress)
+        frame = _run_locked(config, Path(out_dir), workers, scheduler, limit, keep_logs, progress)
+        if report:
+            from .report import write_report
+            write_report(Path(out_dir), config.criteria_object(criteria_defaults(config.aircraft)))
+        return frame
     finally:
         unlock_folder(lock)
+
+
+def criteria_defaults(aircraft: str):
+    """The aircraft's own landing criteria (a batch's ``[criteria]`` is read over them): the AE-2 family's, or a
+    stock aircraft's from its stall speed (:func:`~ae2ctl.scenarios.profile.profile_for`)."""
+    from ..airframe.catalog import find_aircraft
+    from ..scenarios.profile import AircraftProfile, profile_for
+    if find_aircraft(aircraft).data_file is not None:
+        return AircraftProfile().criteria
+    from ..analysis.identify import model_for
+    from ..sim.fdm import Fdm
+    return profile_for(model_for(Fdm(aircraft))).criteria
 
 
 def check_against_aircraft(config: BatchConfig) -> None:
@@ -403,7 +423,6 @@ def _import_distributed() -> None:
 def _run_locked(config: BatchConfig, out_dir: Path, workers: int | None, scheduler: str | None, limit: int | None,
                 keep_logs: bool, progress: bool):
     _import_distributed()
-    from distributed import as_completed
 
     results = prepare_folder(config, out_dir)
     columns = _columns(config)
@@ -414,39 +433,69 @@ def _run_locked(config: BatchConfig, out_dir: Path, workers: int | None, schedul
     if not results.exists() or results.stat().st_size == 0:
         _write_atomically(results, ",".join(columns) + "\n")
     if todo:
-        client, cluster = _client(scheduler, workers)
-        try:
-            logs = str(out_dir / "runs") if keep_logs else None
-            futures = [client.submit(fly_run, i, config.text, config.aircraft, logs, pure=False, retries=1,
-                                     key=f"ae2ctl-run-{i}-{time.time_ns()}") for i in todo]
-            index_of = {f.key: i for f, i in zip(futures, todo)}
-            start, successes, finished = time.monotonic(), 0, 0
-            with results.open("a") as handle:
-                for future in as_completed(futures):
-                    try:
-                        row = future.result()
-                    except Exception as exc:  # its workers died (Dask's KilledWorker)
-                        row = {"run": index_of[future.key], "success": False, "refused": False,
-                               "failure_reasons": f"run crashed: {exc.__class__.__name__}: {exc}"}
-                    if OUTPUT_ERROR in row:
-                        raise OutputError(f"run {row['run']}: {row[OUTPUT_ERROR]}; the batch stopped with "
-                                          f"{len(done) + finished} runs in {results}: free space and run the same "
-                                          f"command to fly the rest")
-                    _append(handle, _line(columns, row), results, len(done) + finished)
-                    future.release()  # the worker may forget the result: memory stays flat over a batch
-                    finished += 1
-                    successes += bool(row.get("success"))
-                    if progress:
-                        elapsed = time.monotonic() - start
-                        left = elapsed / finished * (len(todo) - finished)
-                        _show_progress(finished, len(todo), successes, left)
-            if progress and sys.stderr.isatty():
-                print(file=sys.stderr)  # the line after the bar redrawn in place
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+        with _main_script_hidden():
+            _fly(config, out_dir, todo, len(done), columns, results, scheduler, workers, keep_logs, progress)
     return load(out_dir)
+
+
+@contextlib.contextmanager
+def _main_script_hidden():
+    """While the batch's local workers live, the main module is not named to the processes multiprocessing spawns
+    (its ``__file__`` and ``__spec__`` hidden): a spawned worker then does not run the user's script again, so a
+    script that calls :func:`run` at its top level, without ``if __name__ == "__main__":``, works. The workers
+    need nothing of it: they fly :func:`fly_run` from the configuration's text."""
+    main = sys.modules.get("__main__")
+    saved = {name: main.__dict__[name] for name in ("__file__", "__spec__") if main is not None and name in main.__dict__}
+    for name in saved:
+        if name == "__file__":
+            del main.__dict__[name]
+        else:
+            main.__dict__[name] = None
+    try:
+        yield
+    finally:
+        if main is not None:
+            main.__dict__.update(saved)
+
+
+def _fly(config: BatchConfig, out_dir: Path, todo: list[int], n_done: int, columns: list[str], results: Path,
+         scheduler: str | None, workers: int | None, keep_logs: bool, progress: bool) -> None:
+    """Fly the runs ``todo`` on a Dask cluster (``n_done`` runs are in ``results`` already), appending each finished
+    row to ``results`` as it arrives."""
+    from distributed import as_completed
+
+    client, cluster = _client(scheduler, workers)
+    try:
+        logs = str(out_dir / "runs") if keep_logs else None
+        futures = [client.submit(fly_run, i, config.text, config.aircraft, logs, pure=False, retries=1,
+                                 key=f"ae2ctl-run-{i}-{time.time_ns()}") for i in todo]
+        index_of = {f.key: i for f, i in zip(futures, todo)}
+        start, successes, finished = time.monotonic(), 0, 0
+        with results.open("a") as handle:
+            for future in as_completed(futures):
+                try:
+                    row = future.result()
+                except Exception as exc:  # its workers died (Dask's KilledWorker)
+                    row = {"run": index_of[future.key], "success": False, "refused": False,
+                           "failure_reasons": f"run crashed: {exc.__class__.__name__}: {exc}"}
+                if OUTPUT_ERROR in row:
+                    raise OutputError(f"run {row['run']}: {row[OUTPUT_ERROR]}; the batch stopped with "
+                                      f"{n_done + finished} runs in {results}: free space and run the same "
+                                      f"command to fly the rest")
+                _append(handle, _line(columns, row), results, n_done + finished)
+                future.release()  # the worker may forget the result: memory stays flat over a batch
+                finished += 1
+                successes += bool(row.get("success"))
+                if progress:
+                    elapsed = time.monotonic() - start
+                    left = elapsed / finished * (len(todo) - finished)
+                    _show_progress(finished, len(todo), successes, left)
+        if progress and sys.stderr.isatty():
+            print(file=sys.stderr)  # the line after the bar redrawn in place
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 def _append(handle, line: str, results: Path, kept: int) -> None:

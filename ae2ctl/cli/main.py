@@ -483,7 +483,6 @@ def _cmd_zero_dynamics(args: argparse.Namespace) -> int:
 
 def _cmd_batch(args: argparse.Namespace) -> int:
     from ..batch.config import load_config
-    from ..batch.report import write_report
     from ..batch.runner import run, summary_json
     from ..scenarios.landing_scenario import scenario_toml
     config = load_config(args.config)
@@ -499,10 +498,10 @@ def _cmd_batch(args: argparse.Namespace) -> int:
         return 0
     if args.out is None:
         raise UserError("batch: --out DIR is required: the folder the results go to (and resume from)")
-    frame = run(config, args.out, args.workers, args.scheduler, args.limit, None, args.keep_logs)
-    report = write_report(args.out, config.criteria_object(_aircraft_defaults(config.aircraft)[1].criteria))
+    frame = run(config, args.out, args.workers, True, scheduler=args.scheduler, limit=args.limit,
+                keep_logs=args.keep_logs)
     print(summary_json(frame))
-    print(f"wrote {args.out}/results.csv and {report}")
+    print(f"wrote {args.out}/results.csv and {args.out / 'report.md'}")
     return 0
 
 

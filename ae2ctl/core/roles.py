@@ -5,7 +5,7 @@
     state        = estimator.estimate(measurements)        # the estimator sees measurements only
     aero         = model.aero(state)                       # the on-board model, once per step
     setpoint     = guidance.setpoint(state, aero)          # attitude and speed commands
-    command      = controller.command(state, setpoint, aero)  # surfaces, throttle, PWM
+    command      = controller.command(state, setpoint, aero)  # deflections (rad), throttle (0..1)
 
 An estimator never receives the FDM: what it knows comes through :class:`Measurements`.
 All values are SI, angles rad.
@@ -80,7 +80,8 @@ class LandingGuidanceRole(Guidance, Protocol):
 
 
 class Controller(Protocol):
-    """Turn a setpoint into JSBSim inputs."""
+    """Turn a setpoint into a :class:`Command`: its ``inputs`` are the throttle (0..1) and the surface deflections
+    (rad) for every aircraft (:class:`~ae2ctl.core.types.Inputs`); its other fields are logged when set."""
 
     def command(self, state: State, setpoint: Setpoint | None, aero: "Aero | None") -> Command:
         """The command for this step."""

@@ -3,7 +3,7 @@
 Heading (4.12) tracks the planned cross-track position, pitch (4.16) the planned height,
 bank (4.19) keeps the side velocity at zero (a coordinated turn); the speed goes from the
 approach speed to the touchdown speed, the trim speed at the touchdown pitch angle. The
-guidance talks to the controller only through :class:`~ae2ctl.interfaces.Setpoint`.
+guidance talks to the controller only through :class:`~ae2ctl.core.types.Setpoint`.
 
 Gains (Table 4.1 is missing from the text; chosen here, see the README):
 ``ky = 0.1 1/s``: the cross-track error closes with a 10 s time constant, 20 times slower

@@ -228,9 +228,16 @@ def build_landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel,
 
 
 def scenario_sensor_file(scenario: Scenario, aircraft: str, root: Path | None) -> Path:
-    """The scenario's sensor data file: its ``sensor_file``, else ``aircraft/<name>/sensors.toml``."""
+    """The scenario's sensor data file: its ``sensor_file`` (a relative path from the working directory, else from
+    the JSBSim root, where ``aircraft/ae2/sensors_rtk.toml`` is), else ``aircraft/<name>/sensors.toml``."""
+    from ..core.paths import jsbsim_root
     from ..sensors.config import sensor_file
-    return Path(scenario.sensor_file).expanduser() if scenario.sensor_file else sensor_file(aircraft, root)
+    if not scenario.sensor_file:
+        return sensor_file(aircraft, root)
+    path = Path(scenario.sensor_file).expanduser()
+    if not path.is_absolute() and not path.exists() and ((root or jsbsim_root()) / path).exists():
+        return (root or jsbsim_root()) / path
+    return path
 
 
 def ekf_roles(scenario: Scenario, fdm: Fdm, start: State, gravity_mps2: float, period_s: float,

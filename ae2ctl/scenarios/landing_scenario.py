@@ -57,7 +57,9 @@ class Scenario:
     seed: int = 1  # turbulence's random seed: the same seed, the same run, bit for bit
     control_rate_hz: float = 120.0  # the autopilot's rate (sensors to inputs); 120: every JSBSim step
     estimator: str = "truth"  # "truth": the true state; "ekf": the sensors of aircraft/<name>/sensors.toml and the EKF
-    sensor_file: str = ""  # another sensor data file for the EKF ("": aircraft/<name>/sensors.toml)
+    # another sensor data file for the EKF ("": aircraft/<name>/sensors.toml); relative: from the working directory,
+    # else from the JSBSim root (so "aircraft/ae2/sensors_rtk.toml" is found from anywhere)
+    sensor_file: str = ""
     # "indi": the incremental rate loop (ae2ctl.control.indi), the AE-2's; "ndi": the thesis's (3.19-3.25), the
     # stock aircraft's (ae2ctl.scenarios.profile)
     inner_loop: str = "indi"

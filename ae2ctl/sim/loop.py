@@ -6,7 +6,7 @@
     state        = estimator.estimate(measurements)           # the estimator sees measurements only
     aero         = model.aero(state)                          # the on-board model, once per step
     setpoint     = guidance.setpoint(state, aero)             # attitude and speed commands
-    command      = controller.command(state, setpoint, aero)  # NDI -> surfaces, throttle, PWM
+    command      = controller.command(state, setpoint, aero)  # deflections (rad), throttle (0..1)
     fdm.set_inputs(command.inputs); fdm.step()                # JSBSim
     log.append(truth, setpoint, command)
 
@@ -154,10 +154,19 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
                     result.failure_reasons.append(problem)
                     break
             if state is not None:
-                aero = aero_of(state.Vt, state.alpha, state.beta, state.p, state.q, state.r, state.elevator,
-                               state.aileron, state.rudder, state.rho, state.thrust_N) if aero_of is not None else None
-                sp = setpoint_of(state, aero) if setpoint_of is not None else None
-                command = command_of(state, sp, aero)
+                try:
+                    aero = aero_of(state.Vt, state.alpha, state.beta, state.p, state.q, state.r, state.elevator,
+                                   state.aileron, state.rudder, state.rho, state.thrust_N) if aero_of is not None \
+                        else None
+                    sp = setpoint_of(state, aero) if setpoint_of is not None else None
+                    command = command_of(state, sp, aero)
+                except (ArithmeticError, ValueError) as exc:  # a state the model, guidance or controller cannot use
+                    problem = problem or (f"the on-board model, the guidance or the controller failed at "
+                                          f"t = {truth.t:.2f} s ({exc.__class__.__name__}: {exc})")
+                    if command is None:
+                        result.success = False
+                        result.failure_reasons.append(problem)
+                        break
         if step % log_every == 0 or problem is not None:
             extend(fdm.row)  # the state's row, built by Fdm.state from what it read (LOG_STATE_ORDER)
             if sp is not None:

@@ -3,7 +3,8 @@
 - Checked before anything is simulated: DIR must be a folder (created if missing) that this
   process can write to; anything else is a :class:`~ae2ctl.core.errors.UserError`.
 - Locked while a run lives (an ``flock`` on ``DIR/.ae2ctl-lock``, released by the kernel when the
-  process dies, however it dies): a second run into the same DIR is refused, naming the first's pid.
+  process dies, however it dies): a second run into the same DIR is refused, naming the first's pid. The lock
+  file is removed when the run ends (a killed run's stays, unlocked, and is reused by the next).
 - The earlier run's files are removed before the new run writes anything, ``summary.json`` first,
   so a run killed at any point leaves only its own files, and never a summary.
 - Every file is written to a temporary name in DIR and renamed into place (atomic on POSIX), and
@@ -109,7 +110,7 @@ class RunDirectory:
         _remove_run_files(self.path)
 
     def close(self) -> None:
-        """Release the lock (the lock file stays: removing it would race with a waiting run)."""
+        """Release the lock and remove its lock file."""
         if self._lock_fd is not None:
             unlock_folder(self._lock_fd)
             self._lock_fd = None
@@ -151,25 +152,53 @@ class RunDirectory:
 def lock_folder(folder: Path, error: Callable[[str], UserError], what: str = "run") -> int:
     """Take ``folder``'s lock (an ``flock`` on ``folder/.ae2ctl-lock``, released by the kernel when the process
     dies) and write this process's pid into it; the open descriptor, for :func:`unlock_folder`. Held by another
-    process: ``error`` of a sentence naming its pid."""
-    try:
-        fd = os.open(folder / LOCK, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
-    except OSError as exc:
-        raise error(f"cannot create its lock file ({exc.strerror})") from None
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
-        os.close(fd)
-        raise error(f"another ae2ctl {what} (pid {holder}) is writing there: wait for it to end or "
-                    f"choose another folder") from None
+    process: ``error`` of a sentence naming its pid.
+
+    The lock file is removed when the lock is released (:func:`unlock_folder`), so a lock taken on a file that
+    its holder removed meanwhile (its name now another file's, or none) is let go and taken again on the file
+    the name is now."""
+    path = folder / LOCK
+    for _attempt in range(100):
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+        except OSError as exc:
+            raise error(f"cannot create its lock file ({exc.strerror})") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            os.close(fd)
+            raise error(f"another ae2ctl {what} (pid {holder}) is writing there: wait for it to end or "
+                        f"choose another folder") from None
+        if _same_file(fd, path):
+            break
+        os.close(fd)  # its holder removed it between our open and our lock: lock the file the name is now
+    else:
+        raise error("its lock file keeps being replaced by another process: choose another folder")
     os.ftruncate(fd, 0)
     os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+    _LOCK_PATHS[fd] = path
     return fd
 
 
+_LOCK_PATHS: dict[int, Path] = {}  # descriptor of a lock held -> its file
+
+
+def _same_file(fd: int, path: Path) -> bool:
+    try:
+        named = os.stat(path)
+    except FileNotFoundError:
+        return False
+    held = os.fstat(fd)
+    return (held.st_dev, held.st_ino) == (named.st_dev, named.st_ino)
+
+
 def unlock_folder(fd: int) -> None:
-    """Release a lock of :func:`lock_folder` (the lock file stays: removing it would race with a waiting run)."""
+    """Release a lock of :func:`lock_folder` and remove its lock file (while still holding it: a run that opened
+    the file meanwhile finds it removed once it has the lock, and takes a new one)."""
+    path = _LOCK_PATHS.pop(fd, None)
+    if path is not None and _same_file(fd, path):
+        path.unlink(missing_ok=True)
     fcntl.flock(fd, fcntl.LOCK_UN)
     os.close(fd)
 
