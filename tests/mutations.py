@@ -254,6 +254,20 @@ MUTATIONS = [
      ["tests/test_batch.py::test_the_scenario_file_of_an_uncertain_run_flies_the_same_airplane_again"]),
     ("the lift reading's model uncertainty left out of its variance", "ae2ctl/estimation/ekf.py",
      "R_lift = R_lift + model_sd * model_sd", "R_lift = R_lift", False, ["tests/test_ekf_wrong_model.py"]),
+    ("the decrab banks for the coordinated turn of its yaw rate", "ae2ctl/guidance/landing_laws.py",
+     "arg = (-self.gains.k_v * across - aero.Y0", "arg = (-self.gains.k_v * s.v + s.r * s.u - aero.Y0", False,
+     ["tests/test_landing_in_wind.py::test_the_decrab_banks_into_the_wind_and_yaws_faster_than_a_turn_so_it_holds_a_6_mps_crosswind"]),
+    ("an upward import (core from the airframe)", "ae2ctl/core/roles.py",
+     "from .types import Aero, Command, Measurements, Setpoint, State",
+     "from ..airframe.model import Aero\nfrom .types import Command, Measurements, Setpoint, State", False,
+     ["tests/test_layering.py"]),
+    ("a lock taken on a replaced lock file kept", "ae2ctl/sim/rundir.py", "        if _same_file(fd, path):\n            break",
+     "        if True:\n            break", False, ["tests/test_run_directories.py"]),
+    ("the AE-2's inputs written as PWM without the servo's gain", "ae2ctl/sim/fdm.py",
+     "elevator(inputs.elevator * k)", "elevator(inputs.elevator)", False, ["tests/test_interfaces.py"]),
+    ("a role's exception out of the loop", "ae2ctl/sim/loop.py",
+     "except (ArithmeticError, ValueError) as exc:  # a state the model", "except KeyError as exc:  # a state the model",
+     False, ["tests/test_api.py::test_a_users_role_that_raises_on_a_state_ends_as_a_recorded_failure"]),
 ]
 
 

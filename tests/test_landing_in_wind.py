@@ -196,10 +196,13 @@ def test_a_reused_fdm_lands_bit_for_bit_as_a_fresh_one_in_wind_and_turbulence(ro
 
 
 @pytest.mark.parametrize("from_deg", [90.0, 270.0])
-def test_the_decrab_yaws_faster_than_a_turn_and_so_holds_a_4_5_mps_crosswind(fdm_and_model, from_deg):
-    """A 4.5 m/s W20 crosswind (2.8 m/s at 1 m) lands from either side with the decrab's 30 deg/s of heading rate;
-    held to a turn's 15 deg/s the yaw-out outlasts the decrab and the airplane touches down drifting."""
-    wind = WindConfig(speed_mps=4.5, from_deg=from_deg)
+def test_the_decrab_banks_into_the_wind_and_yaws_faster_than_a_turn_so_it_holds_a_6_mps_crosswind(fdm_and_model,
+                                                                                                 from_deg):
+    """A 6 m/s W20 crosswind (3.7 m/s at 1 m) lands from either side: the decrab banks into the wind all along (the
+    bank that holds the track, not the coordinated turn of its yaw rate, which banked away from the wind and let
+    the track turn downwind), with 30 deg/s of heading rate; held to a turn's 15 deg/s the yaw-out outlasts the
+    decrab and the airplane touches down drifting."""
+    wind = WindConfig(speed_mps=6.0, from_deg=from_deg)
     run = _land(fdm_and_model, wind)
     quick, log = run.summary, run.result.log
     slow = _land(fdm_and_model, wind, guidance_gains=LandingGains(decrab_heading_rate_dps=15.0)).summary
@@ -207,6 +210,8 @@ def test_the_decrab_yaws_faster_than_a_turn_and_so_holds_a_4_5_mps_crosswind(fdm
     assert not slow["success"] and any("sideways drift" in r for r in slow["failure_reasons"])
     decrab = np.array(log.text("phase")) == "decrab"
     assert np.abs(log.column("r_cmd_dps")[decrab]).max() > 20.0  # more than a turn's bound was asked for
+    into_wind = 1.0 if from_deg == 90.0 else -1.0  # from the right: the right wing low (bank positive)
+    assert (into_wind * log.column("phi_cmd_deg")[decrab]).min() > 0.0
 
 
 def test_a_setpoint_s_heading_rate_bound_replaces_the_controller_s(model):

@@ -152,15 +152,17 @@ class LandingGuidance:
                 y_cmd: float, x_dot: float, ctheta: float) -> Setpoint:
         """Take out the crab before touchdown: the nose along the ground track, a wing low into the wind.
 
-        Heading: the desired track (the cross-track law's direction, without the crab). Bank: (4.19)
-        with the velocities over the ground, so that the side velocity the wheels feel (v over the
-        ground, body y) is driven to zero rather than the sideslip: the airplane slips into the wind,
-        the rudder holding the sideslip and the bank its side force, within ``decrab_max_bank_deg``.
+        Heading: the desired track (the cross-track law's direction, without the crab). Bank: the one whose
+        gravity component balances the sideslip's side force and brings the ground velocity across the desired
+        track to zero at ``k_v``: g sin(phi) cos(theta) = -k_v v_across - Y0/m, within ``decrab_max_bank_deg``.
+        The track, not the nose, is held: as the nose yaws to the track, the wheels' side velocity (body y)
+        goes with the crab. (4.19) with the body's v in its place asks, through its r u term, for the bank of a
+        coordinated turn at the decrab's yaw rate: away from the wind, turning the track downwind.
         """
         if aero is None:
             aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho, s.thrust_N)
-        arg = (-self.gains.k_v * s.v + s.r * s.u - s.p * s.w - aero.Y0 / self.model.inertia.mass_kg) / \
-            (self.g * ctheta)
+        across = -s.x_dot * math.sin(psi_track) + s.y_dot * math.cos(psi_track)  # ground velocity across the track
+        arg = (-self.gains.k_v * across - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)
         phi = math.asin(_clip(arg, self._sin_decrab_bank))
         u_cmd, du_dx = self._speed(s.x)
         if self.gains.decrab_speed_along_nose:  # the slip's share of the airspeed is not asked of the throttle
