@@ -59,15 +59,6 @@ def _scenario(scenario: Scenario | str | Path | None, aircraft: str, keys: dict[
     return base.replace(**keys).validated(profile.ranges)
 
 
-def _log_frame(log):
-    """A run's log (:class:`~ae2ctl.sim.log.RunLog`) as a DataFrame: its numeric columns in their units, then text."""
-    import pandas as pd
-    frame = pd.DataFrame(log.array(), columns=list(log.columns))
-    for name in log.text_columns:
-        frame[name] = log.text(name)
-    return frame
-
-
 @dataclass
 class Roles:
     """The objects one landing flies with (:mod:`ae2ctl.roles`); wrap or subclass one and give it to :func:`land`."""
@@ -115,12 +106,13 @@ class LandingResult:
 
     def to_dataframe(self):
         """The log as a pandas DataFrame: log.csv's columns, names and units (one row per JSBSim step)."""
-        return _log_frame(self._run.result.log)
+        return self._run.result.log.to_dataframe()
 
-    def save(self, out_dir: str | Path, figures: bool = True) -> Path:
+    def save(self, out_dir: str | Path, figures: bool | str = True) -> Path:
         """Write the run directory as ``ae2ctl land --out`` does (scenario.toml, log.csv, the figures, summary.json
-        last) into ``out_dir`` (created; a folder holding other files is refused). Returns its path."""
-        from .scenarios.common import write_run
+        last) into ``out_dir`` (created; a folder holding other files is refused). ``figures``: True (PNG), "png",
+        "pdf" or "svg", or False for none. Returns its path."""
+        from .scenarios.common import figure_format, write_run
         from .scenarios.landing_scenario import scenario_toml
         from .sim.rundir import RunDirectory
         out = Path(out_dir)
@@ -128,8 +120,8 @@ class LandingResult:
         run_dir.check()
         with run_dir:
             run_dir.write_text("scenario.toml", scenario_toml(self.scenario, self.criteria))
-            log, path = self._run.result.log, self._run.path
-            write_run(run_dir, log, dict(self._run.summary), ("landing_figures", (log, path)) if figures else None)
+            write_run(run_dir, self._run.result.log, dict(self._run.summary), "landing" if figures else None,
+                      figure_format(figures) if figures else "png")
         return out
 
     def __repr__(self) -> str:
@@ -198,7 +190,7 @@ class ManeuverResult:
 
     def to_dataframe(self):
         """The log as a pandas DataFrame (log.csv's columns)."""
-        return _log_frame(self._run.result.log)
+        return self._run.result.log.to_dataframe()
 
 
 def fly_maneuver(axis: str, *, amplitude_deg: float = 5.0, unit_s: float = 5.0, airspeed_mps: float | None = None,

@@ -101,8 +101,8 @@ def test_every_figure_drawn_is_one_a_run_folder_clears(tmp_path):
     from ae2ctl.sim.rundir import RunDirectory
     import matplotlib.pyplot as plt
     fig = plt.figure()
-    with RunDirectory(tmp_path / "d") as run_dir, pytest.raises(ValueError, match="not in ae2ctl.sim.rundir.FIGURES"):
-        figures._save(fig, run_dir, "unlisted.png")  # noqa: SLF001
+    with RunDirectory(tmp_path / "d") as run_dir, pytest.raises(ValueError, match="not in ae2ctl.sim.rundir.FIGURE_NAMES"):
+        figures.save_figures({"unlisted": fig}, run_dir)
 
 
 def test_a_summary_that_is_a_folder_is_refused_before_anything_runs(capsys, tmp_path):

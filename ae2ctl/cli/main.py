@@ -162,7 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = run_sub.add_parser("maneuver", help="NDI autopilot: 3-2-1-1 on one axis (thesis section 3.6)",
                            description="Start from the 20 m/s, 100 m trim at x = -1200 m; after 5 s a 3-2-1-1 "
                                        "sequence about trim on the chosen axis, the others held. Writes DIR/log.csv, "
-                                       "DIR/summary.json (with the tracking figures) and PNG figures.")
+                                       "DIR/summary.json (with the tracking figures) and figures.")
     _add_aircraft(p)
     p.add_argument("--axis", required=True, help="pitch, heading or bank")
     p.add_argument("--amplitude-deg", type=_ranged("amplitude", -45.0, 45.0, "deg"), default=5.0,
@@ -175,7 +175,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--inner-loop", choices=("ndi", "indi"), default=None,
                    help="the autopilot's rate loop: indi (incremental, the AE-2's default) or ndi (the thesis's, the "
                         "stock aircraft's default)")
-    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.add_argument("--figure-format", choices=("png", "pdf", "svg"), default="png",
+                   help="the figures' file format (default png)")
     p.add_argument("--out", type=_out_dir, required=True, metavar="DIR", help="output folder")
 
     landing_help = ("Land from a start point: approach line, glideslope, exponential flare to the touchdown point "
@@ -314,7 +316,9 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=_count("seed", 0, 2**31 - 1), default=None,
                    help="random seed of the turbulence and the sensor noise (default 1): the same seed, the same run")
     _add_estimator_flag(p)
-    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.add_argument("--figure-format", choices=("png", "pdf", "svg"), default="png",
+                   help="the figures' file format (default png)")
     p.add_argument("--out", type=_out_dir, default="runs/land", metavar="DIR",
                    help="output folder (default runs/land)")
 
@@ -332,7 +336,8 @@ def _cmd_land(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario, overrides, base) if args.scenario else with_overrides(base, overrides)
     criteria = load_criteria(args.scenario, profile.criteria) if args.scenario else profile.criteria
     fdm, model = flying or (None, None)
-    run = run_landing(scenario, args.out, args.aircraft, fdm, model, criteria=criteria, figures=not args.no_figures)
+    run = run_landing(scenario, args.out, args.aircraft, fdm, model, criteria=criteria,
+                      figures=False if args.no_figures else args.figure_format)
     print(report(run.summary))
     print(f"wrote {args.out}/log.csv, summary.json, scenario.toml" + ("" if args.no_figures else " and figures"))
     return 0 if run.summary["success"] else 1
@@ -404,7 +409,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.run_kind == "maneuver":
         from ..scenarios.maneuver import run_maneuver
         run = run_maneuver(args.axis, args.out, args.airspeed_mps, args.altitude_m, args.amplitude_deg, args.unit_s,
-                           aircraft=args.aircraft, figures=not args.no_figures, inner_loop=args.inner_loop)
+                           aircraft=args.aircraft, figures=False if args.no_figures else args.figure_format,
+                           inner_loop=args.inner_loop)
         tr = run.tracking
         status = "ok" if run.result.success else "FAILED: " + "; ".join(run.result.failure_reasons)
         print(f"{args.axis} 3-2-1-1 of {args.amplitude_deg:g} deg: {status}")

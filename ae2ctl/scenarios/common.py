@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..analysis.trim import Trim
+from ..core.errors import UserError
 from ..core.types import InitialState, Inputs, State
 from ..core.units import R2D
 from ..sim.log import RunLog
@@ -35,12 +36,23 @@ def open_run_directory(out_dir: Path | str | None) -> RunDirectory | None:
     return RunDirectory(out_dir).open() if out_dir is not None else None
 
 
-def write_run(run_dir: RunDirectory, log: RunLog, summary: dict, figures: tuple[str, tuple] | None = None,
-              worker=None) -> None:
+def figure_format(figures: bool | str) -> str:
+    """The figures' file format of a run's ``figures`` argument: True is PNG, a string names its format."""
+    from ..sim.rundir import FIGURE_FORMATS
+    fmt = "png" if figures is True else figures
+    if fmt not in FIGURE_FORMATS:
+        raise UserError(f"--figure-format {fmt}: expected one of {', '.join(FIGURE_FORMATS)}")
+    return fmt
+
+
+def write_run(run_dir: RunDirectory, log: RunLog, summary: dict, figures: str | None = None,
+              figure_format: str = "png", worker=None) -> None:
     """log.csv, the figures (listed in the summary), then summary.json: the last file, the mark of a finished run.
 
-    ``figures``: (name of a :mod:`~ae2ctl.scenarios.figures` function, its arguments before the run
-    directory); drawn by ``worker`` (:mod:`~ae2ctl.scenarios.figure_worker`) while the CSV is written.
+    ``figures``: "landing" or "maneuver" (:func:`~ae2ctl.scenarios.figures.landing_figures`,
+    :func:`~ae2ctl.scenarios.figures.maneuver_figures`), drawn from the log and the summary as
+    ``NAME.<figure_format>`` by ``worker`` (:mod:`~ae2ctl.scenarios.figure_worker`) while the CSV is written;
+    None: no figures.
     """
     def write_log() -> None:
         run_dir.write_with("log.csv", log.write_csv)
@@ -49,5 +61,6 @@ def write_run(run_dir: RunDirectory, log: RunLog, summary: dict, figures: tuple[
         write_log()
     else:
         from .figure_worker import draw
-        summary["figures"] = [str(p) for p in draw(worker, figures[0], figures[1], run_dir, meanwhile=write_log)]
+        drawn = draw(worker, f"{figures}_files", (log, dict(summary), figure_format), run_dir, meanwhile=write_log)
+        summary["figures"] = [str(p) for p in drawn]
     run_dir.write_summary(summary)

@@ -1,16 +1,34 @@
-"""PNG figures of runs, laid out like the thesis's (Figs. 3.6-3.16 and 4.5-4.10)."""
+"""Figures of a run, laid out like the thesis's (Figs. 3.6-3.16, 4.5-4.10 and 5.1-5.7).
+
+Each figure function takes a run's log as a pandas DataFrame (``log.csv``'s columns, in their units) and its
+summary (``summary.json``'s dict) and returns ``{name: matplotlib Figure}``, so that a user's own run gets the
+same figures::
+
+    import ae2ctl
+    from ae2ctl.scenarios.figures import landing_figures
+    run = ae2ctl.land(estimator="ekf")
+    figures = landing_figures(run.to_dataframe(), run.summary)
+    figures["paths"].savefig("paths.pdf")
+
+:func:`save_figures` writes them into a run directory (``NAME.png``, ``.pdf`` or ``.svg``), as ``ae2ctl land``
+and ``ae2ctl run maneuver`` do (``--figure-format``).
+"""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
-from ..sim.log import RunLog  # noqa: E402
-from ..sim.rundir import FIGURES, RunDirectory  # noqa: E402
+from ..sim.rundir import FIGURE_FORMATS, FIGURE_NAMES, RunDirectory  # noqa: E402
+
+_LEGEND = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8, "borderaxespad": 0.0}  # off the data
+_REFERENCE = {"color": "0.45", "linewidth": 0.8, "linestyle": "-."}
 
 
 def warm_up() -> None:
@@ -25,179 +43,308 @@ def warm_up() -> None:
     plt.close(fig)
 
 
-def _panel(fig, rows: int, log: RunLog, items, t_column: str = "t_s"):
-    t = log.column(t_column)
-    axes = fig.subplots(rows, 1, sharex=True)
-    for ax, (columns, label) in zip(axes, items):
-        for col in columns:
-            style = "--" if "_cmd" in col else "-"
-            ax.plot(t, log.column(col), style, label=col, linewidth=1.0)
-        ax.set_ylabel(label)
+def flown_on(summary: dict) -> str:
+    """What the run was flown on, for titles: the true state, or the EKF (with its sensor file when not the default)."""
+    scenario = summary.get("scenario", {})
+    if scenario.get("estimator", "truth") != "ekf":
+        return "flown on the true state"
+    sensors = scenario.get("sensor_file")
+    return f"flown on the EKF ({Path(sensors).name})" if sensors else "flown on the EKF"
+
+
+def _panels(fig, log, rows, title: str):
+    """Stacked time histories: each row (label with unit, [(column, legend words, style)])."""
+    axes = fig.subplots(len(rows), 1, sharex=True)
+    t = log["t_s"].to_numpy()
+    for ax, (label, lines) in zip(axes, rows):
+        for column, words, style in lines:
+            if column in log:
+                ax.plot(t, log[column].to_numpy(), style, label=words, linewidth=1.0)
+        ax.set_ylabel(label, fontsize=8)
         ax.grid(True, alpha=0.3)
-        if len(columns) > 1:
-            ax.legend(loc="upper right", fontsize=7)  # "best" searches every point: slow
+        if len(lines) > 1:
+            ax.legend(**_LEGEND)
+    axes[0].set_title(title, fontsize=10)
     axes[-1].set_xlabel("time (s)")
+    fig.subplots_adjust(left=0.1, right=0.8, bottom=0.05, top=0.95, hspace=0.3)
     return axes
 
 
-def _save(fig, run_dir: RunDirectory, name: str) -> Path:
-    if name not in FIGURES:  # a run folder clears the figures it knows of: an unlisted one would outlive its run
-        raise ValueError(f"figure {name!r} is not in ae2ctl.sim.rundir.FIGURES: add it there")
-    # fixed margins: tight_layout would draw the whole figure once more just to measure it
-    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.07, top=0.95, hspace=0.35)
-    try:
-        return run_dir.write_with(name, lambda path: fig.savefig(path, dpi=90, format="png", pil_kwargs={"compress_level": 1}))
-    finally:
-        plt.close(fig)
+def _touchdown_line(axes, summary: dict) -> None:
+    t_td = summary.get("touchdown_t_s")
+    if t_td is None or not math.isfinite(t_td):
+        return
+    for i, ax in enumerate(axes):
+        ax.axvline(t_td, **_REFERENCE, label="touchdown" if i == 0 else None)
+    axes[0].legend(**_LEGEND)
 
 
-def maneuver_figures(log: RunLog, axis: str, run_dir: RunDirectory) -> list[Path]:
-    """Commanded vs actual angle; longitudinal states; lateral states; controls."""
-    name = {"pitch": "theta", "heading": "psi", "bank": "phi"}[axis]
-    paths = []
-    fig = plt.figure(figsize=(8, 4))
+def controls_figure(log, summary: dict) -> dict:
+    """Surface demands and positions (deg), throttle (0..1)."""
+    fig = plt.figure(figsize=(9, 8))
+    axes = _panels(fig, log, [
+        ("elevator (deg)", [("elevator_cmd_deg", "demanded", "--"), ("elevator_deg", "position", "-")]),
+        ("aileron (deg)", [("aileron_cmd_deg", "demanded", "--"), ("aileron_deg", "position", "-")]),
+        ("rudder (deg)", [("rudder_cmd_deg", "demanded", "--"), ("rudder_deg", "position", "-")]),
+        ("throttle (0..1)", [("throttle_cmd", "demanded (before limits)", "--"), ("throttle", "commanded", "-")])],
+        f"controls, {flown_on(summary)}")
+    _touchdown_line(axes, summary)
+    return {"controls": fig}
+
+
+def maneuver_figures(log, summary: dict) -> dict:
+    """A 3-2-1-1: the commanded angle and the response; longitudinal and lateral states; controls."""
+    axis = summary["axis"]
+    name, words = {"pitch": ("theta", "pitch"), "heading": ("psi", "heading"), "bank": ("phi", "bank")}[axis]
+    fig = plt.figure(figsize=(9, 4))
     ax = fig.subplots(1, 1)
-    ax.plot(log.column("t_s"), log.column(f"{name}_cmd_deg"), "--", label="command")
-    ax.plot(log.column("t_s"), log.column(f"{name}_deg"), label="actual")
+    ax.plot(log["t_s"], log[f"{name}_cmd_deg"], "--", label="command")
+    ax.plot(log["t_s"], log[f"{name}_deg"], label="response")
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(f"{name} (deg)")
-    ax.set_title(f"{axis} 3-2-1-1: command and response")
+    ax.set_ylabel(f"{words} angle {name} (deg)")
+    ax.set_title(f"{axis} 3-2-1-1: command and response, {flown_on(summary)}", fontsize=10)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper right")
-    paths.append(_save(fig, run_dir, f"{axis}_command.png"))
-    fig = plt.figure(figsize=(8, 9))
-    _panel(fig, 5, log, [(("Vt_mps",), "Vt (m/s)"), (("alpha_deg",), "alpha (deg)"),
-                         (("theta_cmd_deg", "theta_deg"), "theta (deg)"), (("q_cmd_dps", "q_dps"), "q (deg/s)"),
-                         (("h_m",), "h (m)")])
-    paths.append(_save(fig, run_dir, "longitudinal_states.png"))
-    fig = plt.figure(figsize=(8, 9))
-    _panel(fig, 5, log, [(("beta_deg",), "beta (deg)"), (("phi_cmd_deg", "phi_deg"), "phi (deg)"),
-                         (("psi_cmd_deg", "psi_deg"), "psi (deg)"), (("p_cmd_dps", "p_dps"), "p (deg/s)"),
-                         (("r_cmd_dps", "r_dps"), "r (deg/s)")])
-    paths.append(_save(fig, run_dir, "lateral_states.png"))
-    paths.append(controls_figure(log, run_dir))
-    return paths
+    ax.legend(**_LEGEND)
+    fig.subplots_adjust(left=0.1, right=0.8, bottom=0.13, top=0.9)
+    out = {f"{axis}_command": fig}
+    cmd, flown = ("command", "--"), ("response", "-")
+    fig = plt.figure(figsize=(9, 9))
+    _panels(fig, log, [("airspeed (m/s)", [("Vt_mps", "airspeed", "-")]),
+                       ("angle of attack (deg)", [("alpha_deg", "alpha", "-")]),
+                       ("pitch angle (deg)", [("theta_cmd_deg", *cmd), ("theta_deg", *flown)]),
+                       ("pitch rate (deg/s)", [("q_cmd_dps", *cmd), ("q_dps", *flown)]),
+                       ("height (m)", [("h_m", "height", "-")])], "longitudinal states")
+    out["longitudinal_states"] = fig
+    fig = plt.figure(figsize=(9, 9))
+    _panels(fig, log, [("sideslip (deg)", [("beta_deg", "beta", "-")]),
+                       ("bank angle (deg)", [("phi_cmd_deg", *cmd), ("phi_deg", *flown)]),
+                       ("heading (deg)", [("psi_cmd_deg", *cmd), ("psi_deg", *flown)]),
+                       ("roll rate (deg/s)", [("p_cmd_dps", *cmd), ("p_dps", *flown)]),
+                       ("yaw rate (deg/s)", [("r_cmd_dps", *cmd), ("r_dps", *flown)])], "lateral states")
+    out["lateral_states"] = fig
+    out.update(controls_figure(log, summary))
+    return out
 
 
-def controls_figure(log: RunLog, run_dir: RunDirectory) -> Path:
-    """Surface demands and positions, throttle."""
-    fig = plt.figure(figsize=(8, 8))
-    _panel(fig, 4, log, [(("elevator_cmd_deg", "elevator_deg"), "elevator (deg)"),
-                         (("aileron_cmd_deg", "aileron_deg"), "aileron (deg)"),
-                         (("rudder_cmd_deg", "rudder_deg"), "rudder (deg)"),
-                         (("throttle_cmd", "throttle"), "throttle")])
-    return _save(fig, run_dir, "controls.png")
+def landing_figures(log, summary: dict) -> dict:
+    """Figs. 4.5-4.10: 3-D trajectory, plan and side views beside the commanded path, the flare, states,
+    controls; on the EKF also Figs. 5.1-5.7's estimation errors and the wind estimate, each with its 3-sigma band."""
+    out = {}
+    out.update(_trajectory_3d(log, summary))
+    out.update(_paths(log, summary))
+    out.update(_flare(log, summary))
+    out.update(_states(log, summary))
+    out.update(controls_figure(log, summary))
+    if "x_est_m" in log:
+        out.update(estimation_figures(log, summary))
+    return out
 
 
-def landing_figures(log: RunLog, path, run_dir: RunDirectory) -> list[Path]:
-    """Figs. 4.5-4.10: 3-D trajectory, x-y and x-h paths beside the plan, states, controls."""
-    import numpy as np
+def _airborne(log, summary: dict):
+    """The rows before the touchdown (all of them without one)."""
+    t_td = summary.get("touchdown_t_s")
+    return log if t_td is None or not math.isfinite(t_td) else log[log["t_s"] <= t_td]
 
-    x, y, h = log.column("x_m"), log.column("y_m"), log.column("h_m")
-    xs = np.linspace(path.x0, max(path.x_td + 50.0, float(x.max())), 2000)
-    planned_h = np.array([path.height(v)[0] if v <= path.x_td else 0.0 for v in xs])
-    planned_y = np.array([path.cross_track(v)[0] for v in xs])
-    paths = []
 
-    fig = plt.figure(figsize=(8, 6))
+def _trajectory_3d(log, summary: dict) -> dict:
+    fig = plt.figure(figsize=(9, 6))
     ax = fig.add_subplot(projection="3d")
+    x, y, h = log["x_m"], log["y_m"], log["h_m"]
     ax.plot(x, y, h, label="flown (CG)")
-    ax.plot(xs, planned_y, planned_h, "--", label="planned (wheels)")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_zlabel("h (m)")
-    ax.legend(loc="upper right")
-    paths.append(_save(fig, run_dir, "trajectory_3d.png"))
+    if "h_cmd_m" in log:
+        ax.plot(x, log["y_cmd_m"], log["h_cmd_m"], "--", label="commanded (CG)")
+    half = max(50.0, float(np.nanmax(np.abs(y))) * 1.2)  # a straight approach is drawn straight, not as a drift
+    ax.set_ylim(-half, half)
+    ax.set_zlim(0.0, max(10.0, float(np.nanmax(h)) * 1.05))
+    ax.set_xlabel("along the runway x (m)")
+    ax.set_ylabel("right of the centre line y (m)")
+    ax.set_zlabel("height h (m)")
+    ax.set_title(f"trajectory, {flown_on(summary)}", fontsize=10)
+    ax.legend(loc="upper left", fontsize=8)
+    return {"trajectory_3d": fig}
 
-    fig = plt.figure(figsize=(9, 7))
-    ax1, ax2 = fig.subplots(2, 1)
-    ax1.plot(x, y, label="flown")
-    ax1.plot(xs, planned_y, "--", label="planned")
-    ax1.set_ylabel("y (m)")
-    ax1.set_title("top view (x-y)")
-    ax1.legend(loc="upper right")
-    ax1.grid(True, alpha=0.3)
-    ax2.plot(x, h, label="flown (CG)")
-    ax2.plot(x, log.column("h_cmd_m"), ":", label="commanded (CG)")
-    ax2.plot(xs, planned_h, "--", label="planned (wheels)")
-    ax2.axvline(path.xg, color="grey", linewidth=0.5)
-    ax2.axvline(path.flare.xf, color="grey", linewidth=0.5)
-    ax2.set_xlabel("x (m)")
-    ax2.set_ylabel("h (m)")
-    ax2.set_title("side view (x-h); lines at the glideslope entry and the flare")
-    ax2.legend(loc="upper right")
-    ax2.grid(True, alpha=0.3)
-    paths.append(_save(fig, run_dir, "paths.png"))
 
-    fig = plt.figure(figsize=(9, 7))
-    near = x >= path.flare.xf - 100.0
+def _path_lines(ax, summary: dict, x_from: float = -math.inf) -> None:
+    """The glideslope entry, the flare and the touchdown target as labelled vertical lines at their x (those from
+    ``x_from`` on)."""
+    p = summary.get("path", {})
+    marks = ((p.get("glideslope_entry_x_m"), "glideslope entry", ":", "0.45"),
+             (p.get("flare_x_m"), "flare", "-.", "0.45"),
+             (summary.get("target_x_m"), "touchdown target", "--", "tab:green"))
+    for x, words, style, colour in marks:
+        if x is not None and x >= x_from:
+            ax.axvline(x, color=colour, linewidth=0.8, linestyle=style, label=words)
+
+
+def _paths(log, summary: dict) -> dict:
+    fig = plt.figure(figsize=(10, 7))
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
-    ax1.plot(x[near], h[near], label="flown (CG)")
-    ax1.plot(x[near], log.column("h_cmd_m")[near], ":", label="commanded (CG)")
-    sel = xs >= path.flare.xf - 100.0
-    ax1.plot(xs[sel], planned_h[sel], "--", label="planned (wheels)")
-    ax1.set_ylabel("h (m)")
-    ax1.set_title("flare")
-    ax1.legend(loc="upper right")
+    flown = _airborne(log, summary)
+    ax1.plot(log["x_m"], log["y_m"], label="flown")
+    if "y_cmd_m" in log:
+        ax1.plot(flown["x_m"], flown["y_cmd_m"], "--", label="commanded")
+    half = max(10.0, float(np.nanmax(np.abs(log["y_m"]))) * 1.2)
+    ax1.set_ylim(-half, half)
+    ax1.set_ylabel("right of the centre line y (m)")
+    ax1.set_title(f"plan view (x-y) and side view (x-h), {flown_on(summary)}", fontsize=10)
+    _path_lines(ax1, summary)
+    ax1.legend(**_LEGEND)
     ax1.grid(True, alpha=0.3)
-    ax2.plot(x[near], -log.column("h_dot_mps")[near], label="sink rate")
-    ax2.set_xlabel("x (m)")
-    ax2.set_ylabel("sink (m/s)")
+    ax2.plot(log["x_m"], log["h_m"], label="flown (CG)")
+    if "h_cmd_m" in log:
+        ax2.plot(flown["x_m"], flown["h_cmd_m"], "--", label="commanded (CG)")
+    _path_lines(ax2, summary)
+    ax2.set_xlabel("along the runway x (m)")
+    ax2.set_ylabel("height h (m)")
+    ax2.set_ylim(bottom=0.0)
+    ax2.legend(**_LEGEND)
     ax2.grid(True, alpha=0.3)
-    paths.append(_save(fig, run_dir, "flare.png"))
-
-    fig = plt.figure(figsize=(8, 11.5))
-    _panel(fig, 7, log, [(("Vt_mps", "Vg_mps"), "Vt, Vg (m/s)"),
-                         (("wind_north_mps", "wind_east_mps", "wind_up_mps"), "wind (m/s)"),
-                         (("alpha_deg", "beta_deg"), "alpha, beta (deg)"),
-                         (("theta_cmd_deg", "theta_deg"), "theta (deg)"), (("phi_cmd_deg", "phi_deg"), "phi (deg)"),
-                         (("psi_cmd_deg", "psi_deg", "track_deg"), "psi, track (deg)"),
-                         (("q_dps", "p_dps", "r_dps"), "rates (deg/s)")])
-    paths.append(_save(fig, run_dir, "states.png"))
-    paths.append(controls_figure(log, run_dir))
-    if "x_est_m" in log.columns:
-        paths += estimation_figures(log, run_dir)
-    return paths
+    fig.subplots_adjust(left=0.09, right=0.78, bottom=0.08, top=0.94, hspace=0.15)
+    return {"paths": fig}
 
 
-# (estimate column, truth column, standard deviation column or None, label)
+def _flare(log, summary: dict) -> dict:
+    p, criteria = summary.get("path", {}), summary.get("criteria", {})
+    start = p.get("flare_x_m", float(log["x_m"].iloc[-1]) - 150.0) - 100.0
+    near = log[log["x_m"] >= start]
+    fig = plt.figure(figsize=(10, 7))
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    ax1.plot(near["x_m"], near["h_m"], label="flown (CG)")
+    if "h_cmd_m" in near:
+        ax1.plot(near["x_m"], near["h_cmd_m"], "--", label="commanded (CG)")
+    _path_lines(ax1, summary, start)
+    along = criteria.get("max_along_error_m")
+    if along is not None and summary.get("target_x_m") is not None:
+        ax1.axvspan(summary["target_x_m"] - along, summary["target_x_m"] + along, color="tab:green", alpha=0.1,
+                    label=f"touchdown within +-{along:g} m")
+    ax1.set_ylabel("height h (m)")
+    ax1.set_ylim(bottom=0.0)
+    ax1.set_title(f"flare, {flown_on(summary)}", fontsize=10)
+    ax1.legend(**_LEGEND)
+    ax1.grid(True, alpha=0.3)
+    ax2.plot(near["x_m"], -near["h_dot_mps"], label="sink rate")
+    if summary.get("target_sink_mps") is not None:
+        ax2.axhline(summary["target_sink_mps"], color="tab:green", linewidth=0.8, linestyle="--",
+                    label="planned touchdown sink")
+    if criteria.get("max_sink_mps") is not None:
+        ax2.axhline(criteria["max_sink_mps"], color="tab:red", linewidth=0.8, label="sink limit")
+    _path_lines(ax2, summary, start)
+    ax2.set_xlabel("along the runway x (m)")
+    ax2.set_ylabel("sink rate (m/s)")
+    ax2.legend(**_LEGEND)
+    ax2.grid(True, alpha=0.3)
+    fig.subplots_adjust(left=0.09, right=0.75, bottom=0.08, top=0.94, hspace=0.15)
+    return {"flare": fig}
+
+
+def _states(log, summary: dict) -> dict:
+    cmd, flown = ("command", "--"), ("flown", "-")
+    fig = plt.figure(figsize=(9, 12))
+    axes = _panels(fig, log, [
+        ("speed (m/s)", [("Vt_mps", "airspeed", "-"), ("Vg_mps", "ground speed", "-")]),
+        ("wind (m/s)", [("wind_north_mps", "towards north", "-"), ("wind_east_mps", "towards east", "-"),
+                        ("wind_up_mps", "up", "-")]),
+        ("aerodynamic angles (deg)", [("alpha_deg", "angle of attack", "-"), ("beta_deg", "sideslip", "-")]),
+        ("pitch angle (deg)", [("theta_cmd_deg", *cmd), ("theta_deg", *flown)]),
+        ("bank angle (deg)", [("phi_cmd_deg", *cmd), ("phi_deg", *flown)]),
+        ("heading, track (deg)", [("psi_cmd_deg", "heading command", "--"), ("psi_deg", "heading", "-"),
+                                  ("track_deg", "ground track", "-")]),
+        ("body rates (deg/s)", [("p_dps", "roll rate p", "-"), ("q_dps", "pitch rate q", "-"),
+                                ("r_dps", "yaw rate r", "-")])],
+        f"states, {flown_on(summary)}")
+    _touchdown_line(axes, summary)
+    return {"states": fig}
+
+
+# (estimate column, truth column, standard deviation column, label with unit)
 _ESTIMATION_PANELS = (
     ("x_est_m", "x_m", "x_sd_m", "x (m)"), ("y_est_m", "y_m", "y_sd_m", "y (m)"),
     ("h_est_m", "h_m", "h_sd_m", "h (m)"), ("u_est_mps", "u_mps", "u_sd_mps", "u (m/s)"),
-    ("w_est_mps", "w_mps", "w_sd_mps", "w (m/s)"), ("phi_est_deg", "phi_deg", "phi_sd_deg", "phi (deg)"),
-    ("theta_est_deg", "theta_deg", "theta_sd_deg", "theta (deg)"), ("psi_est_deg", "psi_deg", "psi_sd_deg", "psi (deg)"),
-    ("Vt_est_mps", "Vt_mps", None, "Vt (m/s)"), ("alpha_est_deg", "alpha_deg", None, "alpha (deg)"),
+    ("w_est_mps", "w_mps", "w_sd_mps", "w (m/s)"), ("phi_est_deg", "phi_deg", "phi_sd_deg", "bank phi (deg)"),
+    ("theta_est_deg", "theta_deg", "theta_sd_deg", "pitch theta (deg)"),
+    ("psi_est_deg", "psi_deg", "psi_sd_deg", "heading psi (deg)"),
 )
 
 
-def estimation_figures(log: RunLog, run_dir: RunDirectory) -> list[Path]:
-    """Like the thesis's Figs. 5.1-5.7: each estimate's error with its +-3 sigma band, the wind estimate."""
-    t = log.column("t_s")
-    fig = plt.figure(figsize=(9, 13))
+def estimation_figures(log, summary: dict) -> dict:
+    """Like the thesis's Figs. 5.1-5.7: each estimate's error with the filter's +-3 sigma band, and the wind
+    estimate beside the truth with its band (in the runway frame, where the filter carries it), to the touchdown."""
+    flown = _airborne(log, summary)
+    t = flown["t_s"].to_numpy()
+    fig = plt.figure(figsize=(9, 12))
     axes = fig.subplots(len(_ESTIMATION_PANELS), 1, sharex=True)
     for ax, (est, truth, sd, label) in zip(axes, _ESTIMATION_PANELS):
-        error = log.column(est) - log.column(truth)
+        error = (flown[est] - flown[truth]).to_numpy()
         if truth == "psi_deg":
             error = (error + 180.0) % 360.0 - 180.0
+        band = 3.0 * flown[sd].to_numpy()
+        ax.fill_between(t, -band, band, color="0.6", alpha=0.35, linewidth=0, label="+-3 sigma (the filter's)")
         ax.plot(t, error, linewidth=0.8, label="estimate - truth")
-        if sd is not None:
-            band = 3.0 * log.column(sd)
-            ax.fill_between(t, -band, band, color="grey", alpha=0.25, linewidth=0, label="+-3 sigma")
         ax.set_ylabel(label, fontsize=8)
         ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="upper right", fontsize=7)
-    axes[0].set_title("estimation errors (EKF)")
+    axes[0].legend(**_LEGEND)
+    axes[0].set_title(f"estimation errors, {flown_on(summary)}", fontsize=10)
     axes[-1].set_xlabel("time (s)")
-    paths = [_save(fig, run_dir, "estimation_errors.png")]
+    fig.subplots_adjust(left=0.1, right=0.78, bottom=0.05, top=0.95, hspace=0.3)
+    out = {"estimation_errors": fig}
 
+    heading = math.radians(summary.get("runway_heading_deg", 0.0))
+    ch, sh = math.cos(heading), math.sin(heading)
+
+    def runway_frame(prefix: str, suffix: str):
+        north, east = flown[f"{prefix}north{suffix}"].to_numpy(), flown[f"{prefix}east{suffix}"].to_numpy()
+        return north * ch + east * sh, -north * sh + east * ch, flown[f"{prefix}up{suffix}"].to_numpy()
+
+    true_wind, estimate = runway_frame("wind_", "_mps"), runway_frame("wind_", "_est_mps")
+    sds = (flown["wind_x_sd_mps"], flown["wind_y_sd_mps"], flown["wind_down_sd_mps"])
     fig = plt.figure(figsize=(9, 7))
     axes = fig.subplots(3, 1, sharex=True)
-    for ax, (name, label) in zip(axes, (("north", "north"), ("east", "east"), ("up", "up"))):
-        ax.plot(t, log.column(f"wind_{name}_mps"), linewidth=0.8, label="true")
-        ax.plot(t, log.column(f"wind_{name}_est_mps"), linewidth=1.0, label="estimated")
-        ax.set_ylabel(f"wind {label} (m/s)")
+    for ax, truth, est, sd, label in zip(axes, true_wind, estimate, sds, (
+            "along the runway (m/s)", "across, towards the right (m/s)", "up (m/s)")):
+        band = 3.0 * sd.to_numpy()
+        ax.fill_between(t, est - band, est + band, color="tab:orange", alpha=0.2, linewidth=0,
+                        label="estimate +-3 sigma")
+        ax.plot(t, truth, linewidth=0.8, color="tab:blue", label="true wind")
+        ax.plot(t, est, linewidth=1.0, color="tab:orange", label="estimated")
+        ax.set_ylabel(f"wind {label}", fontsize=8)
         ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="upper right", fontsize=7)
+    axes[0].legend(**_LEGEND)
+    axes[0].set_title(f"wind (towards), {flown_on(summary)}, to the touchdown", fontsize=10)
     axes[-1].set_xlabel("time (s)")
-    paths.append(_save(fig, run_dir, "wind_estimate.png"))
+    fig.subplots_adjust(left=0.1, right=0.78, bottom=0.08, top=0.93, hspace=0.25)
+    out["wind_estimate"] = fig
+    return out
+
+
+def save_figures(figures: dict, run_dir: RunDirectory, figure_format: str = "png") -> list[Path]:
+    """Write each figure as ``NAME.<figure_format>`` into the run directory (atomically, as every run file) and
+    close it; the paths written."""
+    if figure_format not in FIGURE_FORMATS:
+        raise ValueError(f"figure format {figure_format!r}: expected one of {', '.join(FIGURE_FORMATS)}")
+    paths = []
+    for name, fig in figures.items():
+        if name not in FIGURE_NAMES:  # a run folder clears the figures it knows of: an unlisted one would outlive it
+            plt.close(fig)
+            raise ValueError(f"figure {name!r} is not in ae2ctl.sim.rundir.FIGURE_NAMES: add it there")
+        options = {"pil_kwargs": {"compress_level": 1}} if figure_format == "png" else {}
+        try:
+            paths.append(run_dir.write_with(f"{name}.{figure_format}", lambda path: fig.savefig(
+                path, dpi=90, format=figure_format, **options)))
+        finally:
+            plt.close(fig)
     return paths
+
+
+def _frame(log):
+    return log.to_dataframe() if hasattr(log, "to_dataframe") else log  # a RunLog, or a DataFrame already
+
+
+def landing_files(log, summary: dict, figure_format: str, run_dir: RunDirectory) -> list[Path]:
+    """:func:`landing_figures` of a log (a :class:`~ae2ctl.sim.log.RunLog` or its DataFrame) written into the run
+    directory (the figure worker's entry)."""
+    return save_figures(landing_figures(_frame(log), summary), run_dir, figure_format)
+
+
+def maneuver_files(log, summary: dict, figure_format: str, run_dir: RunDirectory) -> list[Path]:
+    """:func:`maneuver_figures` of a log written into the run directory (the figure worker's entry)."""
+    return save_figures(maneuver_figures(_frame(log), summary), run_dir, figure_format)

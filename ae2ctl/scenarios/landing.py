@@ -24,7 +24,7 @@ from ..sim.fdm import Fdm
 from ..sim.loop import Envelope, RunResult, simulate
 from ..sim.rundir import RunDirectory
 from . import figure_worker
-from .common import inputs_from_trim, state_json, write_run
+from .common import figure_format, inputs_from_trim, state_json, write_run
 from .landing_scenario import (SCENARIO_RANGES, LandingCriteria, Scenario, load_criteria, load_scenario,  # noqa: F401
                                scenario_toml)
 
@@ -109,12 +109,13 @@ def duration_limit_s(scenario: Scenario, path: LandingPath, V_td: float,
 def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str = "ae2", fdm: Fdm | None = None,
                 model: AircraftModel | None = None, criteria: LandingCriteria | None = None,
                 guidance_gains: LandingGains | None = None, ndi_gains: NdiGains | None = None,
-                figures: bool = True, roles: dict | None = None) -> LandingRun:
+                figures: bool | str = True, roles: dict | None = None) -> LandingRun:
     """Fly a landing from the scenario's start to touchdown and the rollout.
 
     With ``out_dir``: every input error is raised before the folder is touched; then the folder is
     locked and cleared, ``scenario.toml`` written (an interrupted run can be replayed), the landing
-    flown, and ``log.csv``, the figures and ``summary.json`` (last) written.
+    flown, and ``log.csv``, the figures and ``summary.json`` (last) written. ``figures``: True (PNG), a format of
+    :data:`~ae2ctl.sim.rundir.FIGURE_FORMATS` ("png", "pdf", "svg"), or False for none.
     ``criteria``, ``guidance_gains``, ``ndi_gains``: None for the aircraft's (:func:`~ae2ctl.scenarios.profile.profile_for`).
     The scenario's ``airframe`` is set on JSBSim's airplane for this run (the on-board model stays nominal).
     ``roles``: {"guidance" | "controller" | "estimator" | "sensors": object} flown in place of the default ones.
@@ -135,7 +136,7 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
 
 def _run_landing(scenario: Scenario, out_dir: Path | None, aircraft: str, fdm: Fdm, model: AircraftModel,
                  criteria: LandingCriteria | None, guidance_gains: LandingGains | None, ndi_gains: NdiGains | None,
-                 figures: bool, roles: dict | None = None) -> LandingRun:
+                 figures: bool | str, roles: dict | None = None) -> LandingRun:
     from .profile import profile_for
 
     profile = profile_for(model)
@@ -153,6 +154,7 @@ def _run_landing(scenario: Scenario, out_dir: Path | None, aircraft: str, fdm: F
         path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
         return _fly_landing(scenario, None, fdm, model, criteria, guidance_gains, ndi_gains, None, trim, path, V_td,
                             roles)
+    fmt = figure_format(figures) if figures else None
     run_dir.check()
     worker = figure_worker.start() if figures else None  # forked before the lock exists: it never holds it
     try:
@@ -161,7 +163,7 @@ def _run_landing(scenario: Scenario, out_dir: Path | None, aircraft: str, fdm: F
         with run_dir:
             run_dir.write_text("scenario.toml", scenario_toml(scenario, criteria))
             return _fly_landing(scenario, run_dir, fdm, model, criteria, guidance_gains, ndi_gains,
-                                (worker,) if figures else None, trim, path, V_td, roles)
+                                (worker, fmt) if figures else None, trim, path, V_td, roles)
     finally:
         if worker is not None:
             worker.close()
@@ -261,7 +263,8 @@ def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, mod
                  criteria: LandingCriteria, guidance_gains: LandingGains, ndi_gains: NdiGains,
                  figures: tuple | None, trim: Trim, path: LandingPath, V_td: float,
                  roles: dict | None = None) -> LandingRun:
-    """``figures``: None for none, else (the figure worker or None to draw here,). ``roles``: see run_landing."""
+    """``figures``: None for none, else (the figure worker or None to draw here, the format). ``roles``: see
+    run_landing."""
     loop = landing_loop(scenario, fdm, model, trim, path, V_td, guidance_gains, ndi_gains)
     for name, role in (roles or {}).items():
         if name not in ("guidance", "controller", "estimator", "sensors"):
@@ -274,6 +277,7 @@ def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, mod
     problem = loop.guidance.flare_problem  # the last replan found no flare: the run flew the one before
     summary["path"]["flare_replan_problem"] = problem
     summary["aircraft"] = fdm.aircraft
+    summary["runway_heading_deg"] = fdm.runway.heading_deg
     if problem and not summary["success"]:
         summary["failure_reasons"].append(problem)
     estimator = loop.estimator
@@ -285,7 +289,7 @@ def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, mod
         summary["failure_reasons"].append(f"flown with injected sensor faults: {scenario.sensor_faults.description()}")
     if run_dir is not None:
         if figures is not None:
-            write_run(run_dir, result.log, summary, ("landing_figures", (result.log, path)), worker=figures[0])
+            write_run(run_dir, result.log, summary, "landing", figures[1], worker=figures[0])
         else:
             write_run(run_dir, result.log, summary)
     return LandingRun(result, path, trim, summary)
@@ -332,6 +336,17 @@ def _windy(wind: dict) -> bool:
     return bool(wind["speed_mps"] or wind["turbulence"] != "none" or wind["gusts"] or wind["downburst"])
 
 
+def _flown_on(scenario: dict) -> str:
+    """The estimator and the inner loop a landing flew with, for its report."""
+    loop = {"indi": "incremental NDI", "ndi": "the thesis's NDI"}.get(scenario.get("inner_loop", ""), "")
+    if scenario.get("estimator") == "ekf":
+        where = scenario.get("sensor_file") or "the aircraft's sensors.toml"
+        estimator = f"the EKF on {where}"
+    else:
+        estimator = "the true state"
+    return f"{estimator}, {loop} inner loop" if loop else estimator
+
+
 def report(summary: dict) -> str:
     """The one-screen text report of a landing."""
     s = summary
@@ -340,6 +355,7 @@ def report(summary: dict) -> str:
     lines = [
         f"{s.get('aircraft', 'ae2')} landing: {ok}" + (f"  (wind {sc['wind']['speed_mps']:g} m/s from {sc['wind']['from_deg']:g} deg, "
                                   f"turbulence {sc['wind']['turbulence']})" if _windy(sc['wind']) else ""),
+        f"  flown on    {_flown_on(sc)}",
         f"  start       x0 {sc['x0_m']:.0f} m, y0 {sc['y0_m']:.0f} m, h0 {sc['h0_m']:.0f} m, "
         f"psi0 {sc['psi0_deg']:.0f} deg, {sc['airspeed_mps']:.1f} m/s",
         f"  path        glideslope {sc['glideslope_deg']:g} deg from x = {p['glideslope_entry_x_m']:.0f} m; flare "

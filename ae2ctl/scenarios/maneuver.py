@@ -18,7 +18,7 @@ from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
 from ..sim.loop import Envelope, RunResult, simulate
 from . import figure_worker
-from .common import initial_from_trim, inputs_from_trim, open_run_directory, write_run
+from .common import figure_format, initial_from_trim, inputs_from_trim, open_run_directory, write_run
 
 
 @dataclass
@@ -77,7 +77,7 @@ def tracking_report(log, axis: str, switch_times_s: tuple[float, ...], trim: Tri
 def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | None = None, altitude_m: float = 100.0,
                  amplitude_deg: float = 5.0, unit_s: float = 5.0, duration_s: float | None = None,
                  aircraft: str = "ae2", fdm: Fdm | None = None, model: AircraftModel | None = None,
-                 figures: bool = True, gains=None, start_s: float = 5.0, inner_loop: str | None = None) -> ManeuverRun:
+                 figures: bool | str = True, gains=None, start_s: float = 5.0, inner_loop: str | None = None) -> ManeuverRun:
     """Section 3.6: the 20 m/s, 100 m trim at x = -1200 m; a 3-2-1-1 on ``axis`` after ``start_s`` (5 s).
 
     ``airspeed_mps`` None: the aircraft's approach speed (the AE-2's 20 m/s, another's 1.3 x its stall speed,
@@ -121,7 +121,7 @@ def run_maneuver(axis: str, out_dir: Path | None = None, airspeed_mps: float | N
 
 def _fly_maneuver(fdm: Fdm, model: AircraftModel, trim: Trim, axis: str, sequence: Sequence3211,
                   amplitude_deg: float, unit_s: float, duration_s: float | None, run_dir, aircraft: str,
-                  figures: bool, gains, worker=None, envelope: Envelope = Envelope(),
+                  figures: bool | str, gains, worker=None, envelope: Envelope = Envelope(),
                   inner_loop: str = "ndi") -> ManeuverRun:
     inputs = inputs_from_trim(trim)
     start = fdm.initialize(initial_from_trim(trim), inputs)
@@ -137,7 +137,7 @@ def _fly_maneuver(fdm: Fdm, model: AircraftModel, trim: Trim, axis: str, sequenc
                "switch_times_s": list(sequence.switch_times_s), "trim": trim.as_json(), "tracking": tracking}
     if run_dir is not None:
         if figures:
-            write_run(run_dir, result.log, summary, ("maneuver_figures", (result.log, axis)), worker=worker)
+            write_run(run_dir, result.log, summary, "maneuver", figure_format(figures), worker=worker)
         else:
             write_run(run_dir, result.log, summary)
     return ManeuverRun(result, trim, tracking, summary)

@@ -136,6 +136,14 @@ class RunLog:
         i = self.text_columns.index(name)
         return [row[i] for row in self._text]
 
+    def to_dataframe(self):
+        """The log as a pandas DataFrame: log.csv's columns, numeric ones in their units, then the text ones."""
+        import pandas as pd
+        frame = pd.DataFrame(self.array(), columns=list(self.columns))
+        for name in self.text_columns:
+            frame[name] = self.text(name)
+        return frame
+
     def write_csv(self, path: Path) -> None:
         """Write ``log.csv``: a header row, then one row per logged step ('%.9g' numbers, text unquoted).
 

@@ -29,9 +29,12 @@ from ..core.errors import OutputError, UserError
 
 SUMMARY = "summary.json"
 RUN_FILES = frozenset({SUMMARY, "log.csv", "scenario.toml", "table.csv"})
-FIGURES = frozenset({"pitch_command.png", "heading_command.png", "bank_command.png", "longitudinal_states.png",
-                     "lateral_states.png", "controls.png", "trajectory_3d.png", "paths.png", "flare.png",
-                     "states.png", "estimation_errors.png", "wind_estimate.png"})
+# the figures a run may draw (ae2ctl.scenarios.figures), each in one of the formats
+FIGURE_NAMES = frozenset({"pitch_command", "heading_command", "bank_command", "longitudinal_states",
+                          "lateral_states", "controls", "trajectory_3d", "paths", "flare", "states",
+                          "estimation_errors", "wind_estimate"})
+FIGURE_FORMATS = ("png", "pdf", "svg")
+FIGURES = frozenset(f"{name}.{fmt}" for name in FIGURE_NAMES for fmt in FIGURE_FORMATS)
 LOCK = ".ae2ctl-lock"
 _TEMPORARY = re.compile(r"^\..+\.tmp-\d+$")
 
