@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -158,3 +159,17 @@ def test_a_users_role_that_raises_on_a_state_ends_as_a_recorded_failure():
     assert not run.success
     assert run.failure_reasons == ["the on-board model, the guidance or the controller failed at t = 0.00 s "
                                    "(ZeroDivisionError: float division by zero)"]
+
+
+def test_a_slower_log_keeps_every_tenth_of_a_second_and_the_same_landing():
+    """log_rate_hz = 10: one row in 12 of JSBSim's steps, the landing itself unchanged bit for bit."""
+    full = ae2ctl.land(x0_m=-1500.0, h0_m=60.0)
+    light = ae2ctl.land(x0_m=-1500.0, h0_m=60.0, log_rate_hz=10)
+    rows, few = full.to_dataframe(), light.to_dataframe()
+    assert list(few.columns) == list(rows.columns)
+    assert len(few) == pytest.approx(len(rows) / 12, abs=2)
+    assert np.allclose(np.diff(few.t_s.to_numpy()[:50]), 0.1)
+    for key in ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdown_t_s"):
+        assert light.summary[key] == full.summary[key], key
+    with pytest.raises(ae2ctl.UserError, match="--log-rate-hz 7: expected a rate that divides"):
+        ae2ctl.land(log_rate_hz=7)

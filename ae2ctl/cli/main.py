@@ -303,7 +303,9 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
                             ("--glideslope-deg", "glideslope angle, 3..5 deg (default 4)"),
                             ("--aim-point-x-m", "glideslope ground intercept, m (default 60)"),
                             ("--touchdown-pitch-deg", "touchdown pitch; the touchdown speed is its trim (default 6)"),
-                            ("--control-rate-hz", "the autopilot's rate, dividing JSBSim's 120 Hz (default 120)")):
+                            ("--control-rate-hz", "the autopilot's rate, dividing JSBSim's 120 Hz (default 120)"),
+                            ("--log-rate-hz", "log.csv's rows per second, dividing JSBSim's 120 Hz (default 120: "
+                                              "every step)")):
         key = flag[2:].replace("-", "_")
         lo, hi = SCENARIO_RANGES[key]
         unit = flag.rsplit("-", 1)[1].replace("mps", "m/s").replace("hz", "Hz")
@@ -329,7 +331,8 @@ def _cmd_land(args: argparse.Namespace) -> int:
     overrides = {name: getattr(args, name) for name in ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps",
                                                         "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
                                                         "aim_point_x_m", "touchdown_pitch_deg", "control_rate_hz",
-                                                        "seed", "estimator", "sensor_file", "inner_loop", *WIND_FLAGS)
+                                                        "log_rate_hz", "seed", "estimator", "sensor_file",
+                                                        "inner_loop", *WIND_FLAGS)
                  if getattr(args, name) is not None}
     flying, profile = _aircraft_defaults(args.aircraft)
     base = profile.scenario

@@ -178,6 +178,7 @@ class LandingLoop:
     limit_s: float
     environment: WindField | None = None  # None: calm air
     control_every: int = 1  # JSBSim steps per autopilot step
+    log_every: int = 1  # JSBSim steps per row of the log
     sensors: Sensors = field(default_factory=PerfectStateSensor)
     estimator: Estimator = field(default_factory=FullStatePassThrough)
     envelope: Envelope = Envelope()
@@ -187,7 +188,7 @@ class LandingLoop:
         return simulate(fdm, self.sensors, self.estimator, self.guidance, self.controller,
                         self.limit_s, model=model, landing=True, rollout_s=rollout_s,
                         on_touchdown=self.guidance.touchdown, environment=self.environment,
-                        control_every=self.control_every, envelope=self.envelope)
+                        control_every=self.control_every, envelope=self.envelope, log_every=self.log_every)
 
 
 def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim, path: LandingPath, V_td: float,
@@ -210,6 +211,7 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
     from .profile import profile_for
 
     loop.envelope = profile_for(model).envelope
+    loop.log_every = int(round(1.0 / (fdm.dt_s * scenario.log_rate_hz)))
     if scenario.estimator == "ekf":
         loop.sensors, loop.estimator = ekf_roles(scenario, fdm, start, trim.gravity_mps2, period, model)
     return loop

@@ -26,6 +26,7 @@ SCENARIO_RANGES: dict[str, tuple[float, float]] = {
     "airspeed_mps": (12.0, 28.0), "touchdown_x_m": (0.0, 2000.0), "touchdown_sink_mps": (0.05, 5.0),
     "glideslope_deg": GLIDESLOPE_RANGE_DEG, "aim_point_x_m": (-2000.0, 2000.0), "touchdown_pitch_deg": (2.0, 8.0),
     "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0), "control_rate_hz": (10.0, 120.0),
+    "log_rate_hz": (1.0, 120.0),
 }
 SEED_RANGE = (0, 2**31 - 1)
 # the values whose range is the aircraft's (ae2ctl.scenarios.profile): their flags take any number and the
@@ -56,6 +57,7 @@ class Scenario:
     max_duration_s: float = 0.0  # 0: sized from the path (see duration_limit_s)
     seed: int = 1  # turbulence's random seed: the same seed, the same run, bit for bit
     control_rate_hz: float = 120.0  # the autopilot's rate (sensors to inputs); 120: every JSBSim step
+    log_rate_hz: float = 120.0  # log.csv's rows per second, dividing JSBSim's 120 Hz; 120: every JSBSim step
     estimator: str = "truth"  # "truth": the true state; "ekf": the sensors of aircraft/<name>/sensors.toml and the EKF
     # another sensor data file for the EKF ("": aircraft/<name>/sensors.toml); relative: from the working directory,
     # else from the JSBSim root (so "aircraft/ae2/sensors_rtk.toml" is found from anywhere)
@@ -110,11 +112,16 @@ class Scenario:
             raise UserError(f"airframe {self.airframe!r}: expected an [airframe] table")
         if not isinstance(self.wind, WindConfig):
             raise UserError(f"wind {self.wind!r}: expected a [wind] table")
-        every = FDM_RATE_HZ / self.control_rate_hz if isinstance(self.control_rate_hz, (int, float)) else math.nan
-        if not (every == every and abs(every - round(every)) < 1e-9):
-            rates = ", ".join(f"{FDM_RATE_HZ / n:g}" for n in range(1, 13) if FDM_RATE_HZ % n == 0 and FDM_RATE_HZ / n >= 10)
-            raise UserError(f"--control-rate-hz {self.control_rate_hz!r}: expected a rate that divides JSBSim's "
-                            f"{FDM_RATE_HZ:g} Hz: {rates}")
+        for key, slowest in (("control_rate_hz", 10.0), ("log_rate_hz", 1.0)):
+            rate = getattr(self, key)
+            every = FDM_RATE_HZ / rate if isinstance(rate, (int, float)) and not isinstance(rate, bool) and rate > 0 \
+                else math.nan
+            if not (every == every and abs(every - round(every)) < 1e-9):
+                rates = ", ".join(f"{FDM_RATE_HZ / n:g}" for n in range(1, int(FDM_RATE_HZ) + 1)
+                                  if FDM_RATE_HZ % n == 0 and FDM_RATE_HZ / n >= slowest)
+                shown = f"{rate:g}" if isinstance(rate, (int, float)) and not isinstance(rate, bool) else repr(rate)
+                raise UserError(f"{_flag(key)} {shown}: expected a rate that divides JSBSim's {FDM_RATE_HZ:g} Hz: "
+                                f"{rates}")
         for f in fields(self):
             if f.name not in ranges:
                 continue
