@@ -25,6 +25,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ae2ctl.core.progress import Progress
 from ae2ctl.airframe.polynomials import GROUPS
 from ae2ctl.studies.consistency import consistency, record_landing
 from ae2ctl.scenarios.airframe_differences import AirframeDifferences
@@ -76,9 +77,13 @@ def main() -> None:
         args.turbulence, args.wind_speed_mps = "none", wind.speed_mps
     else:
         wind = WindConfig(speed_mps=args.wind_speed_mps, from_deg=30.0, turbulence=args.turbulence)
+    progress = Progress(args.landings, "landings", counted_as=None)
+    runs = []
     with ProcessPoolExecutor(2) as pool:
-        runs = list(pool.map(_one, [(seed, wind, args.sensor_file, args.aero_scale_sd, args.lift_model_error_fraction)
-                                    for seed in range(1, args.landings + 1)]))
+        for run in pool.map(_one, [(seed, wind, args.sensor_file, args.aero_scale_sd, args.lift_model_error_fraction)
+                                   for seed in range(1, args.landings + 1)]):
+            runs.append(run)
+            progress.advance()
     figures = consistency(runs)
     if args.json:
         print(json.dumps(figures, indent=2))

@@ -17,6 +17,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from ae2ctl.core.progress import Progress
+
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -24,6 +26,7 @@ def main() -> None:
     args = parser.parse_args()
     exe = shutil.which("ae2ctl", path=str(Path(sys.executable).parent)) or "ae2ctl"
     scratch = Path(tempfile.mkdtemp())
+    progress = Progress(2 * args.repeats, "runs of ae2ctl land", counted_as=None)
     for label, extra in (("ae2ctl land", []), ("ae2ctl land --no-figures", ["--no-figures"])):
         times = []
         for i in range(args.repeats):
@@ -31,6 +34,7 @@ def main() -> None:
             subprocess.run([exe, "land", *extra, "--out", str(scratch / f"run{i}")], check=True,
                            stdout=subprocess.DEVNULL)
             times.append(time.perf_counter() - t0)
+            progress.advance()
         print(f"{label:28s} best {min(times):.2f} s, median {statistics.median(times):.2f} s ({args.repeats} runs)")
     shutil.rmtree(scratch)
 

@@ -10,6 +10,7 @@ import argparse
 import resource
 from pathlib import Path
 
+from ae2ctl.core.progress import Progress
 from ae2ctl.batch import runner
 from ae2ctl.batch.config import load_config
 
@@ -19,9 +20,10 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=160)
     args = parser.parse_args()
     config = load_config(Path(__file__).parent.parent / "examples" / "dispersion.toml")
-    peaks = []
+    peaks, progress = [], Progress(args.runs, "runs", counted_as=None)
     for i in range(args.runs):
         runner.fly_run(i, config.text, "ae2")
+        progress.advance()
         if (i + 1) % max(1, args.runs // 4) == 0:
             peaks.append(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)
     print("peak RSS by quarter (MB):", ", ".join(f"{p:.1f}" for p in peaks))

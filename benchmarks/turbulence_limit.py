@@ -17,6 +17,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ae2ctl.core.progress import Progress
 from ae2ctl.airframe.model import load_model
 from ae2ctl.analysis.trim import trim_airspeed_for_alpha
 from ae2ctl.core.units import FT_TO_M
@@ -37,7 +38,9 @@ def main() -> None:
     L_w = 10.0 * FT_TO_M
     print(f"at the touchdown speed {V_td:.1f} m/s: heave time constant 1/Z_w {1.0 / Z_w:.2f} s; the vertical gust's "
           f"scale near the ground L_w {L_w:.2f} m, flown in {L_w / V_td:.2f} s", flush=True)
-    for w20 in (1.0, 2.0, 3.0, 4.0, TURBULENCE_LEVELS["light"][0]):
+    levels = (1.0, 2.0, 3.0, 4.0, TURBULENCE_LEVELS["light"][0])
+    progress = Progress(8 * len(levels), "landings")
+    for w20 in levels:
         cells, sink_sd, gust_sd = [], [], []
         for seed in range(1, 9):
             wind = WindConfig(turbulence="light", turbulence_w20_mps=w20)
@@ -54,6 +57,7 @@ def main() -> None:
             cells.append(f"{'ok' if s['success'] else 'NO'} sink {s['touchdown_sink_mps']:.2f} bank "
                          f"{s['touchdown_phi_deg']:+.1f}, throttle pinned {np.mean((throttle < 0) | (throttle > 1)):.0%}"
                          f", phi* {phi_cmd.min():+.0f}..{phi_cmd.max():+.0f}")
+            progress.advance(s["success"])
         landed = sum(c.startswith("ok") for c in cells)
         print(f"W20 {w20:.1f} m/s, {landed} of {len(cells)} within the criteria: " + " | ".join(cells), flush=True)
         print(f"    in the flare: climb rate about the path's sd {np.mean(sink_sd):.2f} m/s, vertical gust sd "

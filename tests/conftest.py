@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -55,3 +57,16 @@ def landing_loop_of():
         path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
         return fdm, model, landing_loop(scenario, fdm, model, trim, path, V_td)
     return build
+
+
+def run_ae2ctl(*args, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
+    """``python -m ae2ctl ARGS`` in a subprocess of this interpreter, stdout and stderr captured as text
+    (``kwargs``: subprocess.run's, e.g. ``env``, ``cwd``, ``check``)."""
+    return subprocess.run([sys.executable, "-m", "ae2ctl", *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout, **kwargs)
+
+
+@pytest.fixture(scope="session")
+def ae2ctl_cli():
+    """The one way the tests run the command line: :func:`run_ae2ctl`."""
+    return run_ae2ctl

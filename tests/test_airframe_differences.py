@@ -47,13 +47,11 @@ def test_the_differences_last_one_run(fdm, model):
     assert nominal["success"]
 
 
-def test_a_stock_aircraft_refuses_an_airframe_table(tmp_path):
-    import subprocess
-    import sys
+def test_a_stock_aircraft_refuses_an_airframe_table(ae2ctl_cli, tmp_path):
     path = tmp_path / "s.toml"
     path.write_text("[airframe]\npayload_mass_kg = 10.0\n")
-    done = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--aircraft", "c172p", "--scenario", str(path),
-                           "--no-figures", "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
+    done = ae2ctl_cli("land", "--aircraft", "c172p", "--scenario", str(path),
+                           "--no-figures", "--out", str(tmp_path / "out"), timeout=300)
     assert done.returncode == 2
     assert done.stderr.strip().count("\n") == 0 and "[airframe]" in done.stderr and "remove the [airframe]" in done.stderr
     assert not (tmp_path / "out").exists()

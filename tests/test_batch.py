@@ -32,11 +32,10 @@ x0_m = {uniform = [-1650, -1500]}
 """
 
 
-def _batch(tmp_path: Path, out: str, *flags: str, config: str = SMALL, timeout: float = 300, env=None):
+def _batch(ae2ctl_cli, tmp_path: Path, out: str, *flags: str, config: str = SMALL, timeout: float = 300, env=None):
     path = tmp_path / "batch.toml"
     path.write_text(config)
-    return subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(path), "--out", str(tmp_path / out), *flags],
-                          capture_output=True, text=True, timeout=timeout, env=env)
+    return ae2ctl_cli("batch", str(path), "--out", str(tmp_path / out), *flags, timeout=timeout, env=env)
 
 
 @contextlib.contextmanager
@@ -74,9 +73,9 @@ def _results(folder: Path) -> pd.DataFrame:
 
 
 @pytest.fixture(scope="module")
-def two_workers(tmp_path_factory):
+def two_workers(ae2ctl_cli, tmp_path_factory):
     tmp = tmp_path_factory.mktemp("batch")
-    done = _batch(tmp, "two", "--workers", "2")
+    done = _batch(ae2ctl_cli, tmp, "two", "--workers", "2")
     assert done.returncode == 0, done.stderr
     return tmp, _results(tmp / "two")
 
@@ -95,48 +94,47 @@ def test_a_batch_lands_its_runs_and_writes_a_report(two_workers):
     assert (tmp / "two" / "touchdown_scatter.png").exists()
 
 
-def test_one_worker_gives_the_same_results_as_two(two_workers):
+def test_one_worker_gives_the_same_results_as_two(ae2ctl_cli, two_workers):
     tmp, results = two_workers
-    done = _batch(tmp, "one", "--workers", "1")
+    done = _batch(ae2ctl_cli, tmp, "one", "--workers", "1")
     assert done.returncode == 0, done.stderr
     pd.testing.assert_frame_equal(_results(tmp / "one"), results, check_exact=True)
 
 
-def test_a_resumed_batch_equals_an_uninterrupted_one_and_a_cut_line_is_dropped(two_workers):
+def test_a_resumed_batch_equals_an_uninterrupted_one_and_a_cut_line_is_dropped(ae2ctl_cli, two_workers):
     tmp, results = two_workers
-    done = _batch(tmp, "resumed", "--workers", "1", "--limit", "2")
+    done = _batch(ae2ctl_cli, tmp, "resumed", "--workers", "1", "--limit", "2")
     assert done.returncode == 0, done.stderr
     assert len(_results(tmp / "resumed")) == 2
     with (tmp / "resumed" / "results.csv").open("a") as handle:
         handle.write("3,12345,1.0")  # a line cut off by a kill in mid-write
-    done = _batch(tmp, "resumed", "--workers", "2")
+    done = _batch(ae2ctl_cli, tmp, "resumed", "--workers", "2")
     assert done.returncode == 0, done.stderr
     pd.testing.assert_frame_equal(_results(tmp / "resumed"), results, check_exact=True)
 
 
-def test_a_single_run_replays_alone_from_its_scenario(two_workers, tmp_path):
+def test_a_single_run_replays_alone_from_its_scenario(ae2ctl_cli, two_workers, tmp_path):
     tmp, results = two_workers
-    text = subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(tmp / "batch.toml"), "--scenario-of", "2"],
-                          capture_output=True, text=True, check=True).stdout
+    text = ae2ctl_cli("batch", str(tmp / "batch.toml"), "--scenario-of", "2", check=True).stdout
     (tmp_path / "run2.toml").write_text(text)
-    done = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(tmp_path / "run2.toml"),
-                           "--no-figures", "--out", str(tmp_path / "replay")], capture_output=True, text=True)
+    done = ae2ctl_cli("land", "--scenario", str(tmp_path / "run2.toml"),
+                           "--no-figures", "--out", str(tmp_path / "replay"))
     assert done.returncode == 0, done.stderr
     summary = json.loads((tmp_path / "replay" / "summary.json").read_text())
     assert summary["touchdown_x_m"] == results.loc[2, "touchdown_x_m"]  # bit for bit
 
 
-def test_a_folder_of_another_configuration_is_refused(two_workers):
+def test_a_folder_of_another_configuration_is_refused(ae2ctl_cli, two_workers):
     tmp, _results_ = two_workers
-    done = _batch(tmp, "two", "--workers", "1", config=SMALL.replace("seed = 7", "seed = 8"))
+    done = _batch(ae2ctl_cli, tmp, "two", "--workers", "1", config=SMALL.replace("seed = 7", "seed = 8"))
     assert done.returncode == 2
     assert "another configuration" in done.stderr and "seed = 7" in done.stderr and "Traceback" not in done.stderr
 
 
-def test_an_impossible_sampled_scenario_is_a_refused_run(tmp_path):
+def test_an_impossible_sampled_scenario_is_a_refused_run(ae2ctl_cli, tmp_path):
     config = SMALL.replace("runs = 4", "runs = 2").replace("x0_m = {uniform = [-1650, -1500]}",
                                                           "x0_m = {choice = [-150]}")
-    done = _batch(tmp_path, "refused", "--workers", "1", config=config)
+    done = _batch(ae2ctl_cli, tmp_path, "refused", "--workers", "1", config=config)
     assert done.returncode == 0, done.stderr
     results = _results(tmp_path / "refused")
     assert results["refused"].all() and not results["success"].any()
@@ -163,12 +161,12 @@ def test_a_bad_configuration_is_one_clear_error(edit, message):
     assert message in str(info.value)
 
 
-def test_bad_batch_input_ends_in_one_line_before_any_run(tmp_path):
+def test_bad_batch_input_ends_in_one_line_before_any_run(ae2ctl_cli, tmp_path):
     (tmp_path / "afile").write_text("")
-    done = _batch(tmp_path, "afile", "--workers", "1")
+    done = _batch(ae2ctl_cli, tmp_path, "afile", "--workers", "1")
     assert done.returncode == 2 and "is a file" in done.stderr and len(done.stderr.strip().splitlines()) == 1
     start = time.monotonic()
-    done = _batch(tmp_path, "nowhere", "--scheduler", "tcp://127.0.0.1:1")
+    done = _batch(ae2ctl_cli, tmp_path, "nowhere", "--scheduler", "tcp://127.0.0.1:1")
     assert done.returncode == 2 and "no Dask scheduler answered" in done.stderr, done.stderr
     assert time.monotonic() - start < 20  # the 10 s timeout plus starting Python and Dask
 
@@ -180,11 +178,11 @@ def test_clopper_pearson_matches_its_known_values():
     assert low == pytest.approx(0.398321, abs=1e-6) and high == pytest.approx(0.601679, abs=1e-6)
 
 
-def test_a_remote_scheduler_with_two_workers_gives_the_local_results(two_workers, tmp_path):
+def test_a_remote_scheduler_with_two_workers_gives_the_local_results(ae2ctl_cli, two_workers, tmp_path):
     """A real `dask scheduler` and two `dask worker` processes on 127.0.0.1, reached through --scheduler."""
     tmp, results = two_workers
     with _dask_cluster(tmp_path, 2) as address:
-        done = _batch(tmp, "remote", "--scheduler", address)
+        done = _batch(ae2ctl_cli, tmp, "remote", "--scheduler", address)
     assert done.returncode == 0, done.stderr
     pd.testing.assert_frame_equal(_results(tmp / "remote"), results, check_exact=True)
 
@@ -223,9 +221,9 @@ def test_model_uncertainty_changes_the_airplane_not_the_scenario():
     assert scales == config.run_model_scale(1) and scales != config.run_model_scale(2)
 
 
-def _one_run_with(tmp_path: Path, uncertainty: str) -> pd.Series:
+def _one_run_with(ae2ctl_cli, tmp_path: Path, uncertainty: str) -> pd.Series:
     """Run 0 of SMALL with an [uncertainty] table, flown alone."""
-    done = _batch(tmp_path, "uncertain", "--workers", "1",
+    done = _batch(ae2ctl_cli, tmp_path, "uncertain", "--workers", "1",
                   config=SMALL.replace("runs = 4", "runs = 1") + "[uncertainty]\n" + uncertainty)
     assert done.returncode == 0, done.stderr
     return _results(tmp_path / "uncertain").loc[0]
@@ -240,17 +238,17 @@ def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(two_workers, t
         (run["scale.CZ_alpha"], run["touchdown_theta_deg"], nominal.loc[0, "touchdown_theta_deg"])
 
 
-def test_the_scenario_file_of_an_uncertain_run_flies_the_same_airplane_again(tmp_path):
+def test_the_scenario_file_of_an_uncertain_run_flies_the_same_airplane_again(ae2ctl_cli, tmp_path):
     """--scenario-of N prints the run's [airframe] (its scales and payload): `ae2ctl land --scenario` replays the
     batch's touchdown bit for bit."""
     run = _one_run_with(tmp_path, "aero_scale_sd = 0.1\npayload_mass_sd_kg = 0.3\npayload_x_sd_m = 0.03\n")
-    printed = subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(tmp_path / "batch.toml"), "--scenario-of",
-                              "0"], capture_output=True, text=True, timeout=120)
+    printed = ae2ctl_cli("batch", str(tmp_path / "batch.toml"), "--scenario-of",
+                              "0", timeout=120)
     assert printed.returncode == 0, printed.stderr
     assert "[airframe]" in printed.stdout and f"payload_mass_kg = {float(run['payload_mass_kg'])!r}" in printed.stdout
     (tmp_path / "run0.toml").write_text(printed.stdout)
-    again = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(tmp_path / "run0.toml"),
-                            "--no-figures", "--out", str(tmp_path / "again")], capture_output=True, text=True,
+    again = ae2ctl_cli("land", "--scenario", str(tmp_path / "run0.toml"),
+                            "--no-figures", "--out", str(tmp_path / "again"),
                            timeout=120)
     assert again.returncode in (0, 1), again.stderr
     summary = json.loads((tmp_path / "again" / "summary.json").read_text())
@@ -258,7 +256,7 @@ def test_the_scenario_file_of_an_uncertain_run_flies_the_same_airplane_again(tmp
         assert summary[key] == run[key], key
 
 
-def test_a_batch_killed_with_sigkill_resumes_and_loses_nothing_finished(two_workers, tmp_path):
+def test_a_batch_killed_with_sigkill_resumes_and_loses_nothing_finished(ae2ctl_cli, two_workers, tmp_path):
     """kill -9 of the whole batch (client, scheduler and workers) once two runs are in results.csv: the same
     command flies only the rest, and the results equal an uninterrupted batch's."""
     import os
@@ -280,18 +278,18 @@ def test_a_batch_killed_with_sigkill_resumes_and_loses_nothing_finished(two_work
         proc.wait(timeout=30)
     kept = pd.read_csv(out / "results.csv")
     assert 2 <= len(kept) < 4
-    done = subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(tmp / "batch.toml"), "--out", str(out),
-                           "--workers", "2"], capture_output=True, text=True, timeout=300)
+    done = ae2ctl_cli("batch", str(tmp / "batch.toml"), "--out", str(out),
+                           "--workers", "2", timeout=300)
     assert done.returncode == 0, done.stderr
     pd.testing.assert_frame_equal(_results(out), results, check_exact=True)
 
 
-def _faulty_batch(two_workers, tmp_path, preload: str, workers: int, bad_run: int) -> str:
+def _faulty_batch(ae2ctl_cli, two_workers, tmp_path, preload: str, workers: int, bad_run: int) -> str:
     """SMALL on a remote cluster whose workers load ``tests/data/<preload>``: the bad run's failure reason;
     the other runs must match the clean batch."""
     tmp, results = two_workers
     with _dask_cluster(tmp_path, workers, preload=Path(__file__).parent / "data" / preload) as address:
-        done = _batch(tmp, preload.removesuffix(".py"), "--scheduler", address, timeout=240)
+        done = _batch(ae2ctl_cli, tmp, preload.removesuffix(".py"), "--scheduler", address, timeout=240)
     assert done.returncode == 0, done.stderr
     got = _results(tmp / preload.removesuffix(".py"))
     assert list(got["run"]) == [0, 1, 2, 3]
@@ -419,23 +417,23 @@ def test_two_batches_started_together_into_one_folder_fly_each_run_once(two_work
     pd.testing.assert_frame_equal(_results(out), results, check_exact=True)
 
 
-def test_a_resume_drops_repeated_runs_and_runs_outside_the_batch(two_workers, tmp_path):
+def test_a_resume_drops_repeated_runs_and_runs_outside_the_batch(ae2ctl_cli, two_workers, tmp_path):
     tmp, results = two_workers
     out = tmp_path / "repeats"
-    done = _batch(tmp, "x", "--workers", "1", "--limit", "2")  # noqa: F841 - a folder of SMALL with runs 0, 1
+    done = _batch(ae2ctl_cli, tmp, "x", "--workers", "1", "--limit", "2")  # noqa: F841 - a folder of SMALL with runs 0, 1
     import shutil
     shutil.copytree(tmp / "x", out)
     lines = (out / "results.csv").read_text().splitlines(keepends=True)
     foreign = [lines[1].replace("0,", "999,", 1), lines[1].replace("0,", "-3,", 1)]
     (out / "results.csv").write_text("".join(lines + [lines[1]] + foreign))  # run 0 twice, runs 999 and -3
-    done = subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(tmp / "batch.toml"), "--out", str(out),
-                           "--workers", "1"], capture_output=True, text=True, timeout=300)
+    done = ae2ctl_cli("batch", str(tmp / "batch.toml"), "--out", str(out),
+                           "--workers", "1", timeout=300)
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout.splitlines()[0])["runs"] == 4
     pd.testing.assert_frame_equal(_results(out), results, check_exact=True)
 
 
-def test_a_folder_that_lost_its_configuration_is_refused_and_an_empty_results_file_gets_its_header(two_workers,
+def test_a_folder_that_lost_its_configuration_is_refused_and_an_empty_results_file_gets_its_header(ae2ctl_cli, two_workers,
                                                                                                     tmp_path):
     import shutil
     tmp, results = two_workers
@@ -444,14 +442,13 @@ def test_a_folder_that_lost_its_configuration_is_refused_and_an_empty_results_fi
     (out / "batch.toml").unlink()
     edited = _write_config(tmp_path, SMALL.replace('"wind.from_deg"', "psi0_deg").replace("[0, 360]", "[-30, 30]"),
                            "edited.toml")
-    done = subprocess.run([sys.executable, "-m", "ae2ctl", "batch", str(edited), "--out", str(out), "--workers", "1"],
-                          capture_output=True, text=True, timeout=120)
+    done = ae2ctl_cli("batch", str(edited), "--out", str(out), "--workers", "1", timeout=120)
     assert done.returncode == 2 and "holds results.csv but no batch.toml" in done.stderr, done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
     empty = tmp_path / "empty"
     empty.mkdir()
     (empty / "results.csv").write_text("")
-    done = _batch(tmp_path, "empty", "--workers", "1", "--limit", "1")
+    done = _batch(ae2ctl_cli, tmp_path, "empty", "--workers", "1", "--limit", "1")
     assert done.returncode == 0, done.stderr
     frame = pd.read_csv(empty / "results.csv")  # a header, then the row
     assert list(frame["run"]) == [0] and frame.loc[0, "touchdown_x_m"] == results.loc[0, "touchdown_x_m"]
@@ -483,20 +480,20 @@ def test_a_batch_whose_sensor_file_is_missing_is_refused_before_any_run(tmp_path
         referenced_files(config)
 
 
-def test_a_full_disk_stops_the_batch_keeps_what_finished_and_the_resume_flies_the_rest(two_workers, tmp_path):
+def test_a_full_disk_stops_the_batch_keeps_what_finished_and_the_resume_flies_the_rest(ae2ctl_cli, two_workers, tmp_path):
     """--keep-logs on a disk that fills up at run 2's log (a real LocalCluster whose workers load the fault):
     one line, exit 2, runs 0 and 1 kept, run 2 never recorded as refused; the same command flies the rest."""
     tmp, results = two_workers
     preload = Path(__file__).parent / "data" / "batch_full_disk_preload.py"
     env = dict(os.environ, DASK_DISTRIBUTED__WORKER__PRELOAD=json.dumps([str(preload)]))
-    done = _batch(tmp, "full", "--workers", "1", "--keep-logs", env=env)
+    done = _batch(ae2ctl_cli, tmp, "full", "--workers", "1", "--keep-logs", env=env)
     assert done.returncode == 2, done.stderr
     said = [line for line in done.stderr.strip().splitlines() if not line.startswith("[")]  # not the progress bar
     assert len(said) == 1 and "No space left on device" in said[0] and "run the same command" in said[0], done.stderr
     kept = pd.read_csv(tmp / "full" / "results.csv")
     assert 2 not in set(kept["run"]) and not kept["refused"].any()
     assert {0, 1} <= set(kept["run"])
-    done = _batch(tmp, "full", "--workers", "1", "--keep-logs")
+    done = _batch(ae2ctl_cli, tmp, "full", "--workers", "1", "--keep-logs")
     assert done.returncode == 0, done.stderr
     pd.testing.assert_frame_equal(_results(tmp / "full"), results, check_exact=True)
     assert (tmp / "full" / "runs" / "00002" / "summary.json").exists()

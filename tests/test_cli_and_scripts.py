@@ -13,14 +13,10 @@ import pandas as pd
 import pytest
 
 
-def _run(*args, cwd=None, timeout=120):
-    return subprocess.run([sys.executable, "-m", "ae2ctl", *args], capture_output=True, text=True, cwd=cwd,
-                          timeout=timeout)
-
 
 @pytest.mark.parametrize("args", [(), ("trim",), ("run",), ("run", "open-loop"), ("generate",)])
-def test_help(args):
-    out = _run(*args, "--help")
+def test_help(ae2ctl_cli, args):
+    out = ae2ctl_cli(*args, "--help")
     assert out.returncode == 0 and "usage: ae2ctl" in out.stdout
 
 
@@ -31,8 +27,8 @@ def test_console_script_exists():
     assert out.returncode == 0 and "trim" in out.stdout
 
 
-def test_run_open_loop_command(tmp_path):
-    out = _run("run", "open-loop", "--airspeed-mps", "20", "--altitude-m", "100", "--duration-s", "5",
+def test_run_open_loop_command(ae2ctl_cli, tmp_path):
+    out = ae2ctl_cli("run", "open-loop", "--airspeed-mps", "20", "--altitude-m", "100", "--duration-s", "5",
                "--perturb", "theta_deg=3", "q_dps=-5", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
     summary = json.loads((tmp_path / "summary.json").read_text())
@@ -47,8 +43,8 @@ def test_run_open_loop_command(tmp_path):
     (("--duration-s", "-3"), "--duration-s"),
     (("--airspeed-mps", "7"), "no trim"),
 ])
-def test_run_open_loop_bad_input(tmp_path, args, words):
-    out = _run("run", "open-loop", "--out", str(tmp_path), *args)
+def test_run_open_loop_bad_input(ae2ctl_cli, tmp_path, args, words):
+    out = ae2ctl_cli("run", "open-loop", "--out", str(tmp_path), *args)
     assert out.returncode == 2 and words in out.stderr and "Traceback" not in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
 

@@ -62,10 +62,9 @@ def scratch_root(tmp_path, root, monkeypatch):
     return tmp_path
 
 
-def _land_in(root: Path, tmp_path: Path) -> subprocess.CompletedProcess:
+def _land_in(ae2ctl_cli, root: Path, tmp_path: Path) -> subprocess.CompletedProcess:
     env = dict(os.environ, AE2CTL_ROOT=str(root))
-    return subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--no-figures", "--out", str(tmp_path / "o")],
-                          capture_output=True, text=True, timeout=120, env=env)
+    return ae2ctl_cli("land", "--no-figures", "--out", str(tmp_path / "o"), timeout=120, env=env)
 
 
 @pytest.mark.parametrize("damage, words", [
@@ -73,31 +72,31 @@ def _land_in(root: Path, tmp_path: Path) -> subprocess.CompletedProcess:
     (lambda text: "", "aircraft/ae2/ae2.xml is empty"),
     (lambda text: text.replace("</metrics>", "</metric>", 1), "not well-formed XML (mismatched tag)"),
 ])
-def test_broken_generated_xml(scratch_root, tmp_path, damage, words):
+def test_broken_generated_xml(ae2ctl_cli, scratch_root, tmp_path, damage, words):
     xml = scratch_root / "aircraft" / "ae2" / "ae2.xml"
     xml.write_text(damage(xml.read_text()))
-    out = _land_in(scratch_root, tmp_path)
+    out = _land_in(ae2ctl_cli, scratch_root, tmp_path)
     assert out.returncode == 2 and words in out.stderr and "run `ae2ctl generate --aircraft ae2`" in out.stderr, \
         out.stderr
     assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
     assert not (tmp_path / "o").exists()
 
 
-def test_broken_generated_system_file(scratch_root, tmp_path):
+def test_broken_generated_system_file(ae2ctl_cli, scratch_root, tmp_path):
     (scratch_root / "systems" / "ae2_servos.xml").write_text("<system name='x'>")
-    out = _land_in(scratch_root, tmp_path)
+    out = _land_in(ae2ctl_cli, scratch_root, tmp_path)
     assert out.returncode == 2 and "systems/ae2_servos.xml line 1" in out.stderr
 
 
-def test_data_file_edited_without_generate_is_refused(scratch_root, tmp_path):
+def test_data_file_edited_without_generate_is_refused(ae2ctl_cli, scratch_root, tmp_path):
     data = scratch_root / "aircraft" / "ae2" / "ae2.toml"
     data.write_text(data.read_text().replace("mass_kg = 6.0", "mass_kg = 7.0"))
     assert "mass_kg = 7.0" in data.read_text()
-    out = _land_in(scratch_root, tmp_path)
+    out = _land_in(ae2ctl_cli, scratch_root, tmp_path)
     assert out.returncode == 2 and "ae2.xml is stale: ae2.toml changed since it was generated: run " \
                                    "`ae2ctl generate --aircraft ae2`" in out.stderr, out.stderr
     # the fix the message names works: JSBSim then flies the 7 kg airplane the controller knows
-    subprocess.run([sys.executable, "-m", "ae2ctl", "generate"], check=True, capture_output=True, timeout=60,
+    ae2ctl_cli("generate", check=True, timeout=60,
                    env=dict(os.environ, AE2CTL_ROOT=str(scratch_root)))
     from ae2ctl.sim.fdm import Fdm
     fdm = Fdm(root=scratch_root)

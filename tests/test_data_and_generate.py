@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import csv
 import shutil
-import subprocess
-import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -81,15 +79,13 @@ def test_bad_data_file_is_a_clear_error(scratch_root, old, new, words):
     assert str(path) in str(err.value) and words in str(err.value)
 
 
-def test_cli_bad_data_file_and_unknown_aircraft(scratch_root):
+def test_cli_bad_data_file_and_unknown_aircraft(ae2ctl_cli, scratch_root):
     path = scratch_root / "aircraft" / "ae2" / "ae2.toml"
     _edit(path, "x10 = -0.0040376", "x10 = oops")
     env = {"AE2CTL_ROOT": str(scratch_root), "PATH": ""}
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "trim", "--airspeed-mps", "20"], capture_output=True,
-                         text=True, env=env, timeout=60)
+    out = ae2ctl_cli("trim", "--airspeed-mps", "20", env=env, timeout=60)
     assert out.returncode == 2 and "not valid TOML" in out.stderr and len(out.stderr.strip().splitlines()) == 1
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "generate", "--aircraft", "b747"], capture_output=True,
-                         text=True, env=env, timeout=60)
+    out = ae2ctl_cli("generate", "--aircraft", "b747", env=env, timeout=60)
     assert out.returncode == 2 and "unknown aircraft 'b747'" in out.stderr
 
 

@@ -3,22 +3,19 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pandas as pd
 import pytest
 
 
-def _land(out, *flags):
-    return subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--estimator", "ekf", "--out", str(out), *flags],
-                          capture_output=True, text=True)
+def _land(ae2ctl_cli, out, *flags):
+    return ae2ctl_cli("land", "--estimator", "ekf", "--out", str(out), *flags)
 
 
 @pytest.fixture(scope="module")
-def ekf_run(tmp_path_factory):
+def ekf_run(ae2ctl_cli, tmp_path_factory):
     out = tmp_path_factory.mktemp("ekf") / "run"
-    done = _land(out)
+    done = _land(ae2ctl_cli, out)
     assert done.returncode == 0, done.stdout + done.stderr
     return out
 
@@ -54,17 +51,17 @@ def test_the_figures_show_the_estimation_errors_and_the_wind_estimate(ekf_run):
     assert (ekf_run / "estimation_errors.png").stat().st_size > 10_000
 
 
-def test_the_written_scenario_replays_the_run_exactly(ekf_run, tmp_path):
+def test_the_written_scenario_replays_the_run_exactly(ae2ctl_cli, ekf_run, tmp_path):
     again = tmp_path / "again"
-    done = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(ekf_run / "scenario.toml"),
-                           "--no-figures", "--out", str(again)], capture_output=True, text=True)
+    done = ae2ctl_cli("land", "--scenario", str(ekf_run / "scenario.toml"),
+                           "--no-figures", "--out", str(again))
     assert done.returncode == 0, done.stderr
     assert (again / "log.csv").read_bytes() == (ekf_run / "log.csv").read_bytes()
 
 
-def test_another_seed_gives_other_sensor_noise(ekf_run, tmp_path):
+def test_another_seed_gives_other_sensor_noise(ae2ctl_cli, ekf_run, tmp_path):
     other = tmp_path / "other"
-    done = _land(other, "--seed", "2", "--no-figures")
+    done = _land(ae2ctl_cli, other, "--seed", "2", "--no-figures")
     assert done.returncode in (0, 1), done.stderr
     a = pd.read_csv(ekf_run / "log.csv").h_est_m.iloc[:100]
     b = pd.read_csv(other / "log.csv").h_est_m.iloc[:100]

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 from dataclasses import replace
 
 import numpy as np
@@ -123,16 +121,15 @@ def test_a_strong_crosswind_is_a_recorded_failure_with_its_reason(fdm_and_model)
     assert any("drift" in r or "centre line" in r or "bank" in r for r in s["failure_reasons"]), s["failure_reasons"]
 
 
-def test_the_written_scenario_replays_a_windy_run_exactly(tmp_path):
+def test_the_written_scenario_replays_a_windy_run_exactly(ae2ctl_cli, tmp_path):
     args = ["--wind-speed-mps", "4", "--wind-from-deg", "60", "--turbulence", "light", "--seed", "11",
             "--no-figures"]
-    first = subprocess.run([sys.executable, "-m", "ae2ctl", "land", *args, "--out", str(tmp_path / "a")],
-                           capture_output=True, text=True, timeout=300)
+    first = ae2ctl_cli("land", *args, "--out", str(tmp_path / "a"), timeout=300)
     assert first.returncode in (0, 1), first.stderr
     text = (tmp_path / "a" / "scenario.toml").read_text()
     assert "seed = 11" in text and "turbulence = 'light'" in text and "speed_mps = 4.0" in text
-    again = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(tmp_path / "a" / "scenario.toml"),
-                            "--no-figures", "--out", str(tmp_path / "b")], capture_output=True, text=True, timeout=300)
+    again = ae2ctl_cli("land", "--scenario", str(tmp_path / "a" / "scenario.toml"),
+                            "--no-figures", "--out", str(tmp_path / "b"), timeout=300)
     assert again.returncode == first.returncode, again.stderr
     a = pd.read_csv(tmp_path / "a" / "log.csv")
     b = pd.read_csv(tmp_path / "b" / "log.csv")
@@ -142,12 +139,12 @@ def test_the_written_scenario_replays_a_windy_run_exactly(tmp_path):
     assert sa["touchdown_x_m"] == sb["touchdown_x_m"]
 
 
-def test_gusts_and_a_downburst_in_the_scenario_file_are_flown(tmp_path):
+def test_gusts_and_a_downburst_in_the_scenario_file_are_flown(ae2ctl_cli, tmp_path):
     path = tmp_path / "s.toml"
     path.write_text("[wind]\nspeed_mps = 2.0\nfrom_deg = 30.0\n\n[[wind.gusts]]\nstart_x_m = -900.0\nspeed_mps = 3.0\n"
                     "from_deg = 90.0\n\n[wind.downburst]\nx_m = -1500.0\nmax_outflow_mps = 3.0\nradius_m = 300.0\n")
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(path), "--no-figures", "--out",
-                          str(tmp_path / "o")], capture_output=True, text=True, timeout=300)
+    out = ae2ctl_cli("land", "--scenario", str(path), "--no-figures", "--out",
+                          str(tmp_path / "o"), timeout=300)
     assert out.returncode in (0, 1), out.stderr
     log = pd.read_csv(tmp_path / "o" / "log.csv")
     near_gust = log[(log["x_m"] > -880) & (log["x_m"] < -860)]
@@ -164,18 +161,16 @@ def test_gusts_and_a_downburst_in_the_scenario_file_are_flown(tmp_path):
     (("--turbulence", "wild"), "argument --turbulence: invalid choice: 'wild'"),
     (("--seed", "-3"), "argument --seed: -3 is out of range"),
 ])
-def test_bad_wind_flags_are_one_line_before_anything_runs(tmp_path, args, words):
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", *args, "--out", str(tmp_path / "o")],
-                         capture_output=True, text=True, timeout=60)
+def test_bad_wind_flags_are_one_line_before_anything_runs(ae2ctl_cli, tmp_path, args, words):
+    out = ae2ctl_cli("land", *args, "--out", str(tmp_path / "o"), timeout=60)
     assert out.returncode == 2 and words in out.stderr, out.stderr
     assert len(out.stderr.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
 
 
-def test_a_bad_wind_table_names_its_key(tmp_path):
+def test_a_bad_wind_table_names_its_key(ae2ctl_cli, tmp_path):
     path = tmp_path / "s.toml"
     path.write_text("[wind]\nspeed_mps = 3\n[[wind.gusts]]\nstart_x_m = -500\nhold_s = -2\n")
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(path), "--out", str(tmp_path / "o")],
-                         capture_output=True, text=True, timeout=60)
+    out = ae2ctl_cli("land", "--scenario", str(path), "--out", str(tmp_path / "o"), timeout=60)
     assert out.returncode == 2 and "wind.gusts[0].hold_s = -2: expected 0..600" in out.stderr, out.stderr
 
 

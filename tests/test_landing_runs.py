@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pandas as pd
@@ -49,9 +47,8 @@ def test_every_table_start_lands_within_the_criteria(tmp_path):
         assert runs.max() * (log["t_s"].iloc[1] - log["t_s"].iloc[0]) <= 2.0, (i, runs.max())
 
 
-def test_land_default_writes_everything(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--out", str(tmp_path)], capture_output=True,
-                         text=True, timeout=300)
+def test_land_default_writes_everything(ae2ctl_cli, tmp_path):
+    out = ae2ctl_cli("land", "--out", str(tmp_path), timeout=300)
     assert out.returncode == 0, out.stdout + out.stderr
     assert "SUCCESS" in out.stdout and "touchdown" in out.stdout
     assert len(out.stdout.splitlines()) <= 24  # one screen
@@ -82,11 +79,11 @@ def test_scenario_file_and_flags(tmp_path, root):
     assert run.result.touchdown is not None
 
 
-def test_criteria_from_the_scenario_file(tmp_path):
+def test_criteria_from_the_scenario_file(ae2ctl_cli, tmp_path):
     path = tmp_path / "strict.toml"
     path.write_text("x0_m = -2000.0\n[criteria]\nmax_along_error_m = 20.0\npitch_range_deg = [9.0, 12.0]\n")
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(path), "--no-figures", "--out",
-                          str(tmp_path / "o")], capture_output=True, text=True, timeout=300)
+    out = ae2ctl_cli("land", "--scenario", str(path), "--no-figures", "--out",
+                          str(tmp_path / "o"), timeout=300)
     summary = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert summary["criteria"]["max_along_error_m"] == 20.0
     assert summary["criteria"]["pitch_range_deg"] == [9.0, 12.0]
@@ -104,11 +101,11 @@ def test_criteria_from_the_scenario_file(tmp_path):
     ("x0_m = 'far'\n", "x0_m = 'far'"),
     ("x0_m = = 2\n", "not valid TOML"),
 ])
-def test_bad_scenario_file(tmp_path, content, words):
+def test_bad_scenario_file(ae2ctl_cli, tmp_path, content, words):
     path = tmp_path / "bad.toml"
     path.write_text(content)
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--scenario", str(path), "--out",
-                          str(tmp_path / "o")], capture_output=True, text=True, timeout=60)
+    out = ae2ctl_cli("land", "--scenario", str(path), "--out",
+                          str(tmp_path / "o"), timeout=60)
     assert out.returncode == 2 and words in out.stderr and len(out.stderr.strip().splitlines()) == 1
 
 
@@ -120,10 +117,9 @@ def test_bad_scenario_file(tmp_path, content, words):
     (("--airspeed-mps", "40"), "--airspeed-mps"),
     (("--h0-m", "abc"), "--h0-m"),
 ])
-def test_bad_geometry_is_refused_before_any_simulation(tmp_path, args, words):
+def test_bad_geometry_is_refused_before_any_simulation(ae2ctl_cli, tmp_path, args, words):
     out_dir = tmp_path / "o"
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", *args, "--out", str(out_dir)],
-                         capture_output=True, text=True, timeout=60)
+    out = ae2ctl_cli("land", *args, "--out", str(out_dir), timeout=60)
     assert out.returncode == 2 and words in out.stderr, out.stderr
     assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
     assert not out_dir.exists()  # nothing ran, nothing was written
@@ -157,8 +153,7 @@ def test_the_autopilot_at_a_lower_rate_holds_its_inputs_between_its_steps_and_la
 
 
 @pytest.mark.parametrize("rate", ["50", "7", "200"])
-def test_a_control_rate_that_does_not_divide_jsbsims_is_refused(tmp_path, rate):
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--control-rate-hz", rate, "--out", str(tmp_path / "o")],
-                         capture_output=True, text=True, timeout=60)
+def test_a_control_rate_that_does_not_divide_jsbsims_is_refused(ae2ctl_cli, tmp_path, rate):
+    out = ae2ctl_cli("land", "--control-rate-hz", rate, "--out", str(tmp_path / "o"), timeout=60)
     assert out.returncode == 2 and "--control-rate-hz" in out.stderr and len(out.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pandas as pd
@@ -64,9 +62,9 @@ def test_saturation_is_flagged_not_nan(root):
     assert np.abs(log.column("aileron_deg")).max() <= 15.0 + 1e-9
 
 
-def test_maneuver_command_writes_log_summary_and_figures(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "run", "maneuver", "--axis", "pitch", "--out",
-                          str(tmp_path)], capture_output=True, text=True, timeout=300)
+def test_maneuver_command_writes_log_summary_and_figures(ae2ctl_cli, tmp_path):
+    out = ae2ctl_cli("run", "maneuver", "--axis", "pitch", "--out",
+                          str(tmp_path), timeout=300)
     assert out.returncode == 0, out.stderr
     log = pd.read_csv(tmp_path / "log.csv")
     expected = [c for c, _ in STATE_COLUMNS] + [c for c, _ in CONTROL_COLUMNS]
@@ -82,9 +80,8 @@ def test_maneuver_command_writes_log_summary_and_figures(tmp_path):
     (("--axis", "pitch", "--amplitude-deg", "12"), "cannot be held"),
     (("--axis", "pitch", "--amplitude-deg", "x"), "--amplitude-deg"),
 ])
-def test_maneuver_bad_input(tmp_path, args, words):
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "run", "maneuver", *args, "--out", str(tmp_path)],
-                         capture_output=True, text=True, timeout=120)
+def test_maneuver_bad_input(ae2ctl_cli, tmp_path, args, words):
+    out = ae2ctl_cli("run", "maneuver", *args, "--out", str(tmp_path), timeout=120)
     assert out.returncode == 2 and words in out.stderr and "Traceback" not in out.stderr
 
 
@@ -98,10 +95,9 @@ def test_zero_dynamics_are_stable_and_match_their_analytic_estimate(model: Aircr
         assert A[1, 1] == pytest.approx(estimate, rel=0.1)
 
 
-def test_bench_times_the_landing_loop_beside_raw_jsbsim_in_one_run():
+def test_bench_times_the_landing_loop_beside_raw_jsbsim_in_one_run(ae2ctl_cli):
     """What `ae2ctl bench` promises: which loop it timed, both figures from the same run, the whole landing."""
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "bench", "--repeats", "1", "--json"],
-                         capture_output=True, text=True, timeout=300)
+    out = ae2ctl_cli("bench", "--repeats", "1", "--json", timeout=300)
     assert out.returncode == 0, out.stderr
     figures = json.loads(out.stdout)
     assert figures["loop"] == "landing" and "default landing" in figures["loop_description"]
@@ -113,9 +109,9 @@ def test_bench_times_the_landing_loop_beside_raw_jsbsim_in_one_run():
     assert 0 < figures["closed_loop_steps_per_s"] < figures["raw_steps_per_s"]
 
 
-def test_bench_text_names_the_loop_and_the_target():
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "bench", "--loop", "maneuver", "--seconds", "0.5",
-                          "--repeats", "1"], capture_output=True, text=True, timeout=120)
+def test_bench_text_names_the_loop_and_the_target(ae2ctl_cli):
+    out = ae2ctl_cli("bench", "--loop", "maneuver", "--seconds", "0.5",
+                          "--repeats", "1", timeout=120)
     assert out.returncode == 0, out.stderr
     assert "loop timed: 3-2-1-1 bank sequence" in out.stdout and "target >= 0.25" in out.stdout
     assert "raw JSBSim" in out.stdout and "closed loop" in out.stdout

@@ -23,10 +23,6 @@ from ae2ctl.scenarios.landing_scenario import Scenario
 from test_cli_errors import _error  # the CLI in this process: exit 2, one line on stderr; that line
 
 
-def _cli(*argv: str, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "ae2ctl", *argv], capture_output=True, text=True, timeout=timeout,
-                          **kwargs)
-
 
 # --- every run starts from the aircraft as its XML defines it -------------------------------------------------
 
@@ -48,22 +44,22 @@ def test_a_reset_puts_back_every_point_mass_a_run_changed():
     assert fdm["inertia/weight-lbs"] == pytest.approx(weight, abs=1e-9)
 
 
-def test_a_stock_aircraft_batch_is_the_same_on_one_and_two_workers_and_each_run_replays(tmp_path):
+def test_a_stock_aircraft_batch_is_the_same_on_one_and_two_workers_and_each_run_replays(ae2ctl_cli, tmp_path):
     """Three identical calm c172p runs: the same touchdown each, bit for bit on one worker and on two, and run 1
     replayed alone from its scenario lands where its row says."""
     config = tmp_path / "c172p.toml"
     config.write_text('runs = 3\nseed = 5\naircraft = "c172p"\n[scenario]\nx0_m = -4000\nh0_m = 200\n')
     frames = []
     for workers in ("1", "2"):
-        done = _cli("batch", str(config), "--out", str(tmp_path / workers), "--workers", workers)
+        done = ae2ctl_cli("batch", str(config), "--out", str(tmp_path / workers), "--workers", workers)
         assert done.returncode == 0, done.stderr
         frames.append(pd.read_csv(tmp_path / workers / "results.csv").sort_values("run").reset_index(drop=True)
                       .drop(columns=["worker_max_rss_mb", "seed"]))
     pd.testing.assert_frame_equal(frames[0], frames[1], check_exact=True)
     assert frames[0]["touchdown_x_m"].nunique() == 1, frames[0]["touchdown_x_m"].tolist()  # identical runs
-    scenario = _cli("batch", str(config), "--scenario-of", "1").stdout
+    scenario = ae2ctl_cli("batch", str(config), "--scenario-of", "1").stdout
     (tmp_path / "run1.toml").write_text(scenario)
-    done = _cli("land", "--aircraft", "c172p", "--scenario", str(tmp_path / "run1.toml"), "--no-figures", "--out",
+    done = ae2ctl_cli("land", "--aircraft", "c172p", "--scenario", str(tmp_path / "run1.toml"), "--no-figures", "--out",
                 str(tmp_path / "replay"))
     replay = json.loads((tmp_path / "replay" / "summary.json").read_text())
     assert replay["touchdown_x_m"] == frames[0].loc[1, "touchdown_x_m"], done.stderr
@@ -71,13 +67,13 @@ def test_a_stock_aircraft_batch_is_the_same_on_one_and_two_workers_and_each_run_
 
 # --- run folders -------------------------------------------------------------------------------------------------
 
-def test_a_run_keeps_the_folders_it_did_not_make(tmp_path):
+def test_a_run_keeps_the_folders_it_did_not_make(ae2ctl_cli, tmp_path):
     out = tmp_path / "land"
     for name in ("01", "02"):
         (out / name).mkdir(parents=True)
         (out / name / "summary.json").write_text('{"finished": true}')
         (out / name / "log.csv").write_text("t_s\n0\n")
-    done = _cli("land", "--no-figures", "--out", str(out))
+    done = ae2ctl_cli("land", "--no-figures", "--out", str(out))
     assert done.returncode == 0, done.stderr
     for name in ("01", "02"):
         assert json.loads((out / name / "summary.json").read_text()) == {"finished": True}
@@ -190,12 +186,12 @@ def test_a_turbulence_that_is_not_a_name_is_one_line(capsys, tmp_path, turbulenc
 @pytest.mark.parametrize("command", [("land", "--scenario"), ("land", "--estimator", "ekf", "--sensor-file"),
                                      ("batch",)])
 @pytest.mark.parametrize("device", ["/dev/zero", "/dev/urandom", "fifo"])
-def test_an_input_that_is_a_device_or_a_pipe_is_refused_without_reading_it(tmp_path, command, device):
+def test_an_input_that_is_a_device_or_a_pipe_is_refused_without_reading_it(ae2ctl_cli, tmp_path, command, device):
     path = str(tmp_path / "fifo") if device == "fifo" else device
     if device == "fifo":
         os.mkfifo(path)
     out = ("--out", str(tmp_path / "o"))
-    done = _cli(*command, path, *out, timeout=60)
+    done = ae2ctl_cli(*command, path, *out, timeout=60)
     assert done.returncode == 2, done.stderr
     assert "not a regular file" in done.stderr and len(done.stderr.strip().splitlines()) == 1, done.stderr
 
@@ -270,16 +266,16 @@ def test_the_identification_cache_key_follows_an_edited_engine_file(tmp_path, mo
     assert source.digest() != before
 
 
-def test_a_full_standard_output_is_one_line(tmp_path):
+def test_a_full_standard_output_is_one_line(ae2ctl_cli, tmp_path):
     with open("/dev/full", "w") as full:
-        done = subprocess.run([sys.executable, "-m", "ae2ctl", "trim", "--airspeed-mps", "20", "--json"], stdout=full,
-                              stderr=subprocess.PIPE, text=True, timeout=60)
+        done = ae2ctl_cli("trim", "--airspeed-mps", "20", "--json", stdout=full,
+                              stderr=subprocess.PIPE, timeout=60)
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "No space left on device" in lines[0], done.stderr
 
 
-def test_a_stock_xml_without_its_engine_is_one_line_and_jsbsim_never_aborts(tmp_path):
+def test_a_stock_xml_without_its_engine_is_one_line_and_jsbsim_never_aborts(ae2ctl_cli, tmp_path):
     import re
 
     from ae2ctl.airframe.catalog import jsbsim_package_root
@@ -287,7 +283,7 @@ def test_a_stock_xml_without_its_engine_is_one_line_and_jsbsim_never_aborts(tmp_
     folder = tmp_path / "noengine"
     folder.mkdir()
     (folder / "noengine.xml").write_text(re.sub(r"<engine .*?</engine>", "", text, flags=re.S))
-    done = _cli("land", "--aircraft", str(folder), "--out", str(tmp_path / "o"), timeout=60)
+    done = ae2ctl_cli("land", "--aircraft", str(folder), "--out", str(tmp_path / "o"), timeout=60)
     assert done.returncode == 2, (done.returncode, done.stderr)
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "has no engine" in lines[0], done.stderr

@@ -40,17 +40,16 @@ def _text_or_empty(path: Path) -> str:
         return ""
 
 
-def _land(out: Path, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "ae2ctl", "land", *args, "--out", str(out)], capture_output=True,
-                          text=True, timeout=300)
+def _land(ae2ctl_cli, out: Path, *args: str) -> subprocess.CompletedProcess:
+    return ae2ctl_cli("land", *args, "--out", str(out), timeout=300)
 
 
-def test_a_second_run_into_a_live_directory_is_refused(tmp_path):
+def test_a_second_run_into_a_live_directory_is_refused(ae2ctl_cli, tmp_path):
     out = tmp_path / "run"
     first = _start(out, *LONG)
     try:
         _wait_for(out / "scenario.toml", first)
-        second = _land(out, "--no-figures")
+        second = _land(ae2ctl_cli, out, "--no-figures")
         assert second.returncode == 2, second.stdout + second.stderr
         assert f"another ae2ctl run (pid {first.pid}) is writing there" in second.stderr
         assert len(second.stderr.strip().splitlines()) == 1
@@ -63,9 +62,9 @@ def test_a_second_run_into_a_live_directory_is_refused(tmp_path):
     assert len({len(line.split(",")) for line in log_lines}) == 1  # no torn row
 
 
-def test_a_killed_run_leaves_no_file_of_the_earlier_run(tmp_path):
+def test_a_killed_run_leaves_no_file_of_the_earlier_run(ae2ctl_cli, tmp_path):
     out = tmp_path / "run"
-    done = _land(out)  # a finished run with figures
+    done = _land(ae2ctl_cli, out)  # a finished run with figures
     assert done.returncode == 0 and (out / "summary.json").exists() and list(out.glob("*.png"))
     proc = _start(out, *LONG)
     _wait_for(out / "scenario.toml", proc)
@@ -78,10 +77,10 @@ def test_a_killed_run_leaves_no_file_of_the_earlier_run(tmp_path):
     assert not [n for n in names if ".tmp-" in n]
 
 
-def test_a_rerun_without_figures_leaves_no_old_figures(tmp_path):
+def test_a_rerun_without_figures_leaves_no_old_figures(ae2ctl_cli, tmp_path):
     out = tmp_path / "run"
-    assert _land(out).returncode == 0 and len(list(out.glob("*.png"))) == 5
-    assert _land(out, "--no-figures").returncode == 0
+    assert _land(ae2ctl_cli, out).returncode == 0 and len(list(out.glob("*.png"))) == 5
+    assert _land(ae2ctl_cli, out, "--no-figures").returncode == 0
     assert not list(out.glob("*.png"))
     summary = json.loads((out / "summary.json").read_text())
     assert "figures" not in summary
@@ -134,15 +133,14 @@ def test_a_write_that_fails_half_way_leaves_neither_the_file_nor_its_temporary(t
     (lambda d: Path("/dev/null"), "exists and is not a folder"),
     (lambda d: (d / "f").write_text("x") and d / "f" / "sub", "is not a folder"),
 ])
-def test_out_that_is_not_a_folder_is_refused_before_anything_runs(tmp_path, make, words):
+def test_out_that_is_not_a_folder_is_refused_before_anything_runs(ae2ctl_cli, tmp_path, make, words):
     target = make(tmp_path)
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--out", str(target)], capture_output=True,
-                         text=True, timeout=60)
+    out = ae2ctl_cli("land", "--out", str(target), timeout=60)
     assert out.returncode == 2 and words in out.stderr and "--out" in out.stderr, out.stderr
     assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
 
 
-def test_unwritable_out_is_refused_before_anything_runs(tmp_path):
+def test_unwritable_out_is_refused_before_anything_runs(ae2ctl_cli, tmp_path):
     if os.geteuid() == 0:  # root writes anywhere but on a read-only file system
         target = Path("/sys/ae2ctl-test/run")
     else:
@@ -150,8 +148,7 @@ def test_unwritable_out_is_refused_before_anything_runs(tmp_path):
         locked.mkdir(mode=0o500)
         target = locked / "run"
     for command in (("land",), ("run", "maneuver", "--axis", "pitch"), ("run", "open-loop"), ("landing-table",)):
-        out = subprocess.run([sys.executable, "-m", "ae2ctl", *command, "--out", str(target)], capture_output=True,
-                             text=True, timeout=60)
+        out = ae2ctl_cli(*command, "--out", str(target), timeout=60)
         assert out.returncode == 2 and "cannot write" in out.stderr, (command, out.stderr)
         assert len(out.stderr.strip().splitlines()) == 1
 

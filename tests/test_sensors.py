@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -180,7 +178,7 @@ def test_a_bad_sensor_file_is_one_clear_error(tmp_path, edit, message):
     assert message in str(info.value) and str(path) in str(info.value)
 
 
-def test_a_bad_sensor_file_stops_the_cli_before_anything_runs(tmp_path):
+def test_a_bad_sensor_file_stops_the_cli_before_anything_runs(ae2ctl_cli, tmp_path):
     """The JSBSim root copied with a broken sensors.toml: one line, exit 2."""
     import shutil
     root = tmp_path / "root"
@@ -188,8 +186,8 @@ def test_a_bad_sensor_file_stops_the_cli_before_anything_runs(tmp_path):
         shutil.copytree(jsbsim_root() / sub, root / sub)
     bad = root / "aircraft" / "ae2" / "sensors.toml"
     bad.write_text(bad.read_text().replace("noise_sd_m = 0.5", "noise_sd_m = -1"))
-    out = subprocess.run([sys.executable, "-m", "ae2ctl", "land", "--estimator", "ekf", "--no-figures", "--out",
-                          str(tmp_path / "run")], capture_output=True, text=True, env={"AE2CTL_ROOT": str(root),
+    out = ae2ctl_cli("land", "--estimator", "ekf", "--no-figures", "--out",
+                          str(tmp_path / "run"), env={"AE2CTL_ROOT": str(root),
                                                                                          "PATH": "/usr/bin:/bin"})
     assert out.returncode == 2, out.stderr
     assert "baro.noise_sd_m" in out.stderr and "Traceback" not in out.stderr

@@ -119,7 +119,6 @@ def test_the_inversion_gives_the_angular_accelerations_jsbsim_computes(model, p,
     2 c6 (p^2 - r^2), 7e-3..2e-2 rad/s^2 here, against a 2e-3 tolerance (JSBSim's Earth-rate terms).
     """
     fdm = Fdm()
-    gain = -model.servo_a_per_s / model.servo_b_per_s
     start = InitialState(x=0.0, h=200.0, Vt=20.0, alpha=math.radians(4), beta=math.radians(2), theta=0.07, phi=0.3,
                          p=p, q=q, r=r)
     s = fdm.initialize(start, Inputs(0.4))
@@ -131,7 +130,7 @@ def test_the_inversion_gives_the_angular_accelerations_jsbsim_computes(model, p,
     assert not failed
     limits = (model.limits.elevator_rad, model.limits.aileron_rad, model.limits.rudder_rad)
     assert all(lo < d < hi for d, (lo, hi) in zip(demand, limits))  # unclipped, so JSBSim gets these exactly
-    s = fdm.initialize(start, Inputs(0.4, *[math.degrees(d) / gain for d in demand]))
+    s = fdm.initialize(start, Inputs(0.4, *demand))  # the deflections themselves (rad)
     assert (s.elevator, s.aileron, s.rudder) == pytest.approx(demand, abs=1e-12)
     k = NdiGains()
     designed = (-k.k_p * (s.p - wanted[0]), -k.k_q * (s.q - wanted[1]), -k.k_r * (s.r - wanted[2]))
@@ -230,7 +229,7 @@ def test_the_heavier_airplanes_heading_flies_the_track_its_cross_track_law_asks_
     from ae2ctl.core.types import State
     from ae2ctl.guidance.landing_laws import LandingGains, LandingGuidance
     from ae2ctl.guidance.path import plan_landing
-    gains = LandingGains(bank_rate_filter_tau_s=0.5)  # the heavier airplane's laws
+    gains = LandingGains(laws="heavy", bank_rate_filter_tau_s=0.5)  # the heavier airplane's laws
     path = plan_landing(-2000.0, 40.0, 100.0, 4.0, 60.0, 100.0, 0.3, 16.0)
     guidance = LandingGuidance(path, model, 20.0, 16.0, 1 / 120, gains)
     wx, wy = wind_xy
@@ -244,6 +243,26 @@ def test_the_heavier_airplanes_heading_flies_the_track_its_cross_track_law_asks_
     assert abs(track) > 0.01
     made_good = math.atan2(air_speed * math.sin(sp.psi) + wy, air_speed * math.cos(sp.psi) + wx)
     assert made_good == pytest.approx(track, abs=1e-9)
+
+
+def test_the_guidance_laws_are_chosen_by_name_not_by_a_time_constant(model):
+    """LandingGains.laws picks the heavier airplane's laws; their filter's time constant alone does not, and a name
+    that is neither is refused."""
+    from ae2ctl.core.errors import UserError
+    from ae2ctl.core.types import State
+    from ae2ctl.guidance.landing_laws import LandingGains, LandingGuidance
+    from ae2ctl.guidance.path import plan_landing
+    path = plan_landing(-2000.0, 40.0, 100.0, 4.0, 60.0, 100.0, 0.3, 16.0)
+    s = State(x=-1500.0, y=25.0, h=100.0, u=19.9, v=1.0, w=1.0, theta=0.05, psi=0.1, r=0.05, Vt=19.9, u_air=19.9,
+              rho=1.225, x_dot=19.8, y_dot=1.0, wind_x=-3.0, wind_y=2.0)
+
+    def heading(**gains):
+        return LandingGuidance(path, model, 20.0, 16.0, 1 / 120, LandingGains(**gains)).setpoint(s).psi
+
+    assert heading(bank_rate_filter_tau_s=0.5) == heading()
+    assert heading(laws="heavy") != heading()
+    with pytest.raises(UserError, match="guidance laws 'light'"):
+        heading(laws="light")
 
 
 @pytest.mark.parametrize("wind_x", [-6.0, 2.0])

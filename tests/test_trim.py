@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 
 import pytest
 
@@ -61,12 +59,9 @@ def test_no_trim_is_an_error_with_a_reason(model, V, reason):
         trim_model(model, V)
 
 
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "ae2ctl", *args], capture_output=True, text=True, timeout=120)
 
-
-def test_cli_trim_json_keys():
-    out = _cli("trim", "--airspeed-mps", "20", "--altitude-m", "100", "--json")
+def test_cli_trim_json_keys(ae2ctl_cli):
+    out = ae2ctl_cli("trim", "--airspeed-mps", "20", "--altitude-m", "100", "--json")
     assert out.returncode == 0, out.stderr
     values = json.loads(out.stdout)
     assert list(values) == ["airspeed_mps", "gravity_mps2", "altitude_m", "density_kgpm3", "alpha_deg", "beta_deg",
@@ -74,8 +69,8 @@ def test_cli_trim_json_keys():
     assert values["alpha_deg"] == pytest.approx(3.15, abs=0.05)
 
 
-def test_cli_trim_jsbsim_engine_json_is_clean():
-    out = _cli("trim", "--airspeed-mps", "20", "--engine", "jsbsim", "--density-kgpm3", "1.225", "--json")
+def test_cli_trim_jsbsim_engine_json_is_clean(ae2ctl_cli):
+    out = ae2ctl_cli("trim", "--airspeed-mps", "20", "--engine", "jsbsim", "--density-kgpm3", "1.225", "--json")
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout)["alpha_deg"] == pytest.approx(3.15, abs=0.05)
 
@@ -88,16 +83,16 @@ def test_cli_trim_jsbsim_engine_json_is_clean():
     (("--airspeed-mps", "20", "--density-kgpm3", "-1"), "--density-kgpm3"),
     (("--airspeed-mps", "20", "--aircraft", "nope"), "unknown aircraft"),
 ])
-def test_cli_trim_bad_input_is_one_line(args, words):
-    out = _cli("trim", *args)
+def test_cli_trim_bad_input_is_one_line(ae2ctl_cli, args, words):
+    out = ae2ctl_cli("trim", *args)
     assert out.returncode != 0
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and words in lines[0], out.stderr
     assert "Traceback" not in out.stderr
 
 
-def test_cli_jsbsim_no_trim_is_one_line_and_stdout_stays_clean():
-    out = _cli("trim", "--airspeed-mps", "45", "--engine", "jsbsim", "--json")
+def test_cli_jsbsim_no_trim_is_one_line_and_stdout_stays_clean(ae2ctl_cli):
+    out = ae2ctl_cli("trim", "--airspeed-mps", "45", "--engine", "jsbsim", "--json")
     assert out.returncode == 2 and out.stdout == ""
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "JSBSim's trim did not converge" in lines[0]

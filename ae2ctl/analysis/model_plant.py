@@ -15,6 +15,7 @@ import numpy as np
 
 from ..airframe.model import AircraftModel
 from ..core.types import Inputs, State
+from ..core.angles import clamp
 
 
 class ModelPlant:
@@ -82,7 +83,7 @@ class ModelPlant:
         """Advance one step. With ideal servos, surfaces jump to ``demand`` (rad) first."""
         if self.ideal:
             lim = self.model.limits
-            self.x[12:15] = [min(hi, max(lo, d)) for d, (lo, hi) in
+            self.x[12:15] = [clamp(d, lo, hi) for d, (lo, hi) in
                              zip(demand or self.x[12:15], (lim.elevator_rad, lim.aileron_rad, lim.rudder_rad))]
         h = self.dt_s
         k1 = self._derivative(self.x, inputs, demand)

@@ -29,6 +29,7 @@ import time
 from pathlib import Path
 
 from ..core.errors import OutputError, UserError
+from ..core.progress import Progress, progress_line  # noqa: F401 - progress_line: the batch's line, for its tests
 from .config import BatchConfig
 
 RESULT_KEYS = ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_phi_deg",
@@ -334,8 +335,8 @@ def _signals_deferred():
             signal.signal(sig, handler)
 
 
-def run(config: "BatchConfig | dict | str | Path", out_dir: Path | None = None, workers: int | None = None,
-        report: bool = True, *, scheduler: str | None = None, limit: int | None = None, aircraft: str | None = None,
+def run(config: "BatchConfig | dict | str | Path", out_dir: Path | None = None, workers: int | None = None, *,
+        scheduler: str | None = None, limit: int | None = None, aircraft: str | None = None,
         keep_logs: bool = False, progress: bool = True):
     """Fly the batch's runs not yet in ``out_dir/results.csv``; returns every finished row (pandas DataFrame).
 
@@ -343,25 +344,18 @@ def run(config: "BatchConfig | dict | str | Path", out_dir: Path | None = None, 
     (``{"runs": 20, "seed": 1, "vary": {"x0_m": {"uniform": [-3000, -1500]}}}``). ``out_dir`` None: the batch is flown in
     a temporary folder, removed after its rows are read (nothing to resume from, no report; for scripts that only
     want the frame). ``workers``: local Dask workers (None: one per core); ``scheduler``: a running Dask scheduler's
-    address instead. ``report``: write ``report.md`` and its figures into ``out_dir`` at the end, as ``ae2ctl batch``
-    does. ``limit``: fly at most this many of the runs left. ``keep_logs``: keep each run's ``log.csv`` under
+    address instead. ``limit``: fly at most this many of the runs left. ``keep_logs``: keep each run's ``log.csv`` under
     ``out_dir/runs/``. ``progress``: the progress line on stderr. The aircraft is the configuration's (``aircraft = ...``, the AE-2 by default): the folder's copy of
     the configuration then says what its runs flew. ``aircraft``, when given, must be the same. The folder is
     locked while the batch runs. A run's files that cannot be written, or a ``results.csv`` that cannot be
     appended to (a full disk), stop the batch with an :class:`~ae2ctl.core.errors.OutputError`: every run
     finished before stays, and the same call flies the rest.
     """
-    if isinstance(config, dict):  # the configuration file's tables, from a script
-        from ..core.toml_text import toml_text
-        from .config import parse_config
-        config = parse_config(toml_text(config))
-    elif not isinstance(config, BatchConfig):
-        from .config import load_config
-        config = load_config(Path(config))
+    config = batch_config(config)
     if out_dir is None:
         import tempfile
         with tempfile.TemporaryDirectory(prefix="ae2ctl-batch-") as folder:
-            return run(config, Path(folder) / "batch", workers, False, scheduler=scheduler, limit=limit,
+            return run(config, Path(folder) / "batch", workers, scheduler=scheduler, limit=limit,
                        aircraft=aircraft, keep_logs=keep_logs, progress=progress)
     if aircraft is not None and aircraft != config.aircraft:
         raise UserError(f"--aircraft {aircraft}: the configuration flies {config.aircraft!r}; set aircraft = "
@@ -377,13 +371,21 @@ def run(config: "BatchConfig | dict | str | Path", out_dir: Path | None = None, 
     from ..sim.rundir import unlock_folder
     lock = open_folder(out_dir)
     try:
-        frame = _run_locked(config, Path(out_dir), workers, scheduler, limit, keep_logs, progress)
-        if report:
-            from .report import write_report
-            write_report(Path(out_dir), config.criteria_object(criteria_defaults(config.aircraft)))
-        return frame
+        return _run_locked(config, Path(out_dir), workers, scheduler, limit, keep_logs, progress)
     finally:
         unlock_folder(lock)
+
+
+def batch_config(config: "BatchConfig | dict | str | Path") -> BatchConfig:
+    """A batch's configuration from a :class:`BatchConfig`, its tables as a dict (a script's) or its file's path."""
+    if isinstance(config, dict):  # the configuration file's tables, from a script
+        from ..core.toml_text import toml_text
+        from .config import parse_config
+        return parse_config(toml_text(config))
+    if not isinstance(config, BatchConfig):
+        from .config import load_config
+        return load_config(Path(config))
+    return config
 
 
 def criteria_defaults(aircraft: str):
@@ -470,7 +472,7 @@ def _fly(config: BatchConfig, out_dir: Path, todo: list[int], n_done: int, colum
         futures = [client.submit(fly_run, i, config.text, config.aircraft, logs, pure=False, retries=1,
                                  key=f"ae2ctl-run-{i}-{time.time_ns()}") for i in todo]
         index_of = {f.key: i for f, i in zip(futures, todo)}
-        start, successes, finished = time.monotonic(), 0, 0
+        finished, shown = 0, Progress(len(todo), "runs", enabled=progress)
         with results.open("a") as handle:
             for future in as_completed(futures):
                 try:
@@ -485,13 +487,7 @@ def _fly(config: BatchConfig, out_dir: Path, todo: list[int], n_done: int, colum
                 _append(handle, _line(columns, row), results, n_done + finished)
                 future.release()  # the worker may forget the result: memory stays flat over a batch
                 finished += 1
-                successes += bool(row.get("success"))
-                if progress:
-                    elapsed = time.monotonic() - start
-                    left = elapsed / finished * (len(todo) - finished)
-                    _show_progress(finished, len(todo), successes, left)
-        if progress and sys.stderr.isatty():
-            print(file=sys.stderr)  # the line after the bar redrawn in place
+                shown.advance(bool(row.get("success")))
     finally:
         client.close()
         if cluster is not None:
@@ -600,25 +596,6 @@ def load(out_dir: Path):
         raise UserError(f"{path}: holds no finished run yet: run `ae2ctl batch CONFIG --out {out_dir}`")
     frame = pd.read_csv(io.StringIO(",".join(header) + "\n" + "".join(rows[r] for r in sorted(rows))))
     return frame.sort_values("run").reset_index(drop=True)
-
-
-def progress_line(finished: int, total: int, successes: int, left_s: float, width: int = 24) -> str:
-    """``[#########---------------]  40/100 runs, 38 within the criteria (95 %), 1 min 20 s left``."""
-    filled = int(width * finished / total) if total else width
-    left = f"{int(left_s // 60)} min {int(left_s % 60)} s" if left_s >= 60 else f"{left_s:.0f} s"
-    share = f" ({100.0 * successes / finished:.0f} %)" if finished else ""
-    return (f"[{'#' * filled}{'-' * (width - filled)}] {finished:>{len(str(total))}}/{total} runs, {successes} "
-            f"within the criteria{share}, {left} left")
-
-
-def _show_progress(finished: int, total: int, successes: int, left_s: float) -> None:
-    """The progress bar on stderr (stdout stays the batch's JSON): redrawn in place on a terminal; elsewhere (a log,
-    a CI job) a line at each tenth of the runs."""
-    line = progress_line(finished, total, successes, left_s)
-    if sys.stderr.isatty():
-        print(f"\r{line}", end="", file=sys.stderr, flush=True)
-    elif finished == total or finished % max(1, total // 10) == 0:
-        print(line, file=sys.stderr, flush=True)
 
 
 def summary_json(frame) -> str:

@@ -492,7 +492,8 @@ def _cmd_zero_dynamics(args: argparse.Namespace) -> int:
 
 def _cmd_batch(args: argparse.Namespace) -> int:
     from ..batch.config import load_config
-    from ..batch.runner import run, summary_json
+    from ..batch import run
+    from ..batch.runner import summary_json
     from ..scenarios.landing_scenario import scenario_toml
     config = load_config(args.config)
     if args.aircraft is not None and args.aircraft != config.aircraft:

@@ -36,8 +36,8 @@ from ..core.types import Aero
 from ..core.types import Command, Inputs, Setpoint, State
 from ..core.units import R2D
 from .filters import DirtyDerivative, DirtyDerivative3, FirstOrderLag
+from ..core.angles import clamp, wrap_rad
 
-TWO_PI = 2.0 * math.pi
 
 
 def surfaces_for_accelerations(aero: Aero, c, b1: float, b2: float, b3: float) -> list[float] | None:
@@ -109,11 +109,6 @@ def servo_pwm(b_act: float, a_act: float, k_delta: float, measured_deg: float, d
     return (-b_act * measured_deg + demand_rate_dps - k_delta * (measured_deg - demand_deg)) / a_act
 
 
-def wrap_angle(angle: float) -> float:
-    """Angle wrapped to [-pi, pi)."""
-    return (angle + math.pi) % TWO_PI - math.pi
-
-
 class NdiController:
     """The chapter-3 autopilot; one instance per run (it keeps the derivative filters' history)."""
 
@@ -169,7 +164,7 @@ class NdiController:
         q, r = s.q, s.r
         p_cmd = sp.phi_dot - g.k_phi * (s.phi - sp.phi) - (q * sphi + r * cphi) * ttheta
         q_cmd = (sp.theta_dot - g.k_theta * (s.theta - sp.theta) + r * sphi) / cphi
-        psi_rate = sp.psi_dot - g.k_psi * wrap_angle(s.psi - sp.psi)  # (3.16)
+        psi_rate = sp.psi_dot - g.k_psi * wrap_rad(s.psi - sp.psi)  # (3.16)
         bound = sp.max_heading_rate if sp.max_heading_rate == sp.max_heading_rate else self._max_psi_rate
         if psi_rate > bound:
             psi_rate = bound
@@ -247,7 +242,7 @@ class NdiController:
             # (3.30) gives the thrust wanted now; lead it through the lag T_dot = (T* - T)/tau
             throttle_demand += self._thrust_lag_s * self._d_thrust(throttle_demand)
         lo, hi = self._throttle_lim
-        throttle = min(hi, max(lo, throttle_demand)) if math.isfinite(throttle_demand) else self._inputs.throttle
+        throttle = clamp(throttle_demand, lo, hi) if math.isfinite(throttle_demand) else self._inputs.throttle
         if throttle != throttle_demand:
             saturated = True
         self._thrust(self._idle_thrust + throttle * self._thrust_range)

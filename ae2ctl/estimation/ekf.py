@@ -42,6 +42,7 @@ from ..sensors.config import SensorSuiteConfig
 from . import filter_equations as FE
 from . import kinematics as K
 from .filter_equations import N_NOISE, discretise, noise_input_matrix  # noqa: F401 - part of this module's interface
+from ..core.angles import wrap_rad
 
 # chi-square 99.99 % points for 1, 2, 3 degrees of freedom (scipy.stats.chi2.ppf(0.9999, k); tested)
 CHI2_GATE = {1: 15.136705, 2: 18.420681, 3: 21.107513}
@@ -211,7 +212,7 @@ class ContinuousDiscreteEKF:
         acceleration's spread); this, by 0.001 deg/s and 0.002 m/s^2. With instantaneous samples, that is
         what a real IMU's delta angles and delta velocities give a filter."""
         x = self.x + self.process.derivative(self.x, rates, specific_force) * dt_s
-        x[K.PSI] = (x[K.PSI] + math.pi) % (2 * math.pi) - math.pi
+        x[K.PSI] = wrap_rad(x[K.PSI])
         self.x = x
 
     def hold_horizontal_wind(self, walk_mps_rts: float) -> None:
@@ -268,7 +269,7 @@ def _wrap_residual(wrapped: tuple[int, ...]):
     def residual(z: np.ndarray, hx: np.ndarray) -> np.ndarray:
         y = z - hx
         for i in wrapped:
-            y[i] = (y[i] + math.pi) % (2 * math.pi) - math.pi
+            y[i] = wrap_rad(y[i])
         return y
     return residual
 

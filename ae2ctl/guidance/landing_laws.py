@@ -28,7 +28,7 @@ from dataclasses import dataclass, replace
 from ..airframe.model import AircraftModel
 from ..core.types import Aero
 from ..control.filters import DirtyDerivative3, FirstOrderLag
-from ..control.ndi import wrap_angle
+from ..core.angles import wrap_rad
 from ..core.types import Setpoint, State
 from ..core.errors import UserError
 from ..environment.wind import shear_speed_mps
@@ -60,20 +60,22 @@ class LandingGains:
     # the heading rate the decrab may ask for (the controller's bound for turns, 15 deg/s, takes 0.9 s to yaw out
     # the 13 deg crab of a 6 m/s crosswind: longer than the decrab lasts)
     decrab_heading_rate_dps: float = 30.0
-    # 0: the thesis's laws. > 0: laws for a heavier, slower-answering airplane (the c172p, w ~ 3.6 m/s on the
-    # approach), on which the thesis's closed loops through the guidance: bank -> heading (the w sin(phi) term)
-    # -> yaw rate -> bank (the r u term), the measured p back through phi* -> p* (a roll oscillation that grew
-    # to the bank limit in 5 s), and theta* moving with alpha (the pitch loop closed on the flight path through
-    # the ~0.5 s lift lag: a 0.3 Hz pitch oscillation). Here: the bank law (4.19) coordinates the turn rate the
-    # heading loop asks for (k_psi, low-passed over this time constant) in place of the measured yaw rate, without
-    # its p w term; the heading (4.12) is the one whose air velocity plus the wind flies the track wanted (not
-    # a function of the heading flown); the pitch law (4.16) takes its nose-to-velocity angle low-passed.
-    bank_rate_filter_tau_s: float = 0.0
+    # "thesis": the laws of section 4.2 (4.12, 4.16, 4.19). "heavy": laws for a heavier, slower-answering airplane
+    # (the c172p, w ~ 3.6 m/s on the approach), on which the thesis's closed loops through the guidance: bank ->
+    # heading (the w sin(phi) term) -> yaw rate -> bank (the r u term), the measured p back through phi* -> p* (a roll
+    # oscillation that grew to the bank limit in 5 s), and theta* moving with alpha (the pitch loop closed on the
+    # flight path through the ~0.5 s lift lag: a 0.3 Hz pitch oscillation). There: the bank law (4.19) coordinates
+    # the turn rate the heading loop asks for (k_psi, low-passed over bank_rate_filter_tau_s) in place of the
+    # measured yaw rate, without its p w term; the heading (4.12) is the one whose air velocity plus the wind flies
+    # the track wanted (not a function of the heading flown); the pitch law (4.16) takes its nose-to-velocity angle
+    # low-passed over the same time constant.
+    laws: str = "thesis"
+    bank_rate_filter_tau_s: float = 1.0  # s, the "heavy" laws' low-pass (unused by the thesis's)
     # True: while decrabbed, the speed wanted along the nose is the touchdown speed times cos(beta). A J3Cub slips
     # ~11 deg in a 5 m/s crosswind; u* unchanged, the speed loop read the slip as a loss of speed, went to full
     # throttle and floated 47 m long
     decrab_speed_along_nose: bool = False
-    k_psi: float = 2.0  # 1/s: with bank_rate_filter_tau_s > 0, the heading error's turn rate the bank coordinates
+    k_psi: float = 2.0  # 1/s: the "heavy" laws' heading error's turn rate the bank coordinates
     max_turn_rate_dps: float = 15.0  # its bound (the NDI's max_heading_rate_dps)
 
 
@@ -103,8 +105,12 @@ class LandingGuidance:
         tau = gains.command_derivative_tau_s
         self._d_attitude = DirtyDerivative3(tau, dt_s)  # phi*, theta*, psi* derivatives
         self._sp = Setpoint()
-        self._heavy = gains.bank_rate_filter_tau_s > 0  # the heavier airplane's laws (see LandingGains)
-        tau = gains.bank_rate_filter_tau_s if self._heavy else 1.0
+        if gains.laws not in ("thesis", "heavy"):
+            raise UserError(f"guidance laws {gains.laws!r}: expected 'thesis' or 'heavy' (LandingGains.laws)")
+        if not (math.isfinite(gains.bank_rate_filter_tau_s) and gains.bank_rate_filter_tau_s > 0):
+            raise UserError(f"bank_rate_filter_tau_s {gains.bank_rate_filter_tau_s!r}: expected a time constant > 0 s")
+        self._heavy = gains.laws == "heavy"  # the heavier airplane's laws (see LandingGains)
+        tau = gains.bank_rate_filter_tau_s
         self._turn_filter, self._aoa_filter = FirstOrderLag(tau, dt_s), FirstOrderLag(tau, dt_s)
         self._aoa_started = False
         self._max_turn_rate = math.radians(gains.max_turn_rate_dps)
@@ -247,7 +253,7 @@ class LandingGuidance:
             arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y0 / self.model.inertia.mass_kg) / \
                 (self.g * ctheta)
         else:  # the turn rate the heading loop asks for (3.16, with this guidance's k_psi), not the measured r
-            rate = _clip(sp.psi_dot - gains.k_psi * wrap_angle(s.psi - psi), self._max_turn_rate)
+            rate = _clip(sp.psi_dot - gains.k_psi * wrap_rad(s.psi - psi), self._max_turn_rate)
             turn = self._turn_filter(rate * ctheta)
             arg = (-gains.k_v * s.v_air + turn * s.u_air - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)
         limit = self._sin_bank

@@ -26,6 +26,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..sim.rundir import FIGURE_FORMATS, FIGURE_NAMES, RunDirectory  # noqa: E402
+from ..core.angles import wrap_deg  # noqa: E402
 
 _LEGEND = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": 8, "borderaxespad": 0.0}  # off the data
 _REFERENCE = {"color": "0.45", "linewidth": 0.8, "linestyle": "-."}
@@ -276,7 +277,7 @@ def estimation_figures(log, summary: dict) -> dict:
     for ax, (est, truth, sd, label) in zip(axes, _ESTIMATION_PANELS):
         error = (flown[est] - flown[truth]).to_numpy()
         if truth == "psi_deg":
-            error = (error + 180.0) % 360.0 - 180.0
+            error = wrap_deg(error)
         band = 3.0 * flown[sd].to_numpy()
         ax.fill_between(t, -band, band, color="0.6", alpha=0.35, linewidth=0, label="+-3 sigma (the filter's)")
         ax.plot(t, error, linewidth=0.8, label="estimate - truth")

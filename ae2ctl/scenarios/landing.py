@@ -11,6 +11,7 @@ from ..analysis.identify import model_for
 from ..analysis.trim import Trim, level_throttle, trim_airspeed_for_alpha, trim_jsbsim
 from ..control.choice import controller_for
 from ..control.ndi import NdiController, NdiGains
+from ..core.angles import wrap_deg
 from ..core.errors import UserError
 from ..core.roles import Estimator, Sensors
 from ..core.types import InitialState, State
@@ -331,7 +332,7 @@ def landing_summary(scenario: Scenario, path: LandingPath, V_td: float, result: 
 
 def crab_deg(s: State) -> float:
     """Heading minus ground track, deg, wrapped to +-180 (positive: the nose right of the track)."""
-    return (math.degrees(s.psi - math.atan2(s.y_dot, s.x_dot)) + 180.0) % 360.0 - 180.0
+    return wrap_deg(math.degrees(s.psi - math.atan2(s.y_dot, s.x_dot)))
 
 
 def _windy(wind: dict) -> bool:

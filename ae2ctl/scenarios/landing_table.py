@@ -6,6 +6,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..analysis.identify import model_for
+from ..core.progress import Progress
 from ..sim.fdm import Fdm
 from ..sim.rundir import RunDirectory
 from .landing import LandingCriteria, Scenario, run_landing
@@ -69,6 +70,7 @@ def scaled_starts(starts, k: float, stall_speed_mps: float):
 def _fly_table(starts, base: Scenario, table_dir: RunDirectory | None, aircraft: str, fdm: Fdm, model,
                criteria: LandingCriteria) -> list[dict]:
     rows: list[dict] = []
+    progress = Progress(len(starts), "landings")
     for i, (x0, y0, h0, psi0, V) in enumerate(starts, 1):
         scenario = replace(base, x0_m=x0, y0_m=y0, h0_m=h0, psi0_deg=psi0, airspeed_mps=V)
         row_dir = table_dir.path / f"{i:02d}" if table_dir is not None else None
@@ -81,6 +83,7 @@ def _fly_table(starts, base: Scenario, table_dir: RunDirectory | None, aircraft:
         rows.append(row)
         if table_dir is not None:
             table_dir.write_with("table.csv", lambda path: _write_table_csv(rows, path))
+        progress.advance(row["success"])
     return rows
 
 

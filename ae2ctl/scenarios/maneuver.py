@@ -19,6 +19,7 @@ from ..sim.fdm import Fdm
 from ..sim.loop import Envelope, RunResult, simulate
 from . import figure_worker
 from .common import figure_format, initial_from_trim, inputs_from_trim, open_run_directory, write_run
+from ..core.angles import wrap_deg
 
 
 @dataclass
@@ -46,7 +47,7 @@ def tracking_report(log, axis: str, switch_times_s: tuple[float, ...], trim: Tri
     t = log.column("t_s")
     column = {"pitch": "theta", "heading": "psi", "bank": "phi"}[axis]
     actual, cmd = log.column(f"{column}_deg"), log.column(f"{column}_cmd_deg")
-    error = (actual - cmd + 180.0) % 360.0 - 180.0
+    error = wrap_deg(actual - cmd)
     steps = []
     ends = list(switch_times_s[1:]) + [float(t[-1])]
     for start, end in zip(switch_times_s, ends):
@@ -65,7 +66,7 @@ def tracking_report(log, axis: str, switch_times_s: tuple[float, ...], trim: Tri
     held_dev = {}
     for name in held:
         a, c = log.column(f"{name}_deg"), log.column(f"{name}_cmd_deg")
-        held_dev[f"{name}_max_abs_error_deg"] = float(abs((a - c + 180.0) % 360.0 - 180.0).max())
+        held_dev[f"{name}_max_abs_error_deg"] = float(abs(wrap_deg(a - c)).max())
     return {"axis": axis, "band_deg": settle_band_deg, "steps": steps,
             "worst_settling_time_s": _worst(s["settling_time_s"] for s in steps),
             "worst_error_after_3s_deg": _worst(s["max_abs_error_after_3s_deg"] for s in steps),

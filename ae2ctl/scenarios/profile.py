@@ -18,9 +18,9 @@ model identified from JSBSim, :mod:`ae2ctl.analysis.identify`) gets, from its st
   pitch 0-12 deg at touchdown; the flare's pitch between 0 deg (the AE-2's floor too, where its thesis has 2 deg;
   the J3Cub's touchdown pitch is 3.3 deg) and 4 deg above the touchdown pitch (at least 8);
 - the guidance laws for a heavier airplane (:class:`~ae2ctl.guidance.landing_laws.LandingGains`
-  ``bank_rate_filter_tau_s`` = 1 s: the bank coordinating the commanded turn rate, the heading from the wind
-  triangle, the pitch law's nose-to-velocity angle low-passed), the decrab 2 s before touchdown with the speed
-  asked along the nose;
+  ``laws = "heavy"``, ``bank_rate_filter_tau_s`` = 1 s: the bank coordinating the commanded turn rate, the heading
+  from the wind triangle, the pitch law's nose-to-velocity angle low-passed), the decrab 2 s before touchdown with
+  the speed asked along the nose;
 - the speed loop's k_u 0.5 1/s without the thrust-lag lead (a piston engine answers in ~1.5 s); the NDI's rate
   integral (10 1/s^2, the AE-2's 2) held only while a surface is clipped, not while the throttle sits at idle;
 - airspeeds 1.15-2.5 V_s accepted; the divergence envelope's airspeed ceiling 3 V_s (at least 60 m/s).
@@ -95,7 +95,7 @@ def _light_airplane(model) -> AircraftProfile:
     criteria = LandingCriteria(max_along_error_m=max(LIGHT_AIRPLANE_ALONG_M, round(10.0 * k, 1)), max_cross_error_m=max(1.0, round(model.span_m / 4, 1)),
                                max_sink_mps=1.0, pitch_range_deg=(0.0, 12.0))
     gains = LandingGains(flare_pitch_min_deg=0.0, flare_pitch_max_deg=max(8.0, td_pitch + 4.0), speed_ramp_m=300.0 * k,
-                         bank_rate_filter_tau_s=1.0, decrab_time_s=2.0,
+                         laws="heavy", bank_rate_filter_tau_s=1.0, decrab_time_s=2.0,
                          decrab_speed_along_nose=True)
     envelope = Envelope(Vt_max=max(60.0, 3.0 * Vs))
     # a piston engine's thrust answers in ~1.5 s (identified), not the AE-2's 0.1 s: leading it would differentiate

@@ -26,6 +26,7 @@ import numpy as np
 from ..core.types import Measurements, Reading, State
 from ..core.units import FT_TO_M
 from .config import SensorSuiteConfig
+from ..core.angles import wrap_rad
 
 _SENSORS = ("imu", "gnss", "baro", "pitot", "magnetometer", "rangefinder")
 _BLOCK = 2048
@@ -244,7 +245,7 @@ class SensorSuite:
             psi = s.psi + math.radians(c.magnetometer.noise_sd_deg) * self._mag_noise()[0]
             if faults.magnetometer_offset_deg is not None:
                 psi += math.radians(faults.magnetometer_offset_deg)
-            reading = Reading("magnetometer", t, ((psi + math.pi) % (2 * math.pi) - math.pi,))
+            reading = Reading("magnetometer", t, (wrap_rad(psi),))
         self._release("magnetometer", t, reading, out)
 
         reading = None

@@ -63,7 +63,7 @@ GUIDANCE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("h_cmd_m", "commanded CG height at this x: the planned wheel path (approach, glideslope, flare) plus the "
                 "CG's height above the wheels at the touchdown pitch, m"),
     ("y_cmd_m", "planned cross-track position at this x, m"),
-    ("phase", "guidance phase: approach, glideslope, flare, rollout"),
+    ("phase", "guidance phase: approach, glideslope, flare, decrab, rollout"),
 )
 
 

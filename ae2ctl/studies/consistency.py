@@ -15,6 +15,7 @@ import numpy as np
 
 from ..estimation import kinematics as K
 from ..estimation.ekf import true_state_vector
+from ..core.angles import wrap_rad
 
 # the states the NEES is taken over: position, velocity, attitude and the wind (the rigid body's and the air's)
 NEES_STATES = (K.X, K.Y, K.H, K.U, K.V, K.W, K.PHI, K.THETA, K.PSI, K.WX, K.WY, K.WD)
@@ -93,7 +94,7 @@ WIND_SETTLED_AFTER_S = 30.0  # the flight time after which the horizontal wind e
 def errors(run: RecordedLanding) -> np.ndarray:
     """Estimate minus truth (heading wrapped), N x 22."""
     e = run.estimate - run.truth
-    e[:, K.PSI] = (e[:, K.PSI] + math.pi) % (2 * math.pi) - math.pi
+    e[:, K.PSI] = wrap_rad(e[:, K.PSI])
     return e
 
 

@@ -15,10 +15,11 @@ import json
 import math
 import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass
 
 from ..core.errors import UserError
+from ..core.progress import Progress
 
 FLIGHT_S = 10.0
 TIMEOUT_S = 120.0
@@ -93,8 +94,14 @@ def sweep(names: tuple[str, ...] | None = None, workers: int = 2) -> list[SweepR
         for name in names:  # an unknown name is the user's error, before anything runs
             find_aircraft(name)
     names = names or package_aircraft()
+    progress = Progress(len(names), "aircraft", counted_as="fly")
+    rows: dict[str, SweepRow] = {}
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(_run_in_process, names))
+        futures = {pool.submit(_run_in_process, name): name for name in names}
+        for future in as_completed(futures):
+            rows[futures[future]] = row = future.result()
+            progress.advance(row.ok)
+    return [rows[name] for name in names]
 
 
 def table_markdown(rows: list[SweepRow]) -> str:
