@@ -60,10 +60,11 @@ def landing_loop_of():
 
 
 def run_ae2ctl(*args, timeout: float = 300, **kwargs) -> subprocess.CompletedProcess:
-    """``python -m ae2ctl ARGS`` in a subprocess of this interpreter, stdout and stderr captured as text
-    (``kwargs``: subprocess.run's, e.g. ``env``, ``cwd``, ``check``)."""
-    return subprocess.run([sys.executable, "-m", "ae2ctl", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout, **kwargs)
+    """``python -m ae2ctl ARGS`` in a subprocess of this interpreter, stdout and stderr captured as text (unless
+    ``kwargs`` name them; ``kwargs``: subprocess.run's, e.g. ``env``, ``cwd``, ``check``, ``stdout``)."""
+    if "stdout" not in kwargs and "stderr" not in kwargs:
+        kwargs["capture_output"] = True
+    return subprocess.run([sys.executable, "-m", "ae2ctl", *map(str, args)], text=True, timeout=timeout, **kwargs)
 
 
 @pytest.fixture(scope="session")

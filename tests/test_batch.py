@@ -229,9 +229,9 @@ def _one_run_with(ae2ctl_cli, tmp_path: Path, uncertainty: str) -> pd.Series:
     return _results(tmp_path / "uncertain").loc[0]
 
 
-def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(two_workers, tmp_path):
+def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(ae2ctl_cli, two_workers, tmp_path):
     _tmp, nominal = two_workers  # run 0 is the same scenario without the uncertainty
-    run = _one_run_with(tmp_path, "aero_scale_sd = 0.05\n")
+    run = _one_run_with(ae2ctl_cli, tmp_path, "aero_scale_sd = 0.05\n")
     assert "scale.CZ_alpha" in run.index and run["x0_m"] == nominal.loc[0, "x0_m"]
     # the touchdown pitch is what the lift needs: a normal force the model does not know moves it, whatever the law
     assert abs(run["touchdown_theta_deg"] - nominal.loc[0, "touchdown_theta_deg"]) > 0.05, \
@@ -241,7 +241,7 @@ def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(two_workers, t
 def test_the_scenario_file_of_an_uncertain_run_flies_the_same_airplane_again(ae2ctl_cli, tmp_path):
     """--scenario-of N prints the run's [airframe] (its scales and payload): `ae2ctl land --scenario` replays the
     batch's touchdown bit for bit."""
-    run = _one_run_with(tmp_path, "aero_scale_sd = 0.1\npayload_mass_sd_kg = 0.3\npayload_x_sd_m = 0.03\n")
+    run = _one_run_with(ae2ctl_cli, tmp_path, "aero_scale_sd = 0.1\npayload_mass_sd_kg = 0.3\npayload_x_sd_m = 0.03\n")
     printed = ae2ctl_cli("batch", str(tmp_path / "batch.toml"), "--scenario-of",
                               "0", timeout=120)
     assert printed.returncode == 0, printed.stderr
@@ -298,13 +298,13 @@ def _faulty_batch(ae2ctl_cli, two_workers, tmp_path, preload: str, workers: int,
     return got.loc[bad_run, "failure_reasons"]
 
 
-def test_a_run_that_raises_is_retried_then_recorded_and_the_batch_goes_on(two_workers, tmp_path):
-    reason = _faulty_batch(two_workers, tmp_path, "batch_faults_preload.py", workers=1, bad_run=1)
+def test_a_run_that_raises_is_retried_then_recorded_and_the_batch_goes_on(ae2ctl_cli, two_workers, tmp_path):
+    reason = _faulty_batch(ae2ctl_cli, two_workers, tmp_path, "batch_faults_preload.py", workers=1, bad_run=1)
     assert "run crashed twice: RuntimeError: injected fault" in reason
 
 
-def test_a_run_that_kills_its_worker_is_recorded_as_failed_and_the_batch_goes_on(two_workers, tmp_path):
-    reason = _faulty_batch(two_workers, tmp_path, "batch_worker_death_preload.py", workers=2, bad_run=2)
+def test_a_run_that_kills_its_worker_is_recorded_as_failed_and_the_batch_goes_on(ae2ctl_cli, two_workers, tmp_path):
+    reason = _faulty_batch(ae2ctl_cli, two_workers, tmp_path, "batch_worker_death_preload.py", workers=2, bad_run=2)
     assert "KilledWorker" in reason
 
 
@@ -322,9 +322,9 @@ def test_an_unknown_payload_moves_jsbsims_mass_and_cg_not_the_models():
     assert fdm["inertia/cg-x-in"] * 0.0254 == pytest.approx(0.1 / 7.0, rel=1e-6)  # structural x, aft
 
 
-def test_a_batch_with_a_payload_logs_and_flies_it(two_workers, tmp_path):
+def test_a_batch_with_a_payload_logs_and_flies_it(ae2ctl_cli, two_workers, tmp_path):
     _tmp, nominal = two_workers
-    run = _one_run_with(tmp_path, "payload_mass_sd_kg = 1.0\npayload_x_sd_m = 0.05\n")
+    run = _one_run_with(ae2ctl_cli, tmp_path, "payload_mass_sd_kg = 1.0\npayload_x_sd_m = 0.05\n")
     assert run["payload_mass_kg"] > 0
     # runs are bit for bit reproducible, so any difference is the payload's: the autopilot (its rate integral
     # works through the glide at idle) now holds the touchdown within 1 cm of the nominal one

@@ -67,7 +67,7 @@ def _panels(fig, log, rows, title: str):
             ax.legend(**_LEGEND)
     axes[0].set_title(title, fontsize=10)
     axes[-1].set_xlabel("time (s)")
-    fig.subplots_adjust(left=0.1, right=0.8, bottom=0.05, top=0.95, hspace=0.3)
+    fig.subplots_adjust(left=0.1, right=0.76, bottom=0.075, top=0.95, hspace=0.3)
     return axes
 
 
@@ -286,7 +286,7 @@ def estimation_figures(log, summary: dict) -> dict:
     axes[0].legend(**_LEGEND)
     axes[0].set_title(f"estimation errors, {flown_on(summary)}", fontsize=10)
     axes[-1].set_xlabel("time (s)")
-    fig.subplots_adjust(left=0.1, right=0.78, bottom=0.05, top=0.95, hspace=0.3)
+    fig.subplots_adjust(left=0.1, right=0.76, bottom=0.06, top=0.95, hspace=0.3)
     out = {"estimation_errors": fig}
 
     heading = math.radians(summary.get("runway_heading_deg", 0.0))
