@@ -15,13 +15,15 @@ from __future__ import annotations
 import math
 
 import ae2ctl
+from ae2ctl.roles import WrappedLandingGuidance
 
 
-class SinkRateFlare:
+class SinkRateFlare(WrappedLandingGuidance):
     """The default guidance with a linear sink-rate flare (``k_sink`` rad per m/s of sink error)."""
 
     def __init__(self, inner, touchdown_sink_mps: float = 0.3, k_sink: float = 0.1) -> None:
-        self.inner, self.sink_td, self.k_sink = inner, touchdown_sink_mps, k_sink
+        super().__init__(inner)  # every other member of a landing guidance handed to the default one
+        self.sink_td, self.k_sink = touchdown_sink_mps, k_sink
         self.glide_sink = None  # the sink rate when the flare began (m/s)
 
     def setpoint(self, state, aero):
@@ -38,14 +40,6 @@ class SinkRateFlare:
         sp.theta = min(math.radians(8.0), max(0.0, state.alpha + gamma))  # the thesis's 0..8 deg near the ground
         sp.theta_dot = 0.0
         return sp
-
-    # what the landing loop and its summary read of a landing guidance (ae2ctl.roles.LandingGuidanceRole)
-    def touchdown(self, state):
-        self.inner.touchdown(state)
-
-    path = property(lambda self: self.inner.path)
-    flare_ground_speed_mps = property(lambda self: self.inner.flare_ground_speed_mps)
-    flare_problem = property(lambda self: self.inner.flare_problem)
 
 
 for name, guidance in (("exponential flare (thesis)", None),

@@ -14,27 +14,21 @@ from __future__ import annotations
 import math
 
 import ae2ctl
+from ae2ctl.roles import WrappedLandingGuidance
 
 
-class PitchUpForAMoment:
+class PitchUpForAMoment(WrappedLandingGuidance):
     """The default landing guidance, its pitch command raised by ``extra_deg`` over 20 m from ``x_from_m``."""
 
     def __init__(self, inner, extra_deg: float = 5.0, x_from_m: float = -800.0) -> None:
-        self.inner, self.extra_rad, self.x_from_m = inner, math.radians(extra_deg), x_from_m
+        super().__init__(inner)  # every other member of a landing guidance handed to the default one
+        self.extra_rad, self.x_from_m = math.radians(extra_deg), x_from_m
 
     def setpoint(self, state, aero):
         sp = self.inner.setpoint(state, aero)
         if self.x_from_m <= state.x <= self.x_from_m + 20.0:
             sp.theta += self.extra_rad
         return sp
-
-    # what the landing loop and its summary read of a landing guidance (ae2ctl.roles.LandingGuidanceRole)
-    def touchdown(self, state):
-        self.inner.touchdown(state)
-
-    path = property(lambda self: self.inner.path)
-    flare_ground_speed_mps = property(lambda self: self.inner.flare_ground_speed_mps)
-    flare_problem = property(lambda self: self.inner.flare_problem)
 
 
 run = ae2ctl.land(guidance=PitchUpForAMoment(ae2ctl.default_roles().guidance))

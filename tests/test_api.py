@@ -173,3 +173,14 @@ def test_a_slower_log_keeps_every_tenth_of_a_second_and_the_same_landing():
         assert light.summary[key] == full.summary[key], key
     with pytest.raises(ae2ctl.UserError, match="--log-rate-hz 7: expected a rate that divides"):
         ae2ctl.land(log_rate_hz=7)
+
+
+def test_a_wrapped_landing_guidance_flies_bit_for_bit_as_the_default():
+    from ae2ctl.roles import WrappedLandingGuidance
+    keys = {"x0_m": -1500.0, "h0_m": 60.0, "wind": {"speed_mps": 3.0, "from_deg": 90.0}}
+    default = ae2ctl.land(**keys)
+    wrapped = ae2ctl.land(guidance=WrappedLandingGuidance(ae2ctl.default_roles(ae2ctl.Scenario(**keys)).guidance),
+                          **keys)
+    for key in ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdown_drift_mps", "touchdown_t_s"):
+        assert wrapped.summary[key] == default.summary[key], key
+    assert wrapped.summary["path"] == default.summary["path"]

@@ -70,6 +70,16 @@ class Scenario:
     # the [airframe] table (ae2ctl.scenarios.airframe_differences): JSBSim's airplane differs from the autopilot's model
     airframe: AirframeDifferences = AirframeDifferences()
 
+
+    def __post_init__(self) -> None:
+        """``wind``, ``sensor_faults`` and ``airframe`` given as tables (dicts, as a scenario file gives them:
+        ``Scenario(wind={"speed_mps": 4, "from_deg": 90})``) become their objects, checked as the file's are."""
+        tables = {name: getattr(self, name) for name in ("wind", "sensor_faults", "airframe")
+                  if isinstance(getattr(self, name), dict)}
+        if tables:
+            parsed = Scenario().replace(**tables)
+            for name in tables:
+                object.__setattr__(self, name, getattr(parsed, name))
     @classmethod
     def from_toml(cls, path: "str | Path", base: "Scenario | None" = None) -> "Scenario":
         """The scenario of a TOML file (top-level keys, ``[wind]``, ``[sensor_faults]``, ``[airframe]``) over
