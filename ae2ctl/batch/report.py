@@ -63,7 +63,8 @@ def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -
     ax.set_xlabel("touchdown x - target (m)")
     ax.set_ylabel("touchdown y (m)")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)  # off the criteria box
+    fig.subplots_adjust(left=0.1, right=0.78)
     fig.savefig(out_dir / "touchdown_scatter.png", dpi=90)
     plt.close(fig)
 
