@@ -32,12 +32,10 @@ import math
 from dataclasses import dataclass
 
 from ..airframe.model import AircraftModel
-from ..core.types import Aero
-from ..core.types import Command, Inputs, Setpoint, State
+from ..core.angles import clamp, wrap_rad
+from ..core.types import Aero, Command, Inputs, Setpoint, State
 from ..core.units import R2D
 from .filters import DirtyDerivative, DirtyDerivative3, FirstOrderLag
-from ..core.angles import clamp, wrap_rad
-
 
 
 def surfaces_for_accelerations(aero: Aero, c, b1: float, b2: float, b3: float) -> list[float] | None:
@@ -133,7 +131,8 @@ class NdiController:
         # False: the deflection demands go to JSBSim as they are (an aircraft's own FCS moves its surfaces, or the
         # servo inversion is off); True: through the actuator controller (3.31-3.32)
         self._invert_servos = gains.servo_inversion and not model.standard_controls
-        self._rad_per_pwm = -model.servo_a_per_s / model.servo_b_per_s / R2D  # steady deflection per PWM unit
+        # steady deflection per PWM unit (eq. 2.46's DC gain) of a servo aircraft
+        self._rad_per_pwm = 0.0 if model.standard_controls else -model.servo_a_per_s / model.servo_b_per_s / R2D
         self._thrust_arm = model.thrust_offset_above_cg_m
         self._d_thrust = DirtyDerivative(gains.thrust_cmd_derivative_tau_s, dt_s)
         self._a_act, self._b_act = model.servo_a_per_s, model.servo_b_per_s
