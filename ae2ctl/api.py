@@ -43,7 +43,8 @@ def _flying(aircraft: str):
 
 
 def _scenario(scenario: Scenario | str | Path | None, aircraft: str, keys: dict[str, Any]) -> Scenario:
-    """``scenario`` (a Scenario, a TOML path, or None: the aircraft's defaults) with ``keys`` over it, checked."""
+    """``scenario`` (a Scenario, a TOML path, or None: the aircraft's defaults) with ``keys`` over it (each key
+    parsed as a scenario file's; the ranges are checked once, when the landing is set up)."""
     from .scenarios.landing_scenario import load_scenario
     from .scenarios.profile import profile_for
     _fdm, model = _flying(aircraft)
@@ -56,7 +57,7 @@ def _scenario(scenario: Scenario | str | Path | None, aircraft: str, keys: dict[
         base = load_scenario(Path(scenario), base=profile.scenario)
     else:
         raise UserError(f"scenario {scenario!r}: expected an ae2ctl.Scenario, a TOML file's path or None")
-    return base.replace(**keys).validated(profile.ranges)
+    return base.replace(**keys)
 
 
 @dataclass

@@ -46,16 +46,12 @@ def landing_loop_of():
     planned), not flown: a test replaces a role (sensors, estimator) or wraps a method, then calls ``loop.fly``."""
     def build(scenario):
         from ae2ctl.airframe.model import load_model
-        from ae2ctl.analysis.trim import trim_jsbsim
-        from ae2ctl.scenarios.landing import landing_loop, prepare
+        from ae2ctl.scenarios.landing import landing_loop, setup_landing
         from ae2ctl.sim.fdm import Fdm
 
-        scenario = scenario.validated()
         fdm = Fdm("ae2")
         model = load_model("ae2", fdm.root)
-        trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
-        path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
-        return fdm, model, landing_loop(scenario, fdm, model, trim, path, V_td)
+        return fdm, model, landing_loop(setup_landing(scenario, fdm, model), fdm, model)
     return build
 
 

@@ -160,8 +160,9 @@ def test_a_sink_rate_that_needs_a_flare_above_the_start_names_the_sink_rate(caps
 
 def test_a_start_too_high_suggests_only_starts_within_range(capsys, tmp_path):
     line = _error(capsys, "land", "--h0-m", "2000", "--out", str(tmp_path / "o"))
-    assert "too high to descend at 4.68 deg" in line and "beyond the farthest start -20000 m" in line
-    assert "start at x0 <" not in line
+    # judged in the air at the start (2000 m: the throttle's steepest descent 4.0 deg, no steeper than the glideslope)
+    assert line.startswith("ae2ctl: error: --x0-m -2000 with --h0-m 2000: the start is above the glideslope")
+    assert "start at x0 <" not in line  # no start farther out than -20000 m could descend
     highest = float(line.split("start below h0 = ")[1].split(" m")[0])
     run = run_landing(Scenario(h0_m=highest), None, figures=False)  # the suggested start flies
     assert run.summary["success"], run.summary["failure_reasons"]

@@ -48,17 +48,50 @@ class LandingRun:
     summary: dict
 
 
+@dataclass(frozen=True)
+class LandingSetup:
+    """One landing built before anything flies: its scenario checked, its settings, the trim at the start, its path.
+
+    Built once by :func:`setup_landing`, then flown by :func:`landing_loop` and judged by :func:`landing_summary`.
+    """
+
+    scenario: Scenario
+    criteria: LandingCriteria
+    guidance_gains: LandingGains
+    ndi_gains: NdiGains
+    trim: Trim  # JSBSim's trim at the start's airspeed and height
+    path: LandingPath  # planned for the trim's air density and gravity
+    V_td: float  # the touchdown airspeed, m/s
+
+
+def setup_landing(scenario: Scenario, fdm: Fdm, model: AircraftModel, criteria: LandingCriteria | None = None,
+                  guidance_gains: LandingGains | None = None, ndi_gains: NdiGains | None = None) -> LandingSetup:
+    """Check ``scenario`` against the aircraft's ranges, read its sensor file (EKF), trim JSBSim at the start and
+    plan the path: every input error is a UserError raised here, before anything flies. ``criteria``,
+    ``guidance_gains``, ``ndi_gains``: None for the aircraft's (:func:`~ae2ctl.scenarios.profile.profile_for`)."""
+    from .profile import profile_for
+
+    profile = profile_for(model)
+    guidance_gains = guidance_gains or profile.guidance
+    scenario.validated(profile.ranges)
+    if scenario.estimator == "ekf":  # the sensor data file's errors
+        from ..sensors.config import load_sensor_config
+        load_sensor_config(scenario_sensor_file(scenario, fdm.aircraft, fdm.root), scenario.control_rate_hz)
+    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
+    path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
+    return LandingSetup(scenario, criteria or profile.criteria, guidance_gains, ndi_gains or profile.ndi, trim,
+                        path, V_td)
+
+
 def prepare(scenario: Scenario, model: AircraftModel, rho: float, g: float,
             guidance_gains: LandingGains = LandingGains()) -> tuple[LandingPath, float]:
-    """Validate the scenario and plan its path; returns the path and the touchdown airspeed.
+    """Plan the (checked) scenario's path at air density ``rho`` (kg/m^3) and gravity ``g`` (m/s^2); returns the
+    path and the touchdown airspeed (m/s).
 
-    Refused here, before anything flies: a path that does not exist (:func:`plan_landing`), and a
+    Refused here (a UserError), before anything flies: a path that does not exist (:func:`plan_landing`), and a
     touchdown whose planned pitch sits so close to the flare's pitch floor that the airplane
     cannot descend and floats (at --touchdown-pitch-deg 2 it floated 6.8 km).
     """
-    from .profile import profile_for
-
-    scenario.validated(profile_for(model).ranges)
     V_td = trim_airspeed_for_alpha(model, math.radians(scenario.touchdown_pitch_deg), rho, g)
     path = plan_landing(scenario.x0_m, scenario.y0_m, scenario.h0_m, scenario.glideslope_deg,
                         scenario.aim_point_x_m, scenario.touchdown_x_m, scenario.touchdown_sink_mps, V_td,
@@ -113,61 +146,46 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
                 figures: bool | str = True, roles: dict | None = None) -> LandingRun:
     """Fly a landing from the scenario's start to touchdown and the rollout.
 
-    With ``out_dir``: every input error is raised before the folder is touched; then the folder is
-    locked and cleared, ``scenario.toml`` written (an interrupted run can be replayed), the landing
-    flown, and ``log.csv``, the figures and ``summary.json`` (last) written. ``figures``: True (PNG), a format of
-    :data:`~ae2ctl.sim.rundir.FIGURE_FORMATS` ("png", "pdf", "svg"), or False for none.
-    ``criteria``, ``guidance_gains``, ``ndi_gains``: None for the aircraft's (:func:`~ae2ctl.scenarios.profile.profile_for`).
-    The scenario's ``airframe`` is set on JSBSim's airplane for this run (the on-board model stays nominal).
-    ``roles``: {"guidance" | "controller" | "estimator" | "sensors": object} flown in place of the default ones.
+    Built once, in one direction: the scenario checked, JSBSim trimmed at the start and the path planned
+    (:func:`setup_landing`: every input error is raised here, before the run directory is touched), the roles
+    built at the start (:func:`landing_loop`), the loop flown, the summary made (:func:`landing_summary`).
+    With ``out_dir``: the folder is then locked and cleared, ``scenario.toml`` written (an interrupted run can
+    be replayed), the landing flown, and ``log.csv``, the figures and ``summary.json`` (last) written.
+    ``figures``: True (PNG), a format of :data:`~ae2ctl.sim.rundir.FIGURE_FORMATS` ("png", "pdf", "svg"), or
+    False for none. ``criteria``, ``guidance_gains``, ``ndi_gains``: None for the aircraft's
+    (:func:`~ae2ctl.scenarios.profile.profile_for`). The scenario's ``airframe`` is set on JSBSim's airplane for
+    this run (the on-board model stays nominal). ``roles``: {"guidance" | "controller" | "estimator" |
+    "sensors": object} flown in place of the default ones.
     """
     fdm = fdm or Fdm(aircraft)
     model = model or model_for(fdm)
-    if not scenario.airframe.any:
-        return _run_landing(scenario, out_dir, aircraft, fdm, model, criteria, guidance_gains, ndi_gains, figures,
-                            roles)
-    if model.standard_controls:
+    for name in roles or {}:
+        if name not in ("guidance", "controller", "estimator", "sensors"):
+            raise ValueError(f"role {name!r}: expected guidance, controller, estimator or sensors")
+    if scenario.airframe.any and model.standard_controls:
         raise UserError("[airframe]: the term-group scales and the payload are properties of the aircraft ae2ctl "
                         "generates (the AE-2); a stock aircraft has neither: remove the [airframe] table")
     from .airframe_differences import flying
-    with flying(fdm, scenario.airframe):
-        return _run_landing(scenario, out_dir, aircraft, fdm, model, criteria, guidance_gains, ndi_gains, figures,
-                            roles)
-
-
-def _run_landing(scenario: Scenario, out_dir: Path | None, aircraft: str, fdm: Fdm, model: AircraftModel,
-                 criteria: LandingCriteria | None, guidance_gains: LandingGains | None, ndi_gains: NdiGains | None,
-                 figures: bool | str, roles: dict | None = None) -> LandingRun:
-    from .profile import profile_for
-
-    profile = profile_for(model)
-    criteria = criteria or profile.criteria
-    guidance_gains = guidance_gains or profile.guidance
-    ndi_gains = ndi_gains or profile.ndi
-    scenario.validated(profile.ranges)
-    prepare(scenario, model, 1.225, 9.81, guidance_gains)  # the geometry's errors before anything runs
-    if scenario.estimator == "ekf":  # the sensor data file's errors before the run directory is touched
-        from ..sensors.config import load_sensor_config
-        load_sensor_config(scenario_sensor_file(scenario, aircraft, fdm.root), scenario.control_rate_hz)
-    run_dir = RunDirectory(out_dir) if out_dir is not None else None
-    if run_dir is None:
-        trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
-        path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
-        return _fly_landing(scenario, None, fdm, model, criteria, guidance_gains, ndi_gains, None, trim, path, V_td,
-                            roles)
-    fmt = figure_format(figures) if figures else None
-    run_dir.check()
-    worker = figure_worker.start() if figures else None  # forked before the lock exists: it never holds it
-    try:
-        trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
-        path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
-        with run_dir:
-            run_dir.write_text("scenario.toml", scenario_toml(scenario, criteria))
-            return _fly_landing(scenario, run_dir, fdm, model, criteria, guidance_gains, ndi_gains,
-                                (worker, fmt) if figures else None, trim, path, V_td, roles)
-    finally:
-        if worker is not None:
-            worker.close()
+    with flying(fdm, scenario.airframe):  # the scenario's airplane (nothing to change without [airframe])
+        setup = setup_landing(scenario, fdm, model, criteria, guidance_gains, ndi_gains)
+        if out_dir is None:
+            return _fly_landing(setup, fdm, model, roles)
+        run_dir = RunDirectory(out_dir)
+        run_dir.check()
+        fmt = figure_format(figures) if figures else None
+        worker = figure_worker.start() if figures else None  # forked before the lock exists: it never holds it
+        try:
+            with run_dir:
+                run_dir.write_text("scenario.toml", scenario_toml(setup.scenario, setup.criteria))
+                run = _fly_landing(setup, fdm, model, roles)
+                if fmt is not None:
+                    write_run(run_dir, run.result.log, run.summary, "landing", fmt, worker=worker)
+                else:
+                    write_run(run_dir, run.result.log, run.summary)
+                return run
+        finally:
+            if worker is not None:
+                worker.close()
 
 
 @dataclass
@@ -192,9 +210,11 @@ class LandingLoop:
                         control_every=self.control_every, envelope=self.envelope, log_every=self.log_every)
 
 
-def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim, path: LandingPath, V_td: float,
-                 guidance_gains: LandingGains = LandingGains(), ndi_gains: NdiGains = NdiGains()) -> LandingLoop:
-    """Put the airplane at the start in trimmed level flight at (x0, y0, h0), heading psi0; set up the roles."""
+def landing_loop(setup: LandingSetup, fdm: Fdm, model: AircraftModel) -> LandingLoop:
+    """Put the airplane at the start in trimmed level flight at (x0, y0, h0), heading psi0; build the roles."""
+    from .profile import profile_for
+
+    scenario, trim, path, V_td = setup.scenario, setup.trim, setup.path, setup.V_td
     initial = InitialState(x=scenario.x0_m, y=scenario.y0_m, h=scenario.h0_m, Vt=trim.airspeed_mps,
                            alpha=trim.alpha, theta=trim.theta, psi=math.radians(scenario.psi0_deg))
     wind = WindField(scenario.wind, scenario.seed, fdm.runway.heading_deg)
@@ -202,17 +222,14 @@ def landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel, trim: Trim,
     alpha_td = math.radians(scenario.touchdown_pitch_deg)
     every = int(round(1.0 / (fdm.dt_s * scenario.control_rate_hz)))  # JSBSim steps per autopilot step
     period = fdm.dt_s * every
-    guidance = LandingGuidance(path, model, start.u_air, V_td * math.cos(alpha_td), period, guidance_gains,
+    guidance = LandingGuidance(path, model, start.u_air, V_td * math.cos(alpha_td), period, setup.guidance_gains,
                                trim.gravity_mps2, model.wheel_height_m(alpha_td), touchdown_airspeed_mps=V_td)
-    controller = controller_for(scenario.inner_loop, model, period, ndi_gains, trim.gravity_mps2)
+    controller = controller_for(scenario.inner_loop, model, period, setup.ndi_gains, trim.gravity_mps2)
     controller.reset(start, trim.throttle)
-    loop = LandingLoop(guidance, controller, duration_limit_s(scenario, path, V_td, guidance_gains,
-                                                              trim.gravity_mps2), None if scenario.wind.calm else wind,
-                       every)
-    from .profile import profile_for
-
-    loop.envelope = profile_for(model).envelope
-    loop.log_every = int(round(1.0 / (fdm.dt_s * scenario.log_rate_hz)))
+    limit_s = duration_limit_s(scenario, path, V_td, setup.guidance_gains, trim.gravity_mps2)
+    loop = LandingLoop(guidance, controller, limit_s, None if scenario.wind.calm else wind, every,
+                       log_every=int(round(1.0 / (fdm.dt_s * scenario.log_rate_hz))),
+                       envelope=profile_for(model).envelope)
     if scenario.estimator == "ekf":
         loop.sensors, loop.estimator = ekf_roles(scenario, fdm, start, trim.gravity_mps2, period, model)
     return loop
@@ -222,14 +239,7 @@ def build_landing_loop(scenario: Scenario, fdm: Fdm, model: AircraftModel,
                        guidance_gains: LandingGains | None = None, ndi_gains: NdiGains | None = None) -> LandingLoop:
     """The loop of one landing of ``scenario``, ready to fly: checked, trimmed, its path planned, its roles built
     (the FDM initialised at the start)."""
-    from .profile import profile_for
-    profile = profile_for(model)
-    guidance_gains = guidance_gains or profile.guidance
-    ndi_gains = ndi_gains or profile.ndi
-    scenario.validated(profile.ranges)
-    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
-    path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
-    return landing_loop(scenario, fdm, model, trim, path, V_td, guidance_gains, ndi_gains)
+    return landing_loop(setup_landing(scenario, fdm, model, None, guidance_gains, ndi_gains), fdm, model)
 
 
 def scenario_sensor_file(scenario: Scenario, aircraft: str, root: Path | None) -> Path:
@@ -262,21 +272,15 @@ def ekf_roles(scenario: Scenario, fdm: Fdm, start: State, gravity_mps2: float, p
     return sensors, EkfEstimator(config, x0, gravity_mps2, period_s, fdm.runway.heading_deg, tuning, model)
 
 
-def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, model: AircraftModel,
-                 criteria: LandingCriteria, guidance_gains: LandingGains, ndi_gains: NdiGains,
-                 figures: tuple | None, trim: Trim, path: LandingPath, V_td: float,
-                 roles: dict | None = None) -> LandingRun:
-    """``figures``: None for none, else (the figure worker or None to draw here, the format). ``roles``: see
-    run_landing."""
-    loop = landing_loop(scenario, fdm, model, trim, path, V_td, guidance_gains, ndi_gains)
+def _fly_landing(setup: LandingSetup, fdm: Fdm, model: AircraftModel, roles: dict | None = None) -> LandingRun:
+    """Build the roles at the start, the ones in ``roles`` in place of the defaults, fly, and make the summary."""
+    loop = landing_loop(setup, fdm, model)
     for name, role in (roles or {}).items():
-        if name not in ("guidance", "controller", "estimator", "sensors"):
-            raise ValueError(f"role {name!r}: expected guidance, controller, estimator or sensors")
         setattr(loop, name, role)
-    result = loop.fly(fdm, model, scenario.rollout_s)
-    path = loop.guidance.path  # the path flown: its flare solved again for the ground speed the wind gave
-    summary = landing_summary(scenario, path, V_td, result, criteria, trim, loop.limit_s,
-                              loop.guidance.flare_ground_speed_mps)
+    result = loop.fly(fdm, model, setup.scenario.rollout_s)
+    summary = landing_summary(setup.scenario, loop.guidance.path, setup.V_td, result, setup.criteria, setup.trim,
+                              loop.limit_s, loop.guidance.flare_ground_speed_mps)
+    # the path flown: its flare solved again for the ground speed the wind gave
     problem = loop.guidance.flare_problem  # the last replan found no flare: the run flew the one before
     summary["path"]["flare_replan_problem"] = problem
     summary["aircraft"] = fdm.aircraft
@@ -288,14 +292,10 @@ def _fly_landing(scenario: Scenario, run_dir: RunDirectory | None, fdm: Fdm, mod
         summary["estimator"] = {"airspeed_failed_at_s": getattr(estimator, "airspeed_failed_at_s", None),
                                 "rangefinder_failed_at_s": getattr(estimator, "rangefinder_failed_at_s", None),
                                 "rejected_readings": dict(estimator.rejected)}
-    if scenario.sensor_faults.any and not summary["success"]:
-        summary["failure_reasons"].append(f"flown with injected sensor faults: {scenario.sensor_faults.description()}")
-    if run_dir is not None:
-        if figures is not None:
-            write_run(run_dir, result.log, summary, "landing", figures[1], worker=figures[0])
-        else:
-            write_run(run_dir, result.log, summary)
-    return LandingRun(result, path, trim, summary)
+    if setup.scenario.sensor_faults.any and not summary["success"]:
+        summary["failure_reasons"].append(f"flown with injected sensor faults: "
+                                          f"{setup.scenario.sensor_faults.description()}")
+    return LandingRun(result, loop.guidance.path, setup.trim, summary)
 
 
 def landing_summary(scenario: Scenario, path: LandingPath, V_td: float, result: RunResult,

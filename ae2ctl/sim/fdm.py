@@ -60,6 +60,11 @@ def standard_air_at(elevation_m: float) -> tuple[float, float]:
     """(temperature offset R, pressure psf) that make JSBSim's sea-level air the standard air at ``elevation_m``."""
     h_ft = elevation_m * M_TO_FT
     return -_LAPSE_R_PER_FT * h_ft, _P0_PSF * (1.0 - _LAPSE_R_PER_FT * h_ft / _T0_R) ** _BAROMETRIC_EXPONENT
+# The log columns of Fdm.row, the true state as Fdm.state reads it (SI, rad; the log converts to each column's unit)
+STATE_ROW_COLUMNS = ("t_s", "x_m", "y_m", "h_m", "Vt_mps", "alpha_deg", "beta_deg", "p_dps", "q_dps", "r_dps",
+                     "phi_deg", "theta_deg", "psi_deg", "u_mps", "v_mps", "w_mps", "thrust_N", "elevator_deg",
+                     "aileron_deg", "rudder_deg", "h_dot_mps", "wind_north_mps", "wind_east_mps", "wind_up_mps",
+                     "Vg_mps", "track_deg")
 _PWM_INPUTS = ("fcs/elevator-pwm-cmd", "fcs/aileron-pwm-cmd", "fcs/rudder-pwm-cmd")  # the AE-2 family's servos
 _STANDARD_INPUTS = ("fcs/elevator-cmd-norm", "fcs/aileron-cmd-norm", "fcs/rudder-cmd-norm")  # JSBSim's own FCS
 # a stock aircraft's surfaces and thrust, read where the AE-2 family has its own properties
@@ -406,7 +411,7 @@ class Fdm:
         wind_n, wind_e, wind_d = wind_n * FT_TO_M, wind_e * FT_TO_M, wind_d * FT_TO_M
         s.wind_north, s.wind_east, s.wind_down = wind_n, wind_e, wind_d
         s.wind_x, s.wind_y = wind_n * ch + wind_e * sh, -wind_n * sh + wind_e * ch
-        # the log's row (ae2ctl.sim.log.LOG_STATE_ORDER), from the locals: nothing read twice
+        # the log's row (its columns: STATE_ROW_COLUMNS), from the locals: nothing read twice
         self.row = (t, x, y, h, Vt, alpha, beta, p, q, r, phi, theta, psi, u, v, w, thrust, de, da, dr, h_dot,
                     wind_n, wind_e, -wind_d, hypot(x_dot, y_dot), atan2(y_dot, x_dot))
         return s

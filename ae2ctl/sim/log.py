@@ -7,6 +7,7 @@ the run fails, so that a failed run keeps its log).
 from __future__ import annotations
 
 from array import array
+from operator import attrgetter
 from pathlib import Path
 from typing import Sequence
 
@@ -67,9 +68,14 @@ GUIDANCE_COLUMNS: tuple[tuple[str, str], ...] = (
 )
 
 
-# The order in which the loop stores a row: the state as Fdm.state builds it (``Fdm.row``), then the throttle
-# command and the loop's other columns; the log hands the columns out in the declared order.
-LOG_STATE_ORDER = tuple(c for c, _ in STATE_COLUMNS if c != "throttle") + ("throttle",)
+# Where each loop column's value comes from: an attribute of the controller's Command or of the guidance's Setpoint
+# (SI, rad; the log converts to each column's unit)
+COMMAND_FIELDS = {"throttle": "inputs.throttle", "p_cmd_dps": "p_cmd", "q_cmd_dps": "q_cmd", "r_cmd_dps": "r_cmd",
+                  "elevator_cmd_deg": "elevator_cmd", "aileron_cmd_deg": "aileron_cmd",
+                  "rudder_cmd_deg": "rudder_cmd", "throttle_cmd": "throttle_cmd", "saturated": "saturated"}
+SETPOINT_FIELDS = {"phi_cmd_deg": "phi", "theta_cmd_deg": "theta", "psi_cmd_deg": "psi", "u_cmd_mps": "u",
+                   "h_cmd_m": "h_cmd", "y_cmd_m": "y_cmd"}
+SETPOINT_TEXT_FIELDS = {"phase": "phase"}
 
 
 def _scale(column: str) -> float:
@@ -160,3 +166,48 @@ class RunLog:
             else:
                 fmt = numeric + "\n"
                 handle.writelines(fmt % tuple(row) for row in rows)
+
+
+def _getter(attributes: Sequence[str]):
+    """A function returning the tuple of these (dotted) attributes of an object."""
+    get = attrgetter(*attributes)
+    return get if len(attributes) > 1 else (lambda obj: (get(obj),))
+
+
+class LoopLog:
+    """The log of one loop, each value taken by its column's name from where it comes from.
+
+    A row: the true state as ``Fdm.state`` read it (``state_row_columns`` name ``Fdm.row``'s
+    values), the command (:data:`COMMAND_FIELDS`; only the throttle when ``closed_loop`` is False),
+    the setpoint (:data:`SETPOINT_FIELDS`, the phase) in a closed loop, then the estimator's own
+    ``log_columns`` (``(name, description)`` pairs) from its ``log_row()``. :attr:`log` hands
+    the columns out in the declared order (:data:`STATE_COLUMNS`, :data:`CONTROL_COLUMNS`,
+    :data:`GUIDANCE_COLUMNS`, the estimator's).
+    """
+
+    def __init__(self, state_row_columns: Sequence[str], closed_loop: bool, estimator: object) -> None:
+        command_columns = tuple(COMMAND_FIELDS) if closed_loop else ("throttle",)
+        setpoint_columns = tuple(SETPOINT_FIELDS) if closed_loop else ()
+        estimator_columns = tuple(c for c, _ in getattr(estimator, "log_columns", ()))
+        declared = [c for c, _ in STATE_COLUMNS]
+        if closed_loop:
+            declared += [c for c, _ in CONTROL_COLUMNS + GUIDANCE_COLUMNS if c not in SETPOINT_TEXT_FIELDS]
+        declared += estimator_columns
+        stored = tuple(state_row_columns) + command_columns + setpoint_columns + estimator_columns
+        self.log = RunLog(declared, tuple(SETPOINT_TEXT_FIELDS) if closed_loop else (), stored_order=stored)
+        self._extend, self._append_text = self.log.writers()
+        self._command_values = _getter([COMMAND_FIELDS[c] for c in command_columns])
+        self._setpoint_values = _getter(list(SETPOINT_FIELDS.values())) if closed_loop else None
+        self._setpoint_text = _getter(list(SETPOINT_TEXT_FIELDS.values())) if closed_loop else None
+        self._estimator_row = getattr(estimator, "log_row") if estimator_columns else None
+
+    def record(self, state_row: Sequence[float], setpoint, command) -> None:
+        """Add one row: the state's values (in ``state_row_columns``' order), the setpoint's and the command's."""
+        extend = self._extend
+        extend(state_row)
+        extend(self._command_values(command))
+        if self._setpoint_values is not None:
+            extend(self._setpoint_values(setpoint))
+            self._append_text(self._setpoint_text(setpoint))
+        if self._estimator_row is not None:
+            extend(self._estimator_row())

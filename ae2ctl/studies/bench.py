@@ -46,21 +46,23 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
     """
     from dataclasses import replace
 
-    from ..scenarios.landing import landing_loop, prepare
+    from ..scenarios.landing import landing_loop, setup_landing
     from ..scenarios.profile import profile_for
 
     fdm = Fdm(aircraft)  # an identified model is identified (or read from its cache) here, before any timing
     model = model_for(fdm)
     profile = profile_for(model)
     scenario = replace(profile.scenario, wind=wind, control_rate_hz=control_rate_hz, estimator=estimator,
-                       inner_loop=inner_loop or profile.scenario.inner_loop).validated(profile.ranges)
-    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m if loop == "landing" else 100.0)
+                       inner_loop=inner_loop or profile.scenario.inner_loop)
+    landing = setup_landing(scenario, fdm, model) if loop == "landing" else None  # checked, trimmed, planned
+    if landing is None:
+        scenario.validated(profile.ranges)
+    trim = landing.trim if landing is not None else trim_jsbsim(fdm, scenario.airspeed_mps, 100.0)
     inputs = inputs_from_trim(trim)
 
     def fly_closed_loop() -> tuple[RunResult, float]:
         if loop == "landing":
-            path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, profile.guidance)
-            setup = landing_loop(scenario, fdm, model, trim, path, V_td, profile.guidance, profile.ndi)
+            setup = landing_loop(landing, fdm, model)
             t0 = time.perf_counter()
             result = setup.fly(fdm, model, scenario.rollout_s)
         else:

@@ -46,17 +46,16 @@ def record_landing(scenario, aircraft: str = "ae2", every_s: float = 0.5, skip_s
     on a flight its errors do not steer).
     """
     from ..analysis.identify import model_for
-    from ..analysis.trim import trim_jsbsim
-    from ..scenarios.landing import LandingCriteria, landing_loop, landing_summary, prepare
+    from ..scenarios.landing import LandingCriteria, landing_loop, landing_summary, setup_landing
     from ..sim.fdm import Fdm
 
-    scenario = replace(scenario, estimator="ekf").validated()
+    scenario = replace(scenario, estimator="ekf")
     fdm = Fdm(aircraft)
     model = model_for(fdm)
     fdm.properties_after_reset = scenario.airframe.jsbsim_properties()  # the scenario's wrong airplane, if any
-    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
-    path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2)
-    loop = landing_loop(scenario, fdm, model, trim, path, V_td)
+    setup = setup_landing(scenario, fdm, model)
+    trim, V_td = setup.trim, setup.V_td
+    loop = landing_loop(setup, fdm, model)
     sensors, estimator = loop.sensors, loop.estimator
     estimator.record_innovations = True
     samples: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
