@@ -102,12 +102,13 @@ def test_the_log_takes_each_value_by_its_columns_name():
     for i, name in enumerate(STATE_ROW_COLUMNS):
         expected = math.degrees(i) if name.endswith(("_deg", "_dps")) else float(i)
         assert log.last(name) == pytest.approx(expected), name
-    for name, attribute in COMMAND_FIELDS.items():
-        value = float(command.inputs.throttle if attribute == "inputs.throttle" else getattr(command, attribute))
-        assert log.last(name) == pytest.approx(math.degrees(value) if name.endswith(("_deg", "_dps")) else value)
-    for name, attribute in SETPOINT_FIELDS.items():
-        value = getattr(setpoint, attribute)
-        assert log.last(name) == pytest.approx(math.degrees(value) if name.endswith(("_deg", "_dps")) else value)
+    expected = {"throttle": 0.42, "p_cmd_dps": 0.04, "q_cmd_dps": 0.05, "r_cmd_dps": 0.06, "elevator_cmd_deg": 0.07,
+                "aileron_cmd_deg": 0.08, "rudder_cmd_deg": 0.09, "throttle_cmd": 0.43, "saturated": 1.0,
+                "phi_cmd_deg": 0.01, "theta_cmd_deg": 0.02, "psi_cmd_deg": 0.03, "u_cmd_mps": 17.0, "h_cmd_m": 40.0,
+                "y_cmd_m": -2.0}
+    assert set(expected) == set(COMMAND_FIELDS) | set(SETPOINT_FIELDS)
+    for name, value in expected.items():
+        assert log.last(name) == pytest.approx(math.degrees(value) if name.endswith(("_deg", "_dps")) else value), name
     assert log.text("phase") == ["flare"]
 
 
