@@ -342,7 +342,9 @@ def test_the_progress_bar_shows_runs_successes_and_time_left():
 
 def test_a_workers_memory_holds_no_trace_of_the_runs_it_flew():
     """Objects by kind in a worker of the batch's cluster, after 10 runs and after 30 more: Dask's profiler
-    and its event log, left as Dask ships them, added ~18 dicts and 3 events a run (~1.3 MB per 100 runs)."""
+    and its event log, left as Dask ships them, added ~18 dicts and 3 events a run (~1.3 MB per 100 runs). The runs
+    are cut at 2 s of flight (each a recorded failure): what a run leaves in a worker is Dask's bookkeeping of its
+    task and result, whatever the flight's length."""
     import time
 
     from distributed import Client
@@ -357,7 +359,7 @@ def test_a_workers_memory_holds_no_trace_of_the_runs_it_flew():
         gc.collect()
         return collections.Counter(type(o).__name__ for o in gc.get_objects())
 
-    text = SMALL.replace("runs = 4", "runs = 40")
+    text = SMALL.replace("runs = 4", "runs = 40").replace("h0_m = 60", "h0_m = 60\nmax_duration_s = 2")
     parse_config(text)
     with local_cluster(1) as cluster, Client(cluster) as client:
         def fly(lo, hi):
@@ -372,7 +374,7 @@ def test_a_workers_memory_holds_no_trace_of_the_runs_it_flew():
         after = list(client.run(counts).values())[0]
     assert after["dict"] - before["dict"] < 100, after["dict"] - before["dict"]
     events = sum(after[k] for k in ("ComputeTaskEvent", "ExecuteSuccessEvent", "FreeKeysEvent"))
-    assert events <= WORKER_CONFIG["distributed.admin.low-level-log-length"]  # the log is bounded, not 3 a run
+    assert events <= WORKER_CONFIG["distributed.admin.low-level-log-length"] < 100  # bounded: not 3 events a run (120)
 
 
 def test_the_python_api_runs_a_configuration_file_without_a_folder(two_workers, tmp_path):
