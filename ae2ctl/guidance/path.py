@@ -200,7 +200,7 @@ def plan_landing(x0: float, y0: float, h0: float, gamma_deg: float, x_aim: float
     latest_entry = flare.xf - MIN_GLIDESLOPE_M
     if not xg < latest_entry:
         r = tan_g / tan_d
-        # rounded with a margin (the plan is made again with JSBSim's air, a little thinner than 1.225)
+        # the suggestion rounded down, with a margin, so that the start it names plans
         farthest_x0 = math.floor(latest_entry * (1.0 - r) - level_before_glideslope_m
                                  - (h0 - x_aim * tan_g) / tan_d) - 20.0
         highest_h0 = math.floor((latest_entry * (1.0 - r) - level_before_glideslope_m - x0) * tan_d
