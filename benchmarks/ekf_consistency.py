@@ -7,7 +7,8 @@
 Each landing is the default scenario with seed 1..N (turbulence and sensor noise from the seed), flown on
 the EKF; the truth, the estimate and the covariance are sampled every 0.5 s in flight after the first
 10 s. Prints the fraction of samples whose NEES (position, velocity, attitude, wind: 12 states) lies in
-the two-sided 95 % chi-square band, the mean NIS of each sensor over its dimension (1 when consistent),
+the two-sided 95 % chi-square band (by height: also the fractions below it, where the filter's covariance is
+too large, and above it, and each state's squared error over its variance), the mean NIS of each sensor over its dimension (1 when consistent),
 the lag-1 autocorrelation of the NIS series and of each component of the whitened innovations (0 when
 white), the RMS error of each state and of the wind. ``--wind`` flies one of the wind table's non-turbulent
 winds instead (steady: its 5 m/s quartering wind; gust and downburst: its glideslope gust and its downburst).
@@ -95,6 +96,12 @@ def main() -> None:
     print(f"NEES (12 states) inside [{lo:.2f}, {hi:.2f}]: {figures['nees_inside_band_fraction']:.1%} "
           f"(median {figures['nees_median']:.1f}; consistent: 12)")
     print("  by height: " + "  ".join(f"{k} {v:.1%}" for k, v in figures["nees_inside_band_fraction_by_height"].items()))
+    print("  below the band (the covariance too large) / above it (too small), by height: " + "  ".join(
+        f"{k} {v:.1%}/{figures['nees_above_band_fraction_by_height'][k]:.1%}"
+        for k, v in figures["nees_below_band_fraction_by_height"].items()))
+    for k, per_state in figures["normalised_error_squared_by_height"].items():
+        print(f"  error^2 / variance, {k} (1 when consistent): " + "  ".join(
+            f"{name} {v:.2f}" for name, v in per_state.items()))
     print("NIS / dimension (1 when consistent):  " + "  ".join(
         f"{k} {v:.2f}" for k, v in figures["nis_mean_over_dimension"].items()))
     print("NIS lag-1 autocorrelation:             " + "  ".join(

@@ -605,6 +605,14 @@ def test_the_consistency_figures_take_the_low_height_error_and_the_settled_wind_
     figures = consistency(runs)
     assert figures["height_error_rms_below_10_m_m"] == pytest.approx(0.1)
     assert figures["horizontal_wind_error_rms_after_30_s_mps"] == pytest.approx(0.5)
+    # unit variances: each state's squared error over its variance is its squared error; the NEES (12 states) of
+    # 0.1^2 + 0.3^2 + 0.4^2 = 0.26 below 10 m lies below the band, 2^2 + 3^2 + 3^2 = 22 above 40 m inside it
+    low, high = figures["normalised_error_squared_by_height"]["5-15 m"], figures["normalised_error_squared_by_height"]["40-1000 m"]
+    assert high["h"] == pytest.approx(4.0) and high["wx"] == pytest.approx(9.0) and high["x"] == 0.0
+    assert figures["nees_below_band_fraction_by_height"]["1-5 m"] == 1.0
+    assert figures["nees_above_band_fraction_by_height"]["40-1000 m"] == 0.0
+    assert figures["nees_inside_band_fraction_by_height"]["40-1000 m"] == 1.0
+    assert 0.01 < low["h"] < 4.0  # 5-15 m: the 0.1 m error below 10 m and the 2 m one above, mixed
 
 
 def test_the_lift_and_side_force_share_the_models_evaluations_and_give_what_each_gives_alone():

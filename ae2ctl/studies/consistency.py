@@ -126,12 +126,20 @@ def consistency(runs: list[RecordedLanding]) -> dict:
     lo, hi = NEES_BAND_12
     values = np.concatenate([nees(r) for r in runs])
     heights = np.concatenate([r.truth[:, K.H] for r in runs])
-    by_height = {}
-    for a, b in HEIGHT_BANDS_M:
-        inside = values[(heights >= a) & (heights < b)]
-        if len(inside):
-            by_height[f"{a:g}-{b:g} m"] = float(np.mean((inside >= lo) & (inside <= hi)))
     e = np.concatenate([errors(r) for r in runs])
+    variances = np.concatenate([np.diagonal(r.covariance, axis1=1, axis2=2) for r in runs])
+    by_height, below_by_height, above_by_height, normalised_by_height = {}, {}, {}, {}
+    for a, b in HEIGHT_BANDS_M:
+        band = (heights >= a) & (heights < b)
+        inside = values[band]
+        if len(inside):
+            key = f"{a:g}-{b:g} m"
+            by_height[key] = float(np.mean((inside >= lo) & (inside <= hi)))
+            below_by_height[key] = float(np.mean(inside < lo))  # the filter pessimistic: its covariance too large
+            above_by_height[key] = float(np.mean(inside > hi))  # overconfident
+            # each NEES state's squared error over its variance (1 when consistent; < 1: the variance too large)
+            normalised_by_height[key] = {K.STATE_NAMES[i]: float(np.mean(e[band, i] ** 2 / variances[band, i]))
+                                         for i in NEES_STATES}
     nis: dict[str, list[tuple[float, int]]] = {}
     whiteness: dict[str, list[float]] = {}
     for r in runs:
@@ -162,6 +170,9 @@ def consistency(runs: list[RecordedLanding]) -> dict:
         "nees_inside_band_fraction": float(np.mean((values >= lo) & (values <= hi))),
         "nees_median": float(np.median(values)),
         "nees_inside_band_fraction_by_height": by_height,
+        "nees_below_band_fraction_by_height": below_by_height,
+        "nees_above_band_fraction_by_height": above_by_height,
+        "normalised_error_squared_by_height": normalised_by_height,
         "nis_mean_over_dimension": {k: float(np.mean([v / d for v, d in vals])) for k, vals in sorted(nis.items())},
         "nis_lag1_autocorrelation": {k: float(np.mean(v)) for k, v in sorted(whiteness.items())},
         # per component, mean over the landings: the whiteness test of the innovations themselves (the NIS series'
