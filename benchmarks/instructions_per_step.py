@@ -3,7 +3,8 @@
     python benchmarks/instructions_per_step.py [--steps 1200]
 
 ``ae2ctl bench`` times steps; on a busy machine its ratio moves by +-20 % from run to run. Callgrind counts
-the instructions a process executes, which repeat whatever else the machine does (the string hashes fixed), so two
+the instructions a process executes, which do not depend on what else the machine does; with the string hashes
+fixed and the address randomisation off (``setarch -R``) they repeat within about a percent, so two
 versions of the code can be compared run against run. Each figure is the difference between two runs of the
 same process that differ only in their number of steps (``--steps`` more in the second): the start-up (imports,
 loading the aircraft, the trim) cancels. Raw: ``FGFDMExec.run()`` with the trim inputs held. Landing loop: the
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import platform
 import re
 import subprocess
 import sys
@@ -45,7 +47,9 @@ def _child(kind: str, steps: int) -> None:
 def _count(kind: str, steps: int) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "callgrind.out"
-        done = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", sys.executable,
+        # setarch -R: the same addresses each run (object hashes, so set and dict layouts, follow them)
+        done = subprocess.run(["setarch", platform.machine(), "-R",
+                               "valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", sys.executable,
                                __file__, "--child", kind, str(steps)], capture_output=True, text=True,
                               env=dict(os.environ, PYTHONHASHSEED="0"))  # str hashes, so dicts, the same each run
         found = re.search(r"Collected : (\d+)", done.stderr)
