@@ -4,7 +4,7 @@
 
 ``ae2ctl bench`` times steps; on a busy machine its ratio moves by +-20 % from run to run. Callgrind counts
 the instructions a process executes, which do not depend on what else the machine does; with the string hashes
-fixed and the address randomisation off (``setarch -R``) they repeat within about a percent, so two
+fixed and the address randomisation off (``setarch -R``) they repeat within about two percent, so two
 versions of the code can be compared run against run. Each figure is the difference between two runs of the
 same process that differ only in their number of steps (``--steps`` more in the second): the start-up (imports,
 loading the aircraft, the trim) cancels. Raw: ``FGFDMExec.run()`` with the trim inputs held. Landing loop: the
