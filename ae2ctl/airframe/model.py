@@ -17,7 +17,7 @@ import numpy as np
 
 from .data import AircraftData, data_file, load_aircraft_data
 from .polynomials import REQUIRED_COEFFICIENTS, compile_coefficients
-from ..core.types import Aero, ArrayLike
+from ..core.types import Aero, ArrayLike, State
 from ..core.units import R2D
 
 _R2D = R2D
@@ -103,6 +103,12 @@ class AircraftModel(Protocol):
     def wheel_height_m(self, theta: float) -> float:
         """Height of the CG above the ground when the lowest wheel touches it, wings level at pitch theta."""
         ...
+
+
+def aero_at(model: AircraftModel, s: State) -> Aero:
+    """The model's aerodynamics at state ``s``: its airspeed, incidences, body rates, surface positions, air
+    density and thrust (SI, rad)."""
+    return model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho, s.thrust_N)
 
 
 class PolynomialAircraft:

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..airframe.model import AircraftModel
+from ..airframe.model import AircraftModel, aero_at
 from ..core.angles import clamp, wrap_rad
 from ..core.types import Aero, Command, Inputs, Setpoint, State
 from ..core.units import R2D
@@ -233,7 +233,7 @@ class NdiController:
         g = self.gains
         p_cmd, q_cmd, r_cmd = self.outer_loop(s, sp)
         if aero is None:
-            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho, s.thrust_N)
+            aero = aero_at(self.model, s)
         demand, saturated = self.inner_loop(s, aero, p_cmd, q_cmd, r_cmd, self._thrust.value)
 
         throttle_demand = 0.0 if sp.throttle_idle else self.velocity_loop(s, aero, sp)

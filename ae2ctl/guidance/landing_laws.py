@@ -25,10 +25,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from ..airframe.model import AircraftModel
+from ..airframe.model import AircraftModel, aero_at
 from ..core.types import Aero
 from ..control.filters import DirtyDerivative3, FirstOrderLag
-from ..core.angles import wrap_rad
+from ..core.angles import clamp, wrap_rad
 from ..core.types import Setpoint, State
 from ..core.errors import UserError
 from ..environment.wind import shear_speed_mps
@@ -77,10 +77,6 @@ class LandingGains:
     decrab_speed_along_nose: bool = False
     k_psi: float = 2.0  # 1/s: the "heavy" laws' heading error's turn rate the bank coordinates
     max_turn_rate_dps: float = 15.0  # its bound (the NDI's max_heading_rate_dps)
-
-
-def _clip(value: float, limit: float) -> float:
-    return limit if value > limit else -limit if value < -limit else value
 
 
 class LandingGuidance:
@@ -166,10 +162,10 @@ class LandingGuidance:
         coordinated turn at the decrab's yaw rate: away from the wind, turning the track downwind.
         """
         if aero is None:
-            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho, s.thrust_N)
+            aero = aero_at(self.model, s)
         across = -s.x_dot * math.sin(psi_track) + s.y_dot * math.cos(psi_track)  # ground velocity across the track
         arg = (-self.gains.k_v * across - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)
-        phi = math.asin(_clip(arg, self._sin_decrab_bank))
+        phi = math.asin(clamp(arg, -self._sin_decrab_bank, self._sin_decrab_bank))
         u_cmd, du_dx = self._speed(s.x)
         if self.gains.decrab_speed_along_nose:  # the slip's share of the airspeed is not asked of the throttle
             u_cmd *= math.cos(s.beta)
@@ -246,14 +242,14 @@ class LandingGuidance:
         # bank for a coordinated turn (4.17-4.19), with the velocities relative to the air: zero sideslip,
         # so that in a crosswind the airplane crabs while the cross-track law above steers its ground track
         if aero is None:
-            aero = self.model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho, s.thrust_N)
+            aero = aero_at(self.model, s)
         # Y without the surfaces' side force: fed back through (4.19), the deflections would close a fast
         # loop aileron -> phi* -> p* -> aileron that the guidance has no business in
         if not self._heavy:
             arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y0 / self.model.inertia.mass_kg) / \
                 (self.g * ctheta)
         else:  # the turn rate the heading loop asks for (3.16, with this guidance's k_psi), not the measured r
-            rate = _clip(sp.psi_dot - gains.k_psi * wrap_rad(s.psi - psi), self._max_turn_rate)
+            rate = clamp(sp.psi_dot - gains.k_psi * wrap_rad(s.psi - psi), -self._max_turn_rate, self._max_turn_rate)
             turn = self._turn_filter(rate * ctheta)
             arg = (-gains.k_v * s.v_air + turn * s.u_air - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)
         limit = self._sin_bank

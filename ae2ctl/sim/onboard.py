@@ -11,7 +11,7 @@ Between autopilot steps the last setpoint and command are held.
 
 from __future__ import annotations
 
-from ..airframe.model import AircraftModel
+from ..airframe.model import AircraftModel, aero_at
 from ..core.errors import EstimationFailed
 from ..core.roles import Controller, Estimator, Guidance, Sensors
 from ..core.types import Command, Setpoint, State
@@ -32,7 +32,7 @@ class OnBoard:
         self.every = every
         # bound once: this runs at the autopilot's rate (see `ae2ctl bench`)
         self._measure, self._estimate, self._command = sensors.measure, estimator.estimate, controller.command
-        self._aero = model.aero if model is not None else None
+        self._model = model
         self._setpoint = guidance.setpoint if guidance is not None else None
         self.setpoint: Setpoint | None = None
         self.command: Command | None = None  # None until the first autopilot step succeeded
@@ -53,9 +53,7 @@ class OnBoard:
             return (f"the sensors or the estimator failed at t = {truth.t:.2f} s "
                     f"({exc.__class__.__name__}: {exc})")
         try:
-            aero = self._aero(state.Vt, state.alpha, state.beta, state.p, state.q, state.r, state.elevator,
-                              state.aileron, state.rudder, state.rho, state.thrust_N) if self._aero is not None \
-                else None
+            aero = aero_at(self._model, state) if self._model is not None else None
             setpoint = self._setpoint(state, aero) if self._setpoint is not None else None
             command = self._command(state, setpoint, aero)
         except (ArithmeticError, ValueError) as exc:  # a state the model, guidance or controller cannot use
