@@ -85,3 +85,29 @@ def test_the_figure_format_asked_for_is_written(tmp_path, fmt, magic):
     assert written == sorted(f"{n}.{fmt}" for n in ("trajectory_3d", "paths", "flare", "states", "controls"))
     assert (tmp_path / "r" / f"paths.{fmt}").read_bytes().startswith(magic)
     assert not list((tmp_path / "r").glob("*.png"))
+
+
+def test_the_batch_scatter_keeps_the_criteria_box_in_view_and_counts_what_lies_beyond():
+    """One landing 1.8 km short among touchdowns near the target: the axes stay on the criteria (three times the
+    box), and the title counts the one beyond them and names where it is."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+    import pandas as pd
+
+    from ae2ctl.batch.report import touchdown_scatter
+    from ae2ctl.scenarios.landing_scenario import LandingCriteria
+
+    rng = np.random.default_rng(5)
+    n = 200
+    touched = pd.DataFrame({"touchdown_x_m": 100.0 + rng.normal(0.0, 1.0, n), "touchdown_y_m": rng.normal(0.0, 0.2, n),
+                            "success": True})
+    touched.loc[0, ["touchdown_x_m", "touchdown_y_m", "success"]] = [100.0 - 1793.0, 60.9, False]
+    criteria = LandingCriteria()
+    fig = touchdown_scatter(touched, criteria, 100.0)
+    ax = fig.axes[0]
+    assert ax.get_xlim() == (-3.0 * criteria.max_along_error_m, 3.0 * criteria.max_along_error_m)
+    assert ax.get_ylim() == (-3.0 * criteria.max_cross_error_m, 3.0 * criteria.max_cross_error_m)
+    assert ax.get_title().startswith("1 touchdowns beyond the axes (the farthest at x - target = -1793 m")
+    plt.close(fig)

@@ -36,6 +36,39 @@ def _reason_kind(reason: str) -> str:
     return " ".join(text.split()).strip(" :,") or reason
 
 
+def touchdown_scatter(touched, criteria: LandingCriteria, target_x_m: float):
+    """The touchdowns in the runway frame (x from the target, y from the centre line) with the criteria's box, as a
+    matplotlib Figure. The axes span the criteria three times over, or the touchdowns' 99th percentile if wider;
+    touchdowns beyond the axes are counted in the title (the farthest named), so one landing a kilometre short
+    does not shrink the box to a dot."""
+    import matplotlib.pyplot as plt
+
+    dx = touched["touchdown_x_m"].to_numpy(float) - target_x_m
+    dy = touched["touchdown_y_m"].to_numpy(float)
+    good = touched["success"].astype(bool).to_numpy()
+    x_lim = max(3.0 * criteria.max_along_error_m, 1.2 * float(np.percentile(np.abs(dx), 99))) if len(dx) else 1.0
+    y_lim = max(3.0 * criteria.max_cross_error_m, 1.2 * float(np.percentile(np.abs(dy), 99))) if len(dy) else 1.0
+    beyond = (np.abs(dx) > x_lim) | (np.abs(dy) > y_lim)
+    fig = plt.figure(figsize=(8, 5))
+    ax = fig.subplots()
+    ax.plot(dx[good], dy[good], ".", ms=3, label="within the criteria")
+    ax.plot(dx[~good], dy[~good], "x", ms=4, label="outside")
+    ax.add_patch(plt.Rectangle((-criteria.max_along_error_m, -criteria.max_cross_error_m), 2 * criteria.max_along_error_m,
+                               2 * criteria.max_cross_error_m, fill=False, linestyle="--", label="criteria"))
+    ax.set_xlim(-x_lim, x_lim)
+    ax.set_ylim(-y_lim, y_lim)
+    ax.set_xlabel("touchdown x - target (m)")
+    ax.set_ylabel("touchdown y (m)")
+    if beyond.any():
+        far = int(np.argmax(np.hypot(dx / x_lim, dy / y_lim)))
+        ax.set_title(f"{int(beyond.sum())} touchdowns beyond the axes (the farthest at x - target = {dx[far]:.0f} m, "
+                     f"y = {dy[far]:.1f} m)", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)  # off the criteria box
+    fig.subplots_adjust(left=0.1, right=0.78)
+    return fig
+
+
 def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -> Path:
     """Write ``report.md`` and its figures into the batch folder; returns the report's path."""
     import matplotlib
@@ -53,18 +86,7 @@ def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -
     low, high = clopper_pearson(ok, n)
     target = float(touched["target_x_m"].iloc[0]) if len(touched) else 100.0
 
-    fig = plt.figure(figsize=(8, 5))
-    ax = fig.subplots()
-    good = touched["success"].astype(bool)
-    ax.plot(touched["touchdown_x_m"][good] - target, touched["touchdown_y_m"][good], ".", ms=3, label="within the criteria")
-    ax.plot(touched["touchdown_x_m"][~good] - target, touched["touchdown_y_m"][~good], "x", ms=4, label="outside")
-    ax.add_patch(plt.Rectangle((-criteria.max_along_error_m, -criteria.max_cross_error_m), 2 * criteria.max_along_error_m,
-                               2 * criteria.max_cross_error_m, fill=False, linestyle="--", label="criteria"))
-    ax.set_xlabel("touchdown x - target (m)")
-    ax.set_ylabel("touchdown y (m)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)  # off the criteria box
-    fig.subplots_adjust(left=0.1, right=0.78)
+    fig = touchdown_scatter(touched, criteria, target)
     fig.savefig(out_dir / "touchdown_scatter.png", dpi=90)
     plt.close(fig)
 
