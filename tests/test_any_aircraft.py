@@ -15,10 +15,11 @@ from ae2ctl.airframe.catalog import find_aircraft, jsbsim_package_root, package_
 from ae2ctl.airframe.identified import IdentifiedAircraft, _increasing
 from ae2ctl.analysis.identify import MAX_RELATIVE_RESIDUAL, cache_path
 from ae2ctl.analysis.trim import trim_jsbsim
-from ae2ctl.airframe.model import AircraftModel
+from ae2ctl.airframe.model import AircraftModel, aero_at, in_ground_effect
 from ae2ctl.analysis.identify import model_for
 from ae2ctl.cli.main import main
 from ae2ctl.core.errors import UserError
+from ae2ctl.core.types import Aero, State
 from ae2ctl.environment.wind import WindConfig
 from ae2ctl.scenarios.landing import prepare, run_landing
 from ae2ctl.scenarios.maneuver import run_maneuver
@@ -199,6 +200,57 @@ def test_the_identified_moments_match_jsbsims_at_states_it_was_not_fitted_on(c17
         # lack: 0.33 of the spread here), held to the identification's own acceptance limit for CX
         limit = MAX_RELATIVE_RESIDUAL["CX"] if key == "X" else 0.1
         assert relative < limit, (key, relative)
+
+
+def test_the_identified_ground_effect_gives_jsbsims_lift_and_drag_near_the_ground(c172p):
+    """The c172p's lift grows and its drag falls near the ground (JSBSim's tables of the wing's height over the
+    span): at CG heights, angles of attack and elevator deflections the identification did not sample, the change
+    of the model's lift and drag in ground effect (:func:`aero_at` at the state's height against 300 m up) is
+    JSBSim's own change within 10 % of it, where JSBSim's lift grows by over 3 %."""
+    fdm, model = c172p
+    ex = fdm.exec
+    on_wheels = model._ge_heights[0]
+
+    def jsbsim_lift_drag(h_m: float, alpha: float, elevator: float) -> tuple[float, float, State]:
+        ex["ic/vt-fps"], ex["ic/alpha-rad"], ex["ic/beta-rad"], ex["ic/theta-rad"] = 33.0 / FT, alpha, 0.0, alpha
+        ex["ic/p-rad_sec"] = ex["ic/q-rad_sec"] = ex["ic/r-rad_sec"] = 0.0
+        ex["ic/h-agl-ft"] = h_m / FT
+        for name, cmd in (("elevator", elevator), ("aileron", 0.0), ("rudder", 0.0)):
+            ex[f"fcs/{name}-cmd-norm"] = cmd
+        ex.run_ic()
+        a = ex["aero/alpha-rad"]
+        X, Z = ex["forces/fbx-aero-lbs"] * 4.4482216152605, ex["forces/fbz-aero-lbs"] * 4.4482216152605
+        state = State(Vt=ex["velocities/vt-fps"] * FT, alpha=a, h=h_m, rho=ex["atmosphere/rho-slugs_ft3"] * 515.378818,
+                      elevator=ex["fcs/elevator-pos-rad"], aileron=ex["fcs/left-aileron-pos-rad"],
+                      rudder=ex["fcs/rudder-pos-rad"], thrust_N=ex["forces/fbx-prop-lbs"] * 4.4482216152605)
+        return X * math.sin(a) - Z * math.cos(a), -X * math.cos(a) - Z * math.sin(a), state
+
+    def model_lift_drag(state: State) -> tuple[float, float]:
+        aero = aero_at(model, state)
+        ca, sa = math.cos(state.alpha), math.sin(state.alpha)
+        return aero.X * sa - aero.Z * ca, -aero.X * ca - aero.Z * sa
+
+    for h_m in (on_wheels + 0.3, on_wheels + 1.3, on_wheels + 2.9):
+        for alpha, elevator in ((0.03, 0.0), (0.08, -0.3), (0.12, -0.5)):
+            lift, drag, state = jsbsim_lift_drag(h_m, alpha, elevator)
+            lift_free, drag_free, state_free = jsbsim_lift_drag(300.0, alpha, elevator)
+            mine, mine_free = model_lift_drag(state), model_lift_drag(state_free)
+            for k, jsbsim_change in ((0, lift - lift_free), (1, drag - drag_free)):
+                assert mine[k] - mine_free[k] == pytest.approx(jsbsim_change, rel=0.1, abs=0.002 * lift_free), \
+                    (h_m, alpha, elevator, k)
+            if h_m < on_wheels + 1.5:
+                assert lift / lift_free > 1.03, (h_m, alpha)
+
+
+def test_ground_effect_adds_lift_and_drag_and_nothing_else():
+    aero = Aero(-40.0, 5.0, -600.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, (0.0,) * 3, (0.0,) * 3, (0.0,) * 3)
+    alpha, qS = 0.1, 1000.0
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    out = in_ground_effect(aero, alpha, qS, 0.05, -0.01)
+    assert out.X * sa - out.Z * ca == pytest.approx(aero.X * sa - aero.Z * ca + 50.0)
+    assert -out.X * ca - out.Z * sa == pytest.approx(-aero.X * ca - aero.Z * sa - 10.0)
+    assert tuple(out[i] for i in (1, *range(3, 13))) == tuple(aero[i] for i in (1, *range(3, 13)))
+    assert in_ground_effect(aero, alpha, qS, 0.0, 0.0) is aero
 
 
 def test_the_model_is_cached_by_the_xmls_digest_and_identified_again_when_it_changes(tmp_path, monkeypatch):

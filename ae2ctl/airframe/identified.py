@@ -9,6 +9,7 @@ command by the identified command -> deflection map of its surface (:meth:`comma
 
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
@@ -55,6 +56,28 @@ def _increasing(values: tuple[float, ...], points: tuple[float, ...]) -> tuple[t
     return tuple(v for v, _ in kept), tuple(c for _, c in kept)
 
 
+def _bracket(points: tuple[float, ...], value: float) -> tuple[int, float]:
+    """(i, f): ``value`` lies at points[i] + f (points[i+1] - points[i]), 0 <= f < 1, clamped to the ends (points
+    increasing; at or beyond the last, (last index, 0))."""
+    if value >= points[-1]:
+        return len(points) - 1, 0.0
+    if value <= points[0]:
+        return 0, 0.0
+    i = bisect.bisect_right(points, value) - 1
+    return i, (value - points[i]) / (points[i + 1] - points[i])
+
+
+def _bilinear(table: tuple[tuple[float, ...], ...], i: int, f: float, j: int, g: float) -> float:
+    """``table[i][j]`` interpolated by the fractions ``f`` (along i) and ``g`` (along j) of :func:`_bracket`."""
+    row0 = table[i]
+    a = row0[j] + g * (row0[j + 1] - row0[j]) if g else row0[j]
+    if not f:
+        return a
+    row1 = table[i + 1]
+    b = row1[j] + g * (row1[j + 1] - row1[j]) if g else row1[j]
+    return a + f * (b - a)
+
+
 class IdentifiedAircraft:
     """The on-board model of an aircraft without a data file, from :func:`~ae2ctl.analysis.identify.identify`."""
 
@@ -86,6 +109,10 @@ class IdentifiedAircraft:
         self._lat = tuple(tuple(k[c].get(f, 0.0) for f in _LAT) for c in ("CY", "Cl", "Cn"))
         unknown = {f for names in FEATURES.values() for f in names} - set(_LONG) - set(_LAT) - {"adh"}
         assert not unknown, f"features the model does not evaluate: {unknown}"
+        effect = data["ground_effect"]
+        self._ge_heights, self._ge_alphas = tuple(effect["height_m"]), tuple(effect["alpha_rad"])
+        self._ge_lift = tuple(tuple(row) for row in effect["delta_CL"])
+        self._ge_drag = tuple(tuple(row) for row in effect["delta_CD"])
 
     def command_of(self, i: int, deflection_rad: float) -> float:
         """The standard command (-1..1) of surface ``i`` (0 elevator, 1 aileron, 2 rudder) for a deflection."""
@@ -127,6 +154,14 @@ class IdentifiedAircraft:
             L0 + dL[1] * da + dL[2] * dr, M0 + dM[0] * de, N0 + dN[1] * da + dN[2] * dr,
             qS * CY0, L0, M0, N0, dL, dM, dN,
         ))
+
+    def ground_effect(self, h_m: float, alpha_rad: float) -> tuple[float, float]:
+        """(delta CL, delta CD): the lift's and the drag's coefficients with the CG ``h_m`` above the ground at the
+        angle of attack ``alpha_rad`` less those out of ground effect: the identified table (:func:`~ae2ctl.analysis.identify.identify`'s ``ground_effect``), bilinear between its
+        heights and angles, its edges held beyond them."""
+        i, f = _bracket(self._ge_heights, h_m)
+        j, g = _bracket(self._ge_alphas, alpha_rad)
+        return _bilinear(self._ge_lift, i, f, j, g), _bilinear(self._ge_drag, i, f, j, g)
 
     def thrust(self, throttle):  # noqa: D102 - see AircraftModel
         T = self.idle_thrust_N + (self.max_thrust_N - self.idle_thrust_N) * throttle

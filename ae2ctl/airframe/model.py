@@ -72,6 +72,9 @@ class AircraftModel(Protocol):
     ``command_of(i, deflection_rad)`` gives the command of a deflection (no servo model).
     Thrust: ``idle_thrust_N + (max_thrust_N - idle_thrust_N) * throttle`` in steady flight, reached through a
     first-order lag of ``thrust_lag_s`` from the throttle command (eq. 2.47).
+    Ground effect (optional): a model may define ``ground_effect(h_m, alpha_rad) -> (delta_CL, delta_CD)``, the
+    increments of its lift and drag coefficients with the CG ``h_m`` above the ground; :func:`aero_at` applies
+    them (:func:`in_ground_effect`).
     """
 
     name: str
@@ -107,8 +110,26 @@ class AircraftModel(Protocol):
 
 def aero_at(model: AircraftModel, s: State) -> Aero:
     """The model's aerodynamics at state ``s``: its airspeed, incidences, body rates, surface positions, air
-    density and thrust (SI, rad)."""
-    return model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho, s.thrust_N)
+    density and thrust (SI, rad), in ground effect at the CG's height ``s.h`` when the model has one
+    (:func:`in_ground_effect`)."""
+    aero = model.aero(s.Vt, s.alpha, s.beta, s.p, s.q, s.r, s.elevator, s.aileron, s.rudder, s.rho, s.thrust_N)
+    ground_effect = getattr(model, "ground_effect", None)
+    if ground_effect is None:
+        return aero
+    return in_ground_effect(aero, s.alpha, 0.5 * s.rho * s.Vt * s.Vt * model.wing_area_m2,
+                            *ground_effect(s.h, s.alpha))
+
+
+def in_ground_effect(aero: Aero, alpha_rad: float, qS_N: float, delta_CL: float, delta_CD: float) -> Aero:
+    """``aero`` with ``qS_N`` (dynamic pressure times wing area, N) times ``delta_CL`` more lift and ``delta_CD``
+    more drag (wind axes at ``alpha_rad``, turned back to the body's x and z), the increments an optional
+    ``ground_effect(h_m, alpha_rad) -> (delta_CL, delta_CD)`` of the model gives at the CG's height above the
+    ground (0, 0 out of it); the side force and the moments unchanged."""
+    if delta_CL == 0.0 and delta_CD == 0.0:
+        return aero
+    ca, sa = math.cos(alpha_rad), math.sin(alpha_rad)
+    dL, dD = qS_N * delta_CL, qS_N * delta_CD
+    return _new_aero(Aero, (aero[0] + dL * sa - dD * ca, aero[1], aero[2] - dL * ca - dD * sa, *aero[3:]))
 
 
 class PolynomialAircraft:

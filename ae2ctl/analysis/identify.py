@@ -45,7 +45,7 @@ from ..airframe.model import AircraftModel, load_model
 from ..core.errors import UserError
 from ..core.units import FT_TO_M, LBF_TO_N, LBFFT_TO_NM, SLUG_TO_KG
 
-IDENTIFICATION_VERSION = 5
+IDENTIFICATION_VERSION = 6
 N_SAMPLES = 1500
 # rms residual / rms of the coefficient about its mean, beyond which a fit is refused: the moments and the lift
 # are what the NDI inverts; the axial force (drag and thrust's reaction) only feeds the speed loop
@@ -115,7 +115,7 @@ def identified_data(fdm) -> dict:
 CACHED_KEYS = ("version", "aircraft", "digest", "wing_area_m2", "span_m", "chord_m", "mass_kg", "Ixx_kgm2", "Iyy_kgm2",
                "Izz_kgm2", "Ixz_kgm2", "surface_maps_rad", "command_points", "stall_speed_mps", "alpha_stall_rad",
                "alpha_range_rad", "coefficients", "idle_thrust_N", "max_thrust_N", "thrust_offset_above_cg_m",
-               "thrust_lag_s", "wheels_from_cg_m")
+               "thrust_lag_s", "wheels_from_cg_m", "ground_effect")
 
 
 def _complete(data: object, source) -> bool:
@@ -188,8 +188,8 @@ def identify(fdm) -> dict:
         maps.append(values)
     ex.run_ic()
 
-    def coefficients_at(V, alpha, beta, p, q, r, cmds):
-        _set_state(ex, V, alpha, beta, p, q, r, h_id)
+    def coefficients_at(V, alpha, beta, p, q, r, cmds, h_m=h_id):
+        _set_state(ex, V, alpha, beta, p, q, r, h_m)
         for surface, cmd in zip(SURFACES, cmds):
             ex[f"fcs/{surface}-cmd-norm"] = cmd
         ex.run_ic()
@@ -279,14 +279,17 @@ def identify(fdm) -> dict:
                         f"{math.degrees(alpha_held):.1f} deg, CL {cl_held:.2f}): no speed to land at")
     v_held = math.sqrt(2.0 * mass * g / (rho0 * S * cl_held))
     thrust = _identify_thrust(fdm, 1.3 * max(v_stall, v_held))  # at the approach speed (JSBSim's trims)
+    wheels = [[c.location_m[0] - cg_m[0], c.location_m[1] - cg_m[1], c.location_m[2] - cg_m[2]]
+              for c in _wheels(fdm)]
+    on_wheels_m = max(0.0, -min((w[2] for w in wheels), default=0.0))  # the CG's height on its wheels, level
+    ground_effect = _identify_ground_effect(name, coefficients_at, 1.3 * max(v_stall, v_held), b, on_wheels_m,
+                                            h_id, min(alpha_hi, alpha_held))
 
     for coefficient, surface in (("Cm", "de"), ("Cl", "da"), ("Cn", "dr")):
         if abs(fits[coefficient][surface]) < 1e-4:
             raise UserError(f"aircraft {name!r}: no control power identified ({coefficient}_{surface} = "
                             f"{fits[coefficient][surface]:.2g} per rad)")
 
-    wheels = [[c.location_m[0] - cg_m[0], c.location_m[1] - cg_m[1], c.location_m[2] - cg_m[2]]
-              for c in _wheels(fdm)]
     return {
         "version": IDENTIFICATION_VERSION, "aircraft": name, "digest": fdm.source.digest(),
         "wing_area_m2": S, "span_m": b, "chord_m": c, "mass_kg": mass, **{f"{k}_kgm2": v for k, v in inertia.items()},
@@ -296,8 +299,43 @@ def identify(fdm) -> dict:
         "stall_speed_mps": max(v_stall, v_held),
         "alpha_range_rad": [math.radians(-5.0), min(alpha_hi, alpha_held)],
         "coefficients": fits, "fit_quality": quality, "samples": n, **thrust,
-        "wheels_from_cg_m": wheels,
+        "wheels_from_cg_m": wheels, "ground_effect": ground_effect,
     }
+
+
+# heights of the wheels above the ground, over the span, at which the ground effect is measured (above the last
+# one the wing is out of it)
+GROUND_EFFECT_HEIGHTS_OVER_SPAN = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5)
+
+
+def _identify_ground_effect(name: str, coefficients_at, V_mps: float, span_m: float, on_wheels_m: float,
+                            h_free_m: float, alpha_max_rad: float) -> dict:
+    """The lift's and the drag's coefficients in ground effect (JSBSim's aircraft scale them by tables of the
+    wing's height over the span, ``aero/function/kCLge``, ``kCDge``): the wind-axis coefficients with the wheels
+    at each of :data:`GROUND_EFFECT_HEIGHTS_OVER_SPAN` times the span above the ground (the CG ``on_wheels_m``
+    higher) less the same at ``h_free_m``, at the approach speed ``V_mps``, surfaces neutral, at five angles of
+    attack from 0 to ``alpha_max_rad`` (increments, not factors: a factor on the lift is not defined where the lift
+    is zero, and the drag's change, in its induced part, grows with alpha). Zero for an aircraft without ground
+    effect."""
+    alphas = [float(a) for a in np.linspace(0.0, max(alpha_max_rad, math.radians(2.0)), 5)]
+
+    def lift_drag(h_m: float) -> np.ndarray:
+        out = []
+        for a in alphas:
+            (fx, _fy, fz), *_rest = coefficients_at(V_mps, a, 0.0, 0.0, 0.0, 0.0, (0.0, 0.0, 0.0), h_m)
+            ca, sa = math.cos(a), math.sin(a)
+            out.append((fx * sa - fz * ca, -fx * ca - fz * sa))
+        return np.array(out)
+
+    free = lift_drag(h_free_m)
+    heights = [on_wheels_m + k * span_m for k in GROUND_EFFECT_HEIGHTS_OVER_SPAN]
+    increments = [lift_drag(h) - free for h in heights]
+    lift = [[float(v) for v in d[:, 0]] for d in increments]
+    drag = [[float(v) for v in d[:, 1]] for d in increments]
+    if not all(math.isfinite(v) for row in lift + drag for v in row):
+        raise UserError(f"aircraft {name!r}: JSBSim's aerodynamics gave non-finite forces near the ground "
+                        f"({heights[0]:.1f}..{heights[-1]:.1f} m): its ground effect cannot be identified")
+    return {"height_m": heights, "alpha_rad": alphas, "delta_CL": lift, "delta_CD": drag}
 
 
 def _wheels(fdm):

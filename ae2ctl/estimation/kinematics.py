@@ -37,6 +37,8 @@ import math
 
 import numpy as np
 
+from ..airframe.model import in_ground_effect
+
 X, Y, H, U, V, W, PHI, THETA, PSI = range(9)
 BG = slice(9, 12)
 BA = slice(12, 15)
@@ -303,7 +305,8 @@ class LiftMeasurement:
     alone cannot tell a pitch error from an accelerometer bias or a vertical wind (they give the same
     accelerations in steady flight); the lift curve can: ~1.3 m/s^2 of f_z per degree of alpha at 16 m/s.
     H: analytic through the air velocity; the model's partials dZ/d(Vt, alpha, beta, q) by forward
-    differences (the model interface gives forces, not their derivatives).
+    differences (the model interface gives forces, not their derivatives). A model with a ground effect has its
+    lift at the estimated height; the effect's slope over the height is left out of H.
     """
 
     def __init__(self, model, evaluations: dict | None = None) -> None:
@@ -311,6 +314,7 @@ class LiftMeasurement:
         same model (:class:`SideForceMeasurement`): the two need the same evaluation at the state and at four of
         their finite differences, and the model is the costly part."""
         self.model, self.mass = model, model.inertia.mass_kg
+        self._ground_effect = getattr(model, "ground_effect", None)
         self.evaluations = {} if evaluations is None else evaluations
         self.inputs = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.225)  # gyro p, q, r (bias not removed), surfaces, rho
 
@@ -325,21 +329,26 @@ class LiftMeasurement:
         self._inputs = tuple(values)
         self.evaluations.clear()
 
-    def _aero(self, Vt: float, alpha: float, beta: float, p: float, q: float, r: float):
-        """The model's aerodynamics at the air data and body rates given and this step's inputs (memoised)."""
-        key = (Vt, alpha, beta, p, q, r)
+    def _aero(self, Vt: float, alpha: float, beta: float, p: float, q: float, r: float, h: float):
+        """The model's aerodynamics at the air data, body rates and CG height ``h`` (m, for a model with a ground
+        effect: :func:`~ae2ctl.airframe.model.in_ground_effect`) given and this step's inputs (memoised)."""
+        key = (Vt, alpha, beta, p, q, r, h)
         found = self.evaluations.get(key)
         if found is None:
             if len(self.evaluations) > 64:  # many states without new inputs (a finite-difference test): stay small
                 self.evaluations.clear()
             _gp, _gq, _gr, de, da, dr, rho = self._inputs
-            found = self.evaluations[key] = self.model.aero(Vt, alpha, beta, p, q, r, de, da, dr, rho)
+            found = self.model.aero(Vt, alpha, beta, p, q, r, de, da, dr, rho)
+            if self._ground_effect is not None:
+                found = in_ground_effect(found, alpha, 0.5 * rho * Vt * Vt * self.model.wing_area_m2,
+                                         *self._ground_effect(h, alpha))
+            self.evaluations[key] = found
         return found
 
     def _z(self, Vt: float, alpha: float, beta: float, x: np.ndarray, dq: float = 0.0) -> float:
         gp, gq, gr, _de, _da, _dr, _rho = self._inputs
         p, q, r = gp - x[9], gq - x[10] + dq, gr - x[11]
-        return float(self._aero(Vt, alpha, beta, p, q, r).Z) / self.mass
+        return float(self._aero(Vt, alpha, beta, p, q, r, x[H]).Z) / self.mass
 
     @staticmethod
     def _air(x: np.ndarray) -> tuple[float, float, float, float, float, float]:
@@ -386,7 +395,7 @@ class SideForceMeasurement(LiftMeasurement):
     def _y(self, Vt: float, alpha: float, beta: float, x: np.ndarray, dp: float = 0.0, dr_rate: float = 0.0) -> float:
         gp, gq, gr, _de, _da, _dr, _rho = self._inputs
         p, q, r = gp - x[9] + dp, gq - x[10], gr - x[11] + dr_rate
-        return float(self._aero(Vt, alpha, beta, p, q, r).Y) / self.mass
+        return float(self._aero(Vt, alpha, beta, p, q, r, x[H]).Y) / self.mass
 
     def h(self, x: np.ndarray) -> np.ndarray:
         Vt, alpha, beta = self._air(x)[:3]
