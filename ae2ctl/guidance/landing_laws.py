@@ -34,6 +34,8 @@ from ..core.errors import UserError
 from ..environment.wind import shear_speed_mps
 from .path import LandingPath, solve_flare
 
+TWO_PI = 2.0 * math.pi
+
 
 @dataclass(frozen=True)
 class LandingGains:
@@ -77,6 +79,13 @@ class LandingGains:
     decrab_speed_along_nose: bool = False
     k_psi: float = 2.0  # 1/s: the "heavy" laws' heading error's turn rate the bank coordinates
     max_turn_rate_dps: float = 15.0  # its bound (the NDI's max_heading_rate_dps)
+    # the approach from anywhere (ae2ctl.guidance.approach), for a start the direct approach cannot fly: its turns'
+    # bank at the highest ground speed the mean wind gives, the final's length before the glideslope, and the
+    # heights the final may be flown at
+    approach_bank_deg: float = 20.0
+    final_length_m: float = 400.0
+    pattern_height_min_m: float = 30.0
+    pattern_height_max_m: float = 150.0
 
 
 class LandingGuidance:
@@ -120,6 +129,7 @@ class LandingGuidance:
         self._ramp_end = path.xg
         self._ramp_start = max(path.x0 if math.isnan(path.xd) else path.xd, path.xg - gains.speed_ramp_m)
         self.rolling_out = False
+        self._heading_turns, self._last_heading = 0.0, None  # see _continuous_heading
 
     def _replan_flare(self, s: State) -> None:
         """Solve the flare (4.5-4.8) again for the touchdown ground speed the seen wind gives.
@@ -169,6 +179,7 @@ class LandingGuidance:
         u_cmd, du_dx = self._speed(s.x)
         if self.gains.decrab_speed_along_nose:  # the slip's share of the airspeed is not asked of the throttle
             u_cmd *= math.cos(s.beta)
+        psi_track = self._continuous_heading(psi_track)
         sp.phi, sp.theta, sp.psi = phi, theta, psi_track
         sp.phi_dot, sp.theta_dot, sp.psi_dot = self._d_attitude(phi, theta, psi_track)
         sp.u, sp.u_dot = u_cmd, du_dx * x_dot
@@ -225,22 +236,32 @@ class LandingGuidance:
 
         # pitch from height (4.13-4.16)
         h_cmd += self.wheel_height_m
-        a_h, b_h = u, v * sphi + w * cphi
-        arg = (dh_dx * x_dot - gains.k_h * (s.h - h_cmd)) / math.hypot(a_h, b_h)
-        aoa = math.atan2(b_h, a_h)
-        if self._heavy:  # the angle between nose and velocity low-passed: see bank_rate_filter_tau_s
-            if not self._aoa_started:
-                self._aoa_filter.value, self._aoa_started = aoa, True
-            aoa = self._aoa_filter(aoa)
-        theta = math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) + aoa
+        theta = self._pitch_for_height(s, h_cmd, dh_dx * x_dot, sphi, cphi)
         lo, hi = self._flare_pitch if phase == "flare" else self._pitch
         theta = lo if theta < lo else hi if theta > hi else theta
         if phase == "flare" and x >= self._decrab_x():
             return self._decrab(s, aero, sp, psi_track=math.atan2(dy_dx * x_dot - gains.k_y * (s.y - y_cmd), x_dot),
                                 theta=theta, h_cmd=h_cmd, y_cmd=y_cmd, x_dot=x_dot, ctheta=ctheta)
+        phi = self._coordinated_bank(s, aero, psi, ctheta)
+        u_cmd, du_dx = self._speed(x)
+        return self._fill(phi, theta, psi, u_cmd, du_dx * x_dot, h_cmd, y_cmd, phase)
 
-        # bank for a coordinated turn (4.17-4.19), with the velocities relative to the air: zero sideslip,
-        # so that in a crosswind the airplane crabs while the cross-track law above steers its ground track
+    def _pitch_for_height(self, s: State, h_cmd: float, h_rate_ff: float, sphi: float, cphi: float) -> float:
+        """theta* (rad, before its limits) that flies the height rate ``h_rate_ff`` (m/s, the path's) and closes the
+        height error to the CG's ``h_cmd`` (m) at ``k_h`` (4.13-4.16)."""
+        a_h, b_h = s.u, s.v * sphi + s.w * cphi
+        arg = (h_rate_ff - self.gains.k_h * (s.h - h_cmd)) / math.hypot(a_h, b_h)
+        aoa = math.atan2(b_h, a_h)
+        if self._heavy:  # the angle between nose and velocity low-passed: see bank_rate_filter_tau_s
+            if not self._aoa_started:
+                self._aoa_filter.value, self._aoa_started = aoa, True
+            aoa = self._aoa_filter(aoa)
+        return math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) + aoa
+
+    def _coordinated_bank(self, s: State, aero: Aero | None, psi: float, ctheta: float) -> float:
+        """phi* (rad) for a coordinated turn (4.17-4.19), with the velocities relative to the air: zero sideslip,
+        so that in a crosswind the airplane crabs while the heading law steers its ground track."""
+        gains = self.gains
         if aero is None:
             aero = aero_at(self.model, s)
         # Y without the surfaces' side force: fed back through (4.19), the deflections would close a fast
@@ -249,16 +270,37 @@ class LandingGuidance:
             arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y0 / self.model.inertia.mass_kg) / \
                 (self.g * ctheta)
         else:  # the turn rate the heading loop asks for (3.16, with this guidance's k_psi), not the measured r
-            rate = clamp(sp.psi_dot - gains.k_psi * wrap_rad(s.psi - psi), -self._max_turn_rate, self._max_turn_rate)
+            rate = clamp(self._sp.psi_dot - gains.k_psi * wrap_rad(s.psi - psi), -self._max_turn_rate,
+                         self._max_turn_rate)
             turn = self._turn_filter(rate * ctheta)
             arg = (-gains.k_v * s.v_air + turn * s.u_air - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)
         limit = self._sin_bank
-        phi = math.asin(limit if arg > limit else -limit if arg < -limit else arg)
+        return math.asin(limit if arg > limit else -limit if arg < -limit else arg)
 
-        u_cmd, du_dx = self._speed(x)
+    def _continuous_heading(self, psi: float) -> float:
+        """``psi`` (rad) plus the whole turns that keep the commanded heading continuous from one step to the next
+        (an orbit turns it past +-pi; the command filter's derivative must not see the jump)."""
+        psi += self._heading_turns
+        last = self._last_heading
+        if last is not None:
+            if psi - last > math.pi:
+                self._heading_turns -= TWO_PI
+                psi -= TWO_PI
+            elif psi - last < -math.pi:
+                self._heading_turns += TWO_PI
+                psi += TWO_PI
+        self._last_heading = psi
+        return psi
+
+    def _fill(self, phi: float, theta: float, psi: float, u_cmd: float, u_dot: float, h_cmd: float, y_cmd: float,
+              phase: str) -> Setpoint:
+        """The setpoint of these commands (rad, m/s, m), their derivatives through the command filter. ``psi`` may
+        run past +-pi (an orbit): the filter sees it continuous, the controller wraps the heading error."""
+        sp = self._sp
+        psi = self._continuous_heading(psi)
         sp.phi, sp.theta, sp.psi = phi, theta, psi
         sp.phi_dot, sp.theta_dot, sp.psi_dot = self._d_attitude(phi, theta, psi)
-        sp.u, sp.u_dot = u_cmd, du_dx * x_dot
+        sp.u, sp.u_dot = u_cmd, u_dot
         sp.h_cmd, sp.y_cmd, sp.phase, sp.throttle_idle = h_cmd, y_cmd, phase, False
         sp.max_heading_rate = math.nan
         return sp

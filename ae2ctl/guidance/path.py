@@ -37,6 +37,11 @@ FILLET_HALF_LENGTH_M = 75.0  # the approach's corners are rounded over +- this d
 GLIDESLOPE_RANGE_DEG = (3.0, 5.0)  # thesis section 4.1.2
 
 
+class UnflyableStart(UserError):
+    """The direct approach (:func:`plan_landing`) cannot be flown from this start: too high, too near, too low for
+    the flare. The approach from anywhere (:mod:`ae2ctl.guidance.approach`) may fly it."""
+
+
 @dataclass(frozen=True)
 class Flare:
     """The flare's four parameters (4.4): hf, xf, hc (m) and kx (1/m)."""
@@ -179,7 +184,7 @@ def plan_landing(x0: float, y0: float, h0: float, gamma_deg: float, x_aim: float
     tan_g = math.tan(gamma)
     if h0 <= flare.hf:
         highest_sink = _highest_sink_for_flare_below(h0, gamma, x_aim, x_td, sink_mps, speed_td_mps)
-        raise UserError(f"--touchdown-sink-mps {sink_mps:g}: the flare for this sink rate starts at h = "
+        raise UnflyableStart(f"--touchdown-sink-mps {sink_mps:g}: the flare for this sink rate starts at h = "
                         f"{flare.hf:.1f} m, not below the start --h0-m {h0:g}: expected a sink rate below "
                         f"{highest_sink:.2f} m/s (or a higher start)")
     xg = x_aim - h0 / tan_g  # the level approach at h0 meets the glideslope here
@@ -188,7 +193,7 @@ def plan_landing(x0: float, y0: float, h0: float, gamma_deg: float, x_aim: float
     # from above: descend at descent_deg, fly level_before_glideslope_m, enter the glideslope at (xg, hg)
     tan_d = math.tan(math.radians(descent_deg))
     if not descent_deg > gamma_deg + 0.1:
-        raise UserError(f"--x0-m {x0:g} with --h0-m {h0:g}: the start is above the glideslope and the steepest "
+        raise UnflyableStart(f"--x0-m {x0:g} with --h0-m {h0:g}: the start is above the glideslope and the steepest "
                         f"descent the throttle allows at this --airspeed-mps is {descent_deg:.2f} deg, not steeper "
                         f"than the {gamma_deg:g} deg glideslope: start below h0 = "
                         f"{(x_aim - (x0 + MIN_APPROACH_LENGTH_M)) * tan_g:.0f} m, or faster")
@@ -210,7 +215,21 @@ def plan_landing(x0: float, y0: float, h0: float, gamma_deg: float, x_aim: float
         else:
             fix = (f"start below h0 = {highest_h0:.0f} m (from this height x0 would have to be below "
                    f"{farthest_x0:.0f} m, beyond the farthest start {x0_min_m:g} m)")
-        raise UserError(f"--x0-m {x0:g} with --h0-m {h0:g}: too high to descend at {descent_deg:.2f} deg, fly "
+        raise UnflyableStart(f"--x0-m {x0:g} with --h0-m {h0:g}: too high to descend at {descent_deg:.2f} deg, fly "
                         f"{level_before_glideslope_m:g} m level and meet the glideslope {MIN_GLIDESLOPE_M:g} m "
                         f"before the flare (x = {flare.xf:.0f} m): {fix}")
     return LandingPath(x0, y0, h0, gamma, x_aim, x_td, flare, xg, hg, sink_mps, xd)
+
+
+def plan_final(h_m: float, gamma_deg: float, x_aim: float, x_td: float, sink_mps: float, speed_td_mps: float,
+               final_length_m: float) -> LandingPath:
+    """The path from a final approach fix ``final_length_m`` before the glideslope, on the runway's axis at the
+    height ``h_m`` (the wheels'), level to the glideslope, then the glideslope and the flare: what
+    :func:`plan_landing` plans from that fix (its errors, UserErrors naming their parameter, are the same)."""
+    gamma = math.radians(gamma_deg)
+    xg = x_aim - h_m / math.tan(gamma)
+    path = plan_landing(xg - final_length_m, 0.0, h_m, gamma_deg, x_aim, x_td, sink_mps, speed_td_mps)
+    if path.xd != path.x0:  # (a final of exactly 400 m is planned as from above: the level final it is)
+        path = LandingPath(path.x0, 0.0, h_m, gamma, x_aim, x_td, path.flare, xg, h_m, sink_mps, path.x0)
+    return path
+

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from functools import partial
 from pathlib import Path
 
 from ..airframe.model import AircraftModel
@@ -18,8 +19,10 @@ from ..core.types import InitialState, State
 from ..core.units import R2D
 from ..environment.wind import WindField
 from ..estimation.truth import FullStatePassThrough
+from ..guidance.approach import ApproachPlan
+from ..guidance.approach_laws import ApproachGuidance
 from ..guidance.landing_laws import LandingGains, LandingGuidance
-from ..guidance.path import APPROACH_DESCENT_DEG, LandingPath, plan_landing
+from ..guidance.path import APPROACH_DESCENT_DEG, LandingPath, UnflyableStart, plan_landing
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
 from ..sim.loop import Envelope, RunResult, simulate
@@ -60,8 +63,9 @@ class LandingSetup:
     guidance_gains: LandingGains
     ndi_gains: NdiGains
     trim: Trim  # JSBSim's trim at the start's airspeed and height
-    path: LandingPath  # planned for the trim's air density and gravity
+    path: LandingPath  # planned for the trim's air density and gravity (from the fix when ``approach`` is set)
     V_td: float  # the touchdown airspeed, m/s
+    approach: ApproachPlan | None = None  # the approach from anywhere to the path's start; None: the direct one
 
 
 def setup_landing(scenario: Scenario, fdm: Fdm, model: AircraftModel, criteria: LandingCriteria | None = None,
@@ -78,9 +82,83 @@ def setup_landing(scenario: Scenario, fdm: Fdm, model: AircraftModel, criteria: 
         from ..sensors.config import load_sensor_config
         load_sensor_config(scenario_sensor_file(scenario, fdm.aircraft, fdm.root), scenario.control_rate_hz)
     trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
-    path, V_td = prepare(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
+    path, V_td, approach = plan_route(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
     return LandingSetup(scenario, criteria or profile.criteria, guidance_gains, ndi_gains or profile.ndi, trim,
-                        path, V_td)
+                        path, V_td, approach)
+
+
+def plan_route(scenario: Scenario, model: AircraftModel, rho: float, g: float,
+               guidance_gains: LandingGains = LandingGains()) -> tuple[LandingPath, float, ApproachPlan | None]:
+    """The (checked) scenario's route at air density ``rho`` and gravity ``g``: (path, touchdown airspeed m/s,
+    approach plan or None).
+
+    The direct approach of :func:`prepare` (a line to the glideslope, thesis 4.1) where it exists and the start
+    heads within :data:`DIRECT_HEADING_LIMIT_DEG` of that line; else the approach from anywhere
+    (:func:`plan_approach_from_anywhere`): the landing path from a final approach fix and the turns, lines and
+    orbits to it. Refused (UserError) only what neither can fly."""
+    try:
+        path, V_td = prepare(scenario, model, rho, g, guidance_gains)
+    except UnflyableStart:
+        pass
+    else:
+        course = math.atan2(-path.y0, path.xg - path.x0)
+        if abs(wrap_deg(scenario.psi0_deg - math.degrees(course))) <= DIRECT_HEADING_LIMIT_DEG:
+            return path, V_td, None
+    return plan_approach_from_anywhere(scenario, model, rho, g, guidance_gains)
+
+
+# the direct approach is flown from a start heading within this of its line (the landing table's starts head up to
+# 105 deg off it and land); beyond, the turn onto it is not planned and the approach from anywhere is
+DIRECT_HEADING_LIMIT_DEG = 120.0
+SAFE_START_HEIGHT_M = 15.0  # the approach from anywhere starts no lower (times the aircraft's distance scale)
+CLIMB_THRUST_MARGIN = 0.1  # a planned climb leaves the throttle this far below full, for the speed loop
+PATTERN_HEIGHT_CANDIDATES = 25  # heights tried for the final between the gains' pattern heights
+
+
+def plan_approach_from_anywhere(scenario: Scenario, model: AircraftModel, rho: float, g: float,
+                                gains: LandingGains) -> tuple[LandingPath, float, ApproachPlan]:
+    """The landing path from a final approach fix ``gains.final_length_m`` before the glideslope, and the approach
+    to it (:func:`~ae2ctl.guidance.approach.plan_approach`): turns at ``gains.approach_bank_deg`` at the ground
+    speed of the airspeed plus the mean wind at the highest height flown, climbs and descents within what the
+    throttle holds, the final's height the one between the gains' pattern heights with the shortest route."""
+    from ..environment.wind import shear_speed_mps
+    from ..guidance.approach import plan_approach
+    from ..guidance.path import plan_final
+    from .profile import profile_for
+
+    k = profile_for(model).distance_scale
+    safe = SAFE_START_HEIGHT_M * k
+    if scenario.h0_m < safe:
+        raise UserError(f"--h0-m {scenario.h0_m:g}: below the safe height of {safe:g} m the approach from anywhere "
+                        f"starts from: start higher")
+    V_td = trim_airspeed_for_alpha(model, math.radians(scenario.touchdown_pitch_deg), rho, g)
+    _check_touchdown_pitch(scenario, model, rho, g, gains)
+    wheel = model.wheel_height_m(math.radians(scenario.touchdown_pitch_deg))
+    lo, hi = gains.pattern_height_min_m, gains.pattern_height_max_m
+    heights = sorted({min(hi, max(lo, scenario.h0_m - wheel)),
+                      *(lo + (hi - lo) * i / (PATTERN_HEIGHT_CANDIDATES - 1) for i in range(PATTERN_HEIGHT_CANDIDATES))})
+    wind = shear_speed_mps(scenario.wind.speed_mps, max(scenario.h0_m, hi)) if scenario.wind.speed_mps else 0.0
+    radius = (scenario.airspeed_mps + wind) ** 2 / (g * math.tan(math.radians(gains.approach_bank_deg)))
+    tan_descent = math.tan(math.radians(approach_descent_deg(model, scenario.airspeed_mps, rho, g)))
+    tan_climb = math.tan(math.radians(approach_climb_deg(model, scenario.airspeed_mps, rho, g)))
+    best = None
+    for h in heights:
+        final = plan_final(h, scenario.glideslope_deg, scenario.aim_point_x_m, scenario.touchdown_x_m,
+                           scenario.touchdown_sink_mps, V_td, gains.final_length_m)
+        plan = plan_approach(scenario.x0_m, scenario.y0_m, scenario.h0_m, math.radians(scenario.psi0_deg), final.x0,
+                             h + wheel, radius, tan_descent, tan_climb)
+        if best is None or plan.length_m < best[1].length_m - 1e-6:
+            best = (final, plan)
+    assert best is not None
+    return best[0], V_td, best[1]
+
+
+def approach_climb_deg(model: AircraftModel, airspeed_mps: float, rho: float, g: float) -> float:
+    """The steepest climb planned: 5 deg, or less where the throttle would rise above ``CLIMB_THRUST_MARGIN``
+    below full at the approach speed (at least 0.5 deg: a climb is planned slow where the throttle cannot hold more)."""
+    level = level_throttle(model, airspeed_mps, rho, g)
+    sin_c = (1.0 - CLIMB_THRUST_MARGIN - level) * (model.max_thrust_N - model.idle_thrust_N) / (model.inertia.mass_kg * g)
+    return max(0.5, min(APPROACH_DESCENT_DEG, math.degrees(math.asin(max(-1.0, min(1.0, sin_c))))))
 
 
 def prepare(scenario: Scenario, model: AircraftModel, rho: float, g: float,
@@ -97,6 +175,13 @@ def prepare(scenario: Scenario, model: AircraftModel, rho: float, g: float,
                         scenario.aim_point_x_m, scenario.touchdown_x_m, scenario.touchdown_sink_mps, V_td,
                         x0_min_m=SCENARIO_RANGES["x0_m"][0],
                         descent_deg=approach_descent_deg(model, scenario.airspeed_mps, rho, g))
+    _check_touchdown_pitch(scenario, model, rho, g, guidance_gains)
+    return path, V_td
+
+
+def _check_touchdown_pitch(scenario: Scenario, model: AircraftModel, rho: float, g: float,
+                           guidance_gains: LandingGains) -> None:
+    """A UserError when the planned pitch at touchdown sits too close to the flare's floor (see :func:`prepare`)."""
     floor = guidance_gains.flare_pitch_min_deg + FLARE_PITCH_MARGIN_DEG
 
     def touchdown_theta_deg(pitch_deg: float) -> float:  # the planned pitch at touchdown: alpha_td + gamma_td
@@ -113,7 +198,6 @@ def prepare(scenario: Scenario, model: AircraftModel, rho: float, g: float,
                         f"close to the flare's floor of {guidance_gains.flare_pitch_min_deg:g} deg to descend (the "
                         f"airplane floats): expected --touchdown-pitch-deg at least {lowest:g} deg "
                         f"or a lower sink rate")
-    return path, V_td
 
 
 def approach_descent_deg(model: AircraftModel, airspeed_mps: float, rho: float, g: float) -> float:
@@ -125,18 +209,24 @@ def approach_descent_deg(model: AircraftModel, airspeed_mps: float, rho: float, 
 
 
 def duration_limit_s(scenario: Scenario, path: LandingPath, V_td: float,
-                     guidance_gains: LandingGains = LandingGains(), g: float = 9.81) -> float:
+                     guidance_gains: LandingGains = LandingGains(), g: float = 9.81,
+                     approach: ApproachPlan | None = None) -> float:
     """How long a landing may fly before it is called a failure: ``max_duration_s``, or (0) sized from the path.
 
-    Sized: twice the time to fly the path at the slower of the approach and touchdown speeds
-    (the approach line, a half turn at the bank limit, glideslope and flare), plus 60 s and
-    the rollout; a headwind of half the airspeed still fits.
+    Sized: twice the time to fly the path (the approach from anywhere, the approach line, a half turn at the bank
+    limit, glideslope and flare) at the slower of the approach and touchdown speeds less the mean wind (its
+    speed at the start's height: all of it a headwind; at least half the airspeed), plus 60 s and the rollout.
     """
     if scenario.max_duration_s > 0:
         return scenario.max_duration_s
     slow = min(scenario.airspeed_mps, V_td)
+    if scenario.wind.speed_mps:
+        from ..environment.wind import shear_speed_mps
+        slow = max(0.5 * slow, slow - shear_speed_mps(scenario.wind.speed_mps, scenario.h0_m))
     turn_radius = scenario.airspeed_mps ** 2 / (g * math.tan(math.radians(guidance_gains.max_bank_deg)))
     length = math.hypot(path.xg - path.x0, path.y0) + math.pi * turn_radius + (path.x_td - path.xg)
+    if approach is not None:
+        length += approach.length_m
     return 2.0 * length / slow + 60.0 + scenario.rollout_s
 
 
@@ -222,11 +312,12 @@ def landing_loop(setup: LandingSetup, fdm: Fdm, model: AircraftModel) -> Landing
     alpha_td = math.radians(scenario.touchdown_pitch_deg)
     every = int(round(1.0 / (fdm.dt_s * scenario.control_rate_hz)))  # JSBSim steps per autopilot step
     period = fdm.dt_s * every
-    guidance = LandingGuidance(path, model, start.u_air, V_td * math.cos(alpha_td), period, setup.guidance_gains,
-                               trim.gravity_mps2, model.wheel_height_m(alpha_td), touchdown_airspeed_mps=V_td)
+    laws = (LandingGuidance,) if setup.approach is None else (partial(ApproachGuidance, setup.approach),)
+    guidance = laws[0](path, model, start.u_air, V_td * math.cos(alpha_td), period, setup.guidance_gains,
+                       trim.gravity_mps2, model.wheel_height_m(alpha_td), touchdown_airspeed_mps=V_td)
     controller = controller_for(scenario.inner_loop, model, period, setup.ndi_gains, trim.gravity_mps2)
     controller.reset(start, trim.throttle)
-    limit_s = duration_limit_s(scenario, path, V_td, setup.guidance_gains, trim.gravity_mps2)
+    limit_s = duration_limit_s(scenario, path, V_td, setup.guidance_gains, trim.gravity_mps2, setup.approach)
     loop = LandingLoop(guidance, controller, limit_s, None if scenario.wind.calm else wind, every,
                        log_every=int(round(1.0 / (fdm.dt_s * scenario.log_rate_hz))),
                        envelope=profile_for(model).envelope)

@@ -95,6 +95,7 @@ def _light_airplane(model) -> AircraftProfile:
     criteria = LandingCriteria(max_along_error_m=max(LIGHT_AIRPLANE_ALONG_M, round(10.0 * k, 1)), max_cross_error_m=max(1.0, round(model.span_m / 4, 1)),
                                max_sink_mps=1.0, pitch_range_deg=(0.0, 12.0))
     gains = LandingGains(flare_pitch_min_deg=0.0, flare_pitch_max_deg=max(8.0, td_pitch + 4.0), speed_ramp_m=300.0 * k,
+                         final_length_m=400.0 * k, pattern_height_min_m=30.0 * k, pattern_height_max_m=150.0 * k,
                          laws="heavy", bank_rate_filter_tau_s=1.0, decrab_time_s=2.0,
                          decrab_speed_along_nose=True)
     envelope = Envelope(Vt_max=max(60.0, 3.0 * Vs))
