@@ -133,12 +133,12 @@ def test_a_folder_of_another_configuration_is_refused(ae2ctl_cli, two_workers):
 
 def test_an_impossible_sampled_scenario_is_a_refused_run(ae2ctl_cli, tmp_path):
     config = SMALL.replace("runs = 4", "runs = 2").replace("x0_m = {uniform = [-1650, -1500]}",
-                                                          "x0_m = {choice = [-150]}")
+                                                          "x0_m = {choice = [-150]}").replace("h0_m = 60", "h0_m = 10")
     done = _batch(ae2ctl_cli, tmp_path, "refused", "--workers", "1", config=config)
     assert done.returncode == 0, done.stderr
     results = _results(tmp_path / "refused")
     assert results["refused"].all() and not results["success"].any()
-    assert results["failure_reasons"].str.contains("x0").all()
+    assert results["failure_reasons"].str.contains("--h0-m 10: below the safe height").all()
 
 
 @pytest.mark.parametrize("edit, message", [

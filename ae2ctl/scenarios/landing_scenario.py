@@ -22,7 +22,7 @@ from .airframe_differences import AirframeDifferences, airframe_toml, parse_airf
 # Where each scenario value must lie (in its key's unit); the CLI's flags take the same ranges.
 # (touchdown_sink_mps from 0.05 m/s: slower, the exponential flare aims a few mm below the ground and floats)
 SCENARIO_RANGES: dict[str, tuple[float, float]] = {
-    "x0_m": (-20000.0, -100.0), "y0_m": (-5000.0, 5000.0), "h0_m": (1.0, 2000.0), "psi0_deg": (-180.0, 180.0),
+    "x0_m": (-20000.0, 3000.0), "y0_m": (-5000.0, 5000.0), "h0_m": (1.0, 2000.0), "psi0_deg": (-180.0, 180.0),
     "airspeed_mps": (12.0, 28.0), "touchdown_x_m": (0.0, 2000.0), "touchdown_sink_mps": (0.05, 5.0),
     "glideslope_deg": GLIDESLOPE_RANGE_DEG, "aim_point_x_m": (-2000.0, 2000.0), "touchdown_pitch_deg": (2.0, 8.0),
     "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0), "control_rate_hz": (10.0, 120.0),
