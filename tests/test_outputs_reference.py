@@ -20,6 +20,10 @@ def test_a_landing_s_summary_has_the_documented_keys(tmp_path):
     truth = ae2ctl.land(x0_m=-1500.0, h0_m=60.0)
     assert set(truth.summary) == set(outputs.LANDING_SUMMARY) - conditional
     assert set(truth.summary["path"]) == set(outputs.LANDING_SUMMARY_PATH)
+    assert set(truth.summary["approach"]) == set(outputs.LANDING_SUMMARY_APPROACH)
+    anywhere = ae2ctl.land(x0_m=-600.0, h0_m=150.0)
+    assert anywhere.summary["approach"]["planned"] == "from anywhere"
+    assert set(anywhere.summary["approach"]) == set(outputs.LANDING_SUMMARY_APPROACH)
     assert set(truth.summary["touchdown_state"]) <= set(outputs.LANDING_SUMMARY["touchdown_state"].replace(
         " (null: no touchdown)", "").replace("the true state at the touchdown: ", "").split(", "))
     ekf = ae2ctl.land(x0_m=-1500.0, h0_m=60.0, estimator="ekf")

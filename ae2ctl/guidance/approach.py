@@ -156,6 +156,19 @@ class ApproachPlan:
         last = self.segments[-1]
         return last.pose(last.length_m)
 
+    def sampled(self, spacing_m: float = 20.0) -> dict:
+        """The route every ``spacing_m`` (and at its end): distance along it, x, y, planned height (m), lists."""
+        n = max(2, int(math.ceil(self.length_m / spacing_m)) + 1)
+        out: dict = {"distance_m": [], "x_m": [], "y_m": [], "h_m": []}
+        for i in range(n):
+            d = self.length_m * i / (n - 1)
+            x, y, _course = self.pose(d)
+            out["distance_m"].append(round(d, 2))
+            out["x_m"].append(round(x, 2))
+            out["y_m"].append(round(y, 2))
+            out["h_m"].append(round(self.height(d)[0], 2))
+        return out
+
 
 def plan_approach(x0: float, y0: float, h0: float, psi0: float, x_fix: float, h_fix: float, radius_m: float,
                   tan_descent: float, tan_climb: float) -> ApproachPlan:
@@ -176,3 +189,4 @@ def plan_approach(x0: float, y0: float, h0: float, psi0: float, x_fix: float, h_
         laps = [_arc(*start, last.turn, radius_m, TWO_PI, orbit=True) for _ in range(orbits)]
         segments = segments[:2] + laps + [last]
     return ApproachPlan(tuple(segments), h0, h_fix, a, a + run, a, radius_m, orbits)
+

@@ -50,7 +50,7 @@ class PathFollower:
                 local = (turned + TWO_PI * turns) * seg.radius
                 error = seg.turn * (seg.radius - math.hypot(dx, dy))
                 course = wrap_rad(angle + seg.turn * 0.5 * math.pi)
-            if local >= seg.length_m and self.index + 1 < len(segments):
+            if (local >= seg.length_m or seg.length_m < 1e-6) and self.index + 1 < len(segments):
                 self.base_m += seg.length_m
                 self.index += 1
                 self.local_m = 0.0
@@ -63,7 +63,8 @@ class PathFollower:
 
 class ApproachGuidance(LandingGuidance):
     """:class:`LandingGuidance` preceded by the planned approach ``plan`` to its path's start (the fix): the log's
-    phase is "approach" on the turns and lines, "orbit" on the added laps, then the landing's phases."""
+    phase is "approach" on the turns and lines, "orbit" on the added laps, "final" from the fix to the glideslope,
+    then the landing's phases."""
 
     def __init__(self, plan: ApproachPlan, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
@@ -71,14 +72,21 @@ class ApproachGuidance(LandingGuidance):
         self.follower = PathFollower(plan)
         self.on_final = False
 
+    def _final_setpoint(self, s: State, aero: Aero | None) -> Setpoint:
+        sp = super().setpoint(s, aero)
+        if sp.phase == "approach":  # the landing path's level segment from the fix: the final
+            sp.phase = "final"
+        return sp
+
     def setpoint(self, s: State, aero: Aero | None = None) -> Setpoint:
-        """Along the plan until its end, then :meth:`LandingGuidance.setpoint`."""
+        """Along the plan until its end, then :meth:`LandingGuidance.setpoint` (its level approach from the fix is
+        the phase "final")."""
         if self.on_final or self.rolling_out:
-            return super().setpoint(s, aero)
+            return self._final_setpoint(s, aero)
         distance, error, course, orbit = self.follower.locate(s.x, s.y)
         if self.follower.done:
             self.on_final = True
-            return super().setpoint(s, aero)
+            return self._final_setpoint(s, aero)
         gains = self.gains
         sphi, cphi, stheta, ctheta = math.sin(s.phi), math.cos(s.phi), math.sin(s.theta), math.cos(s.theta)
         c, sn = math.cos(course), math.sin(course)
@@ -100,4 +108,5 @@ class ApproachGuidance(LandingGuidance):
         lo, hi = self._pitch
         theta = lo if theta < lo else hi if theta > hi else theta
         phi = self._coordinated_bank(s, aero, psi, ctheta)
-        return self._fill(phi, theta, psi, self.u_approach, 0.0, h_cmd, 0.0, "orbit" if orbit else "approach")
+        y_route = s.y - error * c  # the route's point abeam the airplane
+        return self._fill(phi, theta, psi, self.u_approach, 0.0, h_cmd, y_route, "orbit" if orbit else "approach")

@@ -178,6 +178,8 @@ def _path_lines(ax, summary: dict, x_from: float = -math.inf) -> None:
 
 
 def _paths(log, summary: dict) -> dict:
+    if summary.get("approach", {}).get("planned") == "from anywhere":
+        return {"paths": _route(log, summary)}
     fig = plt.figure(figsize=(10, 7))
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     flown = _airborne(log, summary)
@@ -202,6 +204,40 @@ def _paths(log, summary: dict) -> dict:
     ax2.grid(True, alpha=0.3)
     fig.subplots_adjust(left=0.09, right=0.78, bottom=0.08, top=0.94, hspace=0.15)
     return {"paths": fig}
+
+
+def _route(log, summary: dict):
+    """A route from anywhere: plan view to scale (the planned route, the final and the runway; the flown path) and
+    the profile against the distance flown over the ground (planned: the commanded CG height)."""
+    a = summary["approach"]
+    fig = plt.figure(figsize=(10, 9))
+    ax1, ax2 = fig.subplots(2, 1, gridspec_kw={"height_ratios": [3, 2]})
+    x_td = summary.get("target_x_m", 0.0)
+    ax1.plot(log["x_m"], log["y_m"], label="flown")
+    ax1.plot(a["route_x_m"] + [a["fix_x_m"], x_td], a["route_y_m"] + [0.0, 0.0], "--",
+             label=f"planned ({a['orbits']} orbit{'s' if a['orbits'] != 1 else ''})")
+    ax1.plot([a["fix_x_m"]], [0.0], "o", color="tab:orange", label="final approach fix")
+    ax1.plot([0.0, max(x_td, 1.0)], [0.0, 0.0], color="k", linewidth=4, alpha=0.5, label="runway")
+    ax1.set_aspect("equal", adjustable="datalim")
+    ax1.invert_yaxis()  # seen from above with the runway pointing right, its right side (+y) is down
+    ax1.set_xlabel("along the runway x (m)")
+    ax1.set_ylabel("right of the centre line y (m)")
+    ax1.set_title(f"route from anywhere, plan view and profile, {flown_on(summary)}", fontsize=10)
+    ax1.legend(**_LEGEND)
+    ax1.grid(True, alpha=0.3)
+    flown = _airborne(log, summary)
+    distance = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(log["x_m"]), np.diff(log["y_m"])))])
+    ax2.plot(distance, log["h_m"], label="flown (CG)")
+    if "h_cmd_m" in log:
+        ax2.plot(distance[: len(flown)], flown["h_cmd_m"], "--", label="commanded (CG)")
+    ax2.axvline(a["length_m"], color="tab:orange", linewidth=0.8, label="fix (planned distance)")
+    ax2.set_xlabel("distance flown over the ground (m)")
+    ax2.set_ylabel("height h (m)")
+    ax2.set_ylim(bottom=0.0)
+    ax2.legend(**_LEGEND)
+    ax2.grid(True, alpha=0.3)
+    fig.subplots_adjust(left=0.09, right=0.78, bottom=0.07, top=0.95, hspace=0.25)
+    return fig
 
 
 def _flare(log, summary: dict) -> dict:

@@ -376,6 +376,7 @@ def _fly_landing(setup: LandingSetup, fdm: Fdm, model: AircraftModel, roles: dic
     summary["path"]["flare_replan_problem"] = problem
     summary["aircraft"] = fdm.aircraft
     summary["runway_heading_deg"] = fdm.runway.heading_deg
+    summary["approach"] = approach_summary(setup)
     if problem and not summary["success"]:
         summary["failure_reasons"].append(problem)
     estimator = loop.estimator
@@ -387,6 +388,18 @@ def _fly_landing(setup: LandingSetup, fdm: Fdm, model: AircraftModel, roles: dic
         summary["failure_reasons"].append(f"flown with injected sensor faults: "
                                           f"{setup.scenario.sensor_faults.description()}")
     return LandingRun(result, loop.guidance.path, setup.trim, summary)
+
+
+def approach_summary(setup: LandingSetup) -> dict:
+    """summary.json's ``approach``: how the start was brought to the landing path (docs/outputs.md)."""
+    plan = setup.approach
+    out = {"planned": "direct" if plan is None else "from anywhere", "fix_x_m": setup.path.x0,
+           "fix_h_m": setup.path.h0, "length_m": 0.0 if plan is None else plan.length_m,
+           "orbits": 0 if plan is None else plan.orbits,
+           "turn_radius_m": None if plan is None else plan.radius_m}
+    route = plan.sampled() if plan is not None else {"distance_m": [], "x_m": [], "y_m": [], "h_m": []}
+    out.update({f"route_{key}": values for key, values in route.items()})
+    return out
 
 
 def landing_summary(scenario: Scenario, path: LandingPath, V_td: float, result: RunResult,

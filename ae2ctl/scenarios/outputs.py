@@ -35,6 +35,7 @@ LANDING_SUMMARY: dict[str, str] = {
                        "q_dps, r_dps, phi_deg, theta_deg, psi_deg, u_mps, v_mps, w_mps (null: no touchdown)",
     "aircraft": "the aircraft flown (ae2, or a JSBSim aircraft's name)",
     "runway_heading_deg": "the runway's heading, deg true (the runway frame's x axis)",
+    "approach": "how the start was brought to the landing path (the keys below)",
     "estimator": "(flown on the EKF only) what the filter found wrong with its sensors: the keys below",
     "figures": "(when figures were drawn) the figure files written",
 }
@@ -50,6 +51,20 @@ LANDING_SUMMARY_PATH: dict[str, str] = {
     "touchdown_speed_mps": "the planned touchdown airspeed (the trim speed at the touchdown pitch), m/s",
     "flare_ground_speed_mps": "the ground speed the flare was last solved for, m/s",
     "flare_replan_problem": "why the last re-solve of the flare found none (null when it did)",
+}
+
+LANDING_SUMMARY_APPROACH: dict[str, str] = {
+    "planned": '"direct" (a line to the glideslope, thesis 4.1) or "from anywhere" (turns, lines and orbits to a '
+               'final approach fix, ae2ctl.guidance.approach)',
+    "fix_x_m": "where the landing path begins (the fix from anywhere; the start when direct), m along the runway",
+    "fix_h_m": "the landing path's height there (the wheels'), m",
+    "length_m": "the route from the start to the fix, m (0: direct)",
+    "orbits": "whole orbits in it, flown to lose or gain height",
+    "turn_radius_m": "its turns' radius, m (null: direct)",
+    "route_distance_m": "the route sampled every ~20 m: the distance along it, m (empty: direct)",
+    "route_x_m": "x there, m",
+    "route_y_m": "y there, m",
+    "route_h_m": "the planned height of the CG there, m",
 }
 
 LANDING_SUMMARY_ESTIMATOR: dict[str, str] = {
@@ -117,6 +132,7 @@ def markdown() -> str:
     lines += ["## summary.json of a landing", ""]
     lines += table(LANDING_SUMMARY.items(), ("key", "meaning, unit"))
     lines += ["`path`:", ""] + table(LANDING_SUMMARY_PATH.items(), ("key", "meaning, unit"))
+    lines += ["`approach`:", ""] + table(LANDING_SUMMARY_APPROACH.items(), ("key", "meaning, unit"))
     lines += ["`estimator`:", ""] + table(LANDING_SUMMARY_ESTIMATOR.items(), ("key", "meaning, unit"))
     lines += ["## summary.json of a 3-2-1-1", ""] + table(MANEUVER_SUMMARY.items(), ("key", "meaning, unit"))
     lines += ["## results.csv of a batch", ""] + table(RESULTS_COLUMNS.items(), ("column", "meaning, unit"))

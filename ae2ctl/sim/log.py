@@ -63,8 +63,9 @@ CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
 GUIDANCE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("h_cmd_m", "commanded CG height at this x: the planned wheel path (approach, glideslope, flare) plus the "
                 "CG's height above the wheels at the touchdown pitch, m"),
-    ("y_cmd_m", "planned cross-track position at this x, m"),
-    ("phase", "guidance phase: approach, glideslope, flare, decrab, rollout"),
+    ("y_cmd_m", "planned cross-track position at this x (on a route from anywhere: the y of its point abeam), m"),
+    ("phase", "guidance phase: approach, orbit (a lap to lose or gain height), final (from the fix to the "
+              "glideslope; the direct approach calls it approach), glideslope, flare, decrab, rollout"),
 )
 
 
