@@ -87,7 +87,7 @@ def test_a_role_missing_a_member_is_a_user_error_naming_it():
 
 @pytest.mark.parametrize("keys, words", [
     ({"x0_m": "far"}, "x0_m = 'far': expected a number"),
-    ({"x0_m": 50}, "--x0-m 50: expected -20000..-100"),
+    ({"x0_m": 5000}, "--x0-m 5000: expected -20000..3000"),
     ({"x0": -1500}, "unknown keys x0; expected some of"),
     ({"wind": {"speed_mps": -3}}, "wind"),
     ({"estimator": "kalman"}, "estimator = 'kalman': expected one of truth, ekf"),

@@ -158,14 +158,22 @@ def test_a_sink_rate_that_needs_a_flare_above_the_start_names_the_sink_rate(caps
     assert 0.3 < highest < 1.12
 
 
-def test_a_start_too_high_suggests_only_starts_within_range(capsys, tmp_path):
-    line = _error(capsys, "land", "--h0-m", "2000", "--out", str(tmp_path / "o"))
-    # judged in the air at the start (2000 m: the throttle's steepest descent 4.0 deg, no steeper than the glideslope)
-    assert line.startswith("ae2ctl: error: --x0-m -2000 with --h0-m 2000: the start is above the glideslope")
-    assert "start at x0 <" not in line  # no start farther out than -20000 m could descend
-    highest = float(line.split("start below h0 = ")[1].split(" m")[0])
-    run = run_landing(Scenario(h0_m=highest), None, figures=False)  # the suggested start flies
-    assert run.summary["success"], run.summary["failure_reasons"]
+def test_a_start_far_above_the_glideslope_is_planned_down_in_orbits_not_refused():
+    """2000 m up (the direct approach's steepest descent there, 4.0 deg, is no steeper than the glideslope): the
+    approach from anywhere orbits down at the throttle's descent, judged in the air at the start."""
+    from ae2ctl.api import _flying
+    from ae2ctl.guidance.path import UnflyableStart
+    from ae2ctl.scenarios.landing import approach_descent_deg, plan_route, prepare
+    from ae2ctl.sim.fdm import Fdm  # noqa: F401 - the same FDM the CLI flies
+    fdm, model = _flying("ae2")
+    scenario = Scenario(h0_m=2000.0).validated()
+    rho = 1.0066  # the standard atmosphere at 2000 m
+    with pytest.raises(UnflyableStart, match="the start is above the glideslope"):
+        prepare(scenario, model, rho, 9.81)
+    _path, _V_td, plan = plan_route(scenario, model, rho, 9.81)
+    assert plan is not None and plan.orbits >= 20
+    steepest = math.tan(math.radians(approach_descent_deg(model, scenario.airspeed_mps, rho, 9.81)))
+    assert (plan.h_start_m - plan.h_end_m) / (plan.change_to_m - plan.change_from_m) <= steepest + 1e-9
 
 
 def test_negative_numbers_in_scientific_notation_are_values():

@@ -113,7 +113,7 @@ def test_bad_scenario_file(ae2ctl_cli, tmp_path, content, words):
     (("--glideslope-deg", "6"), "--glideslope-deg: 6 is out of range; expected 3..5 deg"),
     (("--touchdown-sink-mps", "1.5"), "--touchdown-sink-mps"),
     (("--touchdown-x-m", "20"), "--touchdown-x-m"),
-    (("--x0-m", "-600", "--h0-m", "150"), "--x0-m -600 with --h0-m 150: too high to descend"),
+    (("--x0-m", "-300", "--h0-m", "10"), "--h0-m 10: below the safe height of 15 m"),
     (("--airspeed-mps", "40"), "--airspeed-mps"),
     (("--h0-m", "abc"), "--h0-m"),
 ])

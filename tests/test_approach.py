@@ -1,0 +1,121 @@
+"""The approach from anywhere (ae2ctl.guidance.approach, approach_laws): the planner's closed forms and their
+conditions, the path follower, and landings from starts the direct approach refuses."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import ae2ctl
+from ae2ctl.guidance.approach import TWO_PI, dubins_csc, plan_approach
+from ae2ctl.guidance.approach_laws import PathFollower
+from ae2ctl.scenarios.landing import Scenario, plan_route
+from ae2ctl.scenarios.landing_table import TABLE_STARTS
+
+
+def _poses_join(segments, tol=1e-6):
+    for a, b in zip(segments, segments[1:]):
+        end, start = a.pose(a.length_m), b.pose(0.0)
+        assert math.hypot(end[0] - start[0], end[1] - start[1]) < tol
+        assert abs(math.remainder(end[2] - start[2], TWO_PI)) < 1e-9
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_a_dubins_path_joins_its_pieces_and_ends_on_the_fix_on_the_runway_heading(seed):
+    rng = np.random.default_rng(seed)
+    start = (rng.uniform(-5000, 3000), rng.uniform(-3000, 3000), rng.uniform(-math.pi, math.pi))
+    R = rng.uniform(50, 250)
+    segments = dubins_csc(start, (-1000.0, 0.0, 0.0), R)
+    assert [s.kind for s in segments] == ["arc", "line", "arc"]
+    first = segments[0].pose(0.0)
+    assert math.hypot(first[0] - start[0], first[1] - start[1]) < 1e-6
+    assert abs(math.remainder(first[2] - start[2], TWO_PI)) < 1e-9
+    _poses_join(segments)
+    end = segments[-1].pose(segments[-1].length_m)
+    assert math.hypot(end[0] + 1000.0, end[1]) < 1e-6 and abs(math.remainder(end[2], TWO_PI)) < 1e-9
+    length = sum(s.length_m for s in segments)
+    assert length >= math.hypot(start[0] + 1000.0, start[1]) - 1e-6
+    assert all(s.length_m >= -1e-9 for s in segments)
+    assert all(s.length_m <= TWO_PI * R + 1e-6 for s in segments if s.kind == "arc")
+
+
+def test_dubins_closed_cases():
+    R = 100.0
+    on_axis = dubins_csc((-3000.0, 0.0, 0.0), (-1000.0, 0.0, 0.0), R)
+    assert sum(s.length_m for s in on_axis) == pytest.approx(2000.0)
+    # flying the other way 2R to the right of the fix's line: one half turn to the left... of length pi R
+    u_turn = dubins_csc((-1000.0, 2 * R, math.pi), (-1000.0, 0.0, 0.0), R)
+    assert sum(s.length_m for s in u_turn) == pytest.approx(math.pi * R)
+    # abeam the fix, flying away: the half turn and the straight back
+    back = dubins_csc((-500.0, 2 * R, math.pi), (-1000.0, 0.0, 0.0), R)
+    assert sum(s.length_m for s in back) == pytest.approx(500.0 + math.pi * R)
+
+
+@pytest.mark.parametrize("h0, h_end", [(500.0, 60.0), (30.0, 150.0), (100.0, 100.0), (300.0, 120.0)])
+def test_the_height_changes_no_steeper_than_planned_and_orbits_make_room(h0, h_end):
+    tan_d, tan_c = math.tan(math.radians(4.5)), math.tan(math.radians(3.0))
+    plan = plan_approach(-1500.0, 100.0, h0, 0.0, -2000.0, h_end, 120.0, tan_d, tan_c)
+    d = np.linspace(0.0, plan.length_m, 4001)
+    h = np.array([plan.height(v)[0] for v in d])
+    slope = np.array([plan.height(v)[1] for v in d])
+    assert h[0] == pytest.approx(h0) and h[-1] == pytest.approx(h_end)
+    assert np.all(slope >= -tan_d - 1e-9) and np.all(slope <= tan_c + 1e-9)
+    np.testing.assert_allclose(np.gradient(h, d), slope, atol=2e-3)  # the slope is the height's: continuous
+    assert np.all(np.abs(np.diff(slope)) < 0.01)  # rounded corners: it never steps
+    horizontal = sum(s.length_m for s in dubins_csc((-1500.0, 100.0, 0.0), (-2000.0, 0.0, 0.0), 120.0))
+    needed = abs(h_end - h0) / (tan_d if h_end < h0 else tan_c)
+    assert plan.length_m >= needed
+    assert plan.orbits == max(0, math.ceil((needed + 2 * plan.corner_m - horizontal) / (TWO_PI * 120.0) - 1e-9))
+    assert sum(s.orbit for s in plan.segments) == plan.orbits
+    _poses_join(plan.segments)
+
+
+def test_the_follower_finds_the_distance_flown_along_the_path_and_the_error_across_it():
+    plan = plan_approach(-1500.0, 0.0, 400.0, 0.0, -2500.0, 150.0, 100.0, 0.08, 0.05)
+    assert plan.orbits >= 2
+    follower = PathFollower(plan)
+    for d in np.arange(0.0, plan.length_m - 1.0, 5.0):
+        x, y, course = plan.pose(d)
+        offset = 3.0  # to the right of the path
+        found, error, found_course, _orbit = follower.locate(x - offset * math.sin(course), y + offset * math.cos(course))
+        assert found == pytest.approx(d, abs=0.05 + 0.05 * offset)
+        assert error == pytest.approx(offset, abs=1e-6)
+        assert abs(math.remainder(found_course - course, TWO_PI)) < 1e-6
+    assert not follower.done
+    x, y, _ = plan.pose(plan.length_m)
+    follower.locate(x + 1.0, y)
+    assert follower.done
+
+
+def test_the_landing_tables_starts_keep_the_direct_approach():
+    from ae2ctl.api import _flying
+    _fdm, model = _flying("ae2")
+    for start in TABLE_STARTS:
+        scenario = Scenario(x0_m=start[0], y0_m=start[1], h0_m=start[2], psi0_deg=start[3], airspeed_mps=start[4])
+        _path, _V_td, approach = plan_route(scenario.validated(), model, 1.2, 9.81)
+        assert approach is None, start
+
+
+@pytest.mark.parametrize("start", [dict(x0_m=-1600, y0_m=-60, h0_m=110, psi0_deg=-20, airspeed_mps=19),
+                                   dict(x0_m=-1900, y0_m=50, h0_m=140, psi0_deg=30, airspeed_mps=20),
+                                   dict(x0_m=-1700, y0_m=0, h0_m=150, psi0_deg=0, airspeed_mps=18),
+                                   dict(x0_m=2000, y0_m=1500, h0_m=250, psi0_deg=135,
+                                        wind={"speed_mps": 6, "from_deg": 45})],
+                         ids=["too high at 1.6 km", "too high at 1.9 km", "too high at 1.7 km", "beyond the runway"])
+def test_starts_the_direct_approach_refuses_land_from_anywhere(start):
+    run = ae2ctl.land(**start)
+    assert run.summary["approach"]["planned"] == "from anywhere"
+    assert run.success, run.failure_reasons
+
+
+def test_an_orbit_is_flown_to_lose_height_and_the_log_says_so():
+    run = ae2ctl.land(x0_m=-1500, h0_m=400, airspeed_mps=18)
+    assert run.success, run.failure_reasons
+    assert run.summary["approach"]["orbits"] >= 1
+    log = run.to_dataframe()["phase"]
+    phases = list(log[log != log.shift()])  # in the order flown, each stretch once
+    assert phases[:2] == ["approach", "orbit"]
+    assert phases[-5:] == ["final", "glideslope", "flare", "decrab", "rollout"]
+    assert set(phases[2:-5]) <= {"approach"}
