@@ -119,3 +119,27 @@ def test_an_orbit_is_flown_to_lose_height_and_the_log_says_so():
     assert phases[:2] == ["approach", "orbit"]
     assert phases[-5:] == ["final", "glideslope", "flare", "decrab", "rollout"]
     assert set(phases[2:-5]) <= {"approach"}
+
+
+def test_an_unstable_approach_goes_around_and_lands_from_anywhere():
+    """A gate with no glideslope tolerance finds every approach unstable: the first one climbs away on the runway
+    heading to the final's height, plans the approach from anywhere back to the fix and lands; the limit of one
+    go-around lets the second approach through the gate."""
+    from dataclasses import replace
+
+    from ae2ctl.guidance.landing_laws import LandingGains
+    from ae2ctl.scenarios.landing import run_landing
+
+    gains = replace(LandingGains(), gate_glideslope_deg=0.0, max_go_arounds=1)
+    run = run_landing(Scenario(), None, figures=False, guidance_gains=gains)
+    s = run.summary
+    assert s["success"], s["failure_reasons"]
+    assert s["go_arounds"] == 1 and "not stabilised at the 15 m gate" in s["go_around_reasons"][0]
+    log = run.result.log.to_dataframe()
+    phases = list(log["phase"][log["phase"] != log["phase"].shift()])
+    assert phases[:3] == ["approach", "glideslope", "go-around"]
+    assert phases[-5:] == ["final", "glideslope", "flare", "decrab", "rollout"]
+    climbing = log[log["phase"] == "go-around"]
+    assert climbing["h_m"].iloc[-1] > 90.0 and climbing["h_m"].min() > 12.0  # it climbs, losing < 3 m first
+    assert climbing["psi_deg"].abs().max() < 2.0  # on the runway heading
+    assert s["approach"]["planned"] == "from anywhere"

@@ -190,3 +190,17 @@ def plan_approach(x0: float, y0: float, h0: float, psi0: float, x_fix: float, h_
         segments = segments[:2] + laps + [last]
     return ApproachPlan(tuple(segments), h0, h_fix, a, a + run, a, radius_m, orbits)
 
+
+@dataclass(frozen=True)
+class RoutePlanner:
+    """What :func:`plan_approach` needs beyond the start and the fix, fixed for one landing: the turns' radius (m)
+    and the steepest planned descent and climb (tangents)."""
+
+    radius_m: float
+    tan_descent: float
+    tan_climb: float
+
+    def plan(self, x0: float, y0: float, h0: float, psi0: float, x_fix: float, h_fix: float) -> ApproachPlan:
+        """:func:`plan_approach` from (x0, y0, h0 m, psi0 rad) to the fix (x_fix, 0, h_fix)."""
+        return plan_approach(x0, y0, h0, psi0, x_fix, h_fix, self.radius_m, self.tan_descent, self.tan_climb)
+

@@ -14,8 +14,9 @@ import math
 
 from ..core.angles import wrap_rad
 from ..core.types import Aero, Setpoint, State
-from .approach import TWO_PI, ApproachPlan
+from .approach import TWO_PI, ApproachPlan, RoutePlanner
 from .landing_laws import LandingGuidance
+from .path import LandingPath
 
 
 class PathFollower:
@@ -62,29 +63,89 @@ class PathFollower:
 
 
 class ApproachGuidance(LandingGuidance):
-    """:class:`LandingGuidance` preceded by the planned approach ``plan`` to its path's start (the fix): the log's
-    phase is "approach" on the turns and lines, "orbit" on the added laps, "final" from the fix to the glideslope,
-    then the landing's phases."""
+    """:class:`LandingGuidance` preceded by the planned approach ``plan`` (None: the direct approach, the landing
+    path from the start) to its path's start (the fix), with the stabilised-approach gate and the go-around.
 
-    def __init__(self, plan: ApproachPlan, *args, **kwargs) -> None:
+    The log's phase is "approach" on the turns and lines, "orbit" on the added laps, "final" from the fix to the
+    glideslope, then the landing's phases; "go-around" while climbing away. The gate (``gains.gate_height_m``
+    above the runway, on the glideslope) judges the approach: off the glideslope by more than
+    ``gate_glideslope_deg`` (seen from the aim point), off the centre line by more than ``gate_cross_m``, or off
+    its airspeed schedule by more than ``gate_speed_mps``, it goes around: wings level on the runway heading,
+    climbing at the planner's climb to the height of ``final`` (the landing path from a fix flown after it), and
+    then the approach from anywhere (``planner``) to that fix, at most ``gains.max_go_arounds`` times.
+    """
+
+    def __init__(self, plan: ApproachPlan | None, planner: RoutePlanner, final: LandingPath, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
-        self.plan = plan
-        self.follower = PathFollower(plan)
-        self.on_final = False
+        self.plan, self.planner, self.go_around_final = plan, planner, final
+        self.follower = PathFollower(plan) if plan is not None else None
+        self.on_final = plan is None
+        self.go_arounds = 0
+        self.go_around_reasons: list[str] = []
+        self._gate_passed = False
+        self._climb: tuple[float, float] | None = None  # (x, h) where the go-around began; None: not going around
 
     def _final_setpoint(self, s: State, aero: Aero | None) -> Setpoint:
         sp = super().setpoint(s, aero)
-        if sp.phase == "approach":  # the landing path's level segment from the fix: the final
+        if sp.phase == "approach" and self.plan is not None:  # the landing path's level segment from the fix
             sp.phase = "final"
+        gains = self.gains
+        if (not self._gate_passed and sp.phase == "glideslope" and gains.gate_height_m > 0.0
+                and s.h - self.wheel_height_m <= gains.gate_height_m):
+            self._gate_passed = True
+            unstable = self._unstable(s, sp)
+            if unstable and self.go_arounds < gains.max_go_arounds:
+                self.go_arounds += 1
+                self.go_around_reasons.append(f"t = {s.t:.1f} s: {unstable}")
+                self._climb = (s.x, s.h)
+                return self._go_around(s, aero)
         return sp
+
+    def _unstable(self, s: State, sp: Setpoint) -> str:
+        """Why the approach at the gate is not stable ('' when it is)."""
+        gains, path = self.gains, self.path
+        seen = math.degrees(math.atan2(s.h - self.wheel_height_m, path.x_aim - s.x)) - math.degrees(path.gamma)
+        problems = []
+        if abs(seen) > gains.gate_glideslope_deg:
+            problems.append(f"{abs(seen):.1f} deg {'above' if seen > 0 else 'below'} the glideslope")
+        if abs(s.y) > gains.gate_cross_m:
+            problems.append(f"{abs(s.y):.1f} m off the centre line")
+        if abs(s.u_air - sp.u) > gains.gate_speed_mps:
+            problems.append(f"airspeed {s.u_air - sp.u:+.1f} m/s off its schedule")
+        return ", ".join(problems) and f"not stabilised at the {gains.gate_height_m:g} m gate: " + ", ".join(problems)
+
+    def _go_around(self, s: State, aero: Aero | None) -> Setpoint:
+        """Climb on the runway heading to the final's height; there, plan the approach from anywhere again."""
+        x_start, h_start = self._climb  # type: ignore[misc]
+        final = self.go_around_final
+        h_target = final.h0 + self.wheel_height_m
+        tan_c = self.planner.tan_climb
+        h_cmd = min(h_target, h_start + tan_c * max(0.0, s.x - x_start))
+        if s.h >= h_target - 1.0:
+            self._climb = None
+            plan = self.planner.plan(s.x, s.y, s.h, s.psi, final.x0, h_target)
+            self.plan, self.follower, self.on_final, self._gate_passed = plan, PathFollower(plan), False, False
+            self._set_path(final)
+            return self.setpoint(s, aero)
+        sphi, cphi, ctheta = math.sin(s.phi), math.cos(s.phi), math.cos(s.theta)
+        rate = tan_c * s.x_dot if h_cmd < h_target else 0.0
+        theta = self._pitch_for_height(s, h_cmd, rate, sphi, cphi)
+        lo, hi = self._pitch
+        theta = lo if theta < lo else hi if theta > hi else theta
+        phi = self._coordinated_bank(s, aero, 0.0, ctheta)
+        return self._fill(phi, theta, 0.0, self.u_approach, 0.0, h_cmd, s.y, "go-around")
 
     def setpoint(self, s: State, aero: Aero | None = None) -> Setpoint:
         """Along the plan until its end, then :meth:`LandingGuidance.setpoint` (its level approach from the fix is
-        the phase "final")."""
-        if self.on_final or self.rolling_out:
+        the phase "final"), the gate judged on the way; climbing away after a go-around."""
+        if self.rolling_out:
+            return super().setpoint(s, aero)
+        if self._climb is not None:
+            return self._go_around(s, aero)
+        if self.on_final:
             return self._final_setpoint(s, aero)
-        distance, error, course, orbit = self.follower.locate(s.x, s.y)
-        if self.follower.done:
+        distance, error, course, orbit = self.follower.locate(s.x, s.y)  # type: ignore[union-attr]
+        if self.follower.done:  # type: ignore[union-attr]
             self.on_final = True
             return self._final_setpoint(s, aero)
         gains = self.gains
@@ -103,7 +164,7 @@ class ApproachGuidance(LandingGuidance):
             air_speed = max(1.0, s.u_air * ctheta + s.w_air * stheta)
             cross_wind = (-s.wind_x * math.sin(track) + s.wind_y * math.cos(track)) / air_speed
             psi = track - math.asin(1.0 if cross_wind > 1.0 else -1.0 if cross_wind < -1.0 else cross_wind)
-        h_cmd, slope = self.plan.height(distance)
+        h_cmd, slope = self.plan.height(distance)  # type: ignore[union-attr]
         theta = self._pitch_for_height(s, h_cmd, slope * along, sphi, cphi)
         lo, hi = self._pitch
         theta = lo if theta < lo else hi if theta > hi else theta

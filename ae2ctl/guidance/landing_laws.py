@@ -86,6 +86,15 @@ class LandingGains:
     final_length_m: float = 400.0
     pattern_height_min_m: float = 30.0
     pattern_height_max_m: float = 150.0
+    # the stabilised-approach gate on the glideslope, this high above the runway (the wheels; 0: no gate): an
+    # approach off the glideslope by more than gate_glideslope_deg, off the centre line by more than gate_cross_m
+    # or off its airspeed schedule by more than gate_speed_mps goes around (climbs on the runway heading to the
+    # final's height and flies the approach from anywhere again), at most max_go_arounds times
+    gate_height_m: float = 15.0
+    gate_glideslope_deg: float = 1.0
+    gate_cross_m: float = 4.0
+    gate_speed_mps: float = 2.0
+    max_go_arounds: int = 2
 
 
 class LandingGuidance:
@@ -124,12 +133,17 @@ class LandingGuidance:
         self._decrab_heading_rate = math.radians(gains.decrab_heading_rate_dps)
         self._pitch = (math.radians(gains.pitch_min_deg), math.radians(gains.pitch_max_deg))
         self._flare_pitch = (math.radians(gains.flare_pitch_min_deg), math.radians(gains.flare_pitch_max_deg))
+        self._set_path(path)
+        self.rolling_out = False
+        self._heading_turns, self._last_heading = 0.0, None  # see _continuous_heading
+
+    def _set_path(self, path: LandingPath) -> None:
+        """Fly ``path`` from now on (at the start, and after a go-around)."""
+        self.path = path
         # the speed falls to the touchdown speed on the approach, before the glideslope: on it the throttle is
         # near idle already (the glideslope's weight component nearly balances the drag) and cannot slow it
         self._ramp_end = path.xg
-        self._ramp_start = max(path.x0 if math.isnan(path.xd) else path.xd, path.xg - gains.speed_ramp_m)
-        self.rolling_out = False
-        self._heading_turns, self._last_heading = 0.0, None  # see _continuous_heading
+        self._ramp_start = max(path.x0 if math.isnan(path.xd) else path.xd, path.xg - self.gains.speed_ramp_m)
 
     def _replan_flare(self, s: State) -> None:
         """Solve the flare (4.5-4.8) again for the touchdown ground speed the seen wind gives.

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
-from functools import partial
 from pathlib import Path
 
 from ..airframe.model import AircraftModel
@@ -19,7 +18,7 @@ from ..core.types import InitialState, State
 from ..core.units import R2D
 from ..environment.wind import WindField
 from ..estimation.truth import FullStatePassThrough
-from ..guidance.approach import ApproachPlan
+from ..guidance.approach import ApproachPlan, RoutePlanner
 from ..guidance.approach_laws import ApproachGuidance
 from ..guidance.landing_laws import LandingGains, LandingGuidance
 from ..guidance.path import APPROACH_DESCENT_DEG, LandingPath, UnflyableStart, plan_landing
@@ -66,6 +65,8 @@ class LandingSetup:
     path: LandingPath  # planned for the trim's air density and gravity (from the fix when ``approach`` is set)
     V_td: float  # the touchdown airspeed, m/s
     approach: ApproachPlan | None = None  # the approach from anywhere to the path's start; None: the direct one
+    planner: RoutePlanner | None = None  # the approach from anywhere's planner (a go-around plans with it)
+    go_around_final: LandingPath | None = None  # the landing path from a fix, flown after a go-around
 
 
 def setup_landing(scenario: Scenario, fdm: Fdm, model: AircraftModel, criteria: LandingCriteria | None = None,
@@ -82,9 +83,32 @@ def setup_landing(scenario: Scenario, fdm: Fdm, model: AircraftModel, criteria: 
         from ..sensors.config import load_sensor_config
         load_sensor_config(scenario_sensor_file(scenario, fdm.aircraft, fdm.root), scenario.control_rate_hz)
     trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
-    path, V_td, approach = plan_route(scenario, model, trim.density_kgpm3, trim.gravity_mps2, guidance_gains)
+    rho, g = trim.density_kgpm3, trim.gravity_mps2
+    path, V_td, approach = plan_route(scenario, model, rho, g, guidance_gains)
+    final = path if approach is not None else _final_for(scenario, path, V_td, guidance_gains)
     return LandingSetup(scenario, criteria or profile.criteria, guidance_gains, ndi_gains or profile.ndi, trim,
-                        path, V_td, approach)
+                        path, V_td, approach, route_planner(scenario, model, rho, g, guidance_gains), final)
+
+
+def _final_for(scenario: Scenario, path: LandingPath, V_td: float, gains: LandingGains) -> LandingPath:
+    """The landing path from a fix that a go-around from the direct approach ``path`` flies: its final at the
+    direct path's glideslope entry height (within the gains' pattern heights)."""
+    from ..guidance.path import plan_final
+    h = min(gains.pattern_height_max_m, max(gains.pattern_height_min_m, path.hg))
+    return plan_final(h, scenario.glideslope_deg, scenario.aim_point_x_m, scenario.touchdown_x_m,
+                      scenario.touchdown_sink_mps, V_td, gains.final_length_m)
+
+
+def route_planner(scenario: Scenario, model: AircraftModel, rho: float, g: float, gains: LandingGains) -> RoutePlanner:
+    """The approach from anywhere's planner for this scenario: turns at ``gains.approach_bank_deg`` at the ground
+    speed of the airspeed plus the mean wind at the highest height flown, climbs and descents within what the
+    throttle holds (:func:`approach_climb_deg`, :func:`approach_descent_deg`)."""
+    from ..environment.wind import shear_speed_mps
+    top = max(scenario.h0_m, gains.pattern_height_max_m)
+    wind = shear_speed_mps(scenario.wind.speed_mps, top) if scenario.wind.speed_mps else 0.0
+    radius = (scenario.airspeed_mps + wind) ** 2 / (g * math.tan(math.radians(gains.approach_bank_deg)))
+    return RoutePlanner(radius, math.tan(math.radians(approach_descent_deg(model, scenario.airspeed_mps, rho, g))),
+                        math.tan(math.radians(approach_climb_deg(model, scenario.airspeed_mps, rho, g))))
 
 
 def plan_route(scenario: Scenario, model: AircraftModel, rho: float, g: float,
@@ -118,11 +142,8 @@ PATTERN_HEIGHT_CANDIDATES = 25  # heights tried for the final between the gains'
 def plan_approach_from_anywhere(scenario: Scenario, model: AircraftModel, rho: float, g: float,
                                 gains: LandingGains) -> tuple[LandingPath, float, ApproachPlan]:
     """The landing path from a final approach fix ``gains.final_length_m`` before the glideslope, and the approach
-    to it (:func:`~ae2ctl.guidance.approach.plan_approach`): turns at ``gains.approach_bank_deg`` at the ground
-    speed of the airspeed plus the mean wind at the highest height flown, climbs and descents within what the
-    throttle holds, the final's height the one between the gains' pattern heights with the shortest route."""
-    from ..environment.wind import shear_speed_mps
-    from ..guidance.approach import plan_approach
+    to it (:func:`route_planner`), the final's height the one between the gains' pattern heights with the shortest
+    route."""
     from ..guidance.path import plan_final
     from .profile import profile_for
 
@@ -137,16 +158,13 @@ def plan_approach_from_anywhere(scenario: Scenario, model: AircraftModel, rho: f
     lo, hi = gains.pattern_height_min_m, gains.pattern_height_max_m
     heights = sorted({min(hi, max(lo, scenario.h0_m - wheel)),
                       *(lo + (hi - lo) * i / (PATTERN_HEIGHT_CANDIDATES - 1) for i in range(PATTERN_HEIGHT_CANDIDATES))})
-    wind = shear_speed_mps(scenario.wind.speed_mps, max(scenario.h0_m, hi)) if scenario.wind.speed_mps else 0.0
-    radius = (scenario.airspeed_mps + wind) ** 2 / (g * math.tan(math.radians(gains.approach_bank_deg)))
-    tan_descent = math.tan(math.radians(approach_descent_deg(model, scenario.airspeed_mps, rho, g)))
-    tan_climb = math.tan(math.radians(approach_climb_deg(model, scenario.airspeed_mps, rho, g)))
+    planner = route_planner(scenario, model, rho, g, gains)
     best = None
     for h in heights:
         final = plan_final(h, scenario.glideslope_deg, scenario.aim_point_x_m, scenario.touchdown_x_m,
                            scenario.touchdown_sink_mps, V_td, gains.final_length_m)
-        plan = plan_approach(scenario.x0_m, scenario.y0_m, scenario.h0_m, math.radians(scenario.psi0_deg), final.x0,
-                             h + wheel, radius, tan_descent, tan_climb)
+        plan = planner.plan(scenario.x0_m, scenario.y0_m, scenario.h0_m, math.radians(scenario.psi0_deg), final.x0,
+                            h + wheel)
         if best is None or plan.length_m < best[1].length_m - 1e-6:
             best = (final, plan)
     assert best is not None
@@ -210,12 +228,14 @@ def approach_descent_deg(model: AircraftModel, airspeed_mps: float, rho: float, 
 
 def duration_limit_s(scenario: Scenario, path: LandingPath, V_td: float,
                      guidance_gains: LandingGains = LandingGains(), g: float = 9.81,
-                     approach: ApproachPlan | None = None) -> float:
+                     approach: ApproachPlan | None = None, planner: RoutePlanner | None = None,
+                     final: LandingPath | None = None) -> float:
     """How long a landing may fly before it is called a failure: ``max_duration_s``, or (0) sized from the path.
 
     Sized: twice the time to fly the path (the approach from anywhere, the approach line, a half turn at the bank
     limit, glideslope and flare) at the slower of the approach and touchdown speeds less the mean wind (its
-    speed at the start's height: all of it a headwind; at least half the airspeed), plus 60 s and the rollout.
+    speed at the start's height: all of it a headwind; at least half the airspeed), plus 60 s and the rollout;
+    with the gate (``planner`` and the go-around's ``final`` given), room for its go-arounds.
     """
     if scenario.max_duration_s > 0:
         return scenario.max_duration_s
@@ -227,6 +247,10 @@ def duration_limit_s(scenario: Scenario, path: LandingPath, V_td: float,
     length = math.hypot(path.xg - path.x0, path.y0) + math.pi * turn_radius + (path.x_td - path.xg)
     if approach is not None:
         length += approach.length_m
+    if planner is not None and final is not None and guidance_gains.gate_height_m > 0.0:
+        # each go-around: the climb to the final's height, a turn, back past the fix, the final and the runway
+        climb = max(0.0, final.h0 - guidance_gains.gate_height_m) / planner.tan_climb
+        length += guidance_gains.max_go_arounds * (climb + 2.0 * math.pi * planner.radius_m + 2.0 * (final.x_td - final.x0))
     return 2.0 * length / slow + 60.0 + scenario.rollout_s
 
 
@@ -282,7 +306,7 @@ def run_landing(scenario: Scenario, out_dir: Path | None = None, aircraft: str =
 class LandingLoop:
     """Everything :func:`~ae2ctl.sim.loop.simulate` needs to fly one landing from its start (the FDM initialised)."""
 
-    guidance: LandingGuidance
+    guidance: LandingGuidance  # an ApproachGuidance (the approach, then the landing guidance)
     controller: NdiController
     limit_s: float
     environment: WindField | None = None  # None: calm air
@@ -312,12 +336,13 @@ def landing_loop(setup: LandingSetup, fdm: Fdm, model: AircraftModel) -> Landing
     alpha_td = math.radians(scenario.touchdown_pitch_deg)
     every = int(round(1.0 / (fdm.dt_s * scenario.control_rate_hz)))  # JSBSim steps per autopilot step
     period = fdm.dt_s * every
-    laws = (LandingGuidance,) if setup.approach is None else (partial(ApproachGuidance, setup.approach),)
-    guidance = laws[0](path, model, start.u_air, V_td * math.cos(alpha_td), period, setup.guidance_gains,
-                       trim.gravity_mps2, model.wheel_height_m(alpha_td), touchdown_airspeed_mps=V_td)
+    guidance = ApproachGuidance(setup.approach, setup.planner, setup.go_around_final, path, model, start.u_air,
+                                V_td * math.cos(alpha_td), period, setup.guidance_gains, trim.gravity_mps2,
+                                model.wheel_height_m(alpha_td), touchdown_airspeed_mps=V_td)
     controller = controller_for(scenario.inner_loop, model, period, setup.ndi_gains, trim.gravity_mps2)
     controller.reset(start, trim.throttle)
-    limit_s = duration_limit_s(scenario, path, V_td, setup.guidance_gains, trim.gravity_mps2, setup.approach)
+    limit_s = duration_limit_s(scenario, path, V_td, setup.guidance_gains, trim.gravity_mps2, setup.approach,
+                               setup.planner, setup.go_around_final)
     loop = LandingLoop(guidance, controller, limit_s, None if scenario.wind.calm else wind, every,
                        log_every=int(round(1.0 / (fdm.dt_s * scenario.log_rate_hz))),
                        envelope=profile_for(model).envelope)
@@ -376,7 +401,9 @@ def _fly_landing(setup: LandingSetup, fdm: Fdm, model: AircraftModel, roles: dic
     summary["path"]["flare_replan_problem"] = problem
     summary["aircraft"] = fdm.aircraft
     summary["runway_heading_deg"] = fdm.runway.heading_deg
-    summary["approach"] = approach_summary(setup)
+    summary["approach"] = approach_summary(setup, loop.guidance)
+    summary["go_arounds"] = getattr(loop.guidance, "go_arounds", 0)
+    summary["go_around_reasons"] = list(getattr(loop.guidance, "go_around_reasons", []))
     if problem and not summary["success"]:
         summary["failure_reasons"].append(problem)
     estimator = loop.estimator
@@ -390,11 +417,14 @@ def _fly_landing(setup: LandingSetup, fdm: Fdm, model: AircraftModel, roles: dic
     return LandingRun(result, loop.guidance.path, setup.trim, summary)
 
 
-def approach_summary(setup: LandingSetup) -> dict:
-    """summary.json's ``approach``: how the start was brought to the landing path (docs/outputs.md)."""
-    plan = setup.approach
-    out = {"planned": "direct" if plan is None else "from anywhere", "fix_x_m": setup.path.x0,
-           "fix_h_m": setup.path.h0, "length_m": 0.0 if plan is None else plan.length_m,
+def approach_summary(setup: LandingSetup, guidance=None) -> dict:
+    """summary.json's ``approach``: how the start was brought to the landing path (docs/outputs.md): the plan
+    from the start (after a go-around, the route flown since)."""
+    went_around = guidance is not None and getattr(guidance, "go_arounds", 0) > 0
+    plan = guidance.plan if went_around else setup.approach
+    path = guidance.path if went_around else setup.path
+    out = {"planned": "direct" if plan is None else "from anywhere", "fix_x_m": path.x0,
+           "fix_h_m": path.h0, "length_m": 0.0 if plan is None else plan.length_m,
            "orbits": 0 if plan is None else plan.orbits,
            "turn_radius_m": None if plan is None else plan.radius_m}
     route = plan.sampled() if plan is not None else {"distance_m": [], "x_m": [], "y_m": [], "h_m": []}

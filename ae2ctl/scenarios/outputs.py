@@ -35,7 +35,10 @@ LANDING_SUMMARY: dict[str, str] = {
                        "q_dps, r_dps, phi_deg, theta_deg, psi_deg, u_mps, v_mps, w_mps (null: no touchdown)",
     "aircraft": "the aircraft flown (ae2, or a JSBSim aircraft's name)",
     "runway_heading_deg": "the runway's heading, deg true (the runway frame's x axis)",
-    "approach": "how the start was brought to the landing path (the keys below)",
+    "approach": "how the start was brought to the landing path (the keys below; after a go-around, the route "
+                "flown since)",
+    "go_arounds": "go-arounds flown (the stabilised-approach gate found the approach unstable)",
+    "go_around_reasons": "why, one sentence each with its time",
     "estimator": "(flown on the EKF only) what the filter found wrong with its sensors: the keys below",
     "figures": "(when figures were drawn) the figure files written",
 }
