@@ -143,3 +143,30 @@ def test_an_unstable_approach_goes_around_and_lands_from_anywhere():
     assert climbing["h_m"].iloc[-1] > 90.0 and climbing["h_m"].min() > 12.0  # it climbs, losing < 3 m first
     assert climbing["psi_deg"].abs().max() < 2.0  # on the runway heading
     assert s["approach"]["planned"] == "from anywhere"
+
+
+@pytest.mark.parametrize("flag, value, words", [
+    ("--approach-bank-deg", "45", "--approach-bank-deg: 45 is out of range; expected 10..30 deg"),
+    ("--final-length-m", "100", "--final-length-m: 100 is out of range; expected 300..5000 m"),
+    ("--pattern-height-max-m", "5", "--pattern-height-max-m: 5 is out of range; expected 20..2000 m"),
+    ("--gate-height-m", "500", "--gate-height-m: 500 is out of range; expected 0..100 m"),
+])
+def test_the_approachs_limits_are_checked_like_every_flag(capsys, tmp_path, flag, value, words):
+    from test_cli_errors import _error
+    line = _error(capsys, "land", flag, value, "--out", str(tmp_path / "o"))
+    assert words in line and not (tmp_path / "o").exists()
+
+
+def test_the_approachs_keys_shape_the_route():
+    from ae2ctl.api import _flying
+    from ae2ctl.scenarios.landing import setup_landing
+    fdm, model = _flying("ae2")
+    start = dict(x0_m=-1500.0, h0_m=300.0)
+    wide = setup_landing(Scenario(**start), fdm, model)
+    tight = setup_landing(Scenario(**start, approach_bank_deg=30.0, final_length_m=800.0,
+                                   pattern_height_max_m=100.0), fdm, model)
+    g, V = wide.trim.gravity_mps2, 20.0
+    assert wide.approach.radius_m == pytest.approx(V * V / (g * math.tan(math.radians(20.0))))
+    assert tight.approach.radius_m == pytest.approx(V * V / (g * math.tan(math.radians(30.0))))
+    assert tight.path.xg - tight.path.x0 == pytest.approx(800.0) and wide.path.xg - wide.path.x0 == pytest.approx(400.0)
+    assert tight.path.h0 <= 100.0 < wide.path.h0

@@ -305,7 +305,13 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
                             ("--touchdown-pitch-deg", "touchdown pitch; the touchdown speed is its trim (default 6)"),
                             ("--control-rate-hz", "the autopilot's rate, dividing JSBSim's 120 Hz (default 120)"),
                             ("--log-rate-hz", "log.csv's rows per second, dividing JSBSim's 120 Hz (default 120: "
-                                              "every step)")):
+                                              "every step)"),
+                            ("--approach-bank-deg", "the approach from anywhere's turns: their bank at the highest "
+                                                    "ground speed the mean wind gives (default 20)"),
+                            ("--final-length-m", "its straight final before the glideslope, m (default 400)"),
+                            ("--pattern-height-max-m", "the highest final it may choose, m (default 150)"),
+                            ("--gate-height-m", "the stabilised-approach gate on the glideslope, m above the runway; "
+                                                "0: none (default 15)")):
         key = flag[2:].replace("-", "_")
         lo, hi = SCENARIO_RANGES[key]
         unit = flag.rsplit("-", 1)[1].replace("mps", "m/s").replace("hz", "Hz")
@@ -331,8 +337,9 @@ def _cmd_land(args: argparse.Namespace) -> int:
     overrides = {name: getattr(args, name) for name in ("x0_m", "y0_m", "h0_m", "psi0_deg", "airspeed_mps",
                                                         "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
                                                         "aim_point_x_m", "touchdown_pitch_deg", "control_rate_hz",
-                                                        "log_rate_hz", "seed", "estimator", "sensor_file",
-                                                        "inner_loop", *WIND_FLAGS)
+                                                        "log_rate_hz", "approach_bank_deg", "final_length_m",
+                                                        "pattern_height_max_m", "gate_height_m", "seed", "estimator",
+                                                        "sensor_file", "inner_loop", *WIND_FLAGS)
                  if getattr(args, name) is not None}
     flying, profile = _aircraft_defaults(args.aircraft)
     base = profile.scenario

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 from ..airframe.model import AircraftModel
@@ -77,8 +77,8 @@ def setup_landing(scenario: Scenario, fdm: Fdm, model: AircraftModel, criteria: 
     from .profile import profile_for
 
     profile = profile_for(model)
-    guidance_gains = guidance_gains or profile.guidance
     scenario.validated(profile.ranges)
+    guidance_gains = with_scenario_limits(guidance_gains or profile.guidance, scenario)
     if scenario.estimator == "ekf":  # the sensor data file's errors
         from ..sensors.config import load_sensor_config
         load_sensor_config(scenario_sensor_file(scenario, fdm.aircraft, fdm.root), scenario.control_rate_hz)
@@ -88,6 +88,14 @@ def setup_landing(scenario: Scenario, fdm: Fdm, model: AircraftModel, criteria: 
     final = path if approach is not None else _final_for(scenario, path, V_td, guidance_gains)
     return LandingSetup(scenario, criteria or profile.criteria, guidance_gains, ndi_gains or profile.ndi, trim,
                         path, V_td, approach, route_planner(scenario, model, rho, g, guidance_gains), final)
+
+
+def with_scenario_limits(gains: LandingGains, scenario: Scenario) -> LandingGains:
+    """``gains`` with the scenario's approach keys: ``approach_bank_deg``, ``final_length_m``,
+    ``pattern_height_max_m`` (the lowest final no higher), ``gate_height_m``."""
+    return replace(gains, approach_bank_deg=scenario.approach_bank_deg, final_length_m=scenario.final_length_m,
+                   pattern_height_max_m=scenario.pattern_height_max_m, gate_height_m=scenario.gate_height_m,
+                   pattern_height_min_m=min(gains.pattern_height_min_m, scenario.pattern_height_max_m))
 
 
 def _final_for(scenario: Scenario, path: LandingPath, V_td: float, gains: LandingGains) -> LandingPath:

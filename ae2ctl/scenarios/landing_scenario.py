@@ -27,6 +27,8 @@ SCENARIO_RANGES: dict[str, tuple[float, float]] = {
     "glideslope_deg": GLIDESLOPE_RANGE_DEG, "aim_point_x_m": (-2000.0, 2000.0), "touchdown_pitch_deg": (2.0, 8.0),
     "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0), "control_rate_hz": (10.0, 120.0),
     "log_rate_hz": (1.0, 120.0),
+    "approach_bank_deg": (10.0, 30.0), "final_length_m": (300.0, 5000.0), "pattern_height_max_m": (20.0, 2000.0),
+    "gate_height_m": (0.0, 100.0),
 }
 SEED_RANGE = (0, 2**31 - 1)
 # the values whose range is the aircraft's (ae2ctl.scenarios.profile): their flags take any number and the
@@ -58,6 +60,12 @@ class Scenario:
     seed: int = 1  # turbulence's random seed: the same seed, the same run, bit for bit
     control_rate_hz: float = 120.0  # the autopilot's rate (sensors to inputs); 120: every JSBSim step
     log_rate_hz: float = 120.0  # log.csv's rows per second, dividing JSBSim's 120 Hz; 120: every JSBSim step
+    # the approach from anywhere (a start the direct approach cannot fly): its turns' bank at the ground speed the
+    # mean wind gives, the straight final before the glideslope, the highest final it may choose
+    approach_bank_deg: float = 20.0
+    final_length_m: float = 400.0
+    pattern_height_max_m: float = 150.0
+    gate_height_m: float = 15.0  # the stabilised-approach gate on the glideslope (0: none; see ApproachGuidance)
     estimator: str = "truth"  # "truth": the true state; "ekf": the sensors of aircraft/<name>/sensors.toml and the EKF
     # another sensor data file for the EKF ("": aircraft/<name>/sensors.toml); relative: from the working directory,
     # else from the JSBSim root (so "aircraft/ae2/sensors_rtk.toml" is found from anywhere)

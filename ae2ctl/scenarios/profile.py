@@ -89,14 +89,17 @@ def _light_airplane(model) -> AircraftProfile:
     scenario = replace(base, x0_m=float(round(base.x0_m * k)), h0_m=float(round(min(1000.0, base.h0_m * k))),
                        airspeed_mps=V_app, touchdown_x_m=float(round(base.touchdown_x_m * k)),
                        aim_point_x_m=float(round(base.aim_point_x_m * k)), touchdown_sink_mps=TOUCHDOWN_SINK_MPS,
-                       touchdown_pitch_deg=td_pitch, glideslope_deg=3.0, inner_loop="ndi")
+                       touchdown_pitch_deg=td_pitch, glideslope_deg=3.0, inner_loop="ndi",
+                       final_length_m=float(round(base.final_length_m * k)),
+                       pattern_height_max_m=float(round(base.pattern_height_max_m * k)),
+                       gate_height_m=float(round(base.gate_height_m * k)))
     ranges = dict(SCENARIO_RANGES, airspeed_mps=(round(1.15 * Vs, 1), round(2.5 * Vs, 1)),
                   touchdown_pitch_deg=(0.0, round(math.degrees(model.alpha_range_rad[1]), 1)))
     criteria = LandingCriteria(max_along_error_m=max(LIGHT_AIRPLANE_ALONG_M, round(10.0 * k, 1)), max_cross_error_m=max(1.0, round(model.span_m / 4, 1)),
                                max_sink_mps=1.0, pitch_range_deg=(0.0, 12.0))
     gains = LandingGains(flare_pitch_min_deg=0.0, flare_pitch_max_deg=max(8.0, td_pitch + 4.0), speed_ramp_m=300.0 * k,
-                         final_length_m=400.0 * k, pattern_height_min_m=30.0 * k, pattern_height_max_m=150.0 * k,
-                         gate_height_m=15.0 * k, gate_cross_m=4.0 * k, gate_speed_mps=2.0 * V_app / AE2_APPROACH_MPS,
+                         pattern_height_min_m=30.0 * k, gate_cross_m=4.0 * k,
+                         gate_speed_mps=2.0 * V_app / AE2_APPROACH_MPS,
                          laws="heavy", bank_rate_filter_tau_s=1.0, decrab_time_s=2.0,
                          decrab_speed_along_nose=True)
     envelope = Envelope(Vt_max=max(60.0, 3.0 * Vs))
