@@ -170,3 +170,26 @@ def test_the_approachs_keys_shape_the_route():
     assert tight.approach.radius_m == pytest.approx(V * V / (g * math.tan(math.radians(30.0))))
     assert tight.path.xg - tight.path.x0 == pytest.approx(800.0) and wide.path.xg - wide.path.x0 == pytest.approx(400.0)
     assert tight.path.h0 <= 100.0 < wide.path.h0
+
+
+def test_a_strong_headwind_lands_within_its_time_limit():
+    """8 m/s W20 from ahead (12.7 m/s at 110 m on the log profile): the limit counts the wind as a headwind."""
+    run = ae2ctl.land(x0_m=-2500, h0_m=110, wind={"speed_mps": 8, "from_deg": 0})
+    assert run.success, run.failure_reasons
+    assert run.summary["touchdown_t_s"] < run.summary["duration_limit_s"]
+
+
+def test_the_ekf_flies_the_orbits_and_its_errors_stay_within_their_standard_deviations():
+    """Orbits bank for minutes: on the EKF (the default sensor file) the landing from anywhere meets the criteria,
+    and through the orbits each logged state's error stays within its standard deviation in the mean square
+    (mean (e/sd)^2 below 3: a filter that grew overconfident in the long turn would be far beyond)."""
+    run = ae2ctl.land(x0_m=-1500, h0_m=400, airspeed_mps=18, estimator="ekf")
+    assert run.success, run.failure_reasons
+    log = run.to_dataframe()
+    orbit = log[log["phase"] == "orbit"]
+    assert len(orbit) > 60 * 120  # over a minute of orbits
+    for state, unit in (("x", "m"), ("y", "m"), ("h", "m"), ("phi", "deg"), ("theta", "deg"), ("psi", "deg")):
+        error = orbit[f"{state}_est_{unit}"] - orbit[f"{state}_{unit}"]
+        if state == "psi":
+            error = (error + 180.0) % 360.0 - 180.0
+        assert float(((error / orbit[f"{state}_sd_{unit}"]) ** 2).mean()) < 3.0, state
