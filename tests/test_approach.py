@@ -193,3 +193,26 @@ def test_the_ekf_flies_the_orbits_and_its_errors_stay_within_their_standard_devi
         if state == "psi":
             error = (error + 180.0) % 360.0 - 180.0
         assert float(((error / orbit[f"{state}_sd_{unit}"]) ** 2).mean()) < 3.0, state
+
+
+def test_the_gate_judges_the_glideslope_the_centre_line_and_the_speed():
+    from ae2ctl.api import _flying
+    from ae2ctl.core.types import Setpoint, State
+    from ae2ctl.scenarios.landing import build_landing_loop
+    fdm, model = _flying("ae2")
+    guidance = build_landing_loop(Scenario(), fdm, model).guidance
+    path = guidance.path
+    x = -150.0
+    on_slope = (path.x_aim - x) * math.tan(path.gamma) + guidance.wheel_height_m
+
+    def judged(dh=0.0, y=0.0, du=0.0) -> str:
+        return guidance._unstable(State(x=x, y=y, h=on_slope + dh, u_air=16.0 + du), Setpoint(u=16.0))
+
+    metres_per_degree = (path.x_aim - x) * math.radians(1.0)
+    assert judged() == "" and judged(dh=0.9 * metres_per_degree) == "" and judged(y=3.9) == ""
+    assert judged(du=-1.9) == "" and judged(du=3.9) == ""  # fast by up to 4 m/s only floats
+    assert "above the glideslope" in judged(dh=1.1 * metres_per_degree)
+    assert "below the glideslope" in judged(dh=-1.1 * metres_per_degree)
+    assert "4.1 m off the centre line" in judged(y=-4.1)
+    assert "airspeed -2.1 m/s off its schedule" in judged(du=-2.1)
+    assert "airspeed +4.1 m/s off its schedule" in judged(du=4.1)

@@ -69,10 +69,11 @@ class ApproachGuidance(LandingGuidance):
     The log's phase is "approach" on the turns and lines, "orbit" on the added laps, "final" from the fix to the
     glideslope, then the landing's phases; "go-around" while climbing away. The gate (``gains.gate_height_m``
     above the runway, on the glideslope) judges the approach: off the glideslope by more than
-    ``gate_glideslope_deg`` (seen from the aim point), off the centre line by more than ``gate_cross_m``, or off
-    its airspeed schedule by more than ``gate_speed_mps``, it goes around: wings level on the runway heading,
-    climbing at the planner's climb to the height of ``final`` (the landing path from a fix flown after it), and
-    then the approach from anywhere (``planner``) to that fix, at most ``gains.max_go_arounds`` times.
+    ``gate_glideslope_deg`` (seen from the aim point), off the centre line by more than ``gate_cross_m``, or
+    slower than its airspeed schedule by more than ``gate_speed_mps`` (faster by ``gate_fast_mps``), it goes
+    around: wings level on the runway heading, climbing at the planner's climb to the height of ``final`` (the
+    landing path from a fix flown after it), and then the approach from anywhere (``planner``) to that fix, at
+    most ``gains.max_go_arounds`` times.
     """
 
     def __init__(self, plan: ApproachPlan | None, planner: RoutePlanner, final: LandingPath, *args, **kwargs) -> None:
@@ -110,7 +111,7 @@ class ApproachGuidance(LandingGuidance):
             problems.append(f"{abs(seen):.1f} deg {'above' if seen > 0 else 'below'} the glideslope")
         if abs(s.y) > gains.gate_cross_m:
             problems.append(f"{abs(s.y):.1f} m off the centre line")
-        if abs(s.u_air - sp.u) > gains.gate_speed_mps:
+        if not -gains.gate_speed_mps <= s.u_air - sp.u <= gains.gate_fast_mps:
             problems.append(f"airspeed {s.u_air - sp.u:+.1f} m/s off its schedule")
         return ", ".join(problems) and f"not stabilised at the {gains.gate_height_m:g} m gate: " + ", ".join(problems)
 

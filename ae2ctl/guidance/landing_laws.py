@@ -87,14 +87,17 @@ class LandingGains:
     pattern_height_min_m: float = 30.0
     pattern_height_max_m: float = 150.0
     # the stabilised-approach gate on the glideslope, this high above the runway (the wheels; 0: no gate): an
-    # approach off the glideslope by more than gate_glideslope_deg, off the centre line by more than gate_cross_m
-    # or off its airspeed schedule by more than gate_speed_mps goes around (climbs on the runway heading to the
-    # final's height and flies the approach from anywhere again), at most max_go_arounds times
+    # approach off the glideslope by more than gate_glideslope_deg, off the centre line by more than gate_cross_m,
+    # slower than its airspeed schedule by more than gate_speed_mps or faster by more than gate_fast_mps (the
+    # airline criteria's -5/+10 kt: fast only floats) goes around (climbs on the runway heading to the final's
+    # height and flies the approach from anywhere again), at most max_go_arounds times (a second go-around would
+    # meet what the first did)
     gate_height_m: float = 15.0
     gate_glideslope_deg: float = 1.0
     gate_cross_m: float = 4.0
     gate_speed_mps: float = 2.0
-    max_go_arounds: int = 2
+    gate_fast_mps: float = 4.0
+    max_go_arounds: int = 1
 
 
 class LandingGuidance:

@@ -99,7 +99,7 @@ def _light_airplane(model) -> AircraftProfile:
                                max_sink_mps=1.0, pitch_range_deg=(0.0, 12.0))
     gains = LandingGains(flare_pitch_min_deg=0.0, flare_pitch_max_deg=max(8.0, td_pitch + 4.0), speed_ramp_m=300.0 * k,
                          pattern_height_min_m=30.0 * k, gate_cross_m=4.0 * k,
-                         gate_speed_mps=2.0 * V_app / AE2_APPROACH_MPS,
+                         gate_speed_mps=2.0 * V_app / AE2_APPROACH_MPS, gate_fast_mps=4.0 * V_app / AE2_APPROACH_MPS,
                          laws="heavy", bank_rate_filter_tau_s=1.0, decrab_time_s=2.0,
                          decrab_speed_along_nose=True)
     envelope = Envelope(Vt_max=max(60.0, 3.0 * Vs))
