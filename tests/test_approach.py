@@ -122,27 +122,30 @@ def test_an_orbit_is_flown_to_lose_height_and_the_log_says_so():
 
 
 def test_an_unstable_approach_goes_around_and_lands_from_anywhere():
-    """A gate with no glideslope tolerance finds every approach unstable: the first one climbs away on the runway
-    heading to the final's height, plans the approach from anywhere back to the fix and lands; the limit of one
-    go-around lets the second approach through the gate."""
+    """A gate with no glideslope tolerance finds every approach from anywhere unstable: the first one climbs away
+    on the runway heading to the final's height, plans the approach from anywhere back to the fix and lands; the
+    limit of one go-around lets the second approach through the gate. The direct approach has no gate."""
     from dataclasses import replace
 
     from ae2ctl.guidance.landing_laws import LandingGains
     from ae2ctl.scenarios.landing import run_landing
 
     gains = replace(LandingGains(), gate_glideslope_deg=0.0, max_go_arounds=1)
-    run = run_landing(Scenario(), None, figures=False, guidance_gains=gains)
+    run = run_landing(Scenario(x0_m=-600.0, h0_m=150.0), None, figures=False, guidance_gains=gains)
     s = run.summary
     assert s["success"], s["failure_reasons"]
     assert s["go_arounds"] == 1 and "not stabilised at the 15 m gate" in s["go_around_reasons"][0]
     log = run.result.log.to_dataframe()
     phases = list(log["phase"][log["phase"] != log["phase"].shift()])
-    assert phases[:3] == ["approach", "glideslope", "go-around"]
+    assert phases[:4] == ["approach", "final", "glideslope", "go-around"]
     assert phases[-5:] == ["final", "glideslope", "flare", "decrab", "rollout"]
     climbing = log[log["phase"] == "go-around"]
-    assert climbing["h_m"].iloc[-1] > 90.0 and climbing["h_m"].min() > 12.0  # it climbs, losing < 3 m first
+    # it climbs to the final's height, losing < 3 m first
+    assert climbing["h_m"].iloc[-1] > s["approach"]["fix_h_m"] - 1.0 > 30.0 and climbing["h_m"].min() > 12.0
     assert climbing["psi_deg"].abs().max() < 2.0  # on the runway heading
     assert s["approach"]["planned"] == "from anywhere"
+    direct = run_landing(Scenario(), None, figures=False, guidance_gains=gains).summary
+    assert direct["approach"]["planned"] == "direct" and direct["go_arounds"] == 0 and direct["success"]
 
 
 @pytest.mark.parametrize("flag, value, words", [

@@ -64,7 +64,8 @@ class PathFollower:
 
 class ApproachGuidance(LandingGuidance):
     """:class:`LandingGuidance` preceded by the planned approach ``plan`` (None: the direct approach, the landing
-    path from the start) to its path's start (the fix), with the stabilised-approach gate and the go-around.
+    path from the start) to its path's start (the fix), with the stabilised-approach gate and the go-around on
+    the approach from anywhere (the direct approach, the thesis's, flies as it does without this class).
 
     The log's phase is "approach" on the turns and lines, "orbit" on the added laps, "final" from the fix to the
     glideslope, then the landing's phases; "go-around" while climbing away. The gate (``gains.gate_height_m``
@@ -91,7 +92,7 @@ class ApproachGuidance(LandingGuidance):
         if sp.phase == "approach" and self.plan is not None:  # the landing path's level segment from the fix
             sp.phase = "final"
         gains = self.gains
-        if (not self._gate_passed and sp.phase == "glideslope" and gains.gate_height_m > 0.0
+        if (self.plan is not None and not self._gate_passed and sp.phase == "glideslope" and gains.gate_height_m > 0.0
                 and s.h - self.wheel_height_m <= gains.gate_height_m):
             self._gate_passed = True
             unstable = self._unstable(s, sp)

@@ -243,7 +243,8 @@ def duration_limit_s(scenario: Scenario, path: LandingPath, V_td: float,
     Sized: twice the time to fly the path (the approach from anywhere, the approach line, a half turn at the bank
     limit, glideslope and flare) at the slower of the approach and touchdown speeds less the mean wind (its
     speed at the start's height: all of it a headwind; at least half the airspeed), plus 60 s and the rollout;
-    with the gate (``planner`` and the go-around's ``final`` given), room for its go-arounds.
+    on an approach from anywhere with its gate (``planner`` and the go-around's ``final`` given), room for its
+    go-arounds.
     """
     if scenario.max_duration_s > 0:
         return scenario.max_duration_s
@@ -255,10 +256,11 @@ def duration_limit_s(scenario: Scenario, path: LandingPath, V_td: float,
     length = math.hypot(path.xg - path.x0, path.y0) + math.pi * turn_radius + (path.x_td - path.xg)
     if approach is not None:
         length += approach.length_m
-    if planner is not None and final is not None and guidance_gains.gate_height_m > 0.0:
+    if approach is not None and planner is not None and final is not None and guidance_gains.gate_height_m > 0.0:
         # each go-around: the climb to the final's height, a turn, back past the fix, the final and the runway
         climb = max(0.0, final.h0 - guidance_gains.gate_height_m) / planner.tan_climb
-        length += guidance_gains.max_go_arounds * (climb + 2.0 * math.pi * planner.radius_m + 2.0 * (final.x_td - final.x0))
+        length += guidance_gains.max_go_arounds * (climb + 2.0 * math.pi * planner.radius_m
+                                                   + 2.0 * (final.x_td - final.x0))
     return 2.0 * length / slow + 60.0 + scenario.rollout_s
 
 
