@@ -256,8 +256,8 @@ def parse_config(text: str, source: Path | None = None) -> BatchConfig:
     config = BatchConfig(runs, seed, scenario, vary, criteria, text, source, *uncertainty, aircraft=aircraft)
     scenario_from_table(copy.deepcopy(scenario), f"{where}[scenario]: ")  # the fixed keys' errors
     ranges = dict(SCENARIO_RANGES)
-    if found.data_file is None:  # another aircraft's speeds and pitches: checked against its profile by the runner
-        for key in AIRCRAFT_RANGED:
+    if found.data_file is None:  # another aircraft's speeds, pitches and distances: checked against its profile by
+        for key in (*AIRCRAFT_RANGED, "x0_m", "y0_m"):  # the runner
             ranges.pop(key)
     config.check_vary(ranges, where)
     config.criteria_object()
