@@ -102,8 +102,10 @@ def test_the_landing_tables_starts_keep_the_direct_approach():
                                    dict(x0_m=-1900, y0_m=50, h0_m=140, psi0_deg=30, airspeed_mps=20),
                                    dict(x0_m=-1700, y0_m=0, h0_m=150, psi0_deg=0, airspeed_mps=18),
                                    dict(x0_m=2000, y0_m=1500, h0_m=250, psi0_deg=135,
-                                        wind={"speed_mps": 6, "from_deg": 45})],
-                         ids=["too high at 1.6 km", "too high at 1.9 km", "too high at 1.7 km", "beyond the runway"])
+                                        wind={"speed_mps": 6, "from_deg": 45}),
+                                   dict(x0_m=-2000, h0_m=100, psi0_deg=180)],
+                         ids=["too high at 1.6 km", "too high at 1.9 km", "too high at 1.7 km", "beyond the runway",
+                              "flying away"])
 def test_starts_the_direct_approach_refuses_land_from_anywhere(start):
     run = ae2ctl.land(**start)
     assert run.summary["approach"]["planned"] == "from anywhere"
