@@ -257,7 +257,7 @@ def parse_config(text: str, source: Path | None = None) -> BatchConfig:
     scenario_from_table(copy.deepcopy(scenario), f"{where}[scenario]: ")  # the fixed keys' errors
     ranges = dict(SCENARIO_RANGES)
     if found.data_file is None:  # another aircraft's speeds, pitches and distances: checked against its profile by
-        for key in (*AIRCRAFT_RANGED, "x0_m", "y0_m"):  # the runner
+        for key in (*AIRCRAFT_RANGED, "x0_m", "y0_m", "h0_m"):  # the runner
             ranges.pop(key)
     config.check_vary(ranges, where)
     config.criteria_object()

@@ -96,6 +96,7 @@ def _light_airplane(model) -> AircraftProfile:
     (x_lo, x_hi), (y_lo, y_hi) = SCENARIO_RANGES["x0_m"], SCENARIO_RANGES["y0_m"]
     ranges = dict(SCENARIO_RANGES, airspeed_mps=(round(1.15 * Vs, 1), round(2.5 * Vs, 1)),
                   x0_m=(round(x_lo * k), round(x_hi * k)), y0_m=(round(y_lo * k), round(y_hi * k)),
+                  h0_m=(SCENARIO_RANGES["h0_m"][0], round(SCENARIO_RANGES["h0_m"][1] * max(1.0, k))),
                   touchdown_pitch_deg=(0.0, round(math.degrees(model.alpha_range_rad[1]), 1)))
     criteria = LandingCriteria(max_along_error_m=max(LIGHT_AIRPLANE_ALONG_M, round(10.0 * k, 1)), max_cross_error_m=max(1.0, round(model.span_m / 4, 1)),
                                max_sink_mps=1.0, pitch_range_deg=(0.0, 12.0))
