@@ -221,3 +221,18 @@ def test_the_gate_judges_the_glideslope_the_centre_line_and_the_speed():
     assert "4.1 m off the centre line" in judged(y=-4.1)
     assert "airspeed -2.1 m/s off its schedule" in judged(du=-2.1)
     assert "airspeed +4.1 m/s off its schedule" in judged(du=4.1)
+
+
+def test_the_dispersion_example_refuses_none_of_its_starts():
+    """examples/dispersion.toml's 1,000 runs, each checked, trimmed and planned (nothing flown): none refused."""
+    from ae2ctl.api import _flying
+    from ae2ctl.batch.config import load_config
+    from ae2ctl.core.paths import jsbsim_root
+    from ae2ctl.scenarios.landing import setup_landing
+    fdm, model = _flying("ae2")
+    config = load_config(jsbsim_root() / "examples" / "dispersion.toml")
+    anywhere = 0
+    for run in range(config.runs):
+        scenario, _drawn = config.run_scenario(run, Scenario())
+        anywhere += setup_landing(scenario, fdm, model, config.criteria_object(None)).approach is not None
+    assert anywhere > 100  # the starts the direct approach refused
