@@ -48,7 +48,7 @@ STATE_COLUMNS: tuple[tuple[str, str], ...] = (
 CONTROL_COLUMNS: tuple[tuple[str, str], ...] = (
     ("phi_cmd_deg", "commanded bank angle (guidance -> outer loop), deg"),
     ("theta_cmd_deg", "commanded pitch angle, deg"),
-    ("psi_cmd_deg", "commanded heading relative to the runway, deg"),
+    ("psi_cmd_deg", "commanded heading relative to the runway, deg (continuous: past +-180 on an orbit)"),
     ("p_cmd_dps", "commanded roll rate (outer loop, eq. 3.10), deg/s"),
     ("q_cmd_dps", "commanded pitch rate (eq. 3.14), deg/s"),
     ("r_cmd_dps", "commanded yaw rate (eq. 3.18), deg/s"),
