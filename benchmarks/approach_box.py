@@ -20,15 +20,20 @@ from ae2ctl.batch.config import parse_config
 from ae2ctl.scenarios.landing import Scenario
 
 
+def defaults(aircraft: str) -> tuple[Scenario, float, tuple[float, float]]:
+    """The aircraft's default scenario, its distance scale and the box's airspeeds (m/s)."""
+    if aircraft == "ae2":
+        return Scenario(), 1.0, (15.0, 22.0)
+    from ae2ctl.api import _flying
+    from ae2ctl.scenarios.profile import profile_for
+    profile = profile_for(_flying(aircraft)[1])
+    Vs = profile.stall_speed_mps
+    return profile.scenario, profile.distance_scale, (round(1.2 * Vs, 1), round(1.6 * Vs, 1))
+
+
 def box(runs: int, wind: bool, aircraft: str) -> str:
     """The batch configuration of one set."""
-    k, speeds = 1.0, (15.0, 22.0)
-    if aircraft != "ae2":
-        from ae2ctl.api import _flying
-        from ae2ctl.scenarios.profile import profile_for
-        profile = profile_for(_flying(aircraft)[1])
-        k = profile.distance_scale
-        speeds = (round(1.2 * profile.stall_speed_mps, 1), round(1.6 * profile.stall_speed_mps, 1))
+    _scenario, k, speeds = defaults(aircraft)
     lines = [f"runs = {runs}", f"seed = {11 if wind else 10}", f'aircraft = "{aircraft}"', "[vary]",
              f"x0_m = {{uniform = [{-5000 * k:.0f}, {3000 * k:.0f}]}}",
              f"y0_m = {{uniform = [{-3000 * k:.0f}, {3000 * k:.0f}]}}",
@@ -60,13 +65,7 @@ def main() -> None:
         failed = flown[~flown["success"]]
         worst = failed.index[0] if len(failed) else error.fillna(float("inf")).idxmax()
         run_number = int(frame.loc[worst, "run"])
-        config = parse_config(text)
-        profile_scenario = Scenario() if args.aircraft == "ae2" else None
-        if profile_scenario is None:
-            from ae2ctl.api import _flying
-            from ae2ctl.scenarios.profile import profile_for
-            profile_scenario = profile_for(_flying(args.aircraft)[1]).scenario
-        scenario, _drawn = config.run_scenario(run_number, profile_scenario)
+        scenario, _drawn = parse_config(text).run_scenario(run_number, defaults(args.aircraft)[0])
         result = ae2ctl.land(scenario, aircraft=args.aircraft)
         folder = result.save(args.out / f"{name}_worst")
         print(f"worst: run {run_number}, flown again into {folder}")

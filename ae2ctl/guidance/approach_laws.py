@@ -150,22 +150,10 @@ class ApproachGuidance(LandingGuidance):
         if self.follower.done:  # type: ignore[union-attr]
             self.on_final = True
             return self._final_setpoint(s, aero)
-        gains = self.gains
         sphi, cphi, stheta, ctheta = math.sin(s.phi), math.cos(s.phi), math.sin(s.theta), math.cos(s.theta)
         c, sn = math.cos(course), math.sin(course)
         along = s.x_dot * c + s.y_dot * sn  # ground speed along the path
-        if not self._heavy:  # (4.12) in the path's frame: the heading whose ground velocity closes the error
-            u, v, w = s.u, s.v, s.w
-            a_y = u * ctheta + v * sphi * stheta + w * cphi * stheta
-            b_y = v * cphi - w * sphi
-            arg = -gains.k_y * error / math.hypot(a_y, b_y)
-            psi = course + math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) - math.atan2(b_y, a_y)
-        else:
-            arg = -gains.k_y * error / max(1.0, math.hypot(s.x_dot, s.y_dot))
-            track = course + math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg)
-            air_speed = max(1.0, s.u_air * ctheta + s.w_air * stheta)
-            cross_wind = (-s.wind_x * math.sin(track) + s.wind_y * math.cos(track)) / air_speed
-            psi = track - math.asin(1.0 if cross_wind > 1.0 else -1.0 if cross_wind < -1.0 else cross_wind)
+        psi = self._heading(s, course, 0.0, error, sphi, cphi, stheta, ctheta)  # (4.12) in the route's frame
         h_cmd, slope = self.plan.height(distance)  # type: ignore[union-attr]
         theta = self._pitch_for_height(s, h_cmd, slope * along, sphi, cphi)
         lo, hi = self._pitch

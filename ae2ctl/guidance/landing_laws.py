@@ -233,23 +233,10 @@ class LandingGuidance:
             self._replan_flare(s)
             path = self.path
         sphi, cphi, stheta, ctheta = math.sin(s.phi), math.cos(s.phi), math.sin(s.theta), math.cos(s.theta)
-        u, v, w = s.u, s.v, s.w
 
         # heading from cross-track (4.10-4.12)
         y_cmd, dy_dx, h_cmd, dh_dx, phase = path.at(x)
-        if not self._heavy:
-            a_y = u * ctheta + v * sphi * stheta + w * cphi * stheta
-            b_y = v * cphi - w * sphi
-            arg = (dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / math.hypot(a_y, b_y)
-            psi = math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) - math.atan2(b_y, a_y)
-        else:
-            # the track wanted, then the heading whose air velocity (nose-aligned, no sideslip) plus the wind
-            # flies it: a heading that does not depend on the heading flown now (no track-through-heading lag)
-            arg = (dy_dx * x_dot - gains.k_y * (s.y - y_cmd)) / max(1.0, math.hypot(x_dot, s.y_dot))
-            track = math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg)
-            air_speed = max(1.0, s.u_air * ctheta + s.w_air * stheta)
-            cross_wind = (-s.wind_x * math.sin(track) + s.wind_y * math.cos(track)) / air_speed
-            psi = track - math.asin(1.0 if cross_wind > 1.0 else -1.0 if cross_wind < -1.0 else cross_wind)
+        psi = self._heading(s, 0.0, dy_dx * x_dot, s.y - y_cmd, sphi, cphi, stheta, ctheta)
 
         # pitch from height (4.13-4.16)
         h_cmd += self.wheel_height_m
@@ -262,6 +249,25 @@ class LandingGuidance:
         phi = self._coordinated_bank(s, aero, psi, ctheta)
         u_cmd, du_dx = self._speed(x)
         return self._fill(phi, theta, psi, u_cmd, du_dx * x_dot, h_cmd, y_cmd, phase)
+
+    def _heading(self, s: State, course: float, cross_rate_ff: float, cross_error: float, sphi: float, cphi: float,
+                 stheta: float, ctheta: float) -> float:
+        """psi* (rad) that flies along ``course`` (rad: the runway's 0, or a route's where the airplane is) with the
+        cross-track rate ``cross_rate_ff`` (m/s, the path's) and closes the cross-track error ``cross_error`` (m,
+        right of the path +) at ``k_y`` (4.10-4.12)."""
+        gains = self.gains
+        if not self._heavy:
+            a_y = s.u * ctheta + s.v * sphi * stheta + s.w * cphi * stheta
+            b_y = s.v * cphi - s.w * sphi
+            arg = (cross_rate_ff - gains.k_y * cross_error) / math.hypot(a_y, b_y)
+            return course + math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg) - math.atan2(b_y, a_y)
+        # the track wanted, then the heading whose air velocity (nose-aligned, no sideslip) plus the wind
+        # flies it: a heading that does not depend on the heading flown now (no track-through-heading lag)
+        arg = (cross_rate_ff - gains.k_y * cross_error) / max(1.0, math.hypot(s.x_dot, s.y_dot))
+        track = course + math.asin(1.0 if arg > 1.0 else -1.0 if arg < -1.0 else arg)
+        air_speed = max(1.0, s.u_air * ctheta + s.w_air * stheta)
+        cross_wind = (-s.wind_x * math.sin(track) + s.wind_y * math.cos(track)) / air_speed
+        return track - math.asin(1.0 if cross_wind > 1.0 else -1.0 if cross_wind < -1.0 else cross_wind)
 
     def _pitch_for_height(self, s: State, h_cmd: float, h_rate_ff: float, sphi: float, cphi: float) -> float:
         """theta* (rad, before its limits) that flies the height rate ``h_rate_ff`` (m/s, the path's) and closes the

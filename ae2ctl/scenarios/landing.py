@@ -84,10 +84,11 @@ def setup_landing(scenario: Scenario, fdm: Fdm, model: AircraftModel, criteria: 
         load_sensor_config(scenario_sensor_file(scenario, fdm.aircraft, fdm.root), scenario.control_rate_hz)
     trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
     rho, g = trim.density_kgpm3, trim.gravity_mps2
-    path, V_td, approach = plan_route(scenario, model, rho, g, guidance_gains)
+    planner = route_planner(scenario, model, rho, g, guidance_gains)
+    path, V_td, approach = plan_route(scenario, model, rho, g, guidance_gains, planner)
     final = path if approach is not None else _final_for(scenario, path, V_td, guidance_gains)
     return LandingSetup(scenario, criteria or profile.criteria, guidance_gains, ndi_gains or profile.ndi, trim,
-                        path, V_td, approach, route_planner(scenario, model, rho, g, guidance_gains), final)
+                        path, V_td, approach, planner, final)
 
 
 def with_scenario_limits(gains: LandingGains, scenario: Scenario) -> LandingGains:
@@ -120,14 +121,15 @@ def route_planner(scenario: Scenario, model: AircraftModel, rho: float, g: float
 
 
 def plan_route(scenario: Scenario, model: AircraftModel, rho: float, g: float,
-               guidance_gains: LandingGains = LandingGains()) -> tuple[LandingPath, float, ApproachPlan | None]:
+               guidance_gains: LandingGains = LandingGains(),
+               planner: RoutePlanner | None = None) -> tuple[LandingPath, float, ApproachPlan | None]:
     """The (checked) scenario's route at air density ``rho`` and gravity ``g``: (path, touchdown airspeed m/s,
     approach plan or None).
 
     The direct approach of :func:`prepare` (a line to the glideslope, thesis 4.1) where it exists and the start
     heads within :data:`DIRECT_HEADING_LIMIT_DEG` of that line; else the approach from anywhere
     (:func:`plan_approach_from_anywhere`): the landing path from a final approach fix and the turns, lines and
-    orbits to it. Refused (UserError) only what neither can fly."""
+    orbits to it, by ``planner`` (None: :func:`route_planner`'s). Refused (UserError) only what neither can fly."""
     try:
         path, V_td = prepare(scenario, model, rho, g, guidance_gains)
     except UnflyableStart:
@@ -136,7 +138,7 @@ def plan_route(scenario: Scenario, model: AircraftModel, rho: float, g: float,
         course = math.atan2(-path.y0, path.xg - path.x0)
         if abs(wrap_deg(scenario.psi0_deg - math.degrees(course))) <= DIRECT_HEADING_LIMIT_DEG:
             return path, V_td, None
-    return plan_approach_from_anywhere(scenario, model, rho, g, guidance_gains)
+    return plan_approach_from_anywhere(scenario, model, rho, g, guidance_gains, planner)
 
 
 # the direct approach is flown from a start heading within this of its line (the landing table's starts head up to
@@ -148,7 +150,8 @@ PATTERN_HEIGHT_CANDIDATES = 25  # heights tried for the final between the gains'
 
 
 def plan_approach_from_anywhere(scenario: Scenario, model: AircraftModel, rho: float, g: float,
-                                gains: LandingGains) -> tuple[LandingPath, float, ApproachPlan]:
+                                gains: LandingGains,
+                                planner: RoutePlanner | None = None) -> tuple[LandingPath, float, ApproachPlan]:
     """The landing path from a final approach fix ``gains.final_length_m`` before the glideslope, and the approach
     to it (:func:`route_planner`), the final's height the one between the gains' pattern heights with the shortest
     route."""
@@ -166,7 +169,7 @@ def plan_approach_from_anywhere(scenario: Scenario, model: AircraftModel, rho: f
     lo, hi = gains.pattern_height_min_m, gains.pattern_height_max_m
     heights = sorted({min(hi, max(lo, scenario.h0_m - wheel)),
                       *(lo + (hi - lo) * i / (PATTERN_HEIGHT_CANDIDATES - 1) for i in range(PATTERN_HEIGHT_CANDIDATES))})
-    planner = route_planner(scenario, model, rho, g, gains)
+    planner = planner or route_planner(scenario, model, rho, g, gains)
     best = None
     for h in heights:
         final = plan_final(h, scenario.glideslope_deg, scenario.aim_point_x_m, scenario.touchdown_x_m,
