@@ -56,7 +56,7 @@ def test_a_batch_s_columns_are_documented():
 
 def test_log_columns_are_the_documented_ones():
     from ae2ctl.estimation.ekf import LOG_COLUMNS
-    from ae2ctl.sim.log import CONTROL_COLUMNS, GUIDANCE_COLUMNS, STATE_COLUMNS
-    names = {n for n, _ in STATE_COLUMNS + CONTROL_COLUMNS + GUIDANCE_COLUMNS + LOG_COLUMNS}
+    from ae2ctl.sim.log import CONTROL_COLUMNS, ENVIRONMENT_COLUMNS, GUIDANCE_COLUMNS, STATE_COLUMNS
+    names = {n for n, _ in STATE_COLUMNS + CONTROL_COLUMNS + GUIDANCE_COLUMNS + ENVIRONMENT_COLUMNS + LOG_COLUMNS}
     run = ae2ctl.land(x0_m=-1500.0, h0_m=60.0, estimator="ekf")
     assert set(run.to_dataframe().columns) == names

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -68,17 +69,68 @@ def test_jsbsim_gets_the_sheared_mean_wind_at_the_airplanes_height():
     assert log.column("Vt_mps")[0] == pytest.approx(20.0, abs=1e-9)  # started trimmed relative to the air
 
 
-# --- turbulence: JSBSim's Dryden, seeded, low-altitude scales at any runway elevation ------------------------
+# --- turbulence: the project's Dryden (default) and JSBSim's, seeded, low-altitude scales at any runway elevation -
 
 LIGHT = WindConfig(speed_mps=0.0, turbulence="light")
+LIGHT_JSBSIM = WindConfig(speed_mps=0.0, turbulence="light", turbulence_model="jsbsim")
 
 
-def test_a_seed_reproduces_the_turbulence_bit_for_bit_and_another_changes_it():
-    a = _fly(LIGHT, 5.0, seed=7).column("wind_up_mps")
-    b = _fly(LIGHT, 5.0, seed=7).column("wind_up_mps")
-    c = _fly(LIGHT, 5.0, seed=8).column("wind_up_mps")
+@pytest.mark.parametrize("wind", [LIGHT, LIGHT_JSBSIM], ids=["dryden", "jsbsim"])
+def test_a_seed_reproduces_the_turbulence_bit_for_bit_and_another_changes_it(wind):
+    a = _fly(wind, 5.0, seed=7).column("wind_up_mps")
+    b = _fly(wind, 5.0, seed=7).column("wind_up_mps")
+    c = _fly(wind, 5.0, seed=8).column("wind_up_mps")
     assert np.array_equal(a, b) and np.abs(a).max() > 0.01
     assert not np.array_equal(a, c)
+
+
+@pytest.mark.parametrize("wind", [LIGHT, LIGHT_JSBSIM], ids=["dryden", "jsbsim"])
+def test_the_log_holds_the_turbulence_alone_as_the_airplane_felt_it(wind):
+    """turb_*: the total wind's columns less the mean wind (none here, and no gust), step for step; the rotational
+    gusts in deg/s."""
+    log = _fly(replace(wind, speed_mps=4.0, from_deg=60.0), 5.0, seed=3)
+    h = log.column("h_m")
+    for axis, sign in (("north", 1.0), ("east", 1.0)):
+        mean = np.array([sign * v for v in (from_to_ned(shear_speed_mps(4.0, x), 60.0)[0 if axis == "north" else 1]
+                                            for x in h)])
+        turbulence = log.column(f"wind_{axis}_mps")[1:] - mean[:-1]  # the mean wind set at the step before
+        assert np.abs(turbulence - log.column(f"turb_{axis}_mps")[1:]).max() < 1e-9
+    assert np.abs(log.column("wind_up_mps") - log.column("turb_up_mps")).max() < 1e-12
+    assert 1.0 < np.degrees(np.std(np.radians(log.column("turb_p_dps")))) < 60.0
+
+
+def test_the_ae2_feels_the_rotational_gusts_through_its_aerodynamic_rates():
+    """The generated aerodynamics take p-bar = b/(2V) (p_aero - p_gust); JSBSim's own turbulence is off."""
+    fdm = Fdm()
+    trim = trim_jsbsim(fdm, 20.0, 30.0)
+    fdm.initialize(initial_from_trim(trim), inputs_from_trim(trim))
+    field = WindField(LIGHT, 1)
+    field.start(fdm)
+    assert field.rotational_gusts_felt and fdm.exec["atmosphere/turb-type"] == 0.0
+    ex = fdm.exec
+    for _ in range(30):
+        field.update(fdm, fdm.state())
+        ex.run()
+    p_g, q_g, r_g = field._written[3:]
+    assert abs(p_g) > 1e-4
+    ex.suspend_integration()  # a pass of every model at dt = 0: the rates stay where they were read
+    ex.run()
+    for name, ratio, gust in (("p", "aero/bi2vel", p_g), ("q", "aero/ci2vel", q_g), ("r", "aero/bi2vel", r_g)):
+        rate = ex[f"velocities/{name}-aero-rad_sec"]
+        assert ex[f"aero/ae2/{name}-bar"] == pytest.approx(ex[ratio] * (rate - gust), rel=1e-12, abs=1e-15)
+
+
+def test_a_stock_aircraft_gets_the_linear_gusts_only():
+    fdm = Fdm("c172p")
+    ex = fdm.exec
+    ex["ic/h-agl-ft"], ex["ic/vc-kts"] = 300.0, 90.0
+    ex.run_ic()
+    field = WindField(LIGHT, 1)
+    field.start(fdm)
+    assert not field.rotational_gusts_felt
+    field.update(fdm, fdm.state())
+    fdm.exec.run()
+    assert fdm.exec["atmosphere/total-wind-down-fps"] != 0.0  # the gusts, through atmosphere/gust-*-fps
 
 
 @pytest.mark.parametrize("elevation_m", [0.0, 1500.0])

@@ -8,8 +8,9 @@
   function per term group of :mod:`ae2ctl.airframe.polynomials`;
 - ``aircraft/<name>/Engines/``: the 0 W electric engine and direct thruster that exist only
   so that ``fcs/throttle-cmd-norm`` exists and JSBSim can trim;
-- ``systems/<name>_servos.xml``, ``systems/<name>_thrust_lag.xml`` and ``systems/<name>_model_scale.xml`` (the
-  aerodynamic term groups' multipliers, 1 by default);
+- ``systems/<name>_servos.xml``, ``systems/<name>_thrust_lag.xml``, ``systems/<name>_model_scale.xml`` (the
+  aerodynamic term groups' multipliers, 1 by default) and ``systems/<name>_rotational_gusts.xml`` (the
+  turbulence's p, q, r gusts, 0 unless it flies);
 - ``aircraft/<name>/cruise_<V>.xml`` initialisation files used by ``scripts/``.
 
 The files are committed; a test fails when they differ from a fresh generation.
@@ -113,14 +114,17 @@ def _aerodynamics(parent: ET.Element, data: AircraftData) -> None:
     prod = _el(fn, "product")
     _el(prod, "v", "-1")
     _el(prod, "p", "aero/beta-deg")
-    for name, ratio, rate in (("p-bar", "aero/bi2vel", "velocities/p-aero-rad_sec"),
-                              ("q-bar", "aero/ci2vel", "velocities/q-aero-rad_sec"),
-                              ("r-bar", "aero/bi2vel", "velocities/r-aero-rad_sec")):
+    for name, ratio, rate, gust in (("p-bar", "aero/bi2vel", "velocities/p-aero-rad_sec", ROTATIONAL_GUSTS[0]),
+                                    ("q-bar", "aero/ci2vel", "velocities/q-aero-rad_sec", ROTATIONAL_GUSTS[1]),
+                                    ("r-bar", "aero/bi2vel", "velocities/r-aero-rad_sec", ROTATIONAL_GUSTS[2])):
         fn = _el(aero, "function", name=f"aero/ae2/{name}")
-        _el(fn, "description", f"Non-dimensional rate {name}: {ratio} (length/(2 Vt)) times the body rate, rad/s")
+        _el(fn, "description", f"Non-dimensional rate {name}: {ratio} (length/(2 Vt)) times the aerodynamic rate, "
+            f"rad/s: JSBSim's less the project's turbulence gust (0 unless it flies)")
         prod = _el(fn, "product")
         _el(prod, "p", ratio)
-        _el(prod, "p", rate)
+        diff = _el(prod, "difference")
+        _el(diff, "p", rate)
+        _el(diff, "p", gust)
     aero.append(ET.Comment(" Term groups of the polynomials, thesis eqs. 2.13-2.43 and Table 2.4 "))
     coefficients = dict(data.coefficients)
     for group in GROUPS:
@@ -218,6 +222,7 @@ def aircraft_xml(data: AircraftData) -> ET.Element:
     _el(root, "system", file=f"{data.name}_servos")
     _el(root, "system", file=f"{data.name}_thrust_lag")
     _el(root, "system", file=f"{data.name}_model_scale")
+    _el(root, "system", file=f"{data.name}_rotational_gusts")
     _aerodynamics(root, data)
     return root
 
@@ -312,6 +317,23 @@ def model_scale_xml(data: AircraftData) -> ET.Element:
     return root
 
 
+# the p, q, r gusts of the project's turbulence (rad/s, body axes; ae2ctl.environment.wind writes them)
+ROTATIONAL_GUSTS = ("atmosphere/dryden/p-rad_sec", "atmosphere/dryden/q-rad_sec", "atmosphere/dryden/r-rad_sec")
+
+
+def rotational_gusts_xml(data: AircraftData) -> ET.Element:
+    """``systems/<name>_rotational_gusts.xml``: the turbulence's p, q, r gusts, 0 until a turbulence writes them.
+
+    The aerodynamics' non-dimensional rates take the body rates less these (as JSBSim's own turbulence takes its
+    gusts out of ``velocities/p-aero-rad_sec``); at 0 every force and moment is bit for bit the same.
+    """
+    root = ET.Element("system", name=f"{data.name} rotational gusts")
+    root.append(ET.Comment(" " + HEADER.format(source=data.source.name, digest=data_digest(data.source)) + " "))
+    for name in ROTATIONAL_GUSTS:
+        _el(root, "property", name, value="0")
+    return root
+
+
 def thrust_lag_xml(data: AircraftData) -> ET.Element:
     """First-order thrust lag (2.47, corrected sign) from fcs/throttle-cmd-norm to thrust in N."""
     root = ET.Element("system", name=f"{data.name} thrust lag")
@@ -360,7 +382,8 @@ def generated_files(data: AircraftData) -> dict[str, ET.Element]:
     files = {f"aircraft/{data.name}/{data.name}.xml": aircraft_xml(data),
              f"systems/{data.name}_servos.xml": servos_xml(data),
              f"systems/{data.name}_thrust_lag.xml": thrust_lag_xml(data),
-             f"systems/{data.name}_model_scale.xml": model_scale_xml(data)}
+             f"systems/{data.name}_model_scale.xml": model_scale_xml(data),
+             f"systems/{data.name}_rotational_gusts.xml": rotational_gusts_xml(data)}
     for stem, element in engine_files().items():
         files[f"aircraft/{data.name}/Engines/{stem}.xml"] = element
     for speed in CRUISE_SPEEDS_MPS:

@@ -258,6 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _add_wind_flags(p: argparse.ArgumentParser) -> None:
+    from ..environment.turbulence import TURBULENCE_MODELS
     from ..environment.wind import TURBULENCE_LEVELS, WIND_RANGES
     lo, hi = WIND_RANGES["speed_mps"]
     p.add_argument("--wind-speed-mps", type=_ranged("--wind-speed-mps", lo, hi, "m/s"), default=None,
@@ -266,7 +267,10 @@ def _add_wind_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--wind-from-deg", type=_ranged("--wind-from-deg", lo, hi, "deg"), default=None,
                    help="direction the wind blows FROM, deg true (the runway points north by default)")
     p.add_argument("--turbulence", choices=tuple(TURBULENCE_LEVELS), default=None,
-                   help="MIL-F-8785C Dryden turbulence (JSBSim's): light, moderate, severe = W20 of 15, 30, 45 kt")
+                   help="MIL-F-8785C Dryden turbulence: light, moderate, severe = W20 of 15, 30, 45 kt")
+    p.add_argument("--turbulence-model", choices=TURBULENCE_MODELS, default=None,
+                   help="dryden: MIL-F-8785C's spectra for all six components at the aircraft's span (the default); "
+                        "jsbsim: JSBSim's own model (its rolling gust from Yeager's approximation)")
     lo, hi = WIND_RANGES["turbulence_w20_mps"]
     p.add_argument("--turbulence-w20-mps", type=_ranged("--turbulence-w20-mps", lo, hi, "m/s"), default=None,
                    help="another W20 for the turbulence's intensity, m/s")
@@ -438,7 +442,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     from ..studies.bench import benchmark
     from ..environment.wind import parse_wind
     table = {k: v for k, v in (("speed_mps", args.wind_speed_mps), ("from_deg", args.wind_from_deg),
-                               ("turbulence", args.turbulence), ("turbulence_w20_mps", args.turbulence_w20_mps))
+                               ("turbulence", args.turbulence), ("turbulence_w20_mps", args.turbulence_w20_mps),
+                               ("turbulence_model", args.turbulence_model))
              if v is not None}
     wind = parse_wind(table, where="--wind: ")
     if args.loop != "landing" and not wind.calm:

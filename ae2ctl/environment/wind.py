@@ -5,12 +5,18 @@
   ``u(h) = W20 ln(h/z0) / ln(6.1/z0)`` with z0 = 0.046 m (0.15 ft, the terminal flight phase), held at
   its 1 m value below 1 m; h is the CG's height above the runway. Written to
   ``atmosphere/wind-{north,east,down}-fps`` every step (so it is part of the loop, not of JSBSim scripts).
-- **Turbulence**: JSBSim's MIL-F-8785C Dryden model (``atmosphere/turb-type`` 3, the MIL-STD-1797A
-  discrete form), intensity by W20 (light, moderate, severe: 15, 30, 45 kt) and the probability-of-
-  exceedance index (3, 4, 6) for its high-altitude table, seeded by ``atmosphere/randomseed``: a seed
-  reproduces a run bit for bit. JSBSim feeds it the altitude above sea level; :class:`~ae2ctl.sim.fdm.Fdm`
-  keeps JSBSim's ground at its sea level and gives the air the runway's elevation instead (pressure and
-  temperature of the standard atmosphere there), so a runway at any elevation gets the low-altitude scales.
+- **Turbulence** (intensity by W20: light, moderate, severe are 15, 30, 45 kt), by ``turbulence_model``:
+  ``"dryden"`` (the default): MIL-F-8785C's Dryden spectra for all six components at the CG's height above the
+  runway and the aircraft's span (:mod:`~ae2ctl.environment.turbulence`), seeded by the scenario's seed; u, v,
+  w written every step to ``atmosphere/gust-{north,east,down}-fps`` (JSBSim's own turbulence off), the p, q, r
+  gusts to ``atmosphere/dryden/{p,q,r}-rad_sec``, which the generated AE-2 family subtracts from its
+  aerodynamic rates (a stock aircraft, reading ``velocities/p-aero-rad_sec``, feels the linear gusts only).
+  ``"jsbsim"``: JSBSim's MIL-F-8785C model (``atmosphere/turb-type`` 3, the MIL-STD-1797A discrete form, its
+  rolling gust from Yeager's approximation), with the probability-of-exceedance index (3, 4, 6) for its
+  high-altitude table, seeded by ``atmosphere/randomseed``. JSBSim feeds it the altitude above sea level;
+  :class:`~ae2ctl.sim.fdm.Fdm` keeps JSBSim's ground at its sea level and gives the air the runway's elevation
+  instead (pressure and temperature of the standard atmosphere there), so a runway at any elevation gets the
+  low-altitude scales. Either way a seed reproduces a run bit for bit.
 - **Discrete gusts**: JSBSim's 1-cosine gust (``atmosphere/cosine-gust/*``, local frame), started when
   the airplane passes ``start_x_m``, so a gust hits the same point of the path whatever the speed.
   JSBSim runs one at a time: a gust that starts while another runs replaces it.
@@ -28,7 +34,9 @@ import math
 from dataclasses import dataclass, field
 
 from ..core.errors import UserError
-from ..core.units import M_TO_FT
+from ..core.units import FT_TO_M, M_TO_FT
+from ..airframe.generate import ROTATIONAL_GUSTS
+from .turbulence import TURBULENCE_MODELS, DrydenTurbulence
 
 Z0_M = 0.046  # MIL-F-8785C surface roughness for the terminal flight phase (0.15 ft)
 H20_M = 6.1  # 20 ft
@@ -134,6 +142,7 @@ class WindConfig:
     from_deg: float = 0.0
     turbulence: str = "none"
     turbulence_w20_mps: float | None = None  # another W20 for the turbulence's intensity
+    turbulence_model: str = "dryden"  # one of TURBULENCE_MODELS
     gusts: tuple[Gust, ...] = field(default_factory=tuple)
     downburst: Downburst | None = None
 
@@ -148,6 +157,20 @@ class WindConfig:
         if self.turbulence_w20_mps is not None and self.turbulence != "none":
             w20 = self.turbulence_w20_mps
         return w20, index
+
+
+# the p, q, r gusts of the "dryden" model (rad/s, body axes): the AE-2 family's aerodynamics subtract them from
+# JSBSim's aerodynamic rates (ae2ctl.airframe.generate)
+ROTATIONAL_GUST_PROPERTIES = ROTATIONAL_GUSTS
+TURBULENCE_LOG_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("turb_north_mps", "turbulence alone (no mean wind, shear, gusts or downburst), towards north, m/s"),
+    ("turb_east_mps", "turbulence alone, towards east, m/s"),
+    ("turb_up_mps", "turbulence alone, upwards, m/s"),
+    ("turb_p_dps", "the turbulence's rolling gust, body axes (the aerodynamic roll rate is p_dps less this), deg/s"),
+    ("turb_q_dps", "its pitching gust, body axes, deg/s"),
+    ("turb_r_dps", "its yawing gust, body axes, deg/s"),
+)
+NO_TURBULENCE = (0.0,) * len(TURBULENCE_LOG_COLUMNS)
 
 
 class WindField:
@@ -165,18 +188,37 @@ class WindField:
         n, e = from_to_ned(1.0, config.from_deg)
         self._unit_n, self._unit_e = n, e
         self._pending = sorted(config.gusts, key=lambda g: g.start_x_m)
+        self._heading_rad = heading
         self._nodes: tuple = ()
+        self._gust_nodes: tuple = ()
+        self._rate_nodes: tuple = ()
+        self._dryden: DrydenTurbulence | None = None
+        self._acted = self._written = NO_TURBULENCE
+        self._jsbsim_turbulence = False
+        self._exec = None
+        self.rotational_gusts_felt = False  # set by start: does the aircraft read ROTATIONAL_GUST_PROPERTIES?
 
     def start(self, fdm) -> None:
-        """Seed and configure JSBSim's turbulence; clear gusts; set the wind at the start position."""
+        """Seed and configure the turbulence; clear gusts; set the wind at the start position."""
         ex = fdm.exec
         w20, index = self.config.turbulence_setting()
-        ex["atmosphere/randomseed"] = float(self.seed)  # a new generator: the same seed, the same turbulence
-        ex["atmosphere/turb-type"] = 3.0 if index else 0.0
-        ex["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = w20 * M_TO_FT
-        ex["atmosphere/turbulence/milspec/severity"] = float(index)
         pm = ex.get_property_manager()
+        dryden = bool(index) and self.config.turbulence_model == "dryden"
+        ex["atmosphere/randomseed"] = float(self.seed)  # a new generator: the same seed, the same turbulence
+        ex["atmosphere/turb-type"] = 3.0 if index and not dryden else 0.0
+        ex["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = 0.0 if dryden else w20 * M_TO_FT
+        ex["atmosphere/turbulence/milspec/severity"] = 0.0 if dryden else float(index)
         self._nodes = tuple(pm.get_node(f"atmosphere/wind-{a}-fps", True) for a in ("north", "east", "down"))
+        self._gust_nodes = tuple(pm.get_node(f"atmosphere/gust-{a}-fps", True) for a in ("north", "east", "down"))
+        self.rotational_gusts_felt = pm.hasNode(ROTATIONAL_GUST_PROPERTIES[0])
+        self._rate_nodes = tuple(pm.get_node(name, True) for name in ROTATIONAL_GUST_PROPERTIES)
+        for node in self._gust_nodes + self._rate_nodes:
+            node.set_double_value(0.0)
+        self._dryden = (DrydenTurbulence(w20, ex["metrics/bw-ft"] * FT_TO_M, fdm.dt_s, self.seed)
+                        if dryden else None)
+        self._jsbsim_turbulence = bool(index) and not dryden
+        self._acted = self._written = NO_TURBULENCE
+        self._exec = ex
         fdm.windy = True  # the state now reads the air-relative velocities and the wind
         self._pending = sorted(self.config.gusts, key=lambda g: g.start_x_m)
 
@@ -193,14 +235,44 @@ class WindField:
         return n, e, d
 
     def update(self, fdm, truth) -> None:
-        """Write the mean wind (and downburst) at the airplane; start a gust whose point it has passed."""
+        """Write the mean wind (and downburst) at the airplane, and the turbulence's next step; start a gust whose
+        point it has passed."""
         n, e, d = self.mean_wind_ned(truth.x, truth.y, truth.h)
         nn, ne, nd = self._nodes
         nn.set_double_value(n * M_TO_FT)
         ne.set_double_value(e * M_TO_FT)
         nd.set_double_value(d * M_TO_FT)
+        if self._dryden is not None:
+            self._acted = self._written  # what the step just flown felt (the state read now is its result)
+            u, v, w, p, q, r = self._dryden.step(truth.h, truth.Vt)
+            heading = truth.psi + self._heading_rad  # true heading: the turbulence's axes turn with the airplane's
+            c, s = math.cos(heading), math.sin(heading)
+            north, east = u * c - v * s, u * s + v * c
+            self._written = (north, east, -w, p, q, r)
+            gn, ge, gd = self._gust_nodes
+            gn.set_double_value(north * M_TO_FT)
+            ge.set_double_value(east * M_TO_FT)
+            gd.set_double_value(w * M_TO_FT)
+            rp, rq, rr = self._rate_nodes
+            rp.set_double_value(p)
+            rq.set_double_value(q)
+            rr.set_double_value(r)
         if self._pending and truth.x >= self._pending[0].start_x_m:
             self._start_gust(fdm, self._pending.pop(0))
+
+    log_columns = TURBULENCE_LOG_COLUMNS
+
+    def log_row(self) -> tuple[float, ...]:
+        """The turbulence alone in :data:`TURBULENCE_LOG_COLUMNS`' order (SI, rad/s): the one that acted on the step
+        whose result the row's state is, as in its total wind columns."""
+        if self._dryden is not None:
+            return self._acted
+        if self._jsbsim_turbulence:
+            ex = self._exec
+            return (ex["atmosphere/turb-north-fps"] * FT_TO_M, ex["atmosphere/turb-east-fps"] * FT_TO_M,
+                    -ex["atmosphere/turb-down-fps"] * FT_TO_M, ex["atmosphere/p-turb-rad_sec"],
+                    ex["atmosphere/q-turb-rad_sec"], ex["atmosphere/r-turb-rad_sec"])
+        return NO_TURBULENCE
 
     @staticmethod
     def _start_gust(fdm, gust: Gust) -> None:
@@ -267,6 +339,9 @@ def parse_wind(table: object, where: str = "wind.") -> WindConfig:
     turbulence = table.pop("turbulence", "none")
     if not isinstance(turbulence, str) or turbulence not in TURBULENCE_LEVELS:
         raise UserError(f"{where}turbulence = {turbulence!r}: expected one of {', '.join(TURBULENCE_LEVELS)}")
+    model = table.pop("turbulence_model", "dryden")
+    if not isinstance(model, str) or model not in TURBULENCE_MODELS:
+        raise UserError(f"{where}turbulence_model = {model!r}: expected one of {', '.join(TURBULENCE_MODELS)}")
     values = _table(where, table, WIND_RANGES, ())
     if "turbulence_w20_mps" in values and turbulence == "none":
         raise UserError(f"{where}turbulence_w20_mps = {values['turbulence_w20_mps']:g} without turbulence: it sets "
@@ -279,7 +354,8 @@ def parse_wind(table: object, where: str = "wind.") -> WindConfig:
     if downburst_raw is not None:
         downburst = Downburst(**_table(f"{where}downburst.", downburst_raw, DOWNBURST_RANGES, DOWNBURST_REQUIRED))
     return WindConfig(speed_mps=values.get("speed_mps", 0.0), from_deg=values.get("from_deg", 0.0),
-                      turbulence=turbulence, turbulence_w20_mps=values.get("turbulence_w20_mps"), gusts=gusts,
+                      turbulence=turbulence, turbulence_w20_mps=values.get("turbulence_w20_mps"),
+                      turbulence_model=model, gusts=gusts,
                       downburst=downburst)
 
 
@@ -287,7 +363,7 @@ def wind_toml(config: WindConfig) -> list[str]:
     """The ``[wind]`` table (and its gusts and downburst) as TOML lines that :func:`parse_wind` reads back."""
     lines = ["[wind]  # W20 at 6.1 m, direction blown FROM (deg true); turbulence none|light|moderate|severe",
              f"speed_mps = {config.speed_mps!r}", f"from_deg = {config.from_deg!r}",
-             f"turbulence = {config.turbulence!r}"]
+             f"turbulence = {config.turbulence!r}", f"turbulence_model = {config.turbulence_model!r}"]
     if config.turbulence_w20_mps is not None:
         lines.append(f"turbulence_w20_mps = {config.turbulence_w20_mps!r}")
     for gust in config.gusts:

@@ -216,7 +216,7 @@ def scenario_from_table(raw: dict, where: str = "", base: Scenario = Scenario())
     return replace(base, **values)
 
 
-WIND_FLAGS = ("wind_speed_mps", "wind_from_deg", "turbulence", "turbulence_w20_mps")
+WIND_FLAGS = ("wind_speed_mps", "wind_from_deg", "turbulence", "turbulence_w20_mps", "turbulence_model")
 
 
 def with_overrides(scenario: Scenario, overrides: dict) -> Scenario:
@@ -225,7 +225,7 @@ def with_overrides(scenario: Scenario, overrides: dict) -> Scenario:
     wind = {name.removeprefix("wind_"): overrides.pop(name) for name in WIND_FLAGS if name in overrides}
     if wind:
         table = {"speed_mps": scenario.wind.speed_mps, "from_deg": scenario.wind.from_deg,
-                 "turbulence": scenario.wind.turbulence}
+                 "turbulence": scenario.wind.turbulence, "turbulence_model": scenario.wind.turbulence_model}
         if scenario.wind.turbulence_w20_mps is not None:
             table["turbulence_w20_mps"] = scenario.wind.turbulence_w20_mps
         table.update(wind)

@@ -114,7 +114,7 @@ RESULTS_COLUMNS: dict[str, str] = {
 def markdown() -> str:
     """docs/outputs.md."""
     from ..estimation.ekf import LOG_COLUMNS as EKF_COLUMNS
-    from ..sim.log import CONTROL_COLUMNS, GUIDANCE_COLUMNS, STATE_COLUMNS
+    from ..sim.log import CONTROL_COLUMNS, ENVIRONMENT_COLUMNS, GUIDANCE_COLUMNS, STATE_COLUMNS
 
     def table(rows, head=("name", "meaning, unit")) -> list[str]:
         out = [f"| {head[0]} | {head[1]} |", "|---|---|"]
@@ -130,6 +130,8 @@ def markdown() -> str:
     lines += table(STATE_COLUMNS)
     lines += ["The autopilot's columns (a landing and a 3-2-1-1):", ""]
     lines += table(CONTROL_COLUMNS + GUIDANCE_COLUMNS)
+    lines += ["The turbulence alone (a landing and a 3-2-1-1; zeros in calm air):", ""]
+    lines += table(ENVIRONMENT_COLUMNS)
     lines += ["Flown on the EKF (`estimator = \"ekf\"`), its estimate and standard deviations:", ""]
     lines += table(EKF_COLUMNS)
     lines += ["## summary.json of a landing", ""]

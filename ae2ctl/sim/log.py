@@ -14,6 +14,7 @@ from typing import Sequence
 import numpy as np
 
 from ..core.units import R2D
+from ..environment.wind import TURBULENCE_LOG_COLUMNS
 
 STATE_COLUMNS: tuple[tuple[str, str], ...] = (
     ("t_s", "time since the start of the run, s"),
@@ -68,6 +69,9 @@ GUIDANCE_COLUMNS: tuple[tuple[str, str], ...] = (
               "glideslope; the direct approach calls it approach), glideslope, flare, decrab, rollout"),
 )
 
+
+# the environment's columns (ae2ctl.environment.wind: the turbulence alone)
+ENVIRONMENT_COLUMNS = TURBULENCE_LOG_COLUMNS
 
 # Where each loop column's value comes from: an attribute of the controller's Command or of the guidance's Setpoint
 # (SI, rad; the log converts to each column's unit)
@@ -186,21 +190,33 @@ class LoopLog:
     :data:`GUIDANCE_COLUMNS`, the estimator's).
     """
 
-    def __init__(self, state_row_columns: Sequence[str], closed_loop: bool, estimator: object) -> None:
+    def __init__(self, state_row_columns: Sequence[str], closed_loop: bool, estimator: object,
+                 environment: object = None) -> None:
         command_columns = tuple(COMMAND_FIELDS) if closed_loop else ("throttle",)
         setpoint_columns = tuple(SETPOINT_FIELDS) if closed_loop else ()
         estimator_columns = tuple(c for c, _ in getattr(estimator, "log_columns", ()))
         declared = [c for c, _ in STATE_COLUMNS]
         if closed_loop:
             declared += [c for c, _ in CONTROL_COLUMNS + GUIDANCE_COLUMNS if c not in SETPOINT_TEXT_FIELDS]
+        # the environment's own columns (the turbulence alone), zeros without one (calm air), in every closed loop
+        environment_columns = tuple(c for c, _ in ENVIRONMENT_COLUMNS) if closed_loop else ()
+        declared += environment_columns
         declared += estimator_columns
-        stored = tuple(state_row_columns) + command_columns + setpoint_columns + estimator_columns
+        stored = (tuple(state_row_columns) + command_columns + setpoint_columns + environment_columns
+                  + estimator_columns)
         self.log = RunLog(declared, tuple(SETPOINT_TEXT_FIELDS) if closed_loop else (), stored_order=stored)
         self._extend, self._append_text = self.log.writers()
         self._command_values = _getter([COMMAND_FIELDS[c] for c in command_columns])
         self._setpoint_values = _getter(list(SETPOINT_FIELDS.values())) if closed_loop else None
         self._setpoint_text = _getter(list(SETPOINT_TEXT_FIELDS.values())) if closed_loop else None
         self._estimator_row = getattr(estimator, "log_row") if estimator_columns else None
+        self._environment_row = None
+        self._no_environment = ()
+        if environment_columns:
+            if environment is not None and getattr(environment, "log_columns", None) == ENVIRONMENT_COLUMNS:
+                self._environment_row = environment.log_row
+            else:
+                self._no_environment = (0.0,) * len(environment_columns)
 
     def record(self, state_row: Sequence[float], setpoint, command) -> None:
         """Add one row: the state's values (in ``state_row_columns``' order), the setpoint's and the command's."""
@@ -210,5 +226,9 @@ class LoopLog:
         if self._setpoint_values is not None:
             extend(self._setpoint_values(setpoint))
             self._append_text(self._setpoint_text(setpoint))
+        if self._environment_row is not None:
+            extend(self._environment_row())
+        elif self._no_environment:
+            extend(self._no_environment)
         if self._estimator_row is not None:
             extend(self._estimator_row())

@@ -66,7 +66,7 @@ def simulate(fdm: Fdm, sensors: Sensors, estimator: Estimator, guidance: Guidanc
     """
     onboard = OnBoard(sensors, estimator, guidance, controller, model, control_every)
     checks = RunChecks(fdm, envelope, landing, on_touchdown)
-    loop_log = LoopLog(STATE_ROW_COLUMNS, guidance is not None, estimator)
+    loop_log = LoopLog(STATE_ROW_COLUMNS, guidance is not None, estimator, environment)
     result = RunResult(loop_log.log, success=True)
     n_steps = int(round(duration_s / fdm.dt_s))
     rollout_steps = int(round(rollout_s / fdm.dt_s))

@@ -178,6 +178,7 @@
   <system file="ae2_servos" />
   <system file="ae2_thrust_lag" />
   <system file="ae2_model_scale" />
+  <system file="ae2_rotational_gusts" />
   <aerodynamics>
     <!-- Polynomial variables (degrees, as the wind-tunnel fits were made) -->
     <function name="aero/ae2/alpha10-deg">
@@ -198,24 +199,33 @@
       </product>
     </function>
     <function name="aero/ae2/p-bar">
-      <description> Non-dimensional rate p-bar: aero/bi2vel (length/(2 Vt)) times the body rate, rad/s </description>
+      <description> Non-dimensional rate p-bar: aero/bi2vel (length/(2 Vt)) times the aerodynamic rate, rad/s: JSBSim's less the project's turbulence gust (0 unless it flies) </description>
       <product>
         <p> aero/bi2vel </p>
-        <p> velocities/p-aero-rad_sec </p>
+        <difference>
+          <p> velocities/p-aero-rad_sec </p>
+          <p> atmosphere/dryden/p-rad_sec </p>
+        </difference>
       </product>
     </function>
     <function name="aero/ae2/q-bar">
-      <description> Non-dimensional rate q-bar: aero/ci2vel (length/(2 Vt)) times the body rate, rad/s </description>
+      <description> Non-dimensional rate q-bar: aero/ci2vel (length/(2 Vt)) times the aerodynamic rate, rad/s: JSBSim's less the project's turbulence gust (0 unless it flies) </description>
       <product>
         <p> aero/ci2vel </p>
-        <p> velocities/q-aero-rad_sec </p>
+        <difference>
+          <p> velocities/q-aero-rad_sec </p>
+          <p> atmosphere/dryden/q-rad_sec </p>
+        </difference>
       </product>
     </function>
     <function name="aero/ae2/r-bar">
-      <description> Non-dimensional rate r-bar: aero/bi2vel (length/(2 Vt)) times the body rate, rad/s </description>
+      <description> Non-dimensional rate r-bar: aero/bi2vel (length/(2 Vt)) times the aerodynamic rate, rad/s: JSBSim's less the project's turbulence gust (0 unless it flies) </description>
       <product>
         <p> aero/bi2vel </p>
-        <p> velocities/r-aero-rad_sec </p>
+        <difference>
+          <p> velocities/r-aero-rad_sec </p>
+          <p> atmosphere/dryden/r-rad_sec </p>
+        </difference>
       </product>
     </function>
     <!-- Term groups of the polynomials, thesis eqs. 2.13-2.43 and Table 2.4 -->
