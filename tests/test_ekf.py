@@ -257,8 +257,9 @@ def test_the_rotation_is_a_proper_rotation_taking_the_nose_along_heading_and_pit
 
 @pytest.fixture(scope="module")
 def turbulent_steps():
-    """JSBSim's state and specific force at every step of 6 s of the default landing in light turbulence (seed 2),
-    flown on the true state from 20 s in: (N x 13) rows of u, v, w, p, q, r, phi, theta, psi, fx, fy, fz, t."""
+    """JSBSim's state and specific force at every step of 6 s of the default landing in light turbulence (seed 2,
+    JSBSim's own model, whose rolling gust is the rougher), flown on the true state from 20 s in: (N x 13) rows of
+    u, v, w, p, q, r, phi, theta, psi, fx, fy, fz, t."""
     from ae2ctl.environment.wind import WindConfig
     from ae2ctl.scenarios.landing import Scenario, run_landing
     from ae2ctl.sim.fdm import Fdm
@@ -276,7 +277,8 @@ def turbulent_steps():
 
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(Fdm, "state", recording_state)
-        run_landing(replace(Scenario(wind=WindConfig(turbulence="light")), seed=2), None, figures=False)
+        run_landing(replace(Scenario(wind=WindConfig(turbulence="light", turbulence_model="jsbsim")), seed=2), None,
+                    figures=False)
     return np.array(rows)
 
 

@@ -2,7 +2,8 @@
 
 Success rate with its 95 % Clopper-Pearson interval, the touchdown x-y scatter with the criteria's box
 (thesis Figs. 5.8, 5.11), pitch and sink-rate histograms (5.9-5.10, 5.12-5.13), touchdown-error
-statistics (mean, sd, 99th percentile) and the failure reasons counted.
+statistics (mean, sd, 99th percentile), the failure reasons counted, and the statistics as autoland is certified
+(:mod:`~ae2ctl.batch.statistics`).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..scenarios.landing_scenario import LandingCriteria
+from .statistics import judge, markdown as statistics_markdown
 
 
 def clopper_pearson(successes: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
@@ -132,6 +134,10 @@ def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -
              "Failure reasons (a run may have several):", ""]
     lines += [f"- {kind}: {count} (for example: {example[kind]})" for kind, count in reasons.most_common()] or \
         ["- none"]
+    if n:
+        lines += ["", "Judged as autoland is certified, on the statistics of the flown runs (the turbulence criteria set, "
+                  "`ae2ctl.batch.statistics`):", ""]
+        lines += statistics_markdown(judge(flown, target))
     if refusals:
         lines += ["", "Refused runs (their sampled scenario cannot be flown), by reason:", ""]
         lines += [f"- {kind}: {count}" for kind, count in refusals.most_common()]
