@@ -40,7 +40,7 @@ def test_each_limit_fails_on_its_own():
              "sink maximum": dict(sink=np.r_[np.full(n - 1, 0.3), [1.6]]),
              "along-runway error, mean +- 2 sd": dict(along=rng.normal(3.0, 4.0, n)),
              "cross-track, mean +- 2 sd": dict(cross=rng.normal(0.0, 0.6, n)),
-             "|bank| 95th percentile": dict(bank=np.r_[np.zeros(n - 20), np.full(20, 6.0)])}
+             "bank (absolute) 95th percentile": dict(bank=np.r_[np.zeros(n - 20), np.full(20, 6.0)])}
     for name, change in cases.items():
         s = _by_name(judge(_frame(**{**base, **change}), 100.0))
         assert [k for k, v in s.items() if not v.holds] == [name], name

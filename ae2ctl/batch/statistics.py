@@ -8,7 +8,7 @@ them (1e-6 for a structural one). :class:`StatisticalCriteria` is the turbulence
   gear is JSBSim's spring-damper contacts, which never fail, so 1.5 m/s is a structural limit assumed here, three times
   the per-landing criterion);
 - along-runway error: mean +- 2 sd within +-10 m of the target; cross-track: mean +- 2 sd within +-1 m;
-- |bank| at touchdown: 95th percentile <= 5 deg;
+- the bank's absolute value at touchdown: 95th percentile <= 5 deg;
 
 and, for information, the 1e-6 extrapolation of each (mean + 4.75 sd of a normal fit, z of a one-sided 1e-6).
 """
@@ -84,7 +84,7 @@ def judge(flown, target_x_m: float, criteria: StatisticalCriteria = StatisticalC
         out.append(Statistic(f"{name}, mean +- 2 sd", f"{lo:+.2f}..{hi:+.2f} m", f"within +-{window:g} m",
                              -window <= lo and hi <= window, f"{mean - Z_1E6 * sd:+.2f}..{mean + Z_1E6 * sd:+.2f} m"))
     p95_bank = float(np.percentile(bank, 95))
-    out.append(Statistic("|bank| 95th percentile", f"{p95_bank:.1f} deg", f"<= {c.max_bank_p95_deg:g} deg",
+    out.append(Statistic("bank (absolute) 95th percentile", f"{p95_bank:.1f} deg", f"<= {c.max_bank_p95_deg:g} deg",
                          p95_bank <= c.max_bank_p95_deg, tail(bank, "deg")))
     return out
 

@@ -48,7 +48,6 @@ MIN_HEIGHT_FT = 10.0
 MAX_LOW_ALTITUDE_FT = 1000.0
 TURBULENCE_MODELS = ("dryden", "jsbsim")  # the project's MIL-F-8785C filters; JSBSim's own (turb-type 3)
 _SQRT3 = math.sqrt(3.0)
-_NORMALS_PER_BLOCK = 8192  # the generator's draws, taken in blocks (the stream is the same whatever the block)
 
 
 @dataclass(frozen=True)
@@ -141,67 +140,78 @@ class DrydenTurbulence:
     """The six turbulence components along a flight, one :meth:`step` per simulation step of ``dt_s``.
 
     ``span_m``: the wing span b (the p, q, r gusts depend on it); ``seed``: the random stream (the same seed, the same
-    turbulence, bit for bit)."""
+    turbulence, bit for bit). The filters' coefficients (the scales at the height, the steps at the airspeed) are
+    recomputed every ``coefficients_every`` steps (4: 30 Hz at JSBSim's 120 Hz, while a landing's height changes by
+    about 1 % of the smallest scale, 10 ft); the states stay at unit variance whatever the coefficients do.
+    """
 
-    def __init__(self, w20_mps: float, span_m: float, dt_s: float, seed: int) -> None:
+    def __init__(self, w20_mps: float, span_m: float, dt_s: float, seed: int, coefficients_every: int = 4) -> None:
         if not span_m > 0.0:
             raise ValueError(f"span {span_m!r} m: expected > 0")
         self.w20_mps, self.span_m, self.dt_s = w20_mps, span_m, dt_s
+        self.coefficients_every = coefficients_every
         self._rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([int(seed), 8785])))
         self._normals: list[float] = []
         self._next = 0
-        draw = self._normal
+        n = self._six_normals()
         # states at their stationary distribution (unit variance; v and w with their states' covariance)
-        self._u, self._p = draw(), draw()
-        self._v1, self._w1 = draw(), draw()
-        self._v2 = 0.5 * self._v1 + 0.5 * draw()
-        self._w2 = 0.5 * self._w1 + 0.5 * draw()
+        self._u, self._p, self._v1, self._w1 = n[0], n[1], n[2], n[3]
+        self._v2 = 0.5 * self._v1 + 0.5 * n[4]
+        self._w2 = 0.5 * self._w1 + 0.5 * n[5]
         self._zq: float | None = None  # the lags of w and v for q and r (start at the first w and v: no gust rate)
         self._zr = 0.0
+        self._count = 0
+        self._coefficients: tuple = ()
         self.last = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # the latest (u, v, w m/s, p, q, r rad/s)
 
-    def _normal(self) -> float:
-        if self._next >= len(self._normals):
-            self._normals = self._rng.standard_normal(_NORMALS_PER_BLOCK).tolist()
-            self._next = 0
-        value = self._normals[self._next]
-        self._next += 1
-        return value
+    def _six_normals(self) -> list[float]:
+        """The stream's next six N(0, 1) draws (each step takes six, drawn in blocks)."""
+        i = self._next
+        if i >= len(self._normals):
+            self._normals = self._rng.standard_normal(6 * 1365).tolist()
+            i = 0
+        self._next = i + 6
+        return self._normals[i:i + 6]
+
+    def coefficients(self, h_m: float, V_mps: float) -> tuple:
+        """The steps' coefficients at ``h_m`` and ``V_mps``: the intensities, :func:`first_order_step` of u and p,
+        :func:`second_order_step` of v and w, the lags' gains of q and r."""
+        s = low_altitude_scales(self.w20_mps, h_m)
+        V = max(V_mps, 1.0)
+        dt, b = self.dt_s, self.span_m
+        return (s.sigma_u_mps, s.sigma_v_mps / math.sqrt(2.0), s.sigma_w_mps / math.sqrt(2.0), roll_gust_sd_rps(s, b),
+                first_order_step(dt * V / s.L_u_m), first_order_step(dt * V * math.pi / (4.0 * b)),
+                second_order_step(dt * V / s.L_v_m), second_order_step(dt * V / s.L_w_m),
+                -math.expm1(-dt * V * math.pi / (4.0 * b)), -math.expm1(-dt * V * math.pi / (3.0 * b)))
 
     def step(self, h_m: float, V_mps: float) -> tuple[float, float, float, float, float, float]:
         """Advance one step at ``h_m`` above the ground and airspeed ``V_mps``: (u_g, v_g, w_g) in m/s along the
         heading, to its right and down, and (p_g, q_g, r_g) in rad/s, body axes."""
-        s = low_altitude_scales(self.w20_mps, h_m)
-        V = max(V_mps, 1.0)
-        dt, b, draw = self.dt_s, self.span_m, self._normal
-        # u (first order, L_u) and p (first order, time constant 4 b / (pi V))
-        a, c = first_order_step(dt * V / s.L_u_m)
-        self._u = a * self._u + c * draw()
-        a, c = first_order_step(dt * V * math.pi / (4.0 * b))
-        self._p = a * self._p + c * draw()
-        # v and w (second order, L_v and L_w)
-        e, g, l11, l21, l22 = second_order_step(dt * V / s.L_v_m)
-        n1, n2 = draw(), draw()
+        if self._count % self.coefficients_every == 0:
+            self._coefficients = self.coefficients(h_m, V_mps)
+        self._count += 1
+        (sigma_u, sigma_v, sigma_w, sigma_p, (au, cu), (ap, cp), (ev, gv, v11, v21, v22), (ew, gw, w11, w21, w22),
+         kq, kr) = self._coefficients
+        n1, n2, n3, n4, n5, n6 = self._six_normals()
+        u = self._u = au * self._u + cu * n1
+        p = self._p = ap * self._p + cp * n2
         v1 = self._v1
-        self._v1 = e * v1 + l11 * n1
-        self._v2 = e * (self._v2 + g * v1) + l21 * n1 + l22 * n2
-        e, g, l11, l21, l22 = second_order_step(dt * V / s.L_w_m)
-        n1, n2 = draw(), draw()
+        self._v1 = ev * v1 + v11 * n3
+        self._v2 = ev * (self._v2 + gv * v1) + v21 * n3 + v22 * n4
         w1 = self._w1
-        self._w1 = e * w1 + l11 * n1
-        self._w2 = e * (self._w2 + g * w1) + l21 * n1 + l22 * n2
-        u_g = s.sigma_u_mps * self._u
-        v_g = s.sigma_v_mps * (_SQRT3 * self._v1 + (1.0 - _SQRT3) * self._v2) / math.sqrt(2.0)
-        w_g = s.sigma_w_mps * (_SQRT3 * self._w1 + (1.0 - _SQRT3) * self._w2) / math.sqrt(2.0)
-        p_g = roll_gust_sd_rps(s, b) * self._p
+        self._w1 = ew * w1 + w11 * n5
+        self._w2 = ew * (self._w2 + gw * w1) + w21 * n5 + w22 * n6
+        u_g = sigma_u * u
+        v_g = sigma_v * (_SQRT3 * self._v1 + (1.0 - _SQRT3) * self._v2)
+        w_g = sigma_w * (_SQRT3 * self._w1 + (1.0 - _SQRT3) * self._w2)
         if self._zq is None:
             self._zq, self._zr = w_g, v_g
-        q_g = -(w_g - self._zq) * math.pi / (4.0 * b)
-        r_g = (v_g - self._zr) * math.pi / (3.0 * b)
-        self._zq += -math.expm1(-dt * V * math.pi / (4.0 * b)) * (w_g - self._zq)
-        self._zr += -math.expm1(-dt * V * math.pi / (3.0 * b)) * (v_g - self._zr)
-        self.last = (u_g, v_g, w_g, p_g, q_g, r_g)
-        return self.last
+        zq, zr = self._zq, self._zr
+        b = self.span_m
+        self.last = out = (u_g, v_g, w_g, sigma_p * p, -(w_g - zq) * math.pi / (4.0 * b), (v_g - zr) * math.pi / (3.0 * b))
+        self._zq = zq + kq * (w_g - zq)
+        self._zr = zr + kr * (v_g - zr)
+        return out
 
     def series(self, h_m: float, V_mps: float, n: int) -> np.ndarray:
         """``n`` steps at a fixed height and airspeed, n x 6 (the columns of :meth:`step`): for the tests and the
