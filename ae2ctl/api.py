@@ -11,7 +11,7 @@
     r = ae2ctl.land(controller=MyController(roles.controller))
 
 Units are SI and angles as the names say (``_m``, ``_mps``, ``_deg``); the runway frame is x along the runway from
-the threshold, y to its right, h up (see the README's conventions).
+the threshold, y to its right, h up (docs/outputs.md: the runway frame).
 """
 
 from __future__ import annotations

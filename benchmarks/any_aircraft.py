@@ -1,4 +1,4 @@
-"""Landings and 3-2-1-1s of stock JSBSim aircraft with their default (scaled) scenarios: the figures of the README.
+"""Landings and 3-2-1-1s of stock JSBSim aircraft with their default (scaled) scenarios: the figures of the user guide's aircraft tables (docs/user-guide.md).
 
     python benchmarks/any_aircraft.py [c172p J3Cub ...]
 

@@ -1,4 +1,4 @@
-"""What moves a stock aircraft's calm-air touchdown along the runway: the figures behind the README's table.
+"""What moves a stock aircraft's calm-air touchdown along the runway: the figures behind the user guide's stock-aircraft table (docs/user-guide.md).
 
     python benchmarks/stock_flare_causes.py
 

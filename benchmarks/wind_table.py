@@ -1,4 +1,4 @@
-"""The twelve landing-table starts in each wind below, one summary row per wind (the README's wind table).
+"""The twelve landing-table starts in each wind below, one summary row per wind (the wind table of docs/wind.md).
 
     python benchmarks/wind_table.py [--seed N] [--estimator truth|ekf] [--sensor-file FILE] [--inner-loop ndi|indi]
                                     [--only TEXT]

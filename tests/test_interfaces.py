@@ -91,10 +91,11 @@ def test_control_and_guidance_do_not_name_an_airplane(root):
 
 
 def test_readme_layout_table_matches_the_tree(root):
-    """Every module of the package is named in the README's layout row of its folder, and every name exists."""
+    """Every module of the package is named in the developer guide's layout row of its folder, and every name
+    exists."""
     import re
-    readme = (root / "README.md").read_text()
-    layout = readme[readme.index("## Layout"):readme.index("## Command line")]
+    guide = (root / "docs" / "developer.md").read_text()
+    layout = guide[guide.index("## Layout"):guide.index("## Speed")]
     rows = {}
     for line in layout.splitlines():
         found = re.match(r"\| `(ae2ctl/[a-z_]+/)` \| (.*) \|$", line)
@@ -105,9 +106,10 @@ def test_readme_layout_table_matches_the_tree(root):
                                  f"in the table but not the tree: {set(rows) - folders}"
     for folder, named in rows.items():
         modules = {p.name for p in (root / folder).glob("*.py") if p.name != "__init__.py"}
-        assert named == modules, f"{folder}: not in the README {modules - named}, not in the tree {named - modules}"
+        assert named == modules, f"{folder}: not in docs/developer.md {modules - named}, not in the tree " \
+                                 f"{named - modules}"
     top = {p.name for p in (root / "ae2ctl").glob("*.py")}
-    # the package's face: the Python API and the role protocols users import (README's `ae2ctl/` row)
+    # the package's face: the Python API and the role protocols users import (the layout's `ae2ctl/` row)
     facade = {"__init__.py", "__main__.py", "api.py", "roles.py"}
     assert top == facade, f"modules outside a role's folder: {top - facade}"
     assert "| `ae2ctl/` | `api.py`" in layout and "`roles.py`" in layout

@@ -58,7 +58,7 @@ class EkfTuning:
     wind_vertical_sd_mps: float = 0.5
     wind_vertical_tau_s: float = 30.0
     sideslip_sd_mps: float = 0.5  # synthetic measurement (a filter without the model): body-y air velocity = 0 +- this
-    gnss_white_sd_m: float = 0.03  # white part of a GNSS position fix (the correlated part is a state): see the README
+    gnss_white_sd_m: float = 0.03  # white part of a GNSS position fix (the correlated part is a state): see docs/estimation.md
     accel_noise_scale: float = 1.0  # Q's accelerometer density over the sensor's (covers what one step per sample misses)
     gyro_noise_scale: float = 1.0  # the same for the gyros
     lift_sd_mps2: float = 0.1  # the lift measurement (accelerometer z against the model's Z/m): IMU noise and model error

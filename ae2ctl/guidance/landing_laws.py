@@ -5,7 +5,7 @@ bank (4.19) keeps the side velocity at zero (a coordinated turn); the speed goes
 approach speed to the touchdown speed, the trim speed at the touchdown pitch angle. The
 guidance talks to the controller only through :class:`~ae2ctl.core.types.Setpoint`.
 
-Gains (Table 4.1 is missing from the text; chosen here, see the README):
+Gains (Table 4.1 is missing from the text; chosen here, see docs/modelling.md):
 ``ky = 0.1 1/s``: the cross-track error closes with a 10 s time constant, 20 times slower
 than the heading loop (k_psi = 2), and the intercept angle asin(ky e / V) stays below 90 deg
 up to e ~ 200 m at 20 m/s (beyond, the argument is clipped: a 90 deg intercept);
