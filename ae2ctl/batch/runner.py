@@ -295,10 +295,9 @@ def open_folder(out_dir: Path) -> int:
     return lock_folder(out_dir, lambda problem: UserError(f"--out {out_dir}: {problem}"), "batch")
 
 
-# a dead worker's run is tried twice; a worker holds one run at a time, so its death takes no other run. What grew a
-# worker ~1.3 MB per 100 runs (counted in a worker, objects by kind): Dask's statistical profiler, a call tree
-# sampled every 10 ms and kept, and its debugging log of each task's events (with the task's arguments: the
-# configuration's text, 1,000 kept). The profiler off and the log short, a worker's memory is flat.
+# a dead worker's run is tried twice; a worker holds one run at a time, so its death takes no other run. Dask's
+# statistical profiler (a call tree sampled every 10 ms and kept) and its debugging log of each task's events (with
+# the task's arguments) grow a worker's memory with every run: the profiler off and the log short, it stays flat.
 WORKER_CONFIG = {"distributed.scheduler.allowed-failures": 1, "distributed.scheduler.worker-saturation": 1.0,
                  "distributed.worker.profile.enabled": False, "distributed.admin.low-level-log-length": 50}
 

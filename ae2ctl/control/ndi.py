@@ -73,10 +73,9 @@ class NdiGains:
     k_delta: float = 20.0
     rate_cmd_derivative_tau_s: float = 0.05  # p*-dot, q*-dot, r*-dot from the outer loop's output
     surface_cmd_derivative_tau_s: float = 0.02  # delta*-dot for the actuator controller (3.32)
-    # T*-dot for the thrust-lag compensation. In turbulence the demand (3.30) jumps every step with the gusts'
-    # drag and rates; led through 0.02 s, the throttle's step-to-step changes were 3 times larger (W20 = 3 m/s:
-    # sd 0.032 against 0.011) and the flare's climb rate scattered more (sd 0.43 against 0.38 m/s). 0.2 s, twice
-    # the AE-2's thrust lag, keeps the lead for the speed ramps (the speed error decays at 0.98/s for k_u = 1)
+    # T*-dot for the thrust-lag compensation: in turbulence the demand (3.30) jumps every step with the gusts' drag
+    # and rates, which a short filter passes to the throttle; 0.2 s, twice the AE-2's thrust lag, keeps the lead for
+    # the speed ramps (the speed error decays at 0.98/s for k_u = 1)
     thrust_cmd_derivative_tau_s: float = 0.2
     compensate_thrust_lag: bool = True  # throttle leads the thrust lag (2.47); False: eq. 3.30 as printed
     max_heading_rate_dps: float = 15.0  # |psi_dot| asked of (3.18): ~ a 30 deg coordinated turn at 20 m/s

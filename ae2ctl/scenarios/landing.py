@@ -33,9 +33,8 @@ from .landing_scenario import (SCENARIO_RANGES, LandingCriteria, Scenario, load_
 
 
 # The planned pitch at touchdown must leave this much room above the flare's pitch floor
-# (LandingGains.flare_pitch_min_deg, thesis 4.2.2) for the height loop to push the nose down:
-# with 1.1 deg the default landing floated 12 m long, with 1.5 deg it landed within 4.5 m (measured with the
-# thesis's 2 deg floor; with the 0 deg floor the lowest accepted touchdown pitch, 2.3 deg, lands 6.3 m long).
+# (LandingGains.flare_pitch_min_deg, thesis 4.2.2) for the height loop to push the nose down (less, and the flare
+# floats long: docs/modelling.md).
 FLARE_PITCH_MARGIN_DEG = 1.5
 DESCENT_IDLE_MARGIN = 0.05  # a planned descent keeps the throttle this far above idle, for the speed loop
 

@@ -332,9 +332,8 @@ class Fdm:
         ex = self.exec
         for i in range(self.engines):
             ex[f"fcs/mixture-cmd-norm[{i}]"] = 1.0
-            # variable-pitch propellers: 0 holds the blade at its pitch stop (27 deg on the pa28). With the governor
-            # working (1.0), JSBSim 1.3.3's steady state gave a thrust that was not monotonic in the throttle (pa28:
-            # 0.2 -> -3 lbf, 0.6 -> 135, 1.0 -> engine stopped) and its trim failed at every speed
+            # variable-pitch propellers: 0 holds the blade at its pitch stop (27 deg on the pa28): with the governor
+            # working (1.0), JSBSim 1.3.3's steady thrust is not monotonic in the throttle and the pa28 cannot trim
             ex[f"fcs/advance-cmd-norm[{i}]"] = 0.0
         ex["propulsion/magneto_cmd"] = 3.0
         ex.get_propulsion().init_running(-1)
