@@ -6,6 +6,7 @@ import contextlib
 import dataclasses
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -39,13 +40,16 @@ def _batch(ae2ctl_cli, tmp_path: Path, out: str, *flags: str, config: str = SMAL
 
 
 @contextlib.contextmanager
-def _dask_cluster(folder: Path, workers: int, preload: Path | None = None):
-    """A real `dask scheduler` and ``workers`` `dask worker` processes on 127.0.0.1; yields the address."""
+def _dask_cluster(folder: Path, workers: int, preload: Path | None = None, env: dict | None = None,
+                  protocol: str = "tcp"):
+    """A real `dask scheduler` and ``workers`` `dask worker` processes on 127.0.0.1; yields the address.
+    ``env``: more environment for all of them (Dask's configuration); ``protocol``: the scheduler's."""
     scheduler_file = folder / "scheduler.json"
     # one run at a time on a worker (as ae2ctl's local cluster does): a dying worker takes no other run with it
-    env = dict(os.environ, DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION="1.0")
+    env = dict(os.environ, DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION="1.0", **(env or {}))
     procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
-                               "--port", "0", "--no-dashboard", "--scheduler-file", str(scheduler_file)],
+                               "--protocol", protocol, "--port", "0", "--no-dashboard",
+                               "--scheduler-file", str(scheduler_file)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)]
     try:
         for _ in range(300):
@@ -57,7 +61,7 @@ def _dask_cluster(folder: Path, workers: int, preload: Path | None = None):
         for _ in range(workers):
             procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nworkers",
                                            "1", "--nthreads", "1", "--no-dashboard", *extra],
-                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env))
         yield address
     finally:
         for p in procs:
@@ -688,3 +692,60 @@ def test_the_report_counts_failures_by_kind_and_quotes_one_in_full(tmp_path):
     assert "- sink rate m/s: 2 (for example: sink rate 0.62 m/s (limit 0.5 m/s))" in text
     assert ("- touchdown m from the target along the runway: 1 (for example: touchdown +12.3 m from the target "
             "along the runway (limit 10 m))") in text
+
+
+def test_the_local_cluster_listens_on_the_loopback_interface_only():
+    """Whoever reaches a Dask scheduler runs code on its workers: every socket the local cluster's processes
+    listen on (scheduler and dashboard in this process, each worker and its nanny in theirs) is bound to
+    127.0.0.1, never to a wildcard address or another interface."""
+    import psutil
+
+    from ae2ctl.batch.runner import local_cluster
+
+    def listening(process: psutil.Process) -> set[str]:
+        return {c.laddr.ip for c in process.net_connections(kind="inet") if c.status == psutil.CONN_LISTEN}
+
+    me = psutil.Process()
+    before = listening(me)
+    with local_cluster(1) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        assert all(w.startswith("tcp://127.0.0.1:") for w in cluster.scheduler_info["workers"])
+        ours = listening(me) - before
+        children = me.children(recursive=True)
+        theirs = set().union(*(listening(child) for child in children))
+    assert children, "the local cluster's worker runs in its own process"
+    assert ours and theirs, (ours, theirs)
+    assert ours | theirs == {"127.0.0.1"}, ours | theirs
+
+
+def _tls_environment(folder: Path) -> dict:
+    """Dask's configuration, as environment variables, for TLS with a self-signed certificate made by openssl
+    (one certificate for the scheduler, the workers and the client; encryption required)."""
+    cert, key = folder / "cert.pem", folder / "key.pem"
+    subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1", "-subj", "/CN=ae2ctl",
+                    "-addext", "subjectAltName=IP:127.0.0.1", "-keyout", str(key), "-out", str(cert)],
+                   check=True, capture_output=True)
+    env = {"DASK_DISTRIBUTED__COMM__TLS__CA_FILE": str(cert), "DASK_DISTRIBUTED__COMM__REQUIRE_ENCRYPTION": "True"}
+    for role in ("SCHEDULER", "WORKER", "CLIENT"):
+        env[f"DASK_DISTRIBUTED__COMM__TLS__{role}__CERT"] = str(cert)
+        env[f"DASK_DISTRIBUTED__COMM__TLS__{role}__KEY"] = str(key)
+    return env
+
+
+@pytest.mark.skipif(not shutil.which("openssl"), reason="needs the openssl command to make a certificate")
+def test_a_batch_on_a_tls_scheduler_equals_the_local_one_and_a_client_without_the_certificate_is_refused(
+        ae2ctl_cli, two_workers, tmp_path):
+    """docs/cluster.md's recipe: a scheduler and workers that speak TLS only, with the certificates given to Dask's
+    configuration by environment variables; ae2ctl's client, given the same, flies the batch bit for bit as the
+    local cluster does. Without them the batch stops with one line, exit 2, before any run."""
+    tmp, results = two_workers
+    env = _tls_environment(tmp_path)
+    with _dask_cluster(tmp_path, 1, env=env, protocol="tls") as address:
+        assert address.startswith("tls://127.0.0.1:")
+        bare = _batch(ae2ctl_cli, tmp_path, "bare", "--scheduler", address, timeout=120)
+        done = _batch(ae2ctl_cli, tmp_path, "tls", "--scheduler", address, env=dict(os.environ, **env))
+    assert bare.returncode == 2 and len(bare.stderr.strip().splitlines()) == 1, bare.stderr
+    assert "--scheduler" in bare.stderr and "Traceback" not in bare.stderr
+    assert not (tmp_path / "bare" / "results.csv").exists() or len(_results(tmp_path / "bare")) == 0
+    assert done.returncode == 0, done.stderr
+    pd.testing.assert_frame_equal(_results(tmp_path / "tls"), results)

@@ -302,16 +302,22 @@ WORKER_CONFIG = {"distributed.scheduler.allowed-failures": 1, "distributed.sched
                  "distributed.worker.profile.enabled": False, "distributed.admin.low-level-log-length": 50}
 
 
+LOOPBACK = "127.0.0.1"  # the only interface a local cluster listens on
+
+
 def local_cluster(workers: int):
-    """A Dask LocalCluster of ``workers`` processes of one thread each, with :data:`WORKER_CONFIG`."""
+    """A Dask LocalCluster of ``workers`` processes of one thread each, with :data:`WORKER_CONFIG`, listening on
+    127.0.0.1 only (scheduler, workers, nannies and dashboard)."""
     import dask
     from distributed import LocalCluster
 
     with dask.config.set(WORKER_CONFIG), _signals_deferred() as arrived:
-        # the workers' own log (tasks cancelled by a Ctrl-C, ...) stays out of the user's terminal; ":0": the
-        # scheduler's HTTP server on a free port (the default 8787 warns when a second batch runs)
+        # the workers' own log (tasks cancelled by a Ctrl-C, ...) stays out of the user's terminal. The scheduler,
+        # the workers and the dashboard listen on the loopback interface only: whoever reaches a scheduler runs
+        # code on its workers. The dashboard takes a free port (the default 8787 warns when a second batch runs)
         os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "error")
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host=LOOPBACK,
+                               dashboard_address=f"{LOOPBACK}:0")
     if arrived:  # Ctrl-C or SIGTERM while it started: closed whole (stopped half-built, distributed fails at exit)
         cluster.close()
         signal.raise_signal(arrived[0])
@@ -363,7 +369,7 @@ def run(config: "BatchConfig | dict | str | Path", out_dir: Path | None = None, 
         raise UserError(f"--workers {workers} with --scheduler {scheduler}: the scheduler's workers fly the runs; "
                         f"leave out --workers (start more `dask worker`s instead)")
     if scheduler is not None:
-        check_scheduler_address(scheduler)
+        check_tls_configuration(scheduler)
     if workers is not None and (not isinstance(workers, int) or isinstance(workers, bool) or workers < 1):
         raise UserError(f"--workers {workers!r}: expected a whole number >= 1")
     check_against_aircraft(config)
@@ -523,6 +529,24 @@ def check_scheduler_address(address: str) -> tuple[str, str, int]:
         raise UserError(f"--scheduler {address}: not a Dask scheduler address: expected tcp://HOST:PORT (as `dask "
                         f"scheduler` prints it) or tls://HOST:PORT")
     return match.group(1) or "tcp", match.group(2).strip("[]"), int(match.group(3))
+
+
+TLS_KEYS = ("distributed.comm.tls.ca-file", "distributed.comm.tls.client.cert")
+
+
+def check_tls_configuration(address: str) -> None:
+    """:func:`check_scheduler_address`, and for ``tls://`` a UserError unless Dask's configuration names the
+    certificate authority and the client's certificate (the environment variables of docs/cluster.md)."""
+    protocol, _, _ = check_scheduler_address(address)
+    if protocol != "tls":
+        return
+    import dask
+    missing = [key for key in TLS_KEYS if not dask.config.get(key, None)]
+    if missing:
+        names = ", ".join("DASK_" + key.upper().replace(".", "__").replace("-", "_") for key in missing)
+        raise UserError(f"--scheduler {address}: a TLS scheduler needs the client's certificates in Dask's "
+                        f"configuration: set {names} (and ..._CLIENT__KEY unless the certificate holds the key; "
+                        f"see docs/cluster.md)")
 
 
 def probe_scheduler(address: str, timeout_s: float = SCHEDULER_TIMEOUT_S) -> None:
