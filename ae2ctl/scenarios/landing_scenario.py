@@ -285,7 +285,7 @@ def criteria_from_table(table: object, where: str = "", base: "LandingCriteria |
 
 @dataclass(frozen=True)
 class LandingCriteria:
-    """What a successful touchdown is (defaults of the issue; all configurable)."""
+    """What a successful touchdown is (the defaults are the project's landing criteria; each is configurable)."""
 
     max_along_error_m: float = 10.0
     max_cross_error_m: float = 1.0
