@@ -1,7 +1,16 @@
-"""Shared fixtures: the repository root, the AE-2 model, a reusable FDM, a landing's loop built to be tampered with."""
+"""Shared fixtures: the repository root, the AE-2 model, a reusable FDM, a landing's loop built to be tampered with;
+the markers' check.
+
+Markers (pyproject.toml): ``jsbsim`` (builds a JSBSim FDM), ``dask`` (starts a Dask client or cluster),
+``subprocess`` (starts a process: the command line, a script, a Dask scheduler), ``slow`` (more than about a second
+on one core, fixtures included; left out of the development lane ``pytest -m "not slow"``). The first three are
+checked: a test that builds an FDM, a Dask client or cluster, or a process without its marker fails at teardown,
+naming the marker (a module's ``pytestmark`` marks all its tests).
+"""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -11,6 +20,62 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 os.environ.setdefault("JSBSIM_DEBUG", "0")
+
+USED: set[str] = set()  # the checked markers the running test needed (its setup, call and teardown)
+
+
+def _record_use() -> None:
+    """Wrap what the checked markers stand for so that using it is recorded in :data:`USED`.
+
+    Recorded on every use, not only the first, so that a test reusing another's cached FDM or client is checked
+    as it would be alone: ``jsbsim`` on building a ``jsbsim.FGFDMExec`` or an ``Fdm`` and on initialising one
+    (every flight starts so), ``dask`` on a client, a local cluster or a submission, ``subprocess`` on any
+    ``subprocess.Popen`` (an audit hook).
+    """
+    import distributed
+    import jsbsim
+
+    from ae2ctl.sim import fdm
+
+    def recording(function, name: str):
+        def wrapper(*args, **kwargs):
+            USED.add(name)
+            return function(*args, **kwargs)
+        return wrapper
+
+    jsbsim.FGFDMExec = recording(jsbsim.FGFDMExec, "jsbsim")
+    for method in ("__init__", "initialize", "initialize_for_identification"):
+        setattr(fdm.Fdm, method, recording(getattr(fdm.Fdm, method), "jsbsim"))
+    for cls, method in ((distributed.Client, "__init__"), (distributed.LocalCluster, "__init__"),
+                        (distributed.Client, "submit")):
+        setattr(cls, method, recording(getattr(cls, method), "dask"))
+
+    def audit(event: str, args) -> None:
+        if event == "subprocess.Popen":
+            USED.add("subprocess")
+    sys.addaudithook(audit)
+
+
+_record_use()
+
+
+def pytest_runtest_setup(item):
+    USED.clear()
+
+
+@pytest.fixture(autouse=True)
+def _markers_checked(request):
+    """Fail a test that needed a checked marker it does not carry (after it ran: its result stands beside)."""
+    yield
+    report = os.environ.get("AE2CTL_MARKER_REPORT")
+    if report:  # a survey of what each test uses (one JSON line per test), instead of the check
+        with open(report, "a") as out:
+            out.write(json.dumps({"test": request.node.nodeid, "uses": sorted(USED)}) + "\n")
+        return
+    missing = sorted(name for name in USED if request.node.get_closest_marker(name) is None)
+    if missing:
+        pytest.fail(f"{request.node.nodeid} needs the marker(s) {', '.join(missing)} (pytestmark or "
+                    f"@pytest.mark.<name>): it used what they stand for", pytrace=False)
 
 
 @pytest.fixture(scope="session")

@@ -7,6 +7,9 @@ import math
 import numpy as np
 
 from ae2ctl.core.types import InitialState, Inputs
+import pytest
+
+pytestmark = [pytest.mark.jsbsim]
 
 N_STATES = 500
 
@@ -26,6 +29,7 @@ def sample_states(rng: np.random.Generator, n: int, model):
     }
 
 
+@pytest.mark.slow
 def test_jsbsim_aero_matches_python_model(fdm, model):
     rng = np.random.default_rng(20261213)
     s = sample_states(rng, N_STATES, model)

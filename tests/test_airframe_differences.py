@@ -12,6 +12,8 @@ from ae2ctl.scenarios.airframe_differences import AirframeDifferences
 from ae2ctl.scenarios.landing import Scenario, run_landing
 from ae2ctl.scenarios.landing_scenario import scenario_from_table, scenario_toml
 
+pytestmark = [pytest.mark.jsbsim, pytest.mark.subprocess]
+
 
 def test_the_table_round_trips_through_scenario_toml():
     table = {"airframe": {"aero_scale": {"CZ_alpha": 1.1, "Cm_de": 0.9}, "payload_mass_kg": 0.5, "payload_x_m": -0.02}}
@@ -37,6 +39,7 @@ def test_bad_airframe_keys_are_one_line_naming_the_key_and_its_range(table, word
         scenario_from_table({"airframe": table}, "--scenario s.toml: ")
 
 
+@pytest.mark.slow
 def test_the_differences_last_one_run(fdm, model):
     moved = AirframeDifferences(payload_mass_kg=1.2, payload_x_m=0.18)  # the CG 3 cm aft
     before = dict(fdm.properties_after_reset)
@@ -47,6 +50,7 @@ def test_the_differences_last_one_run(fdm, model):
     assert nominal["success"]
 
 
+@pytest.mark.slow
 def test_a_stock_aircraft_refuses_an_airframe_table(ae2ctl_cli, tmp_path):
     path = tmp_path / "s.toml"
     path.write_text("[airframe]\npayload_mass_kg = 10.0\n")

@@ -28,6 +28,8 @@ from ae2ctl.sim.fdm import Fdm
 
 from test_cli_errors import _error  # one line on stderr, exit 2
 
+pytestmark = [pytest.mark.dask, pytest.mark.jsbsim, pytest.mark.subprocess]
+
 FT = 0.3048
 
 
@@ -106,6 +108,7 @@ def test_a_jsbsim_abort_while_identifying_is_a_one_line_error(capsys, tmp_path, 
     assert "'fokker50': JSBSim ended the process" in line and "does not exist" in line
 
 
+@pytest.mark.slow
 def test_an_aircraft_that_does_not_trim_is_refused(capsys, tmp_path):
     line = _error(capsys, "land", "--aircraft", "c182", "--out", str(tmp_path / "o"))
     assert "'c182' does not trim" in line
@@ -253,6 +256,7 @@ def test_ground_effect_adds_lift_and_drag_and_nothing_else():
     assert in_ground_effect(aero, alpha, qS, 0.0, 0.0) is aero
 
 
+@pytest.mark.slow
 def test_the_model_is_cached_by_the_xmls_digest_and_identified_again_when_it_changes(tmp_path, monkeypatch):
     monkeypatch.setenv("AE2CTL_CACHE", str(tmp_path / "cache"))
     folder = tmp_path / "cub"
@@ -281,6 +285,7 @@ def test_the_ae2_keeps_its_defaults():
     assert profile_for(load_model("ae2")) == AircraftProfile()
 
 
+@pytest.mark.slow
 def test_approach_and_touchdown_speeds_come_from_the_stall_speed_found_in_jsbsim(c172p):
     fdm, model = c172p
     profile = profile_for(model)
@@ -309,6 +314,7 @@ def _land(aircraft, wind: WindConfig = WindConfig()) -> dict:
 
 @pytest.mark.parametrize("wind", [WindConfig(), WindConfig(speed_mps=5.0, from_deg=90.0),
                                   WindConfig(speed_mps=5.0, from_deg=270.0)], ids=["calm", "from 90", "from 270"])
+@pytest.mark.slow
 def test_the_c172p_lands_within_its_criteria(c172p, wind):
     s = _land(c172p, wind)
     assert s["success"], s["failure_reasons"]
@@ -316,6 +322,7 @@ def test_the_c172p_lands_within_its_criteria(c172p, wind):
 
 @pytest.mark.parametrize("wind", [WindConfig(), WindConfig(speed_mps=5.0, from_deg=90.0),
                                   WindConfig(speed_mps=5.0, from_deg=270.0)], ids=["calm", "from 90", "from 270"])
+@pytest.mark.slow
 def test_the_j3cub_lands_within_its_criteria(j3cub, wind):
     s = _land(j3cub, wind)
     assert s["success"], s["failure_reasons"]
@@ -323,6 +330,7 @@ def test_the_j3cub_lands_within_its_criteria(j3cub, wind):
 
 @pytest.mark.parametrize("wind", [WindConfig(), WindConfig(speed_mps=5.0, from_deg=90.0),
                                   WindConfig(speed_mps=5.0, from_deg=270.0)], ids=["calm", "from 90", "from 270"])
+@pytest.mark.slow
 def test_the_pa28_lands_within_its_criteria(wind):
     fdm = Fdm("pa28")
     s = _land((fdm, model_for(fdm)), wind)
@@ -339,15 +347,18 @@ def _assert_tracks(aircraft, axis: str, amplitude_deg: float = 5.0) -> None:
 
 
 @pytest.mark.parametrize("axis", ["pitch", "heading", "bank"])
+@pytest.mark.slow
 def test_the_c172p_tracks_the_3211s(c172p, axis):
     _assert_tracks(c172p, axis)
 
 
 @pytest.mark.parametrize("axis", ["heading", "bank"])
+@pytest.mark.slow
 def test_the_j3cub_tracks_the_lateral_3211s(j3cub, axis):
     _assert_tracks(j3cub, axis)
 
 
+@pytest.mark.slow
 def test_the_j3cub_tracks_the_largest_pitch_3211_its_power_holds(j3cub):
     """A 5 deg pitch step at constant speed is a 5 deg climb: the J3Cub's 65 hp hold 2 deg (3 deg and more are
     refused before the flight, naming the throttle they would need)."""
@@ -366,6 +377,7 @@ def sweep_rows():
     return {r.aircraft: r for r in sweep()}
 
 
+@pytest.mark.slow
 def test_every_stock_aircraft_is_swept_and_each_that_does_not_fly_says_why(sweep_rows):
     assert set(sweep_rows) == set(package_aircraft())
     for row in sweep_rows.values():
@@ -390,6 +402,7 @@ def test_the_user_guides_sweep_table_says_what_the_sweep_finds(sweep_rows):
     assert {n: r.ok for n, r in sweep_rows.items()} == claimed
 
 
+@pytest.mark.slow
 def test_a_batch_flies_the_aircraft_its_configuration_names(tmp_path):
     import pandas as pd
 
@@ -406,6 +419,7 @@ def test_a_batch_flies_the_aircraft_its_configuration_names(tmp_path):
 
 
 @pytest.mark.parametrize("name", ["c172p", "J3Cub"])
+@pytest.mark.slow
 def test_the_landing_tables_starts_scaled_to_the_aircraft_all_land(name):
     from ae2ctl.scenarios.landing_table import TABLE_STARTS, landing_table
 

@@ -9,12 +9,15 @@ import pytest
 import ae2ctl
 from ae2ctl.scenarios.landing import run_landing
 
+pytestmark = [pytest.mark.dask, pytest.mark.jsbsim, pytest.mark.subprocess]
+
 
 @pytest.fixture(scope="module")
 def default_run():
     return ae2ctl.land()
 
 
+@pytest.mark.slow
 def test_land_flies_the_default_landing_as_the_engine_does(default_run, fdm, model):
     engine = run_landing(ae2ctl.Scenario(), None, fdm=fdm, model=model, figures=False).summary
     assert default_run.success and default_run.failure_reasons == []
@@ -22,6 +25,7 @@ def test_land_flies_the_default_landing_as_the_engine_does(default_run, fdm, mod
         assert default_run.summary[key] == engine[key], key
 
 
+@pytest.mark.slow
 def test_the_result_s_scenario_replays_the_run_bit_for_bit(default_run):
     windy = ae2ctl.land(x0_m=-1500, wind={"speed_mps": 4, "from_deg": 90}, seed=5)
     assert windy.scenario.x0_m == -1500.0 and windy.scenario.wind.speed_mps == 4.0
@@ -29,6 +33,7 @@ def test_the_result_s_scenario_replays_the_run_bit_for_bit(default_run):
     pd.testing.assert_frame_equal(again.to_dataframe(), windy.to_dataframe(), check_exact=True)
 
 
+@pytest.mark.slow
 def test_the_dataframe_is_log_csv(default_run, tmp_path):
     out = default_run.save(tmp_path / "run", figures=False)
     written = pd.read_csv(out / "log.csv")
@@ -39,6 +44,7 @@ def test_the_dataframe_is_log_csv(default_run, tmp_path):
     assert ae2ctl.Scenario.from_toml(out / "scenario.toml") == default_run.scenario
 
 
+@pytest.mark.slow
 def test_a_controller_with_only_the_protocol_s_member_wrapping_the_default_flies_bit_for_bit(default_run):
     roles = ae2ctl.default_roles()
 
@@ -56,6 +62,7 @@ def test_a_controller_with_only_the_protocol_s_member_wrapping_the_default_flies
     pd.testing.assert_frame_equal(run.to_dataframe(), default_run.to_dataframe(), check_exact=True)
 
 
+@pytest.mark.slow
 def test_a_guidance_with_the_landing_protocol_s_members_flies_bit_for_bit(default_run):
     inner = ae2ctl.default_roles().guidance
 
@@ -114,6 +121,7 @@ def test_scenario_replace_and_to_toml():
                           "largest errors: roll"]),
     ("batch_with_pandas.py", ["landings within the criteria", "worst_drift_mps"]),
 ])
+@pytest.mark.slow
 def test_the_python_examples_run_and_say_what_they_show(tmp_path, script, words):
     import subprocess
     import sys
@@ -130,6 +138,7 @@ def test_the_python_examples_run_and_say_what_they_show(tmp_path, script, words)
         assert (tmp_path / "report.md").exists() and (tmp_path / "results.csv").exists()
 
 
+@pytest.mark.slow
 def test_a_batch_from_a_dict_in_python():
     from ae2ctl import batch
     frame = batch.run({"runs": 2, "seed": 4, "scenario": {"h0_m": 60.0},
@@ -161,6 +170,7 @@ def test_a_users_role_that_raises_on_a_state_ends_as_a_recorded_failure():
                                    "(ZeroDivisionError: float division by zero)"]
 
 
+@pytest.mark.slow
 def test_a_slower_log_keeps_every_tenth_of_a_second_and_the_same_landing():
     """log_rate_hz = 10: one row in 12 of JSBSim's steps, the landing itself unchanged bit for bit."""
     full = ae2ctl.land(x0_m=-1500.0, h0_m=60.0)
@@ -175,6 +185,7 @@ def test_a_slower_log_keeps_every_tenth_of_a_second_and_the_same_landing():
         ae2ctl.land(log_rate_hz=7)
 
 
+@pytest.mark.slow
 def test_a_wrapped_landing_guidance_flies_bit_for_bit_as_the_default():
     from ae2ctl.roles import WrappedLandingGuidance
     keys = {"x0_m": -1500.0, "h0_m": 60.0, "wind": {"speed_mps": 3.0, "from_deg": 90.0}}

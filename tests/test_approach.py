@@ -14,6 +14,8 @@ from ae2ctl.guidance.approach_laws import PathFollower
 from ae2ctl.scenarios.landing import Scenario, plan_route
 from ae2ctl.scenarios.landing_table import TABLE_STARTS
 
+pytestmark = [pytest.mark.jsbsim]
+
 
 def _poses_join(segments, tol=1e-6):
     for a, b in zip(segments, segments[1:]):
@@ -106,12 +108,14 @@ def test_the_landing_tables_starts_keep_the_direct_approach():
                                    dict(x0_m=-2000, h0_m=100, psi0_deg=180)],
                          ids=["too high at 1.6 km", "too high at 1.9 km", "too high at 1.7 km", "beyond the runway",
                               "flying away"])
+@pytest.mark.slow
 def test_starts_the_direct_approach_refuses_land_from_anywhere(start):
     run = ae2ctl.land(**start)
     assert run.summary["approach"]["planned"] == "from anywhere"
     assert run.success, run.failure_reasons
 
 
+@pytest.mark.slow
 def test_an_orbit_is_flown_to_lose_height_and_the_log_says_so():
     run = ae2ctl.land(x0_m=-1500, h0_m=400, airspeed_mps=18)
     assert run.success, run.failure_reasons
@@ -123,6 +127,7 @@ def test_an_orbit_is_flown_to_lose_height_and_the_log_says_so():
     assert set(phases[2:-5]) <= {"approach"}
 
 
+@pytest.mark.slow
 def test_an_unstable_approach_goes_around_and_lands_from_anywhere():
     """A gate with no glideslope tolerance finds every approach from anywhere unstable: the first one climbs away
     on the runway heading to the final's height, plans the approach from anywhere back to the fix and lands; the
@@ -177,6 +182,7 @@ def test_the_approachs_keys_shape_the_route():
     assert tight.path.h0 <= 100.0 < wide.path.h0
 
 
+@pytest.mark.slow
 def test_a_strong_headwind_lands_within_its_time_limit():
     """8 m/s W20 from ahead (12.7 m/s at 110 m on the log profile): the limit counts the wind as a headwind."""
     run = ae2ctl.land(x0_m=-2500, h0_m=110, wind={"speed_mps": 8, "from_deg": 0})
@@ -184,6 +190,7 @@ def test_a_strong_headwind_lands_within_its_time_limit():
     assert run.summary["touchdown_t_s"] < run.summary["duration_limit_s"]
 
 
+@pytest.mark.slow
 def test_the_ekf_flies_the_orbits_and_its_errors_stay_within_their_standard_deviations():
     """Orbits bank for minutes: on the EKF (the default sensor file) the landing from anywhere meets the criteria,
     and through the orbits each logged state's error stays within its standard deviation in the mean square
@@ -223,6 +230,7 @@ def test_the_gate_judges_the_glideslope_the_centre_line_and_the_speed():
     assert "airspeed +4.1 m/s off its schedule" in judged(du=4.1)
 
 
+@pytest.mark.slow
 def test_the_dispersion_example_refuses_none_of_its_starts():
     """examples/dispersion.toml's 1,000 runs, each checked, trimmed and planned (nothing flown): none refused."""
     from ae2ctl.api import _flying

@@ -19,6 +19,8 @@ from ae2ctl.batch.config import parse_config
 from ae2ctl.batch.report import clopper_pearson
 from ae2ctl.core.errors import UserError
 
+pytestmark = [pytest.mark.dask, pytest.mark.jsbsim, pytest.mark.subprocess]
+
 # exact: a run's figures do not depend on what its worker flew before (Fdm.initialize gives JSBSim the whole
 # initial condition as a file; set property by property it kept 1e-14 of the run before, 5e-9 m at touchdown)
 
@@ -84,6 +86,7 @@ def two_workers(ae2ctl_cli, tmp_path_factory):
     return tmp, _results(tmp / "two")
 
 
+@pytest.mark.slow
 def test_a_batch_lands_its_runs_and_writes_a_report(two_workers):
     tmp, results = two_workers
     assert list(results["run"]) == [0, 1, 2, 3]
@@ -98,6 +101,7 @@ def test_a_batch_lands_its_runs_and_writes_a_report(two_workers):
     assert (tmp / "two" / "touchdown_scatter.png").exists()
 
 
+@pytest.mark.slow
 def test_one_worker_gives_the_same_results_as_two(ae2ctl_cli, two_workers):
     tmp, results = two_workers
     done = _batch(ae2ctl_cli, tmp, "one", "--workers", "1")
@@ -105,6 +109,7 @@ def test_one_worker_gives_the_same_results_as_two(ae2ctl_cli, two_workers):
     pd.testing.assert_frame_equal(_results(tmp / "one"), results, check_exact=True)
 
 
+@pytest.mark.slow
 def test_a_resumed_batch_equals_an_uninterrupted_one_and_a_cut_line_is_dropped(ae2ctl_cli, two_workers):
     tmp, results = two_workers
     done = _batch(ae2ctl_cli, tmp, "resumed", "--workers", "1", "--limit", "2")
@@ -117,6 +122,7 @@ def test_a_resumed_batch_equals_an_uninterrupted_one_and_a_cut_line_is_dropped(a
     pd.testing.assert_frame_equal(_results(tmp / "resumed"), results, check_exact=True)
 
 
+@pytest.mark.slow
 def test_a_single_run_replays_alone_from_its_scenario(ae2ctl_cli, two_workers, tmp_path):
     tmp, results = two_workers
     text = ae2ctl_cli("batch", str(tmp / "batch.toml"), "--scenario-of", "2", check=True).stdout
@@ -128,6 +134,7 @@ def test_a_single_run_replays_alone_from_its_scenario(ae2ctl_cli, two_workers, t
     assert summary["touchdown_x_m"] == results.loc[2, "touchdown_x_m"]  # bit for bit
 
 
+@pytest.mark.slow
 def test_a_folder_of_another_configuration_is_refused(ae2ctl_cli, two_workers):
     tmp, _results_ = two_workers
     done = _batch(ae2ctl_cli, tmp, "two", "--workers", "1", config=SMALL.replace("seed = 7", "seed = 8"))
@@ -135,6 +142,7 @@ def test_a_folder_of_another_configuration_is_refused(ae2ctl_cli, two_workers):
     assert "another configuration" in done.stderr and "seed = 7" in done.stderr and "Traceback" not in done.stderr
 
 
+@pytest.mark.slow
 def test_an_impossible_sampled_scenario_is_a_refused_run(ae2ctl_cli, tmp_path):
     config = SMALL.replace("runs = 4", "runs = 2").replace("x0_m = {uniform = [-1650, -1500]}",
                                                           "x0_m = {choice = [-150]}").replace("h0_m = 60", "h0_m = 10")
@@ -165,6 +173,7 @@ def test_a_bad_configuration_is_one_clear_error(edit, message):
     assert message in str(info.value)
 
 
+@pytest.mark.slow
 def test_bad_batch_input_ends_in_one_line_before_any_run(ae2ctl_cli, tmp_path):
     (tmp_path / "afile").write_text("")
     done = _batch(ae2ctl_cli, tmp_path, "afile", "--workers", "1")
@@ -182,6 +191,7 @@ def test_clopper_pearson_matches_its_known_values():
     assert low == pytest.approx(0.398321, abs=1e-6) and high == pytest.approx(0.601679, abs=1e-6)
 
 
+@pytest.mark.slow
 def test_a_remote_scheduler_with_two_workers_gives_the_local_results(ae2ctl_cli, two_workers, tmp_path):
     """A real `dask scheduler` and two `dask worker` processes on 127.0.0.1, reached through --scheduler."""
     tmp, results = two_workers
@@ -233,6 +243,7 @@ def _one_run_with(ae2ctl_cli, tmp_path: Path, uncertainty: str) -> pd.Series:
     return _results(tmp_path / "uncertain").loc[0]
 
 
+@pytest.mark.slow
 def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(ae2ctl_cli, two_workers, tmp_path):
     _tmp, nominal = two_workers  # run 0 is the same scenario without the uncertainty
     run = _one_run_with(ae2ctl_cli, tmp_path, "aero_scale_sd = 0.05\n")
@@ -242,6 +253,7 @@ def test_a_batch_with_model_uncertainty_logs_and_flies_its_scales(ae2ctl_cli, tw
         (run["scale.CZ_alpha"], run["touchdown_theta_deg"], nominal.loc[0, "touchdown_theta_deg"])
 
 
+@pytest.mark.slow
 def test_the_scenario_file_of_an_uncertain_run_flies_the_same_airplane_again(ae2ctl_cli, tmp_path):
     """--scenario-of N prints the run's [airframe] (its scales and payload): `ae2ctl land --scenario` replays the
     batch's touchdown bit for bit."""
@@ -260,6 +272,7 @@ def test_the_scenario_file_of_an_uncertain_run_flies_the_same_airplane_again(ae2
         assert summary[key] == run[key], key
 
 
+@pytest.mark.slow
 def test_a_batch_killed_with_sigkill_resumes_and_loses_nothing_finished(ae2ctl_cli, two_workers, tmp_path):
     """kill -9 of the whole batch (client, scheduler and workers) once two runs are in results.csv: the same
     command flies only the rest, and the results equal an uninterrupted batch's."""
@@ -302,11 +315,13 @@ def _faulty_batch(ae2ctl_cli, two_workers, tmp_path, preload: str, workers: int,
     return got.loc[bad_run, "failure_reasons"]
 
 
+@pytest.mark.slow
 def test_a_run_that_raises_is_retried_then_recorded_and_the_batch_goes_on(ae2ctl_cli, two_workers, tmp_path):
     reason = _faulty_batch(ae2ctl_cli, two_workers, tmp_path, "batch_faults_preload.py", workers=1, bad_run=1)
     assert "run crashed twice: RuntimeError: injected fault" in reason
 
 
+@pytest.mark.slow
 def test_a_run_that_kills_its_worker_is_recorded_as_failed_and_the_batch_goes_on(ae2ctl_cli, two_workers, tmp_path):
     reason = _faulty_batch(ae2ctl_cli, two_workers, tmp_path, "batch_worker_death_preload.py", workers=2, bad_run=2)
     assert "KilledWorker" in reason
@@ -326,6 +341,7 @@ def test_an_unknown_payload_moves_jsbsims_mass_and_cg_not_the_models():
     assert fdm["inertia/cg-x-in"] * 0.0254 == pytest.approx(0.1 / 7.0, rel=1e-6)  # structural x, aft
 
 
+@pytest.mark.slow
 def test_a_batch_with_a_payload_logs_and_flies_it(ae2ctl_cli, two_workers, tmp_path):
     _tmp, nominal = two_workers
     run = _one_run_with(ae2ctl_cli, tmp_path, "payload_mass_sd_kg = 1.0\npayload_x_sd_m = 0.05\n")
@@ -344,6 +360,7 @@ def test_the_progress_bar_shows_runs_successes_and_time_left():
     assert progress_line(100, 100, 90, 0.0).startswith("[########################] 100/100 runs, 90 within")
 
 
+@pytest.mark.slow
 def test_a_workers_memory_holds_no_trace_of_the_runs_it_flew():
     """Objects by kind in a worker of the batch's cluster, after 10 runs and after 30 more: Dask's profiler
     and its event log, left as Dask ships them, added ~18 dicts and 3 events a run (~1.3 MB per 100 runs). The runs
@@ -381,6 +398,7 @@ def test_a_workers_memory_holds_no_trace_of_the_runs_it_flew():
     assert events <= WORKER_CONFIG["distributed.admin.low-level-log-length"] < 100  # bounded: not 3 events a run (120)
 
 
+@pytest.mark.slow
 def test_the_python_api_runs_a_configuration_file_without_a_folder(two_workers, tmp_path):
     import ae2ctl.batch
 
@@ -412,6 +430,7 @@ def test_a_second_batch_into_a_folder_in_use_is_refused_naming_the_first(tmp_pat
         unlock_folder(lock)
 
 
+@pytest.mark.slow
 def test_two_batches_started_together_into_one_folder_fly_each_run_once(two_workers, tmp_path):
     tmp, results = two_workers
     out = tmp_path / "both"
@@ -423,6 +442,7 @@ def test_two_batches_started_together_into_one_folder_fly_each_run_once(two_work
     pd.testing.assert_frame_equal(_results(out), results, check_exact=True)
 
 
+@pytest.mark.slow
 def test_a_resume_drops_repeated_runs_and_runs_outside_the_batch(ae2ctl_cli, two_workers, tmp_path):
     tmp, results = two_workers
     out = tmp_path / "repeats"
@@ -439,6 +459,7 @@ def test_a_resume_drops_repeated_runs_and_runs_outside_the_batch(ae2ctl_cli, two
     pd.testing.assert_frame_equal(_results(out), results, check_exact=True)
 
 
+@pytest.mark.slow
 def test_a_folder_that_lost_its_configuration_is_refused_and_an_empty_results_file_gets_its_header(ae2ctl_cli, two_workers,
                                                                                                     tmp_path):
     import shutil
@@ -486,6 +507,7 @@ def test_a_batch_whose_sensor_file_is_missing_is_refused_before_any_run(tmp_path
         referenced_files(config)
 
 
+@pytest.mark.slow
 def test_a_full_disk_stops_the_batch_keeps_what_finished_and_the_resume_flies_the_rest(ae2ctl_cli, two_workers, tmp_path):
     """--keep-logs on a disk that fills up at run 2's log (a real LocalCluster whose workers load the fault):
     one line, exit 2, runs 0 and 1 kept, run 2 never recorded as refused; the same command flies the rest."""
@@ -577,6 +599,7 @@ def test_a_scheduler_address_that_is_not_one_is_one_line(tmp_path, capsys, addre
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow
 def test_a_scheduler_that_is_an_http_server_is_refused_within_seconds(tmp_path, capsys):
     import http.server
     import threading
@@ -595,6 +618,7 @@ def test_a_scheduler_that_is_an_http_server_is_refused_within_seconds(tmp_path, 
     assert code == 2 and len(err) == 1 and "not a Dask scheduler" in err[0], err
 
 
+@pytest.mark.slow
 def test_a_scheduler_without_workers_is_refused_with_a_word(tmp_path, capsys, monkeypatch):
     from ae2ctl.batch import runner
     from ae2ctl.cli.main import main
@@ -677,6 +701,7 @@ def test_a_row_is_one_line_whatever_its_failure_reason_holds():
     assert next(csv.reader([line])) == ["3", 'run crashed: KilledWorker: "x", y']
 
 
+@pytest.mark.slow
 def test_the_report_counts_failures_by_kind_and_quotes_one_in_full(tmp_path):
     from ae2ctl.batch.report import write_report
     from ae2ctl.scenarios.landing_scenario import LandingCriteria
@@ -694,6 +719,7 @@ def test_the_report_counts_failures_by_kind_and_quotes_one_in_full(tmp_path):
             "along the runway (limit 10 m))") in text
 
 
+@pytest.mark.slow
 def test_the_local_cluster_listens_on_the_loopback_interface_only():
     """Whoever reaches a Dask scheduler runs code on its workers: every socket the local cluster's processes
     listen on (scheduler and dashboard in this process, each worker and its nanny in theirs) is bound to
@@ -733,6 +759,7 @@ def _tls_environment(folder: Path) -> dict:
 
 
 @pytest.mark.skipif(not shutil.which("openssl"), reason="needs the openssl command to make a certificate")
+@pytest.mark.slow
 def test_a_batch_on_a_tls_scheduler_equals_the_local_one_and_a_client_without_the_certificate_is_refused(
         ae2ctl_cli, two_workers, tmp_path):
     """docs/cluster.md's recipe: a scheduler and workers that speak TLS only, with the certificates given to Dask's

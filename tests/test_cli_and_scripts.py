@@ -12,6 +12,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+pytestmark = [pytest.mark.jsbsim, pytest.mark.subprocess]
+
 
 
 @pytest.mark.parametrize("args", [(), ("trim",), ("run",), ("run", "open-loop"), ("generate",)])

@@ -15,6 +15,8 @@ from ae2ctl.cli.main import build_parser, main
 from ae2ctl.scenarios.landing import Scenario, run_landing
 from ae2ctl.scenarios.landing_scenario import SCENARIO_RANGES
 
+pytestmark = [pytest.mark.jsbsim, pytest.mark.subprocess]
+
 
 def _error(capsys, *argv: str) -> str:
     """Run the CLI in this process; assert exit 2 and one line on stderr; return that line."""
@@ -88,6 +90,7 @@ def test_broken_generated_system_file(ae2ctl_cli, scratch_root, tmp_path):
     assert out.returncode == 2 and "systems/ae2_servos.xml line 1" in out.stderr
 
 
+@pytest.mark.slow
 def test_data_file_edited_without_generate_is_refused(ae2ctl_cli, scratch_root, tmp_path):
     data = scratch_root / "aircraft" / "ae2" / "ae2.toml"
     data.write_text(data.read_text().replace("mass_kg = 6.0", "mass_kg = 7.0"))
@@ -105,6 +108,7 @@ def test_data_file_edited_without_generate_is_refused(ae2ctl_cli, scratch_root, 
 
 # starts that are accepted must be flyable ---------------------------------------------------------
 
+@pytest.mark.slow
 def test_a_far_start_lands_within_a_limit_sized_from_the_path():
     run = run_landing(Scenario(x0_m=-10000.0), None, figures=False)
     assert run.summary["success"], run.summary["failure_reasons"]
@@ -117,6 +121,7 @@ def test_a_touchdown_pitch_that_floats_is_refused(capsys, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow
 def test_the_lowest_accepted_touchdown_pitch_lands_within_the_criteria(capsys, tmp_path):
     line = _error(capsys, "land", "--touchdown-pitch-deg", "2", "--out", str(tmp_path / "o"))
     lowest = float(line.split("at least ")[1].split(" deg")[0])
@@ -217,6 +222,7 @@ def test_json_never_writes_an_infinity_as_null():
         json_text({"a": math.inf})
 
 
+@pytest.mark.slow
 def test_a_closed_output_pipe_ends_quietly(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "ae2ctl", "land", "--no-figures", "--out", str(tmp_path / "o")],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)

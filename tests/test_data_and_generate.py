@@ -14,6 +14,8 @@ from ae2ctl.airframe.polynomials import GROUPS, REQUIRED_COEFFICIENTS
 from ae2ctl.core.errors import UserError
 from ae2ctl.airframe.generate import generate
 
+pytestmark = [pytest.mark.subprocess]
+
 REFERENCE_TABLE = Path(__file__).parent / "data" / "table_2_4_coefficients.csv"  # a copy of shared/ae2's
 
 

@@ -16,6 +16,8 @@ from ae2ctl.estimation import ekf as E
 from ae2ctl.estimation import kinematics as K
 from ae2ctl.sensors.config import load_sensor_config, sensor_file
 
+pytestmark = [pytest.mark.jsbsim]
+
 
 def _random_state(rng: np.random.Generator) -> np.ndarray:
     x = rng.normal(0.0, 1.0, K.N_STATES)
@@ -145,6 +147,7 @@ def shadow_flight():
     return record_landing(replace(Scenario(), seed=3, x0_m=-1600.0), shadow=True)
 
 
+@pytest.mark.slow
 def test_nees_of_the_navigation_and_wind_states_stays_in_its_band(shadow_flight):
     """NEES over x, y, h, u, v, w, phi, theta, psi and the wind (12 states), every 0.5 s in flight after the first
     10 s: inside the two-sided 95 % chi-square band of 12 degrees of freedom at least 90 % of the time."""
@@ -306,6 +309,7 @@ def _one_step_errors(rows: np.ndarray, as_jsbsim: bool) -> tuple[float, float]:
     return math.degrees(float(np.sqrt(np.mean(np.square(phi_err))))), float(np.std(w_err))
 
 
+@pytest.mark.slow
 def test_the_prediction_integrates_the_imu_as_jsbsim_integrates_the_airplane(turbulent_steps):
     """In light turbulence the rates and the gust loads change within a step: the filter's prediction (the
     rates at the start of the step, a second-order Adams-Bashforth step on the specific force) lands on JSBSim's
@@ -359,6 +363,7 @@ def test_the_wind_noise_grows_near_the_ground_in_turbulence_and_holds_once_the_a
     assert held[2] == pytest.approx(near[2])
 
 
+@pytest.mark.slow
 def test_every_update_sees_the_covariance_moved_up_to_now_and_it_moves_at_its_period(landing_loop_of):
     """The covariance moves every covariance_period_s (0.05 s: 6 samples at 120 Hz) and is brought up to the
     state before each gate and update: no update is made with time still pending. (The lift measurement counts

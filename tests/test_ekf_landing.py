@@ -7,6 +7,8 @@ import json
 import pandas as pd
 import pytest
 
+pytestmark = [pytest.mark.jsbsim, pytest.mark.subprocess]
+
 
 def _land(ae2ctl_cli, out, *flags):
     return ae2ctl_cli("land", "--estimator", "ekf", "--out", str(out), *flags)
@@ -20,6 +22,7 @@ def ekf_run(ae2ctl_cli, tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_the_default_landing_on_the_ekf_meets_the_criteria(ekf_run):
     summary = json.loads((ekf_run / "summary.json").read_text())
     assert summary["success"], summary["failure_reasons"]
@@ -51,6 +54,7 @@ def test_the_figures_show_the_estimation_errors_and_the_wind_estimate(ekf_run):
     assert (ekf_run / "estimation_errors.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_the_written_scenario_replays_the_run_exactly(ae2ctl_cli, ekf_run, tmp_path):
     again = tmp_path / "again"
     done = ae2ctl_cli("land", "--scenario", str(ekf_run / "scenario.toml"),
@@ -59,6 +63,7 @@ def test_the_written_scenario_replays_the_run_exactly(ae2ctl_cli, ekf_run, tmp_p
     assert (again / "log.csv").read_bytes() == (ekf_run / "log.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_another_seed_gives_other_sensor_noise(ae2ctl_cli, ekf_run, tmp_path):
     other = tmp_path / "other"
     done = _land(ae2ctl_cli, other, "--seed", "2", "--no-figures")
@@ -68,6 +73,7 @@ def test_another_seed_gives_other_sensor_noise(ae2ctl_cli, ekf_run, tmp_path):
     assert not a.equals(b)
 
 
+@pytest.mark.slow
 def test_a_downburst_on_the_approach_is_estimated_as_vertical_wind_and_landed_on_the_ekf():
     """The wind table's downburst (6 m/s outflow, R 400 m, at x = -900 m) on the EKF with RTK positioning: the
     filter's vertical wind follows the downdraft (a tight prior on it, 0.1 m/s over 2 s, lagged it by ~1 m/s and then

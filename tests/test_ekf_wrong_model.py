@@ -13,6 +13,8 @@ from ae2ctl.studies.consistency import consistency, record_landing
 from ae2ctl.scenarios.airframe_differences import AirframeDifferences
 from ae2ctl.scenarios.landing import Scenario
 
+pytestmark = [pytest.mark.jsbsim]
+
 
 def _nees_in_band(monkeypatch, fraction: float) -> float:
     base = E.tuning_for_turbulence
@@ -23,6 +25,7 @@ def _nees_in_band(monkeypatch, fraction: float) -> float:
     return consistency(runs)["nees_inside_band_fraction"]
 
 
+@pytest.mark.slow
 def test_the_lift_reading_s_model_uncertainty_keeps_the_filter_consistent(monkeypatch):
     assert E.EkfTuning().lift_model_error_fraction == pytest.approx(0.05)
     exact = _nees_in_band(monkeypatch, 0.0)

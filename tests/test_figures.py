@@ -15,6 +15,8 @@ from matplotlib.collections import PolyCollection  # noqa: E402
 import ae2ctl  # noqa: E402
 from ae2ctl.scenarios.figures import landing_figures, maneuver_figures  # noqa: E402
 
+pytestmark = [pytest.mark.jsbsim]
+
 
 @pytest.fixture(scope="module")
 def ekf_run():
@@ -25,6 +27,7 @@ def _axes(fig):
     return [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
 
 
+@pytest.mark.slow
 def test_landing_figures_take_a_dataframe_and_a_summary_and_are_labelled_in_words(ekf_run):
     figures = landing_figures(ekf_run.to_dataframe(), ekf_run.summary)
     assert set(figures) == {"trajectory_3d", "paths", "flare", "states", "controls", "estimation_errors",
@@ -42,6 +45,7 @@ def test_landing_figures_take_a_dataframe_and_a_summary_and_are_labelled_in_word
         plt.close(fig)
 
 
+@pytest.mark.slow
 def test_the_reference_lines_are_labelled_and_the_plan_view_is_not_autoscaled_to_millimetres(ekf_run):
     figures = landing_figures(ekf_run.to_dataframe(), ekf_run.summary)
     flare_height, flare_sink = _axes(figures["flare"])
@@ -56,6 +60,7 @@ def test_the_reference_lines_are_labelled_and_the_plan_view_is_not_autoscaled_to
         plt.close(fig)
 
 
+@pytest.mark.slow
 def test_every_estimate_has_its_3_sigma_band_and_the_wind_stops_at_the_touchdown(ekf_run):
     figures = landing_figures(ekf_run.to_dataframe(), ekf_run.summary)
     t_td = ekf_run.summary["touchdown_t_s"]
@@ -68,6 +73,7 @@ def test_every_estimate_has_its_3_sigma_band_and_the_wind_stops_at_the_touchdown
         plt.close(fig)
 
 
+@pytest.mark.slow
 def test_a_maneuver_s_figures_from_its_dataframe():
     run = ae2ctl.fly_maneuver("pitch", amplitude_deg=3.0, unit_s=1.0)
     figures = maneuver_figures(run.to_dataframe(), run.summary)
@@ -78,6 +84,7 @@ def test_a_maneuver_s_figures_from_its_dataframe():
 
 
 @pytest.mark.parametrize("fmt, magic", [("pdf", b"%PDF"), ("svg", b"<?xml")])
+@pytest.mark.slow
 def test_the_figure_format_asked_for_is_written(tmp_path, fmt, magic):
     run = ae2ctl.land(x0_m=-1500.0, h0_m=60.0)
     run.save(tmp_path / "r", figures=fmt)

@@ -15,6 +15,9 @@ import pandas as pd
 
 from ae2ctl.scenarios.landing import Scenario, run_landing
 from ae2ctl.scenarios.maneuver import run_maneuver
+import pytest
+
+pytestmark = [pytest.mark.jsbsim]
 
 GOLDEN = Path(__file__).parent / "golden"
 COLUMNS = ["t_s", "x_m", "h_m", "Vt_mps", "alpha_deg", "theta_deg", "q_dps", "theta_cmd_deg", "elevator_deg",
@@ -32,6 +35,7 @@ def _difference_table(ours: pd.DataFrame, golden: pd.DataFrame) -> str:
     return "\n".join(rows)
 
 
+@pytest.mark.slow
 def test_pitch_maneuver_log_matches_golden(root, update_golden):
     run = run_maneuver("pitch", None, figures=False)
     log = run.result.log
@@ -46,6 +50,7 @@ def test_pitch_maneuver_log_matches_golden(root, update_golden):
     assert close.all(), "the pitch manoeuvre moved from its golden log:\n" + _difference_table(ours, golden)
 
 
+@pytest.mark.slow
 def test_default_landing_touchdown_matches_golden(update_golden):
     summary = run_landing(Scenario(), None, figures=False).summary
     keys = [k for k in summary if k.startswith("touchdown_")]

@@ -120,6 +120,7 @@ def test_with_a_fast_filter_the_rate_error_decays_with_the_ndi_gain(model, trimm
 
 
 @pytest.mark.parametrize("index", [0, 1, 2])
+@pytest.mark.slow
 def test_a_step_moment_is_rejected_where_the_ndi_keeps_its_error(model, trimmed, index):
     """0.5 N m on one axis from 0.2 s, the default filter: the NDI without its integral settles at the
     disturbance's acceleration over k; INDI's peak is under a fifth of that and its error returns to zero."""
@@ -136,6 +137,7 @@ def test_a_step_moment_is_rejected_where_the_ndi_keeps_its_error(model, trimmed,
     assert abs(runs["indi"][-1]) < 0.01 * ndi_settled
 
 
+@pytest.mark.slow
 def test_the_aerodynamic_moments_can_be_wrong_the_control_effectiveness_is_what_it_needs(model, trimmed):
     """The controller's model with its moments 30 % off (its control derivatives kept): NDI's rate error settles
     away from zero; INDI's response is the one it has with the exact model."""

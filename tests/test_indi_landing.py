@@ -13,6 +13,8 @@ from ae2ctl.core.errors import UserError
 from ae2ctl.scenarios.landing import Scenario, run_landing
 from ae2ctl.scenarios.landing_scenario import scenario_from_table
 
+pytestmark = [pytest.mark.jsbsim]
+
 
 def _cg_moved(model, fraction_of_chord: float) -> AirframeDifferences:
     """A payload of 20 % of the mass that moves the CG ``fraction_of_chord`` aft (negative: forward)."""
@@ -21,6 +23,7 @@ def _cg_moved(model, fraction_of_chord: float) -> AirframeDifferences:
 
 
 @pytest.mark.parametrize("fraction", [0.1, -0.1])
+@pytest.mark.slow
 def test_indi_lands_with_the_cg_a_tenth_of_the_chord_off_where_ndi_does_not(fdm, model, fraction):
     moved = _cg_moved(model, fraction)
     ndi = run_landing(Scenario(inner_loop="ndi", airframe=moved), None, fdm=fdm, model=model, figures=False).summary
@@ -30,6 +33,7 @@ def test_indi_lands_with_the_cg_a_tenth_of_the_chord_off_where_ndi_does_not(fdm,
     assert abs(indi["touchdown_x_m"] - indi["target_x_m"]) < 1.0
 
 
+@pytest.mark.slow
 def test_indi_lands_the_default_start_as_the_ndi_does(fdm, model):
     ndi = run_landing(Scenario(inner_loop="ndi"), None, fdm=fdm, model=model, figures=False).summary
     indi = run_landing(Scenario(inner_loop="indi"), None, fdm=fdm, model=model, figures=False).summary
@@ -47,6 +51,7 @@ def test_the_inner_loop_key_is_checked():
 
 
 @pytest.mark.parametrize("factor", [0.8, 1.2])
+@pytest.mark.slow
 def test_an_elevator_effectiveness_20_percent_off_moves_the_ndi_touchdown_metres_and_the_indi_one_less_than_1_m(
         fdm, model, factor):
     """docs/model_sensitivity.md: Cm_de is the term group that moves the NDI's touchdown most."""
@@ -58,6 +63,7 @@ def test_an_elevator_effectiveness_20_percent_off_moves_the_ndi_touchdown_metres
     assert abs(indi["touchdown_x_m"] - indi["target_x_m"]) < 1.0
 
 
+@pytest.mark.slow
 def test_with_the_cg_a_fifth_of_the_chord_aft_the_elevator_has_no_nose_down_travel_left(fdm, model, tmp_path):
     """docs/model_sensitivity.md: no law lands this airplane; the elevator sits at its +5 deg limit on final."""
     import pandas as pd

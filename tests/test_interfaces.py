@@ -20,6 +20,8 @@ from ae2ctl.core.types import Command, Measurements, Setpoint
 from ae2ctl.estimation.truth import FullStatePassThrough
 from ae2ctl.sensors.truth import PerfectStateSensor
 
+pytestmark = [pytest.mark.jsbsim]
+
 
 def _state() -> State:
     return State(x=-1000.0, h=80.0, u=19.97, w=1.1, theta=0.055, Vt=20.0, alpha=0.055, elevator=-0.058, rho=1.225)

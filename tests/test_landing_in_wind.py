@@ -15,6 +15,8 @@ from ae2ctl.environment.wind import WindConfig, shear_speed_mps
 from ae2ctl.guidance.landing_laws import LandingGains
 from ae2ctl.scenarios.landing import LandingCriteria, Scenario, run_landing
 
+pytestmark = [pytest.mark.jsbsim, pytest.mark.subprocess]
+
 
 @pytest.fixture(scope="module")
 def fdm_and_model(root):
@@ -30,6 +32,7 @@ def _land(fdm_and_model, wind: WindConfig, **kwargs):
                        guidance_gains=gains)
 
 
+@pytest.mark.slow
 def test_the_speed_loop_holds_the_airspeed_in_a_headwind(fdm_and_model):
     run = _land(fdm_and_model, WindConfig(speed_mps=6.0, from_deg=0.0))
     log, s = run.result.log, run.summary
@@ -41,6 +44,7 @@ def test_the_speed_loop_holds_the_airspeed_in_a_headwind(fdm_and_model):
     assert abs(s["touchdown_x_m"] - 100.0) < 2.0
 
 
+@pytest.mark.slow
 def test_the_flare_is_solved_again_for_the_ground_speed_the_wind_gives(fdm_and_model):
     run = _land(fdm_and_model, WindConfig(speed_mps=6.0, from_deg=0.0))
     s = run.summary
@@ -52,6 +56,7 @@ def test_the_flare_is_solved_again_for_the_ground_speed_the_wind_gives(fdm_and_m
     assert s["touchdown_sink_mps"] == pytest.approx(0.3, abs=0.03)  # the sink asked for, not the airspeed's
 
 
+@pytest.mark.slow
 def test_an_airplane_fast_in_the_flare_still_descends_and_lands_on_target(fdm_and_model):
     """The wind table's downburst: its decreasing tailwind leaves the AE-2 ~3-4 m/s fast at idle. The flare's
     pitch floor (0 deg, the pitch criterion's bound) lets the nose down to descend: at the thesis's 2 deg it
@@ -66,6 +71,7 @@ def test_an_airplane_fast_in_the_flare_still_descends_and_lands_on_target(fdm_an
     assert abs(s["touchdown_x_m"] - 100.0) < 3.0
 
 
+@pytest.mark.slow
 def test_the_thrust_lag_lead_does_not_pass_the_turbulences_step_to_step_jitter_to_the_throttle(fdm_and_model):
     """Led through a 0.02 s derivative filter, the throttle's step-to-step changes on the glideslope in W20 =
     3 m/s of turbulence had a standard deviation of 0.032 (0.011 through 0.2 s)."""
@@ -76,6 +82,7 @@ def test_the_thrust_lag_lead_does_not_pass_the_turbulences_step_to_step_jitter_t
     assert np.std(np.diff(throttle)) < 0.02
 
 
+@pytest.mark.slow
 def test_the_airplane_crabs_into_a_crosswind_on_the_approach(fdm_and_model):
     run = _land(fdm_and_model, WindConfig(speed_mps=3.0, from_deg=90.0))
     log = run.result.log
@@ -90,6 +97,7 @@ def test_the_airplane_crabs_into_a_crosswind_on_the_approach(fdm_and_model):
     assert np.abs(log.column("y_m")[on_glideslope]).max() < 0.3
 
 
+@pytest.mark.slow
 def test_the_kick_out_takes_the_drift_below_the_limit(fdm_and_model):
     wind = WindConfig(speed_mps=3.0, from_deg=90.0)
     crabbed = _land(fdm_and_model, wind, guidance_gains=LandingGains(decrab_time_s=0.0)).summary
@@ -102,6 +110,7 @@ def test_the_kick_out_takes_the_drift_below_the_limit(fdm_and_model):
     assert abs(kicked["touchdown_phi_deg"]) <= LandingCriteria().max_abs_bank_deg
 
 
+@pytest.mark.slow
 def test_a_start_above_the_glideslope_descends_to_it_and_lands(fdm_and_model):
     run = _land(fdm_and_model, WindConfig(), x0_m=-3000.0, h0_m=220.0, airspeed_mps=22.0)  # level: never
     s, path, log = run.summary, run.path, run.result.log
@@ -114,6 +123,7 @@ def test_a_start_above_the_glideslope_descends_to_it_and_lands(fdm_and_model):
     assert slope == pytest.approx(-(path.h0 - path.hg) / (path.xd - path.x0), rel=0.05)  # it flew the descent
 
 
+@pytest.mark.slow
 def test_a_strong_crosswind_is_a_recorded_failure_with_its_reason(fdm_and_model):
     run = _land(fdm_and_model, WindConfig(speed_mps=8.0, from_deg=90.0))
     s = run.summary
@@ -121,6 +131,7 @@ def test_a_strong_crosswind_is_a_recorded_failure_with_its_reason(fdm_and_model)
     assert any("drift" in r or "centre line" in r or "bank" in r for r in s["failure_reasons"]), s["failure_reasons"]
 
 
+@pytest.mark.slow
 def test_the_written_scenario_replays_a_windy_run_exactly(ae2ctl_cli, tmp_path):
     args = ["--wind-speed-mps", "4", "--wind-from-deg", "60", "--turbulence", "light", "--seed", "11",
             "--no-figures"]
@@ -139,6 +150,7 @@ def test_the_written_scenario_replays_a_windy_run_exactly(ae2ctl_cli, tmp_path):
     assert sa["touchdown_x_m"] == sb["touchdown_x_m"]
 
 
+@pytest.mark.slow
 def test_gusts_and_a_downburst_in_the_scenario_file_are_flown(ae2ctl_cli, tmp_path):
     path = tmp_path / "s.toml"
     path.write_text("[wind]\nspeed_mps = 2.0\nfrom_deg = 30.0\n\n[[wind.gusts]]\nstart_x_m = -900.0\nspeed_mps = 3.0\n"
@@ -174,6 +186,7 @@ def test_a_bad_wind_table_names_its_key(ae2ctl_cli, tmp_path):
     assert out.returncode == 2 and "wind.gusts[0].hold_s = -2: expected 0..600" in out.stderr, out.stderr
 
 
+@pytest.mark.slow
 def test_a_reused_fdm_lands_bit_for_bit_as_a_fresh_one_in_wind_and_turbulence(root):
     """What a worker flew before does not reach a run: the initial condition is given whole (Fdm.initialize)."""
     from ae2ctl.airframe.model import load_model
@@ -191,6 +204,7 @@ def test_a_reused_fdm_lands_bit_for_bit_as_a_fresh_one_in_wind_and_turbulence(ro
 
 
 @pytest.mark.parametrize("from_deg", [90.0, 270.0])
+@pytest.mark.slow
 def test_the_decrab_banks_into_the_wind_and_yaws_faster_than_a_turn_so_it_holds_a_6_mps_crosswind(fdm_and_model,
                                                                                                  from_deg):
     """A 6 m/s W20 crosswind (3.7 m/s at 1 m) lands from either side: the decrab banks into the wind all along (the

@@ -12,6 +12,8 @@ import pytest
 from ae2ctl.scenarios.landing import LandingCriteria, Scenario, load_criteria, load_scenario, run_landing, scenario_toml
 from ae2ctl.scenarios.landing_table import TABLE_STARTS, landing_table, table_markdown
 
+pytestmark = [pytest.mark.jsbsim, pytest.mark.subprocess]
+
 SUMMARY_KEYS = ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_phi_deg",
                 "touchdown_Vt_mps", "touchdown_psi_deg", "target_x_m", "target_sink_mps", "success",
                 "failure_reasons")
@@ -25,6 +27,7 @@ def test_table_starts_cover_the_issue_ranges():
     assert min(V) == 15 and max(V) == 22
 
 
+@pytest.mark.slow
 def test_every_table_start_lands_within_the_criteria(tmp_path):
     rows = landing_table(out_dir=tmp_path)
     print("\n" + table_markdown(rows, Scenario().touchdown_x_m))
@@ -47,6 +50,7 @@ def test_every_table_start_lands_within_the_criteria(tmp_path):
         assert runs.max() * (log["t_s"].iloc[1] - log["t_s"].iloc[0]) <= 2.0, (i, runs.max())
 
 
+@pytest.mark.slow
 def test_land_default_writes_everything(ae2ctl_cli, tmp_path):
     out = ae2ctl_cli("land", "--out", str(tmp_path), timeout=300)
     assert out.returncode == 0, out.stdout + out.stderr
@@ -69,6 +73,7 @@ def test_land_default_writes_everything(ae2ctl_cli, tmp_path):
     assert again == Scenario()
 
 
+@pytest.mark.slow
 def test_scenario_file_and_flags(tmp_path, root):
     path = tmp_path / "s.toml"
     path.write_text(scenario_toml(Scenario(x0_m=-2500.0, y0_m=-120.0, psi0_deg=40.0)))
@@ -79,6 +84,7 @@ def test_scenario_file_and_flags(tmp_path, root):
     assert run.result.touchdown is not None
 
 
+@pytest.mark.slow
 def test_criteria_from_the_scenario_file(ae2ctl_cli, tmp_path):
     path = tmp_path / "strict.toml"
     path.write_text("x0_m = -2000.0\n[criteria]\nmax_along_error_m = 20.0\npitch_range_deg = [9.0, 12.0]\n")
@@ -125,6 +131,7 @@ def test_bad_geometry_is_refused_before_any_simulation(ae2ctl_cli, tmp_path, arg
     assert not out_dir.exists()  # nothing ran, nothing was written
 
 
+@pytest.mark.slow
 def test_touchdown_is_jsbsim_weight_on_wheels(root):
     from ae2ctl.sim.fdm import Fdm
     fdm = Fdm(root=root)
@@ -142,6 +149,7 @@ def test_touchdown_is_jsbsim_weight_on_wheels(root):
     assert log.column("throttle")[first_rollout + 1:].max() == 0.0  # idle on the rollout
 
 
+@pytest.mark.slow
 def test_the_autopilot_at_a_lower_rate_holds_its_inputs_between_its_steps_and_lands():
     from dataclasses import replace
     run = run_landing(replace(Scenario(), control_rate_hz=40.0), None, figures=False)

@@ -9,6 +9,8 @@ import ast
 import sys
 from pathlib import Path
 
+import pytest
+
 import ae2ctl
 
 PACKAGE = Path(ae2ctl.__file__).parent
@@ -121,10 +123,12 @@ def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return cycles
 
 
+@pytest.mark.slow
 def test_no_module_imports_from_a_layer_above_its_own():
     assert upward_imports(_graph()) == []
 
 
+@pytest.mark.slow
 def test_no_import_cycle():
     assert import_cycles(_graph()) == []
 

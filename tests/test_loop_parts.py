@@ -15,6 +15,8 @@ from ae2ctl.sim.fdm import STATE_ROW_COLUMNS
 from ae2ctl.sim.log import COMMAND_FIELDS, SETPOINT_FIELDS, LoopLog
 from ae2ctl.sim.onboard import OnBoard
 
+pytestmark = [pytest.mark.jsbsim]
+
 
 def _level(**values) -> State:
     s = State()

@@ -13,6 +13,8 @@ from ae2ctl.sim.log import CONTROL_COLUMNS, STATE_COLUMNS
 from ae2ctl.scenarios.maneuver import run_maneuver
 from ae2ctl.analysis.zero_dynamics import zero_dynamics
 
+pytestmark = [pytest.mark.jsbsim, pytest.mark.subprocess]
+
 
 @pytest.fixture(scope="module")
 def runs(root):
@@ -26,6 +28,7 @@ def runs(root):
 
 @pytest.mark.parametrize("axis", ["pitch", "heading", "bank", ("pitch", "indi"), ("heading", "indi"),
                                   ("bank", "indi")])
+@pytest.mark.slow
 def test_each_step_settles_within_3_s_and_stays(runs, axis):
     run = runs[axis]
     assert run.result.success, run.result.failure_reasons
@@ -62,6 +65,7 @@ def test_saturation_is_flagged_not_nan(root):
     assert np.abs(log.column("aileron_deg")).max() <= 15.0 + 1e-9
 
 
+@pytest.mark.slow
 def test_maneuver_command_writes_log_summary_and_figures(ae2ctl_cli, tmp_path):
     out = ae2ctl_cli("run", "maneuver", "--axis", "pitch", "--out",
                           str(tmp_path), timeout=300)
@@ -80,6 +84,7 @@ def test_maneuver_command_writes_log_summary_and_figures(ae2ctl_cli, tmp_path):
     (("--axis", "pitch", "--amplitude-deg", "12"), "cannot be held"),
     (("--axis", "pitch", "--amplitude-deg", "x"), "--amplitude-deg"),
 ])
+@pytest.mark.slow
 def test_maneuver_bad_input(ae2ctl_cli, tmp_path, args, words):
     out = ae2ctl_cli("run", "maneuver", *args, "--out", str(tmp_path), timeout=120)
     assert out.returncode == 2 and words in out.stderr and "Traceback" not in out.stderr
@@ -95,6 +100,7 @@ def test_zero_dynamics_are_stable_and_match_their_analytic_estimate(model: Aircr
         assert A[1, 1] == pytest.approx(estimate, rel=0.1)
 
 
+@pytest.mark.slow
 def test_bench_times_the_landing_loop_beside_raw_jsbsim_in_one_run(ae2ctl_cli):
     """What `ae2ctl bench` promises: which loop it timed, both figures from the same run, the whole landing."""
     out = ae2ctl_cli("bench", "--repeats", "1", "--json", timeout=300)
@@ -109,6 +115,7 @@ def test_bench_times_the_landing_loop_beside_raw_jsbsim_in_one_run(ae2ctl_cli):
     assert 0 < figures["closed_loop_steps_per_s"] < figures["raw_steps_per_s"]
 
 
+@pytest.mark.slow
 def test_bench_text_names_the_loop_and_the_target(ae2ctl_cli):
     out = ae2ctl_cli("bench", "--loop", "maneuver", "--seconds", "0.5",
                           "--repeats", "1", timeout=120)

@@ -59,6 +59,7 @@ def fly(model, trim, s0, setpoint_at, seconds, ideal=True, record=None):
 
 
 @pytest.mark.parametrize("axis, k", [("theta", 2.0), ("phi", 2.0), ("psi", 2.0)])
+@pytest.mark.slow
 def test_outer_loop_error_decays_with_its_gain(model, trimmed, axis, k):
     trim, s0 = trimmed
     step = math.radians(4.0)
@@ -104,6 +105,7 @@ def test_inner_loop_rate_error_decays_with_its_gain(model, trimmed, index, k):
     assert rate == pytest.approx(k, rel=0.10), f"rate {index}: fitted {rate:.3f} 1/s, designed {k}"
 
 
+@pytest.mark.slow
 def test_velocity_loop_error_decays_with_its_gain(model, trimmed):
     trim, s0 = trimmed
     rec = fly(model, trim, s0, lambda s: Setpoint(theta=trim.theta, u=s0.u + 1.0), 5.0,
@@ -112,6 +114,7 @@ def test_velocity_loop_error_decays_with_its_gain(model, trimmed):
     assert rate == pytest.approx(1.0, rel=0.10), f"u: fitted {rate:.3f} 1/s, designed 1"
 
 
+@pytest.mark.slow
 def test_without_thrust_lag_lead_the_speed_error_decays_at_k_over_1_minus_k_tau(model, trimmed):
     """The law as printed (3.30) ignores the thrust lag: the measured rate is then k_u/(1 - k_u tau)."""
     from dataclasses import replace
@@ -154,6 +157,7 @@ def test_actuator_controller_makes_the_servo_first_order_with_k_delta(model):
 
 
 @pytest.mark.parametrize("index", [0, 1, 2])
+@pytest.mark.slow
 def test_with_the_rate_integral_the_error_follows_its_second_order_dynamics(model, trimmed, index):
     """e'' + k e' + k_i e = 0 with e(0) = e0, e'(0) = -k e0 (the integral starts at zero), to 3 % of e0."""
     trim, s0 = trimmed

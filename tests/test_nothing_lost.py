@@ -22,6 +22,8 @@ from ae2ctl.scenarios.landing_scenario import Scenario
 
 from test_cli_errors import _error  # the CLI in this process: exit 2, one line on stderr; that line
 
+pytestmark = [pytest.mark.dask, pytest.mark.jsbsim, pytest.mark.subprocess]
+
 
 
 # --- every run starts from the aircraft as its XML defines it -------------------------------------------------
@@ -44,6 +46,7 @@ def test_a_reset_puts_back_every_point_mass_a_run_changed():
     assert fdm["inertia/weight-lbs"] == pytest.approx(weight, abs=1e-9)
 
 
+@pytest.mark.slow
 def test_a_stock_aircraft_batch_is_the_same_on_one_and_two_workers_and_each_run_replays(ae2ctl_cli, tmp_path):
     """Three identical calm c172p runs: the same touchdown each, bit for bit on one worker and on two, and run 1
     replayed alone from its scenario lands where its row says."""
@@ -67,6 +70,7 @@ def test_a_stock_aircraft_batch_is_the_same_on_one_and_two_workers_and_each_run_
 
 # --- run folders -------------------------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_a_run_keeps_the_folders_it_did_not_make(ae2ctl_cli, tmp_path):
     out = tmp_path / "land"
     for name in ("01", "02"):
@@ -107,6 +111,7 @@ def test_a_summary_that_is_a_folder_is_refused_before_anything_runs(capsys, tmp_
     assert "summary.json there is a folder" in line
 
 
+@pytest.mark.slow
 def test_the_figure_process_dies_with_its_run(tmp_path):
     """SIGKILL of a run while its figure process draws: the kernel ends that process too, and no figure lands in
     the killed run's folder."""
@@ -140,6 +145,7 @@ def _alive(pid: int) -> bool:
     return "\nState:\tZ" not in status and "\nState:\tX" not in status
 
 
+@pytest.mark.slow
 def test_files_of_a_landing_are_renamed_into_place_and_its_summary_last(tmp_path, monkeypatch):
     """Through the code that writes a run (run_landing): every file arrives by a rename, summary.json the last."""
     from ae2ctl.scenarios.landing import run_landing
@@ -160,6 +166,7 @@ def test_files_of_a_landing_are_renamed_into_place_and_its_summary_last(tmp_path
 
 # --- a rollout the time limit cuts short ----------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_a_rollout_cut_short_by_the_time_limit_is_a_failure():
     from ae2ctl.scenarios.landing import run_landing
     from ae2ctl.sim.fdm import Fdm
@@ -231,6 +238,7 @@ def test_a_manoeuvre_that_ends_before_its_sequence_reports_what_was_flown():
 
 
 @pytest.mark.parametrize("content", ["{}", "null", '{"version": 5}', "[1, 2]"])
+@pytest.mark.slow
 def test_an_emptied_identification_cache_is_identified_again(tmp_path, monkeypatch, content):
     from ae2ctl.analysis.identify import CACHED_KEYS, cache_path, identified_data
     from ae2ctl.sim.fdm import Fdm
@@ -266,6 +274,7 @@ def test_the_identification_cache_key_follows_an_edited_engine_file(tmp_path, mo
     assert source.digest() != before
 
 
+@pytest.mark.slow
 def test_a_full_standard_output_is_one_line(ae2ctl_cli, tmp_path):
     with open("/dev/full", "w") as full:
         done = ae2ctl_cli("trim", "--airspeed-mps", "20", "--json", stdout=full,
@@ -327,6 +336,7 @@ def test_an_empty_path_is_refused(capsys, argv, words):
 
 
 @pytest.mark.parametrize("delay_s", [0.6, 1.0, 1.6])
+@pytest.mark.slow
 def test_ctrl_c_while_the_local_cluster_starts_is_one_line(tmp_path, delay_s):
     """SIGINT at moments while Dask's LocalCluster starts (and, later, while the runs fly): "ae2ctl: interrupted",
     exit 130, nothing else on stderr (distributed's atexit handler once failed on a half-built cluster)."""
@@ -342,6 +352,7 @@ def test_ctrl_c_while_the_local_cluster_starts_is_one_line(tmp_path, delay_s):
     assert proc.returncode == 130 and said == ["ae2ctl: interrupted"], err  # two landings take longer than 1.6 s
 
 
+@pytest.mark.slow
 def test_a_full_disk_while_the_figures_are_drawn_is_one_line_and_no_summary(capsys, tmp_path, monkeypatch):
     import errno
 

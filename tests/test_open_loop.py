@@ -12,6 +12,8 @@ import pytest
 from ae2ctl.sim.log import STATE_COLUMNS
 from ae2ctl.scenarios.open_loop import run_open_loop
 
+pytestmark = [pytest.mark.jsbsim]
+
 
 def test_trim_holds_for_60_s(fdm, tmp_path):
     run = run_open_loop(20.0, 100.0, 60.0, {}, tmp_path, fdm=fdm)

@@ -6,6 +6,9 @@ from pathlib import Path
 
 import ae2ctl
 from ae2ctl.scenarios import outputs
+import pytest
+
+pytestmark = [pytest.mark.jsbsim]
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -15,6 +18,7 @@ def test_docs_outputs_md_is_written_from_the_tables():
         "run `python -m ae2ctl.scenarios.outputs > docs/outputs.md`"
 
 
+@pytest.mark.slow
 def test_a_landing_s_summary_has_the_documented_keys(tmp_path):
     conditional = {"estimator", "figures"}  # the EKF's, the figures' (when drawn)
     truth = ae2ctl.land(x0_m=-1500.0, h0_m=60.0)
@@ -54,6 +58,7 @@ def test_a_batch_s_columns_are_documented():
         assert known, column
 
 
+@pytest.mark.slow
 def test_log_columns_are_the_documented_ones():
     from ae2ctl.estimation.ekf import LOG_COLUMNS
     from ae2ctl.sim.log import CONTROL_COLUMNS, ENVIRONMENT_COLUMNS, GUIDANCE_COLUMNS, STATE_COLUMNS

@@ -15,6 +15,8 @@ import pytest
 from ae2ctl.core.errors import UserError
 from ae2ctl.sim.rundir import RunDirectory
 
+pytestmark = [pytest.mark.jsbsim, pytest.mark.subprocess]
+
 LONG = ("--x0-m", "-12000", "--no-figures")  # a landing long enough (~4 s of computing) to act on while it flies
 
 
@@ -44,6 +46,7 @@ def _land(ae2ctl_cli, out: Path, *args: str) -> subprocess.CompletedProcess:
     return ae2ctl_cli("land", *args, "--out", str(out), timeout=300)
 
 
+@pytest.mark.slow
 def test_a_second_run_into_a_live_directory_is_refused(ae2ctl_cli, tmp_path):
     out = tmp_path / "run"
     first = _start(out, *LONG)
@@ -62,6 +65,7 @@ def test_a_second_run_into_a_live_directory_is_refused(ae2ctl_cli, tmp_path):
     assert len({len(line.split(",")) for line in log_lines}) == 1  # no torn row
 
 
+@pytest.mark.slow
 def test_a_killed_run_leaves_no_file_of_the_earlier_run(ae2ctl_cli, tmp_path):
     out = tmp_path / "run"
     done = _land(ae2ctl_cli, out)  # a finished run with figures
@@ -77,6 +81,7 @@ def test_a_killed_run_leaves_no_file_of_the_earlier_run(ae2ctl_cli, tmp_path):
     assert not [n for n in names if ".tmp-" in n]
 
 
+@pytest.mark.slow
 def test_a_rerun_without_figures_leaves_no_old_figures(ae2ctl_cli, tmp_path):
     out = tmp_path / "run"
     assert _land(ae2ctl_cli, out).returncode == 0 and len(list(out.glob("*.png"))) == 5
@@ -140,6 +145,7 @@ def test_out_that_is_not_a_folder_is_refused_before_anything_runs(ae2ctl_cli, tm
     assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
 
 
+@pytest.mark.slow
 def test_unwritable_out_is_refused_before_anything_runs(ae2ctl_cli, tmp_path):
     if os.geteuid() == 0:  # root writes anywhere but on a read-only file system
         target = Path("/sys/ae2ctl-test/run")
@@ -161,6 +167,7 @@ def test_run_directory_check_creates_nothing(tmp_path):
         RunDirectory(tmp_path / "file").check()
 
 
+@pytest.mark.slow
 def test_figures_are_drawn_even_when_the_figure_process_dies(tmp_path, monkeypatch):
     from ae2ctl.scenarios import figure_worker
     from ae2ctl.scenarios.landing import Scenario, run_landing
@@ -181,6 +188,7 @@ def test_figures_are_drawn_even_when_the_figure_process_dies(tmp_path, monkeypat
     assert json.loads((tmp_path / "run" / "summary.json").read_text())["figures"]
 
 
+@pytest.mark.slow
 def test_no_process_outlives_a_killed_run(tmp_path):
     out = tmp_path / "orphan-check"
     proc = _start(out, "--x0-m", "-12000")  # with figures: a figure process is forked

@@ -13,6 +13,8 @@ from ae2ctl.scenarios.common import initial_from_trim, inputs_from_trim
 from ae2ctl.sim.runway import Runway
 from ae2ctl.analysis.trim import trim_jsbsim
 
+pytestmark = [pytest.mark.jsbsim]
+
 
 @pytest.mark.parametrize("runway", [Runway(), Runway(48.1, 11.6, 500.0, 263.0), Runway(-33.9, 151.2, 3.0, 160.0)])
 def test_runway_geodetic_round_trip(runway):

@@ -11,6 +11,8 @@ from ae2ctl.core.errors import UserError
 from ae2ctl.scenarios.landing import Scenario, run_landing
 from ae2ctl.sensors.suite import SensorFaults, parse_sensor_faults
 
+pytestmark = [pytest.mark.jsbsim]
+
 # the default landing: glideslope from t ~ 33 s to the flare at t ~ 118 s, touchdown at t ~ 123 s
 FAULTS = {
     "gnss_dropout_10s_on_the_glideslope": SensorFaults(gnss_dropout_s=(80.0, 90.0)),
@@ -22,12 +24,14 @@ FAULTS = {
 
 
 @pytest.mark.parametrize("name", sorted(FAULTS))
+@pytest.mark.slow
 def test_the_landing_on_the_ekf_survives(name):
     run = run_landing(replace(Scenario(), estimator="ekf", sensor_faults=FAULTS[name]), None, figures=False)
     s = run.summary
     assert s["success"], s["failure_reasons"]
 
 
+@pytest.mark.slow
 def test_a_rejected_spike_is_counted():
     """The spike is rejected by the innovation gate, not fused."""
     from ae2ctl.studies.consistency import record_landing
@@ -88,6 +92,7 @@ HARD_FAULTS = {
 
 
 @pytest.mark.parametrize("name", sorted(HARD_FAULTS))
+@pytest.mark.slow
 def test_a_hard_fault_lands_or_fails_naming_itself(name):
     import math
     faults = HARD_FAULTS[name]
@@ -97,6 +102,7 @@ def test_a_hard_fault_lands_or_fails_naming_itself(name):
         assert any(faults.description() in r for r in s["failure_reasons"]), s["failure_reasons"]
 
 
+@pytest.mark.slow
 def test_a_stuck_rangefinder_is_found_and_no_longer_fused():
     s = run_landing(replace(Scenario(), estimator="ekf", sensor_faults=SensorFaults(rangefinder_stuck_from_s=100.0)),
                     None, figures=False).summary

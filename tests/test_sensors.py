@@ -14,6 +14,8 @@ from ae2ctl.core.types import State
 from ae2ctl.sensors.config import load_sensor_config, sensor_file
 from ae2ctl.sensors.suite import SensorFaults, SensorSuite
 
+pytestmark = [pytest.mark.jsbsim, pytest.mark.subprocess]
+
 DT = 1.0 / 120.0
 REFERENCE = sensor_file("ae2", jsbsim_root())
 
@@ -81,6 +83,7 @@ def test_noise_has_the_configured_standard_deviation_and_no_mean_error():
     assert rng.std() == pytest.approx(expected, rel=0.15)
 
 
+@pytest.mark.slow
 def test_gnss_position_error_is_a_gauss_markov_process_of_its_sd_and_correlation_time():
     """Over 300 receivers (seeds): the error 5 s apart correlates as exp(-5/30) = 0.846 (the estimate's sd is about
     0.02 here; a correlation time 30 % off gives 0.79 or 0.88), with the data file's sd (1.5 m) at both times."""
@@ -101,6 +104,7 @@ def test_gnss_position_error_is_a_gauss_markov_process_of_its_sd_and_correlation
         assert e.std() == pytest.approx(config.gnss.position_sd_horizontal_m, rel=0.12)  # 300 samples: sd 4 %
 
 
+@pytest.mark.slow
 def test_the_imu_biases_walk_at_the_data_files_rate():
     """Over 2 s the gyro and accelerometer biases wander by walk x sqrt(2 s) (a random walk), per axis: 400
     IMUs, 1,200 samples a kind, the sd's estimate within 2 % (a walk 20 % off fails)."""

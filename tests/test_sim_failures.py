@@ -11,6 +11,9 @@ from ae2ctl.sensors.truth import PerfectStateSensor
 from ae2ctl.scenarios.open_loop import run_open_loop
 from ae2ctl.control.hold import HoldInputs
 from ae2ctl.sim.loop import Envelope, simulate
+import pytest
+
+pytestmark = [pytest.mark.jsbsim]
 
 
 def test_open_loop_into_the_ground_is_a_failure_with_its_reason(fdm, tmp_path):

@@ -25,6 +25,8 @@ from ae2ctl.sensors.truth import PerfectStateSensor
 from ae2ctl.sim.fdm import Fdm
 from ae2ctl.sim.loop import simulate
 
+pytestmark = [pytest.mark.jsbsim]
+
 REFERENCE_TABLE = Path(__file__).parent / "data" / "table_2_4_coefficients.csv"  # copied from shared/ae2
 
 

@@ -15,6 +15,8 @@ import pytest
 
 from ae2ctl.airframe.data import data_file, load_aircraft_data
 
+pytestmark = [pytest.mark.jsbsim]
+
 DT = 1.0 / 120.0
 
 RIG = """<?xml version="1.0"?>

@@ -10,6 +10,8 @@ import pytest
 from ae2ctl.core.errors import NoTrimError
 from ae2ctl.analysis.trim import trim_jsbsim, trim_model
 
+pytestmark = [pytest.mark.jsbsim, pytest.mark.subprocess]
+
 # Table 2.5 (throttle at 25 m/s: the DATASHEET's 0.548, the printed 0.36 being a typo)
 TABLE_2_5 = [  # V, alpha deg, de deg, throttle
     (15.0, 7.21, -9.81, 0.28),
@@ -60,6 +62,7 @@ def test_no_trim_is_an_error_with_a_reason(model, V, reason):
 
 
 
+@pytest.mark.slow
 def test_cli_trim_json_keys(ae2ctl_cli):
     out = ae2ctl_cli("trim", "--airspeed-mps", "20", "--altitude-m", "100", "--json")
     assert out.returncode == 0, out.stderr
@@ -83,6 +86,7 @@ def test_cli_trim_jsbsim_engine_json_is_clean(ae2ctl_cli):
     (("--airspeed-mps", "20", "--density-kgpm3", "-1"), "--density-kgpm3"),
     (("--airspeed-mps", "20", "--aircraft", "nope"), "unknown aircraft"),
 ])
+@pytest.mark.slow
 def test_cli_trim_bad_input_is_one_line(ae2ctl_cli, args, words):
     out = ae2ctl_cli("trim", *args)
     assert out.returncode != 0

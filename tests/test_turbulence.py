@@ -72,6 +72,7 @@ COLUMN = {"u": 0, "v": 1, "w": 2, "p": 3, "q": 4, "r": 5}
 
 @pytest.mark.parametrize("h_m", HEIGHTS_M)
 @pytest.mark.parametrize("component", ["u", "v", "w"])
+@pytest.mark.slow
 def test_the_linear_gusts_follow_the_standards_spectra_at_three_heights(component, h_m):
     """6,000 correlation times L/V each (20 steps per L/V): the variance's estimate scatters by ~2 %; the
     spectrum's (Welch, 48 segments of 125 L/V) by ~15 % per bin, averaged over the band."""
@@ -104,6 +105,7 @@ def test_the_linear_gusts_follow_the_standards_spectra_at_three_heights(componen
 
 
 @pytest.mark.parametrize("h_m", HEIGHTS_M)
+@pytest.mark.slow
 def test_the_rotational_gusts_follow_the_standards_spectra_at_three_heights(h_m):
     """At the simulation's 120 Hz: p, q and r over ~4,000 of their span's time constants 4b/(pi V)."""
     s = low_altitude_scales(W20_LIGHT, h_m)

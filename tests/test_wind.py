@@ -21,6 +21,8 @@ from ae2ctl.sim.fdm import Fdm
 from ae2ctl.sim.loop import simulate
 from ae2ctl.sim.runway import Runway
 
+pytestmark = [pytest.mark.jsbsim]
+
 FT = 0.3048
 
 
@@ -134,6 +136,7 @@ def test_a_stock_aircraft_gets_the_linear_gusts_only():
 
 
 @pytest.mark.parametrize("elevation_m", [0.0, 1500.0])
+@pytest.mark.slow
 def test_turbulence_intensity_is_mil_f_8785c_low_altitude_at_any_runway_elevation(elevation_m):
     """sigma_w = 0.1 W20 below 1000 ft above the ground (W20 = 15 kt for light); above a 1500 m runway too.
 
