@@ -310,6 +310,8 @@ MUTATIONS = [
      "    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)\n",
      "    prepare(scenario, model, 1.225, 9.81, guidance_gains)\n    trim = trim_jsbsim(fdm, scenario.airspeed_mps, "
      "scenario.h0_m)\n", False, ["tests/test_loop_parts.py"]),
+    ("the markers' check passes a test without its marker", "tests/conftest.py", "    if missing:\n",
+     "    if False:\n", False, ["tests/test_markers.py"]),
 ]
 
 
