@@ -390,6 +390,7 @@ def test_every_stock_aircraft_is_swept_and_each_that_does_not_fly_says_why(sweep
     assert "has no engine" in sweep_rows["SGS"].reason and "no landing gear" in sweep_rows["J246"].reason
 
 
+@pytest.mark.slow
 def test_the_user_guides_sweep_table_says_what_the_sweep_finds(sweep_rows):
     """The user guide's claim, row by row: each aircraft it says flies does, each it says stops stops."""
     text = (Path(__file__).resolve().parents[1] / "docs" / "user-guide.md").read_text()

@@ -165,6 +165,7 @@ def test_nees_of_the_navigation_and_wind_states_stays_in_its_band(shadow_flight)
     assert inside >= 0.9, f"NEES inside [{lo:.1f}, {hi:.1f}] {inside:.0%} of the time (median {np.median(nees):.1f})"
 
 
+@pytest.mark.slow
 def test_normalised_innovations_have_their_expected_mean(shadow_flight):
     """The mean NIS of each real sensor is its dimension, within 4 standard errors of a mean of n chi-square
     samples (4 sqrt(2 / (dim n)): 9-20 % here) or 15 %, whichever is wider, and nothing is rejected in clean data.
@@ -393,6 +394,7 @@ def test_every_update_sees_the_covariance_moved_up_to_now_and_it_moves_at_its_pe
     assert seconds / 0.05 <= propagations[0] <= 2.05 * seconds / 0.05  # not at every sample (120 Hz)
 
 
+@pytest.mark.slow
 def test_the_real_sensors_innovations_are_white_zero_mean_and_of_unit_variance(shadow_flight):
     """The whiteness test of the innovations themselves (each whitened by its predicted covariance): the
     barometer's, the pitot's airspeed, the magnetometer's, the GNSS position's and velocity's and the

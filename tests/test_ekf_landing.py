@@ -29,6 +29,7 @@ def test_the_default_landing_on_the_ekf_meets_the_criteria(ekf_run):
     assert summary["scenario"]["estimator"] == "ekf"
 
 
+@pytest.mark.slow
 def test_the_log_has_each_estimate_and_its_standard_deviation(ekf_run):
     log = pd.read_csv(ekf_run / "log.csv")
     for column in ("x_est_m", "h_est_m", "theta_est_deg", "wind_north_est_mps", "h_sd_m", "theta_sd_deg",
@@ -47,6 +48,7 @@ def test_the_log_has_each_estimate_and_its_standard_deviation(ekf_run):
     assert near.h_sd_m.max() < 0.1 and flying.h_sd_m.max() < 2.0
 
 
+@pytest.mark.slow
 def test_the_figures_show_the_estimation_errors_and_the_wind_estimate(ekf_run):
     summary = json.loads((ekf_run / "summary.json").read_text())
     names = {p.rsplit("/", 1)[-1] for p in summary["figures"]}

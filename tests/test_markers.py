@@ -22,6 +22,7 @@ markers =
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("body, marker", [
     ("import jsbsim\n    jsbsim.FGFDMExec(None)", "jsbsim"),
     ("import subprocess, sys\n    subprocess.run([sys.executable, '-c', 'pass'])", "subprocess"),

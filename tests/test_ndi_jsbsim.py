@@ -39,6 +39,7 @@ def test_each_step_settles_within_3_s_and_stays(runs, axis):
         assert s["max_abs_error_after_3s_deg"] < 0.5, s
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("axis", ["pitch", "heading", "bank", ("pitch", "indi"), ("heading", "indi"),
                                   ("bank", "indi")])
 def test_airspeed_and_held_axes(runs, axis):
@@ -48,6 +49,7 @@ def test_airspeed_and_held_axes(runs, axis):
         assert value < 1.0, name
 
 
+@pytest.mark.slow
 def test_the_commanded_angle_really_moves(runs):
     log = runs["bank"].result.log
     t, phi = log.column("t_s"), log.column("phi_deg")
