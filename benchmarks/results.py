@@ -130,7 +130,10 @@ def index() -> str:
     lines = ["# Results", "", "The validation and benchmark tables. Each page is one command's output, written by",
              "`python benchmarks/results.py NAME` (`--list` gives the commands and their running times on 2 cores,",
              "`--all` rewrites every page); none is edited by hand. The batch reports are their own pages",
-             "(`docs/batch_*/report.md`, written by `ae2ctl batch`).", "",
+             "(`docs/batch_*/report.md`, written by `ae2ctl batch`), and three studies have theirs, each naming the",
+             "command that prints it: [the approach box](approach_box.md) (`benchmarks/approach_box.py`),",
+             "[what a wrong model breaks](model_sensitivity.md) (`benchmarks/model_sensitivity.py`) and",
+             "[the parameter-uncertainty study](model_uncertainty.md) (its batches).", "",
              "| page | what it shows | command |", "|---|---|---|"]
     for page in RESULTS:
         lines.append(f"| [{page.title}](results/{page.name}.md) | {page.what} | `{page.command}` |")
