@@ -72,7 +72,7 @@ def flight_modes() -> None:
         for j in range(8):
             step = np.zeros(16)
             step[j] = 1e-5
-            A[:, j] = (plant._derivative(x0 + step, inputs, None)[:8] - plant._derivative(x0 - step, inputs, None)[:8]) / 2e-5
+            A[:, j] = (plant.derivative(x0 + step, inputs)[:8] - plant.derivative(x0 - step, inputs)[:8]) / 2e-5
         values, vectors = np.linalg.eig(A)
         rows = []
         for k, value in enumerate(values):

@@ -1,11 +1,12 @@
 """Shared fixtures: the repository root, the AE-2 model, a reusable FDM, a landing's loop built to be tampered with;
 the markers' check.
 
-Markers (pyproject.toml): ``jsbsim`` (builds a JSBSim FDM), ``dask`` (starts a Dask client or cluster),
-``subprocess`` (starts a process: the command line, a script, a Dask scheduler), ``slow`` (more than about a second
-on one core, fixtures included; left out of the development lane ``pytest -m "not slow"``). The first three are
-checked: a test that builds an FDM, a Dask client or cluster, or a process without its marker fails at teardown,
-naming the marker (a module's ``pytestmark`` marks all its tests).
+Markers (pyproject.toml): ``jsbsim`` (builds or flies a JSBSim FDM), ``dask`` (starts a Dask client or cluster or
+submits to one), ``subprocess`` (starts a process: the command line, a script, a Dask scheduler), ``slow`` (more than
+about a second on one core, fixtures included; left out of the development lane ``pytest -m "not slow"``). The first
+three are checked: a test that uses what one stands for without carrying it fails at teardown, naming the marker (a
+module's ``pytestmark`` marks all its tests). With ``AE2CTL_MARKER_REPORT=FILE`` the check is replaced by a survey:
+one JSON line per test, naming what it used.
 """
 
 from __future__ import annotations

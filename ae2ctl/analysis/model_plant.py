@@ -44,7 +44,9 @@ class ModelPlant:
                      alpha=math.atan2(w, u), beta=math.asin(v / Vt), elevator=de, aileron=da, rudder=dr,
                      thrust_N=T, rho=self.rho, u_air=u, v_air=v, w_air=w)  # calm air
 
-    def _derivative(self, x: np.ndarray, inputs: Inputs, demand: tuple[float, float, float] | None) -> np.ndarray:
+    def derivative(self, x: np.ndarray, inputs: Inputs) -> np.ndarray:
+        """d/dt of the state vector ``x`` (the class's order, SI, rad) under ``inputs``; with ideal servos the
+        surfaces do not move (:meth:`step` sets them)."""
         u, v, w, p, q, r, phi, theta, psi, _, _, _, de, da, dr, T = x
         m = self.model
         c = m.inertia.c
@@ -86,9 +88,9 @@ class ModelPlant:
             self.x[12:15] = [clamp(d, lo, hi) for d, (lo, hi) in
                              zip(demand or self.x[12:15], (lim.elevator_rad, lim.aileron_rad, lim.rudder_rad))]
         h = self.dt_s
-        k1 = self._derivative(self.x, inputs, demand)
-        k2 = self._derivative(self.x + 0.5 * h * k1, inputs, demand)
-        k3 = self._derivative(self.x + 0.5 * h * k2, inputs, demand)
-        k4 = self._derivative(self.x + h * k3, inputs, demand)
+        k1 = self.derivative(self.x, inputs)
+        k2 = self.derivative(self.x + 0.5 * h * k1, inputs)
+        k3 = self.derivative(self.x + 0.5 * h * k2, inputs)
+        k4 = self.derivative(self.x + h * k3, inputs)
         self.x += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
         self.t += h
