@@ -17,15 +17,15 @@ import argparse
 from ae2ctl.environment.wind import WindConfig
 from ae2ctl.studies.bench import benchmark
 
-CONFIGURATIONS = {  # name: benchmark() keywords
-    "true state, INDI (the default)": {},
-    "true state, the thesis's NDI": {"inner_loop": "ndi"},
-    "true state, autopilot at 60 Hz": {"control_rate_hz": 60.0},
-    "EKF": {"estimator": "ekf"},
-    "light turbulence, dryden": {"wind": WindConfig(turbulence="light")},
-    "light turbulence, jsbsim": {"wind": WindConfig(turbulence="light", turbulence_model="jsbsim")},
+CONFIGURATIONS = {  # name: (benchmark() keywords, the target of its ratio)
+    "true state, INDI (the default)": ({}, "0.25"),
+    "true state, the thesis's NDI": ({"inner_loop": "ndi"}, "0.25"),
+    "true state, autopilot at 60 Hz": ({"control_rate_hz": 60.0}, "0.25"),
+    "EKF": ({"estimator": "ekf"}, "0.15"),
+    "light turbulence, dryden": ({"wind": WindConfig(turbulence="light")}, "0.9 of the default"),
+    "light turbulence, jsbsim": ({"wind": WindConfig(turbulence="light", turbulence_model="jsbsim")},
+                                 "0.9 of the default"),
 }
-TARGETS = {"EKF": "0.15"}
 
 
 def main() -> None:
@@ -35,7 +35,7 @@ def main() -> None:
     raw = {name: 0.0 for name in CONFIGURATIONS}
     loop = dict(raw)
     for _ in range(args.repeats):  # the best raw and the best loop figure of each, as `ae2ctl bench --repeats` keeps
-        for name, keywords in CONFIGURATIONS.items():
+        for name, (keywords, _) in CONFIGURATIONS.items():
             figures = benchmark(repeats=1, **keywords)
             raw[name] = max(raw[name], figures["raw_steps_per_s"])
             loop[name] = max(loop[name], figures["closed_loop_steps_per_s"])
@@ -44,8 +44,7 @@ def main() -> None:
     print(f"`ae2ctl bench`'s default landing, the best of {args.repeats} rounds of each (steps per second):\n")
     print("| configuration | raw JSBSim | landing loop | ratio | target | of the default's ratio |")
     print("|---|---:|---:|---:|---:|---:|")
-    for name in CONFIGURATIONS:
-        target = TARGETS.get(name, "0.9 of the default" if name.startswith("light") else "0.25")
+    for name, (_, target) in CONFIGURATIONS.items():
         print(f"| {name} | {raw[name]:,.0f} | {loop[name]:,.0f} | {ratio[name]:.3f} | {target} | "
               f"{ratio[name] / calm:.2f} |")
 

@@ -1,5 +1,5 @@
-"""The table of docs/turbulence.md: each turbulence batch's success rate and its statistics as autoland is certified,
-one row per batch folder (each written by `ae2ctl batch examples/turbulence_<condition>.toml --out DIR`).
+"""Each turbulence batch's success rate and its statistics as autoland is certified, one row per batch folder (each
+written by `ae2ctl batch examples/turbulence_<condition>.toml --out DIR`): docs/results/turbulence_batches.md.
 
     python benchmarks/turbulence_batches.py DIR [DIR ...]
 """
@@ -26,7 +26,7 @@ def row(folder: Path) -> str:
     cell = lambda name: f"{stats[name].value}{'' if stats[name].holds else ' (no)'}"  # noqa: E731
     met = all(s.holds for s in stats.values())
     return (f"| {folder.name} | {len(flown)} | {ok} ({ok / len(flown):.0%}, {low:.0%}-{high:.0%}) | "
-            f"{cell('structure strikes')} | {cell('sink mean')} | {cell('sink 95th percentile')} | "
+            f"{cell('structure strikes')} | {cell('runs without a touchdown')} | {cell('sink mean')} | {cell('sink 95th percentile')} | "
             f"{cell('sink maximum')} | {cell('along-runway error, mean +- 2 sd')} | "
             f"{cell('cross-track, mean +- 2 sd')} | {cell('bank (absolute) 95th percentile')} | "
             f"{'met' if met else 'not met'} |")
@@ -36,9 +36,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folders", nargs="+", type=Path)
     args = parser.parse_args()
-    print("| batch | flown | within the criteria (95 % CP) | structure strikes | sink mean | sink 95th pct | sink max | "
+    print("| batch | flown | within the criteria (95 % CP) | structure strikes | no touchdown | sink mean | sink 95th pct | sink max | "
           "along-runway mean +- 2 sd | cross-track mean +- 2 sd | abs(bank) 95th pct | statistical criteria |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for folder in args.folders:
         print(row(folder))
 
