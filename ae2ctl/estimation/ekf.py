@@ -67,6 +67,10 @@ class EkfTuning:
     # (fraction x the measured specific force)^2 more (0: the model taken as exact)
     lift_model_error_fraction: float = 0.05
     lift_rate_hz: float = 20.0  # how often the lift measurement is made (from that step's IMU sample)
+    # the model's partials in the lift's and the side force's H are evaluated at every this many of their
+    # measurements (5 Hz) and held in between: they follow the airspeed and the incidences, which move little in
+    # 0.2 s, and they are 6 of the model's 7 evaluations (the measurement itself is evaluated every time)
+    lift_partials_every: int = 4
     lift_min_height_m: float = 1.0  # below this estimated height the gear may carry weight: no lift measurement
     frozen_after_repeats: int = 5  # an airspeed reading repeated bit for bit this many times is a frozen sensor
     wind_walk_without_airspeed_mps_rts: float = 0.02  # the horizontal wind's walk once the airspeed is lost
@@ -149,6 +153,7 @@ class ContinuousDiscreteEKF:
         self._pending_s = 0.0  # time the state has moved on since the covariance last did
         self._F_start: np.ndarray | None = None  # F's state-dependent entries where the covariance last moved
         self._rates = np.zeros(3)
+        self.last_increment = np.zeros(len(x0))  # the last propagation step's change of x
         self.process = process
         self.x = np.array(x0, dtype=float)
         self.P = np.array(P0, dtype=float)
@@ -211,9 +216,7 @@ class ContinuousDiscreteEKF:
         sample misses the next state by 0.8 deg/s of roll rate and 0.15 m/s^2 of body-z acceleration (rms, the
         acceleration's spread); this, by 0.001 deg/s and 0.002 m/s^2. With instantaneous samples, that is
         what a real IMU's delta angles and delta velocities give a filter."""
-        x = self.x + self.process.derivative(self.x, rates, specific_force) * dt_s
-        x[K.PSI] = wrap_rad(x[K.PSI])
-        self.x = x
+        self.x, self.last_increment = self.process.step(self.x, rates, specific_force, dt_s)
 
     def hold_horizontal_wind(self, walk_mps_rts: float) -> None:
         """From now on the horizontal wind walks at ``walk_mps_rts`` only (the airspeed is lost: the wind is no
@@ -326,10 +329,11 @@ class EkfEstimator:
         }
         self._pitot_repeats = _RepeatedReading(tuning.frozen_after_repeats)  # a frozen airspeed
         self._range_repeats = _RepeatedReading(tuning.frozen_after_repeats)  # a stuck rangefinder
-        self._lift = K.LiftMeasurement(model) if model is not None else None
+        every = tuning.lift_partials_every
+        self._lift = K.LiftMeasurement(model, partials_every=every) if model is not None else None
         # with the model, the sideslip is measured by the side force (and the pitot gives the airspeed alone);
         # without it, the synthetic "no sideslip" reading stands in
-        self._side = K.SideForceMeasurement(model, self._lift.evaluations) if model is not None else None
+        self._side = K.SideForceMeasurement(model, self._lift.evaluations, every) if model is not None else None
         self._lift_every = max(1, int(round(1.0 / (tuning.lift_rate_hz * dt_s))))
         self._imu_count = 0
         self._measurements = dict(K.MEASUREMENTS)
@@ -339,6 +343,8 @@ class EkfEstimator:
             self._measurements["side_force"] = (self._side.h, self._side.H, ())
             self._R["side_force"] = np.array([[tuning.side_force_sd_mps2 ** 2]])
             self._R["airspeed"] = np.array([[c.pitot.noise_sd_mps ** 2]])
+        rows = 16 + sum(len(h(x0)) for kind, (h, _H, _w) in self._measurements.items() if kind in K.MEASUREMENTS)
+        self._stacked = (np.empty(rows), np.empty((rows, K.N_STATES)), np.empty(rows))  # one update's y, H, r
         self._residuals = {kind: _wrap_residual(wrapped) for kind, (_h, _H, wrapped) in self._measurements.items()}
         self._history: deque[tuple[float, np.ndarray]] = deque(maxlen=int(math.ceil(1.0 / dt_s)) + 2)  # (t, dx)
         self._gyro = np.zeros(3)
@@ -363,43 +369,42 @@ class EkfEstimator:
     def estimate(self, measurements: Measurements) -> State:  # noqa: D102 - see Estimator
         t = measurements.t
         f = self.filter
-        for reading in measurements.readings:
-            if reading.kind == "imu":
-                gyro = np.array(reading.values[0:3])
-                accel = np.array(reading.values[3:6])
+        imu = None
+        to_gate: list[Reading] = []
+        for reading in measurements.readings:  # the IMU's samples propagate the state as they come
+            kind = reading.kind
+            if kind == "imu":
+                values = reading.values
+                gyro = np.array(values[0:3])
                 if self._last_t is not None:
-                    before = f.x
-                    f.predict_with_imu(gyro, accel, reading.t_valid_s - self._last_t)
-                    self._history.append((reading.t_valid_s, f.x - before))  # this step's propagation
+                    f.predict_with_imu(gyro, np.array(values[3:6]), reading.t_valid_s - self._last_t)
+                    self._history.append((reading.t_valid_s, f.last_increment))  # this step's propagation
                 self._last_t = reading.t_valid_s
                 self._gyro = gyro
-            elif reading.kind == "servos":
-                self._servos = reading.values
-            elif reading.kind == "air":
-                self._rho = reading.values[0]
-        imu = None
-        gated: list[tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []  # (kind, y, H, R) accepted
-        lift_due, to_gate = False, False
-        not_gated = self._NOT_GATED
-        for reading in measurements.readings:
-            if reading.kind == "imu":
                 self._imu_count += 1
-                lift_due = (self._lift is not None and self._imu_count % self._lift_every == 0
-                            and f.x[K.H] > self.tuning.lift_min_height_m)
-            elif reading.kind not in not_gated:
-                to_gate = True
-        if lift_due or to_gate:
-            f.propagate_covariance()  # the gate and the update need the covariance of the state now
-        for reading in measurements.readings:
-            if reading.kind == "imu":
                 imu = reading
-            elif reading.kind == "rangefinder":
+            elif kind == "servos":
+                self._servos = reading.values
+            elif kind == "air":
+                self._rho = reading.values[0]
+            else:
+                to_gate.append(reading)
+        lift_due = (imu is not None and self._lift is not None and self._imu_count % self._lift_every == 0
+                    and f.x[K.H] > self.tuning.lift_min_height_m)
+        if not (to_gate or lift_due):
+            self._check(t)
+            return self._fill_state(t)
+        f.propagate_covariance()  # the gate and the update need the covariance of the state now
+        gated: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]] = []  # (kind, y, H, R) accepted
+        for reading in to_gate:
+            kind = reading.kind
+            if kind == "rangefinder":
                 if self._rangefinder_stuck(reading.values[0]):
                     continue
                 R = self.config.rangefinder.noise_sd_m + self.config.rangefinder.noise_fraction_of_range * \
                     reading.values[0]
                 self._gate(reading, np.array([[R * R]]), gated)
-            elif reading.kind == "pitot":  # without the model, with the synthetic sideslip (body-y air velocity = 0)
+            elif kind == "pitot":  # without the model, with the synthetic sideslip (body-y air velocity = 0)
                 if self._pitot_frozen(reading.values[0]):
                     if self._side is None:
                         self._gate(Reading("sideslip", reading.t_valid_s, (0.0,)), self._R["sideslip"], gated)
@@ -408,9 +413,9 @@ class EkfEstimator:
                 else:
                     self._gate(Reading("air_data", reading.t_valid_s, (reading.values[0], 0.0)), self._R["air_data"],
                                gated)
-            elif reading.kind in self._R:
-                self._gate(reading, self._R[reading.kind], gated)
-        if imu is not None and lift_due:
+            elif kind in self._R:
+                self._gate(reading, self._R[kind], gated)
+        if lift_due:
             self._lift.inputs = self._side.inputs = (*imu.values[0:3], *self._servos, self._rho)
             R_lift = self._R["lift"]
             if self.tuning.lift_model_error_fraction:
@@ -474,14 +479,9 @@ class EkfEstimator:
         z = np.array(reading.values, dtype=float)
         Hm = Hj(past)
         y = self._residuals[reading.kind](z, h(past))
-        S = Hm @ f.P @ Hm.T + R
         try:
-            if len(y) == 1:
-                if S[0, 0] <= 0.0:  # (a NaN is not caught here: the gate rejects it and _check ends the run)
-                    raise np.linalg.LinAlgError
-                nis = float(y[0] * y[0] / S[0, 0])
-            else:
-                nis = float(y @ np.linalg.solve(S, y))
+            # (a NaN is not caught here: the gate rejects it and _check ends the run)
+            nis, S = FE.normalised_innovation(f.P, Hm, y, R)
         except np.linalg.LinAlgError:
             raise EstimationFailed(f"EKF: singular innovation covariance for {reading.kind} at "
                                    f"t = {reading.t_valid_s:.2f} s") from None
@@ -504,45 +504,40 @@ class EkfEstimator:
         f = self.filter
         if len(gated) == 1:
             _kind, y, Hm, R = gated[0]
-            r = np.diagonal(R)
-        else:
-            y = np.concatenate([g[1] for g in gated])
-            Hm = np.vstack([g[2] for g in gated])
-            r = np.concatenate([np.diagonal(g[3]) for g in gated])
-        f.x, f.P = FE.update(f.x, f.P, y, Hm, r)
+            f.x, f.P = FE.update(f.x, f.P, y, Hm, np.diag(R).copy())
+            return
+        y_all, H_all, r_all = self._stacked
+        rows = 0
+        for _kind, y, Hm, R in gated:
+            rows = FE.stack_rows(y_all, H_all, r_all, rows, y, Hm, R)
+        f.x, f.P = FE.update(f.x, f.P, y_all[:rows], H_all[:rows], r_all[:rows])
 
     def _check(self, t: float) -> None:
         """The state every step; the covariance whenever it has moved (a NaN anywhere makes a sum non-finite)."""
         f = self.filter
         P = f.P
         changed = P is not self._checked_P
-        if not math.isfinite(float(f.x.sum()) + (float(P.sum()) if changed else 0.0)):
+        problem = FE.check_estimate(f.x, P, changed)
+        if problem == 1:
             raise EstimationFailed(f"EKF diverged: NaN in the state or covariance at t = {t:.2f} s")
-        if changed:
-            if not float(np.diagonal(P).min()) > 0.0:
-                raise EstimationFailed(f"EKF diverged: covariance not positive definite at t = {t:.2f} s")
-            self._checked_P = P
+        if problem == 2:
+            raise EstimationFailed(f"EKF diverged: covariance not positive definite at t = {t:.2f} s")
+        self._checked_P = P
 
     def _fill_state(self, t: float) -> State:
-        (x, y, h, u, v, w, phi, theta, psi, bgx, bgy, bgz, _bax, _bay, _baz, wx, wy, wd) = self.filter.x[:18].tolist()
+        x = self.filter.x
+        (x_m, y_m, h, u, v, w, phi, theta, psi, bgx, bgy, bgz, wx, wy, wd, x_dot, y_dot, h_dot, ua, va, wa, Vt, alpha,
+         beta) = K.estimate_outputs(x)
         s = self._state
         s.t = t
-        s.x, s.y, s.h, s.u, s.v, s.w, s.phi, s.theta, s.psi = x, y, h, u, v, w, phi, theta, psi
+        s.x, s.y, s.h, s.u, s.v, s.w, s.phi, s.theta, s.psi = x_m, y_m, h, u, v, w, phi, theta, psi
         gyro = self._gyro
         s.p, s.q, s.r = float(gyro[0]) - bgx, float(gyro[1]) - bgy, float(gyro[2]) - bgz
         s.elevator, s.aileron, s.rudder = self._servos
         s.rho = self._rho
-        R = K.rotation_terms(phi, theta, psi)  # body -> L
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = R
-        s.x_dot, s.y_dot, z_dot = K.mat_vec(R, u, v, w)
-        s.h_dot = -z_dot
-        ua = u - (r00 * wx + r10 * wy + r20 * wd)  # minus R^T wind
-        va = v - (r01 * wx + r11 * wy + r21 * wd)
-        wa = w - (r02 * wx + r12 * wy + r22 * wd)
+        s.x_dot, s.y_dot, s.h_dot = x_dot, y_dot, h_dot
         s.u_air, s.v_air, s.w_air = ua, va, wa
-        s.Vt = Vt = math.sqrt(ua * ua + va * va + wa * wa)
-        s.alpha = math.atan2(wa, ua)
-        s.beta = math.asin(max(-1.0, min(1.0, va / Vt))) if Vt > 0 else 0.0
+        s.Vt, s.alpha, s.beta = Vt, alpha, beta
         s.wind_x, s.wind_y, s.wind_down = wx, wy, wd
         s.wind_north = wx * self._ch - wy * self._sh
         s.wind_east = wx * self._sh + wy * self._ch

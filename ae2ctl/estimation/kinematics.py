@@ -38,6 +38,7 @@ import math
 import numpy as np
 
 from ..airframe.model import in_ground_effect
+from .compiled import jit
 
 X, Y, H, U, V, W, PHI, THETA, PSI = range(9)
 BG = slice(9, 12)
@@ -51,6 +52,7 @@ STATE_NAMES = ("x", "y", "h", "u", "v", "w", "phi", "theta", "psi", "bgx", "bgy"
 ANGLES = (PHI, THETA, PSI)
 
 
+@jit
 def rotation_terms(phi: float, theta: float, psi: float) -> tuple[float, ...]:
     """R (body -> L, 3-2-1 Euler angles) as 9 floats row by row: the one statement of the rotation, which
     :func:`rotation`, the process model and the EKF's state output read (in scalars: the per-step path)."""
@@ -60,6 +62,7 @@ def rotation_terms(phi: float, theta: float, psi: float) -> tuple[float, ...]:
             -st, sf * ct, cf * ct)
 
 
+@jit
 def rotation_derivative_terms(phi: float, theta: float, psi: float) -> tuple[tuple[float, ...], ...]:
     """dR/dphi, dR/dtheta, dR/dpsi, each as 9 floats row by row (see :func:`rotation_terms`)."""
     sf, cf, st, ct, sp, cp = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.sin(psi), math.cos(psi)
@@ -75,11 +78,13 @@ def rotation_derivative_terms(phi: float, theta: float, psi: float) -> tuple[tup
     return d_phi, d_theta, d_psi
 
 
+@jit
 def mat_vec(m: tuple[float, ...], u: float, v: float, w: float) -> tuple[float, float, float]:
     """A 3 x 3 matrix given as 9 floats (row by row) times the vector (u, v, w)."""
     return (m[0] * u + m[1] * v + m[2] * w, m[3] * u + m[4] * v + m[5] * w, m[6] * u + m[7] * v + m[8] * w)
 
 
+@jit
 def rotation(phi: float, theta: float, psi: float) -> np.ndarray:
     """R: body -> L (3-2-1 Euler angles)."""
     return np.array(rotation_terms(phi, theta, psi)).reshape(3, 3)
@@ -109,33 +114,85 @@ def _jacobian_template(tau_wd: float, tau_gnss: float) -> tuple[np.ndarray, np.n
     return F, np.array([i * N_STATES + j for i, j in cells])
 
 
-class ProcessModel:
-    """f(x, u) and its Jacobian; ``gravity_mps2``, ``tau_wd_s`` (vertical wind), ``tau_gnss_s``.
+@jit
+def process_derivative(x: np.ndarray, gyro: np.ndarray, accel: np.ndarray, g: float, k_wd: float,
+                       k_e: float) -> np.ndarray:
+    """x' = f(x, u) (module docstring) for the IMU's ``gyro`` (rad/s) and ``accel`` (m/s^2), gravity ``g`` (m/s^2),
+    the vertical wind's and the GNSS error's inverse time constants ``k_wd``, ``k_e`` (1/s)."""
+    u, v, w, phi, theta, psi = x[U], x[V], x[W], x[PHI], x[THETA], x[PSI]
+    p, q, r = gyro[0] - x[9], gyro[1] - x[10], gyro[2] - x[11]
+    sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
+    xd, yd, zd = mat_vec(rotation_terms(phi, theta, psi), u, v, w)
+    a = q * sf + r * cf
+    out = np.zeros(N_STATES)
+    out[X], out[Y], out[H] = xd, yd, -zd
+    out[U] = accel[0] - x[12] - g * st + r * v - q * w
+    out[V] = accel[1] - x[13] + g * sf * ct + p * w - r * u
+    out[W] = accel[2] - x[14] + g * cf * ct + q * u - p * v
+    out[PHI], out[THETA], out[PSI] = p + a * st / ct, q * cf - r * sf, a / ct
+    out[WD] = -x[WD] * k_wd
+    out[EX], out[EY], out[EH] = -x[EX] * k_e, -x[EY] * k_e, -x[EH] * k_e
+    return out
 
-    Written out in scalars (the per-step path: numpy's small-array calls cost more than the arithmetic).
-    """
+
+@jit
+def euler_step(x: np.ndarray, gyro: np.ndarray, accel: np.ndarray, dt_s: float, g: float, k_wd: float,
+               k_e: float) -> tuple[np.ndarray, np.ndarray]:
+    """(x after one rectangular Euler step of ``dt_s`` of :func:`process_derivative`, the step's increment); the
+    heading wrapped to (-pi, pi]. The increment is the step's own (the heading's before its wrap)."""
+    dx = process_derivative(x, gyro, accel, g, k_wd, k_e) * dt_s
+    x_new = x + dx
+    psi = x_new[PSI]
+    if not -math.pi < psi <= math.pi:
+        x_new[PSI] = math.atan2(math.sin(psi), math.cos(psi))
+    return x_new, dx
+
+
+@jit
+def process_jacobian_values(x: np.ndarray, gyro: np.ndarray, g: float) -> np.ndarray:
+    """The entries of F = df/dx that depend on (x, u), in the order of :func:`_jacobian_template`'s cells."""
+    u, v, w, phi, theta, psi = x[U], x[V], x[W], x[PHI], x[THETA], x[PSI]
+    p, q, r = gyro[0] - x[9], gyro[1] - x[10], gyro[2] - x[11]
+    sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
+    tt = st / ct
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_terms(phi, theta, psi)
+    d_phi, d_theta, d_psi = rotation_derivative_terms(phi, theta, psi)
+    dphi, dtheta, dpsi = mat_vec(d_phi, u, v, w), mat_vec(d_theta, u, v, w), mat_vec(d_psi, u, v, w)
+    a = q * sf + r * cf
+    b = q * cf - r * sf
+    return np.array([
+        # x, y: d/d(u, v, w, phi, theta, psi); h = -z
+        r00, r01, r02, dphi[0], dtheta[0], dpsi[0],
+        r10, r11, r12, dphi[1], dtheta[1], dpsi[1],
+        -r20, -r21, -r22, -dphi[2], -dtheta[2], -dpsi[2],
+        # u, v, w: d/d(u, v, w, phi, theta, bg); -omega x v with omega = gyro - bg
+        0.0, r, -q, 0.0, -g * ct, 0.0, w, -v,
+        -r, 0.0, p, g * cf * ct, -g * sf * st, -w, 0.0, u,
+        q, -p, 0.0, -g * sf * ct, -g * cf * st, v, -u, 0.0,
+        # phi, theta, psi: d/d(phi, theta, bg); Theta' = E omega
+        b * tt, a / (ct * ct), -1.0, -sf * tt, -cf * tt,
+        -a, 0.0, 0.0, -cf, sf,
+        b / ct, a * st / (ct * ct), 0.0, -sf / ct, -cf / ct,
+    ])
+
+
+class ProcessModel:
+    """f(x, u) and its Jacobian; ``gravity_mps2``, ``tau_wd_s`` (vertical wind), ``tau_gnss_s``
+    (:func:`process_derivative`, :func:`process_jacobian_values`, compiled)."""
 
     def __init__(self, gravity_mps2: float, tau_wd_s: float, tau_gnss_s: float) -> None:
         self.g, self.tau_wd, self.tau_gnss = gravity_mps2, tau_wd_s, tau_gnss_s
+        self.k_wd, self.k_e = 1.0 / tau_wd_s, 1.0 / tau_gnss_s
         self.F0, self.cells = _jacobian_template(tau_wd_s, tau_gnss_s)  # F's constant entries; the others' flat indices
 
     def derivative(self, x: np.ndarray, gyro, accel) -> np.ndarray:
         """x' = f(x, u)."""
-        (_x, _y, _h, u, v, w, phi, theta, psi, bgx, bgy, bgz, bax, bay, baz, _wx, _wy, wd, _bb, ex, ey, eh) = \
-            x.tolist()
-        p, q, r = gyro[0] - bgx, gyro[1] - bgy, gyro[2] - bgz
-        sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
-        g = self.g
-        xd, yd, zd = mat_vec(rotation_terms(phi, theta, psi), u, v, w)
-        a = q * sf + r * cf
-        k_wd, k_e = 1.0 / self.tau_wd, 1.0 / self.tau_gnss
-        return np.array([
-            xd, yd, -zd,
-            accel[0] - bax - g * st + r * v - q * w,
-            accel[1] - bay + g * sf * ct + p * w - r * u,
-            accel[2] - baz + g * cf * ct + q * u - p * v,
-            p + a * st / ct, q * cf - r * sf, a / ct,
-            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -wd * k_wd, 0.0, -ex * k_e, -ey * k_e, -eh * k_e])
+        return process_derivative(np.asarray(x, dtype=float), np.asarray(gyro, dtype=float),
+                                  np.asarray(accel, dtype=float), self.g, self.k_wd, self.k_e)
+
+    def step(self, x: np.ndarray, gyro: np.ndarray, accel: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(x after one Euler step of ``dt_s``, its increment): :func:`euler_step`."""
+        return euler_step(x, gyro, accel, dt_s, self.g, self.k_wd, self.k_e)
 
     def jacobian(self, x: np.ndarray, gyro) -> np.ndarray:
         """F = df/dx at (x, u) (analytic; tests compare it with finite differences)."""
@@ -145,39 +202,18 @@ class ProcessModel:
 
     def jacobian_values(self, x: np.ndarray, gyro) -> np.ndarray:
         """The entries of F that depend on (x, u), in the order of the template's cells."""
-        (_x, _y, _h, u, v, w, phi, theta, psi, bgx, bgy, bgz) = x[:12].tolist()
-        p, q, r = gyro[0] - bgx, gyro[1] - bgy, gyro[2] - bgz
-        sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
-        tt, g = st / ct, self.g
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_terms(phi, theta, psi)
-        d_phi, d_theta, d_psi = rotation_derivative_terms(phi, theta, psi)
-        dphi, dtheta, dpsi = mat_vec(d_phi, u, v, w), mat_vec(d_theta, u, v, w), mat_vec(d_psi, u, v, w)
-        a = q * sf + r * cf
-        b = q * cf - r * sf
-        values = [
-            # x, y: d/d(u, v, w, phi, theta, psi); h = -z
-            r00, r01, r02, dphi[0], dtheta[0], dpsi[0],
-            r10, r11, r12, dphi[1], dtheta[1], dpsi[1],
-            -r20, -r21, -r22, -dphi[2], -dtheta[2], -dpsi[2],
-            # u, v, w: d/d(u, v, w, phi, theta, bg); -omega x v with omega = gyro - bg
-            0.0, r, -q, 0.0, -g * ct, 0.0, w, -v,
-            -r, 0.0, p, g * cf * ct, -g * sf * st, -w, 0.0, u,
-            q, -p, 0.0, -g * sf * ct, -g * cf * st, v, -u, 0.0,
-            # phi, theta, psi: d/d(phi, theta, bg); Theta' = E omega
-            b * tt, a / (ct * ct), -1.0, -sf * tt, -cf * tt,
-            -a, 0.0, 0.0, -cf, sf,
-            b / ct, a * st / (ct * ct), 0.0, -sf / ct, -cf / ct,
-        ]
-        return np.array(values)
+        return process_jacobian_values(np.asarray(x, dtype=float), np.asarray(gyro, dtype=float), self.g)
 
 
 # --- measurement models: h(x) and H = dh/dx -------------------------------------------------------
 
+@jit
 def gnss_position(x: np.ndarray) -> np.ndarray:
     """GNSS position in L with h up (m): the true position plus the receiver's correlated error."""
     return np.array([x[X] + x[EX], x[Y] + x[EY], x[H] + x[EH]])
 
 
+@jit
 def gnss_position_jacobian(x: np.ndarray) -> np.ndarray:
     Hm = np.zeros((3, N_STATES))
     Hm[0, X] = Hm[1, Y] = Hm[2, H] = 1.0
@@ -185,33 +221,42 @@ def gnss_position_jacobian(x: np.ndarray) -> np.ndarray:
     return Hm
 
 
+@jit
 def gnss_velocity(x: np.ndarray) -> np.ndarray:
     """GNSS velocity over the ground in L, (x_dot, y_dot, h_dot) (m/s)."""
-    vl = rotation(x[PHI], x[THETA], x[PSI]) @ x[U:W + 1]
-    return np.array([vl[0], vl[1], -vl[2]])
+    xd, yd, zd = mat_vec(rotation_terms(x[PHI], x[THETA], x[PSI]), x[U], x[V], x[W])
+    return np.array([xd, yd, -zd])
 
 
+@jit
 def gnss_velocity_jacobian(x: np.ndarray) -> np.ndarray:
     Hm = np.zeros((3, N_STATES))
-    Hm[:, U:W + 1] = rotation(x[PHI], x[THETA], x[PSI])
-    vel = x[U:W + 1]
-    for j, d in zip(ANGLES, rotation_derivatives(x[PHI], x[THETA], x[PSI])):
-        Hm[:, j] = d @ vel
-    Hm[2, :] *= -1.0
+    R = rotation_terms(x[PHI], x[THETA], x[PSI])
+    d_phi, d_theta, d_psi = rotation_derivative_terms(x[PHI], x[THETA], x[PSI])
+    u, v, w = x[U], x[V], x[W]
+    for i in range(3):
+        sign = -1.0 if i == 2 else 1.0  # h_dot = -z_dot
+        Hm[i, U], Hm[i, V], Hm[i, W] = sign * R[3 * i], sign * R[3 * i + 1], sign * R[3 * i + 2]
+        Hm[i, PHI] = sign * (d_phi[3 * i] * u + d_phi[3 * i + 1] * v + d_phi[3 * i + 2] * w)
+        Hm[i, THETA] = sign * (d_theta[3 * i] * u + d_theta[3 * i + 1] * v + d_theta[3 * i + 2] * w)
+        Hm[i, PSI] = sign * (d_psi[3 * i] * u + d_psi[3 * i + 1] * v + d_psi[3 * i + 2] * w)
     return Hm
 
 
+@jit
 def baro_height(x: np.ndarray) -> np.ndarray:
     """Barometric height above the runway (m): the height plus the barometer's bias."""
     return np.array([x[H] + x[BBARO]])
 
 
+@jit
 def baro_height_jacobian(x: np.ndarray) -> np.ndarray:
     Hm = np.zeros((1, N_STATES))
     Hm[0, H] = Hm[0, BBARO] = 1.0
     return Hm
 
 
+@jit
 def _air_velocity_terms(x: np.ndarray) -> tuple[float, float, float]:
     u, v, w, phi, theta, psi = x[U], x[V], x[W], x[PHI], x[THETA], x[PSI]
     wx, wy, wd = x[WX], x[WY], x[WD]
@@ -220,46 +265,49 @@ def _air_velocity_terms(x: np.ndarray) -> tuple[float, float, float]:
             w - (r02 * wx + r12 * wy + r22 * wd))
 
 
+@jit
 def air_velocity(x: np.ndarray) -> np.ndarray:
     """Body velocity relative to the air: v - R^T wind_L (m/s)."""
-    return np.array(_air_velocity_terms(x))
+    ua, va, wa = _air_velocity_terms(x)
+    return np.array([ua, va, wa])
 
 
-_AIR_EYE = np.zeros((3, N_STATES))
-_AIR_EYE[:, U:W + 1] = np.eye(3)
-
-
+@jit
 def air_velocity_jacobian(x: np.ndarray) -> np.ndarray:
     """d(air velocity)/dx (3 x N): identity on u, v, w; -R^T on the wind; -(dR/d angle)^T wind on the angles."""
-    Hm = _AIR_EYE.copy()
+    Hm = np.zeros((3, N_STATES))
+    Hm[0, U] = Hm[1, V] = Hm[2, W] = 1.0
     phi, theta, psi = x[PHI], x[THETA], x[PSI]
     wx, wy, wd = x[WX], x[WY], x[WD]
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_terms(phi, theta, psi)
-    Hm[0, WX], Hm[0, WY], Hm[0, WD] = -r00, -r10, -r20
-    Hm[1, WX], Hm[1, WY], Hm[1, WD] = -r01, -r11, -r21
-    Hm[2, WX], Hm[2, WY], Hm[2, WD] = -r02, -r12, -r22
-    for j, d in zip(ANGLES, rotation_derivative_terms(phi, theta, psi)):
-        Hm[0, j] = -(d[0] * wx + d[3] * wy + d[6] * wd)
-        Hm[1, j] = -(d[1] * wx + d[4] * wy + d[7] * wd)
-        Hm[2, j] = -(d[2] * wx + d[5] * wy + d[8] * wd)
+    R = rotation_terms(phi, theta, psi)
+    d_phi, d_theta, d_psi = rotation_derivative_terms(phi, theta, psi)
+    for i in range(3):  # row i of R^T is column i of R
+        Hm[i, WX], Hm[i, WY], Hm[i, WD] = -R[i], -R[3 + i], -R[6 + i]
+        Hm[i, PHI] = -(d_phi[i] * wx + d_phi[3 + i] * wy + d_phi[6 + i] * wd)
+        Hm[i, THETA] = -(d_theta[i] * wx + d_theta[3 + i] * wy + d_theta[6 + i] * wd)
+        Hm[i, PSI] = -(d_psi[i] * wx + d_psi[3 + i] * wy + d_psi[6 + i] * wd)
     return Hm
 
 
+@jit
 def side_air_velocity(x: np.ndarray) -> np.ndarray:
     """Body-y velocity relative to the air (m/s): zero in coordinated flight (the synthetic sideslip)."""
     return air_velocity(x)[1:2]
 
 
+@jit
 def side_air_velocity_jacobian(x: np.ndarray) -> np.ndarray:
     return air_velocity_jacobian(x)[1:2, :]
 
 
+@jit
 def air_data(x: np.ndarray) -> np.ndarray:
     """(true airspeed, body-y air velocity): the pitot's reading and the synthetic sideslip's, fused together."""
     ua, va, wa = _air_velocity_terms(x)
     return np.array([math.sqrt(ua * ua + va * va + wa * wa), va])
 
 
+@jit
 def air_data_jacobian(x: np.ndarray) -> np.ndarray:
     ua, va, wa = _air_velocity_terms(x)
     J = air_velocity_jacobian(x)
@@ -270,22 +318,52 @@ def air_data_jacobian(x: np.ndarray) -> np.ndarray:
     return out
 
 
+@jit
+def air_partials(x: np.ndarray) -> tuple[float, float, float, np.ndarray, np.ndarray, np.ndarray]:
+    """(Vt (m/s), alpha, beta (rad)) of the air velocity and their gradients over the state."""
+    ua, va, wa = _air_velocity_terms(x)
+    Vt = math.sqrt(ua * ua + va * va + wa * wa)
+    J = air_velocity_jacobian(x)
+    dVt = (ua * J[0] + va * J[1] + wa * J[2]) / Vt
+    dalpha = (ua * J[2] - wa * J[0]) / (ua * ua + wa * wa)
+    dbeta = (J[1] - va / Vt * dVt) / (Vt * math.sqrt(1.0 - (va / Vt) ** 2))
+    return Vt, math.atan2(wa, ua), math.asin(va / Vt), dVt, dalpha, dbeta
+
+
+@jit
+def estimate_outputs(x: np.ndarray) -> tuple[float, ...]:
+    """What the estimator hands on, from the state: (x, y, h, u, v, w, phi, theta, psi, bgx, bgy, bgz, wx, wy, wd,
+    x_dot, y_dot, h_dot (ground velocity in L, h up), u_air, v_air, w_air (body air velocity), Vt, alpha, beta);
+    m, m/s, rad, rad/s."""
+    u, v, w = x[U], x[V], x[W]
+    xd, yd, zd = mat_vec(rotation_terms(x[PHI], x[THETA], x[PSI]), u, v, w)
+    ua, va, wa = _air_velocity_terms(x)
+    Vt = math.sqrt(ua * ua + va * va + wa * wa)
+    beta = math.asin(max(-1.0, min(1.0, va / Vt))) if Vt > 0 else 0.0
+    return (x[X], x[Y], x[H], u, v, w, x[PHI], x[THETA], x[PSI], x[9], x[10], x[11], x[WX], x[WY], x[WD], xd, yd, -zd,
+            ua, va, wa, Vt, math.atan2(wa, ua), beta)
+
+
+@jit
 def heading(x: np.ndarray) -> np.ndarray:
     """Magnetic heading, relative to the runway (rad; declination known)."""
     return np.array([x[PSI]])
 
 
+@jit
 def heading_jacobian(x: np.ndarray) -> np.ndarray:
     Hm = np.zeros((1, N_STATES))
     Hm[0, PSI] = 1.0
     return Hm
 
 
+@jit
 def slant_range(x: np.ndarray) -> np.ndarray:
     """A downward rangefinder at the CG over a flat runway: h / (cos phi cos theta) (m)."""
     return np.array([x[H] / (math.cos(x[PHI]) * math.cos(x[THETA]))])
 
 
+@jit
 def slant_range_jacobian(x: np.ndarray) -> np.ndarray:
     cf, ct = math.cos(x[PHI]), math.cos(x[THETA])
     rng = x[H] / (cf * ct)
@@ -309,11 +387,16 @@ class LiftMeasurement:
     lift at the estimated height; the effect's slope over the height is left out of H.
     """
 
-    def __init__(self, model, evaluations: dict | None = None) -> None:
+    def __init__(self, model, evaluations: dict | None = None, partials_every: int = 1) -> None:
         """``evaluations``: the model's forces already evaluated this step, shared with another measurement of the
         same model (:class:`SideForceMeasurement`): the two need the same evaluation at the state and at four of
-        their finite differences, and the model is the costly part."""
+        their finite differences, and the model is the costly part. ``partials_every``: H's model partials are
+        evaluated at every this many calls of :meth:`H` and held in between (the air data's gradients over the state
+        are new at every call); 1: at every call."""
         self.model, self.mass = model, model.inertia.mass_kg
+        self.partials_every = partials_every
+        self._partials: tuple[float, ...] | None = None  # the model's partials H last evaluated
+        self._partials_age = 0  # calls of H since
         self._ground_effect = getattr(model, "ground_effect", None)
         self.evaluations = {} if evaluations is None else evaluations
         self.inputs = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.225)  # gyro p, q, r (bias not removed), surfaces, rho
@@ -347,37 +430,41 @@ class LiftMeasurement:
 
     def _z(self, Vt: float, alpha: float, beta: float, x: np.ndarray, dq: float = 0.0) -> float:
         gp, gq, gr, _de, _da, _dr, _rho = self._inputs
-        p, q, r = gp - x[9], gq - x[10] + dq, gr - x[11]
-        return float(self._aero(Vt, alpha, beta, p, q, r, x[H]).Z) / self.mass
+        p, q, r = gp - float(x[9]), gq - float(x[10]) + dq, gr - float(x[11])
+        return float(self._aero(Vt, alpha, beta, p, q, r, float(x[H])).Z) / self.mass
 
     @staticmethod
-    def _air(x: np.ndarray) -> tuple[float, float, float, float, float, float]:
+    def _air(x: np.ndarray) -> tuple[float, float, float]:
         ua, va, wa = _air_velocity_terms(x)
         Vt = math.sqrt(ua * ua + va * va + wa * wa)
-        return Vt, math.atan2(wa, ua), math.asin(va / Vt), ua, va, wa
+        return Vt, math.atan2(wa, ua), math.asin(va / Vt)
 
     def h(self, x: np.ndarray) -> np.ndarray:
-        Vt, alpha, beta = self._air(x)[:3]
+        Vt, alpha, beta = self._air(x)
         return np.array([self._z(Vt, alpha, beta, x) + x[BA][2]])
 
-    @classmethod
-    def _air_partials(cls, x: np.ndarray) -> tuple:
-        """(Vt, alpha, beta) and their gradients over the state (through the air velocity)."""
-        Vt, alpha, beta, ua, va, wa = cls._air(x)
-        J = air_velocity_jacobian(x)
-        dVt = (ua * J[0] + va * J[1] + wa * J[2]) / Vt
-        dalpha = (ua * J[2] - wa * J[0]) / (ua * ua + wa * wa)
-        dbeta = (J[1] - va / Vt * dVt) / (Vt * math.sqrt(1.0 - (va / Vt) ** 2))
-        return Vt, alpha, beta, dVt, dalpha, dbeta
+    _air_partials = staticmethod(air_partials)
+
+    def _held_partials(self, Vt: float, alpha: float, beta: float, x: np.ndarray) -> tuple[float, ...]:
+        """The model's partials at (``Vt``, ``alpha``, ``beta``, ``x``), or those last evaluated when fewer than
+        ``partials_every`` calls have passed since."""
+        if self._partials is None or self._partials_age >= self.partials_every - 1:
+            self._partials, self._partials_age = self._model_partials(Vt, alpha, beta, x), 0
+        else:
+            self._partials_age += 1
+        return self._partials
+
+    def _model_partials(self, Vt: float, alpha: float, beta: float, x: np.ndarray) -> tuple[float, ...]:
+        """dZ/m over (Vt, alpha, beta, q) by forward differences from the one base value (the model is a smooth
+        polynomial)."""
+        e = 1e-6
+        z0 = self._z(Vt, alpha, beta, x)
+        return ((self._z(Vt + e, alpha, beta, x) - z0) / e, (self._z(Vt, alpha + e, beta, x) - z0) / e,
+                (self._z(Vt, alpha, beta + e, x) - z0) / e, (self._z(Vt, alpha, beta, x, e) - z0) / e)
 
     def H(self, x: np.ndarray) -> np.ndarray:
         Vt, alpha, beta, dVt, dalpha, dbeta = self._air_partials(x)
-        e = 1e-6  # forward differences from the one base value (the model is a smooth polynomial)
-        z0 = self._z(Vt, alpha, beta, x)
-        z_V = (self._z(Vt + e, alpha, beta, x) - z0) / e
-        z_a = (self._z(Vt, alpha + e, beta, x) - z0) / e
-        z_b = (self._z(Vt, alpha, beta + e, x) - z0) / e
-        z_q = (self._z(Vt, alpha, beta, x, e) - z0) / e
+        z_V, z_a, z_b, z_q = self._held_partials(Vt, alpha, beta, x)
         row = z_V * dVt + z_a * dalpha + z_b * dbeta
         row[10] -= z_q  # q = gyro q - bgy
         row[14] += 1.0  # baz
@@ -394,22 +481,24 @@ class SideForceMeasurement(LiftMeasurement):
 
     def _y(self, Vt: float, alpha: float, beta: float, x: np.ndarray, dp: float = 0.0, dr_rate: float = 0.0) -> float:
         gp, gq, gr, _de, _da, _dr, _rho = self._inputs
-        p, q, r = gp - x[9] + dp, gq - x[10], gr - x[11] + dr_rate
-        return float(self._aero(Vt, alpha, beta, p, q, r, x[H]).Y) / self.mass
+        p, q, r = gp - float(x[9]) + dp, gq - float(x[10]), gr - float(x[11]) + dr_rate
+        return float(self._aero(Vt, alpha, beta, p, q, r, float(x[H])).Y) / self.mass
 
     def h(self, x: np.ndarray) -> np.ndarray:
-        Vt, alpha, beta = self._air(x)[:3]
+        Vt, alpha, beta = self._air(x)
         return np.array([self._y(Vt, alpha, beta, x) + x[BA][1]])
+
+    def _model_partials(self, Vt: float, alpha: float, beta: float, x: np.ndarray) -> tuple[float, ...]:
+        """dY/m over (Vt, alpha, beta, p, r) by forward differences."""
+        e = 1e-6
+        y0 = self._y(Vt, alpha, beta, x)
+        return ((self._y(Vt + e, alpha, beta, x) - y0) / e, (self._y(Vt, alpha + e, beta, x) - y0) / e,
+                (self._y(Vt, alpha, beta + e, x) - y0) / e, (self._y(Vt, alpha, beta, x, dp=e) - y0) / e,
+                (self._y(Vt, alpha, beta, x, dr_rate=e) - y0) / e)
 
     def H(self, x: np.ndarray) -> np.ndarray:
         Vt, alpha, beta, dVt, dalpha, dbeta = self._air_partials(x)
-        e = 1e-6
-        y0 = self._y(Vt, alpha, beta, x)
-        y_V = (self._y(Vt + e, alpha, beta, x) - y0) / e
-        y_a = (self._y(Vt, alpha + e, beta, x) - y0) / e
-        y_b = (self._y(Vt, alpha, beta + e, x) - y0) / e
-        y_p = (self._y(Vt, alpha, beta, x, dp=e) - y0) / e
-        y_r = (self._y(Vt, alpha, beta, x, dr_rate=e) - y0) / e
+        y_V, y_a, y_b, y_p, y_r = self._held_partials(Vt, alpha, beta, x)
         row = y_V * dVt + y_a * dalpha + y_b * dbeta
         row[9] -= y_p  # p = gyro p - bgx
         row[11] -= y_r  # r = gyro r - bgz
@@ -417,12 +506,14 @@ class SideForceMeasurement(LiftMeasurement):
         return row[None, :]
 
 
+@jit
 def airspeed(x: np.ndarray) -> np.ndarray:
     """The pitot's true airspeed |v_air| (m/s), alone (the sideslip measured by :class:`SideForceMeasurement`)."""
     ua, va, wa = _air_velocity_terms(x)
     return np.array([math.sqrt(ua * ua + va * va + wa * wa)])
 
 
+@jit
 def airspeed_jacobian(x: np.ndarray) -> np.ndarray:
     return air_data_jacobian(x)[0:1, :]
 
