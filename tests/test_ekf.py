@@ -133,9 +133,10 @@ def test_gate_thresholds_are_the_chi_square_points():
 
 
 def test_the_angle_residual_wraps():
-    residual = E._wrap_residual((0,))
-    assert residual(np.array([math.radians(179.0)]), np.array([math.radians(-179.0)]))[0] == \
-        pytest.approx(math.radians(-2.0))
+    """The heading's residual across +-180 deg is the short way round; the other kinds' are plain differences."""
+    z, hx = np.array([math.radians(179.0)]), np.array([math.radians(-179.0)])
+    assert K.residual(K.KIND_CODES["magnetometer"], z, hx)[0] == pytest.approx(math.radians(-2.0))
+    assert K.residual(K.KIND_CODES["baro"], z, hx)[0] == pytest.approx(math.radians(358.0))
 
 
 @pytest.fixture(scope="module")
@@ -376,18 +377,18 @@ def test_every_update_sees_the_covariance_moved_up_to_now_and_it_moves_at_its_pe
     fdm, model, loop = landing_loop_of(replace(Scenario(), estimator="ekf", x0_m=-900.0, h0_m=30.0))
     estimator = loop.estimator
     pending_at_updates, propagations = [], [0]
-    update, propagate = estimator._update, estimator.filter.propagate_covariance
+    update, propagate = estimator._fuse, estimator.filter.propagate_covariance
 
-    def recording_update(gated):
+    def recording_update(entries):
         pending_at_updates.append(estimator.filter._pending_s)
-        update(gated)
+        update(entries)
 
     def counting_propagate():
         if estimator.filter._pending_s > 0.0:
             propagations[0] += 1
         propagate()
 
-    estimator._update, estimator.filter.propagate_covariance = recording_update, counting_propagate
+    estimator._fuse, estimator.filter.propagate_covariance = recording_update, counting_propagate
     result = loop.fly(fdm, model, 0.0)
     assert len(pending_at_updates) > 100 and max(pending_at_updates) == 0.0
     seconds = result.log.column("t_s")[-1]
@@ -518,7 +519,7 @@ def test_the_filters_covariance_stays_symmetric_through_a_landing(shadow_flight)
 def test_the_gate_takes_a_reading_just_inside_its_chi_square_point_and_rejects_one_just_outside(kind, dim):
     """A reading offset along one axis so that its NIS is 0.9 and 1.1 times the 0.9999 chi-square point: the
     first is fused, the second rejected and counted (a gate a few times too wide or too narrow fails)."""
-    from ae2ctl.core.types import InitialState, Inputs, Reading
+    from ae2ctl.core.types import InitialState, Inputs
     from ae2ctl.scenarios.landing import Scenario, ekf_roles
     from ae2ctl.sim.fdm import Fdm
     fdm = Fdm()
@@ -533,10 +534,10 @@ def test_the_gate_takes_a_reading_just_inside_its_chi_square_point_and_rejects_o
         offset = math.sqrt(share * E.CHI2_GATE[dim] / S_inv[0, 0])
         z = h(x).copy()
         z[0] += offset
-        accepted: list = []
-        before = ekf.rejected[kind]
-        ekf._gate(Reading(kind, 0.0, tuple(z)), R, accepted)  # noqa: SLF001
-        assert bool(accepted) == fused and ekf.rejected[kind] - before == (0 if fused else 1), share
+        before, fusions = ekf.rejected[kind], len(ekf.nis_history)
+        ekf.filter.x[:], ekf.filter.P[:] = x, P  # the prior (an accepted reading updates the filter in place)
+        ekf._fuse([(kind, 0.0, tuple(z), None)])  # noqa: SLF001
+        assert (len(ekf.nis_history) - fusions == 1) == fused and ekf.rejected[kind] - before == (0 if fused else 1)
         if fused:
             assert ekf.nis_history[-1][1] == pytest.approx(share * E.CHI2_GATE[dim], rel=1e-9)
 

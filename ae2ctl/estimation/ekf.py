@@ -2,7 +2,7 @@
 
 Between measurements the state propagates with the nonlinear kinematic model of
 :mod:`ae2ctl.estimation.kinematics`, driven by the IMU (one step per IMU sample, integrated as JSBSim
-integrates the airplane: see :meth:`ContinuousDiscreteEKF.propagate_state`), and the
+integrates the airplane: see :func:`~ae2ctl.estimation.kinematics.imu_step`), and the
 covariance with its Jacobian every ``EkfTuning.covariance_period_s`` and before every update: Phi and Qd
 to second order in the period (:func:`discretise`; within 1 % of filterpy's ``van_loan_discretization``
 over 0.05 s, see the tests). Each
@@ -30,7 +30,6 @@ stands in, wrong where the airplane slips on purpose (the decrab).
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -42,7 +41,6 @@ from ..sensors.config import SensorSuiteConfig
 from . import filter_equations as FE
 from . import kinematics as K
 from .filter_equations import N_NOISE, discretise, noise_input_matrix  # noqa: F401 - part of this module's interface
-from ..core.angles import wrap_rad
 
 # chi-square 99.99 % points for 1, 2, 3 degrees of freedom (scipy.stats.chi2.ppf(0.9999, k); tested)
 CHI2_GATE = {1: 15.136705, 2: 18.420681, 3: 21.107513}
@@ -138,7 +136,7 @@ def low_altitude_wind_densities(w20_mps: float, height_m: float, speed_mps: floa
 
 class ContinuousDiscreteEKF:
     """The continuous-discrete EKF: the state ``x`` and its covariance ``P`` (state order of
-    :mod:`~ae2ctl.estimation.kinematics`), predicted with the nonlinear
+    :mod:`~ae2ctl.estimation.kinematics`; arrays changed in place), predicted with the nonlinear
     :class:`~ae2ctl.estimation.kinematics.ProcessModel` driven by the IMU and corrected with
     :func:`~ae2ctl.estimation.filter_equations.update`."""
 
@@ -151,7 +149,9 @@ class ContinuousDiscreteEKF:
         :meth:`propagate_covariance` is called, as before every update); 0: at every IMU sample."""
         self.covariance_period_s = covariance_period_s
         self._pending_s = 0.0  # time the state has moved on since the covariance last did
-        self._F_start: np.ndarray | None = None  # F's state-dependent entries where the covariance last moved
+        self._F_start = np.zeros(len(process.cells))  # F's state-dependent entries where the covariance last moved
+        self._has_F_start = False
+        self.covariance_moves = 0  # how many times P has changed (propagated or updated; in place)
         self._rates = np.zeros(3)
         self.last_increment = np.zeros(len(x0))  # the last propagation step's change of x
         self.process = process
@@ -160,25 +160,19 @@ class ContinuousDiscreteEKF:
         self.Qc = Qc
         self._qc = np.diag(Qc).copy()  # Qc is diagonal
         self._w20 = turbulence_w20_mps
-        self._last_imu: tuple[np.ndarray, np.ndarray, float] | None = None  # the previous sample and its interval
+        self._last_sample = np.zeros(6)  # the previous IMU sample (gyro, accel)
+        self._last_dt_s = -1.0  # and its interval (< 0: none yet)
         self.horizontal_wind_held = False  # True once the airspeed is lost (hold_horizontal_wind)
         self._qc_floor = self._qc[12:15].copy()  # the wind's densities the near-ground schedule never goes below
 
     def predict_with_imu(self, gyro: np.ndarray, accel: np.ndarray, dt_s: float) -> None:
-        """Propagate x by one step of the nonlinear model (:meth:`propagate_state`), and P once
-        ``covariance_period_s`` has gathered (:meth:`propagate_covariance`). ``gyro``, ``accel``: the sample at
-        the end of the ``dt_s`` interval."""
-        last = self._last_imu
-        self._last_imu = (gyro, accel, dt_s)
-        if last is None:  # the first interval: the one sample for both ends
-            rates, specific_force = gyro, accel
-        else:
-            rates = last[0]
-            # Adams-Bashforth with a variable step; after a gap (an interval over twice the last) no extrapolation
-            ratio = dt_s / last[2] if last[2] > 0.0 else math.inf
-            specific_force = accel + (0.5 * ratio) * (accel - last[1]) if ratio <= 2.0 else accel
-        self._rates = rates
-        self.propagate_state(rates, specific_force, dt_s)
+        """Propagate x by one step of the nonlinear model (:func:`~ae2ctl.estimation.kinematics.imu_step`, in
+        place), and P once ``covariance_period_s`` has gathered (:meth:`propagate_covariance`). ``gyro``, ``accel``:
+        the sample at the end of the ``dt_s`` interval."""
+        process = self.process
+        K.imu_step(self.x, gyro, accel, dt_s, self._last_sample, self._last_dt_s, process.g, process.k_wd,
+                   process.k_e, self.last_increment, self._rates)
+        self._last_dt_s = dt_s
         self._pending_s += dt_s
         if self._pending_s >= self.covariance_period_s - 1e-9:
             self.propagate_covariance()
@@ -200,23 +194,10 @@ class ContinuousDiscreteEKF:
         if self._w20 > 0.0:
             self._schedule_wind_noise()
         process = self.process
-        end = process.jacobian_values(self.x, self._rates)
-        start = self._F_start if self._F_start is not None else end
-        self._F_start = end
-        self.P = FE.propagate_covariance(self.P, self.x, process.F0, process.cells, (0.5 * dt) * (start + end),
-                                         self._qc, dt)
-
-    def propagate_state(self, rates: np.ndarray, specific_force: np.ndarray, dt_s: float) -> None:
-        """One step of the kinematics, integrated as JSBSim integrates the airplane the IMU samples: the
-        attitude (and the velocity's rotation terms) with the body rates at the start of the step, JSBSim's
-        rectangular Euler step (``simulation/integrator/rate/rotational`` 1); the velocity with a second-order
-        Adams-Bashforth step on the specific force (``.../translational`` 3), a_k + dt/(2 dt_prev) (a_k - a_k-1),
-        where the specific force sampled after a step is the one that drove it. Measured in light turbulence on
-        JSBSim's own states (``tests/test_ekf.py``, 6 s of a landing): one Euler step with the end-of-step
-        sample misses the next state by 0.8 deg/s of roll rate and 0.15 m/s^2 of body-z acceleration (rms, the
-        acceleration's spread); this, by 0.001 deg/s and 0.002 m/s^2. With instantaneous samples, that is
-        what a real IMU's delta angles and delta velocities give a filter."""
-        self.x, self.last_increment = self.process.step(self.x, rates, specific_force, dt_s)
+        FE.propagate_covariance_in_place(self.P, self.x, self._rates, process.g, self._F_start, self._has_F_start,
+                                         process.F0, process.cells, self._qc, dt)
+        self._has_F_start = True
+        self.covariance_moves += 1
 
     def hold_horizontal_wind(self, walk_mps_rts: float) -> None:
         """From now on the horizontal wind walks at ``walk_mps_rts`` only (the airspeed is lost: the wind is no
@@ -266,15 +247,6 @@ def initial_covariance(config: SensorSuiteConfig, tuning: EkfTuning) -> np.ndarr
     sd[K.EX] = sd[K.EY] = gnss.position_sd_horizontal_m
     sd[K.EH] = gnss.position_sd_vertical_m
     return np.diag(sd ** 2)
-
-
-def _wrap_residual(wrapped: tuple[int, ...]):
-    def residual(z: np.ndarray, hx: np.ndarray) -> np.ndarray:
-        y = z - hx
-        for i in wrapped:
-            y[i] = wrap_rad(y[i])
-        return y
-    return residual
 
 
 LOG_COLUMNS: tuple[tuple[str, str], ...] = (
@@ -343,11 +315,22 @@ class EkfEstimator:
             self._measurements["side_force"] = (self._side.h, self._side.H, ())
             self._R["side_force"] = np.array([[tuning.side_force_sd_mps2 ** 2]])
             self._R["airspeed"] = np.array([[c.pitot.noise_sd_mps ** 2]])
-        rows = 16 + sum(len(h(x0)) for kind, (h, _H, _w) in self._measurements.items() if kind in K.MEASUREMENTS)
-        self._stacked = (np.empty(rows), np.empty((rows, K.N_STATES)), np.empty(rows))  # one update's y, H, r
-        self._residuals = {kind: _wrap_residual(wrapped) for kind, (_h, _H, wrapped) in self._measurements.items()}
-        self._history: deque[tuple[float, np.ndarray]] = deque(maxlen=int(math.ceil(1.0 / dt_s)) + 2)  # (t, dx)
-        self._gyro = np.zeros(3)
+        # per kind: its code in compiled code, its dimension and its noise variances (R's diagonal)
+        self._fusion = {kind: (K.KIND_CODES.get(kind, K.MODEL_AIDED), len(R), np.diag(R).tolist())
+                        for kind, R in self._R.items()}
+        self._fusion["rangefinder"] = (K.KIND_CODES["rangefinder"], 1, [math.nan])  # its R is the reading's own
+        self._chi2 = np.array([math.inf, CHI2_GATE[1], CHI2_GATE[2], CHI2_GATE[3]])
+        most = 16  # readings in one step, at most (the sensors' kinds, the GNSS's two, the lift and the side force)
+        self._fusion_in = (np.empty(most, dtype=np.int64), np.empty(most), np.zeros((most, 3)),
+                           np.empty(most, dtype=np.int64), np.zeros((most, 3)), np.zeros(most),
+                           np.zeros((most, K.N_STATES)))  # codes, times of validity, z, dims, r, aided y and H
+        self._fusion_out = (np.empty(most), np.zeros(most, dtype=np.bool_), np.zeros((most, 3)),
+                            np.zeros((most, 3, 3)))  # NIS, accepted, innovations, S
+        # a ring of the last second's propagation steps: their end times (s) and their changes of x
+        ring = int(math.ceil(1.0 / dt_s)) + 2
+        self._ring_t, self._ring_dx = np.full(ring, -math.inf), np.zeros((ring, K.N_STATES))
+        self._ring_newest, self._ring_count = -1, 0
+        self._gyro = (0.0, 0.0, 0.0)  # the last gyro sample (rad/s)
         self._last_t: float | None = None
         self._state = State()
         self._servos = (0.0, 0.0, 0.0)
@@ -361,8 +344,8 @@ class EkfEstimator:
         # whiteness test's data: studies.consistency.record_landing sets it)
         self.record_innovations = False
         self.innovation_history: list[tuple[str, np.ndarray, np.ndarray]] = []
-        self._checked_P: np.ndarray | None = None  # the covariance array _check last looked at
-        self._logged_P: np.ndarray | None = None  # and the one log_row last took the standard deviations of
+        self._checked_moves = -1  # the filter's covariance_moves when _check_and_fill last looked at P
+        self._logged_moves = -1  # and when log_row last took its standard deviations
         self._logged_sd: list[float] = []
 
     # -- the role -------------------------------------------------------------------------------------
@@ -378,9 +361,9 @@ class EkfEstimator:
                 gyro = np.array(values[0:3])
                 if self._last_t is not None:
                     f.predict_with_imu(gyro, np.array(values[3:6]), reading.t_valid_s - self._last_t)
-                    self._history.append((reading.t_valid_s, f.last_increment))  # this step's propagation
+                    self._remember_step(reading.t_valid_s, f.last_increment)
                 self._last_t = reading.t_valid_s
-                self._gyro = gyro
+                self._gyro = values[0:3]
                 self._imu_count += 1
                 imu = reading
             elif kind == "servos":
@@ -391,42 +374,38 @@ class EkfEstimator:
                 to_gate.append(reading)
         lift_due = (imu is not None and self._lift is not None and self._imu_count % self._lift_every == 0
                     and f.x[K.H] > self.tuning.lift_min_height_m)
-        if not (to_gate or lift_due):
-            self._check(t)
-            return self._fill_state(t)
-        f.propagate_covariance()  # the gate and the update need the covariance of the state now
-        gated: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]] = []  # (kind, y, H, R) accepted
-        for reading in to_gate:
-            kind = reading.kind
-            if kind == "rangefinder":
-                if self._rangefinder_stuck(reading.values[0]):
-                    continue
-                R = self.config.rangefinder.noise_sd_m + self.config.rangefinder.noise_fraction_of_range * \
-                    reading.values[0]
-                self._gate(reading, np.array([[R * R]]), gated)
-            elif kind == "pitot":  # without the model, with the synthetic sideslip (body-y air velocity = 0)
-                if self._pitot_frozen(reading.values[0]):
-                    if self._side is None:
-                        self._gate(Reading("sideslip", reading.t_valid_s, (0.0,)), self._R["sideslip"], gated)
-                elif self._side is not None:
-                    self._gate(Reading("airspeed", reading.t_valid_s, (reading.values[0],)), self._R["airspeed"], gated)
-                else:
-                    self._gate(Reading("air_data", reading.t_valid_s, (reading.values[0], 0.0)), self._R["air_data"],
-                               gated)
-            elif kind in self._R:
-                self._gate(reading, self._R[kind], gated)
-        if lift_due:
-            self._lift.inputs = self._side.inputs = (*imu.values[0:3], *self._servos, self._rho)
-            R_lift = self._R["lift"]
-            if self.tuning.lift_model_error_fraction:
-                model_sd = self.tuning.lift_model_error_fraction * imu.values[5]
-                R_lift = R_lift + model_sd * model_sd
-            self._gate(Reading("lift", imu.t_valid_s, (imu.values[5],)), R_lift, gated)
-            self._gate(Reading("side_force", imu.t_valid_s, (imu.values[4],)), self._R["side_force"], gated)
-        if gated:
-            self._update(gated)
-        self._check(t)
-        return self._fill_state(t)
+        if to_gate or lift_due:
+            f.propagate_covariance()  # the gate and the update need the covariance of the state now
+            entries: list[tuple] = []  # (kind, t_valid, values, noise variances or None for the kind's own)
+            for reading in to_gate:
+                kind = reading.kind
+                if kind == "rangefinder":
+                    if self._rangefinder_stuck(reading.values[0]):
+                        continue
+                    sd = self.config.rangefinder.noise_sd_m + self.config.rangefinder.noise_fraction_of_range * \
+                        reading.values[0]
+                    entries.append((kind, reading.t_valid_s, reading.values, [sd * sd]))
+                elif kind == "pitot":  # without the model, with the synthetic sideslip (body-y air velocity = 0)
+                    if self._pitot_frozen(reading.values[0]):
+                        if self._side is None:
+                            entries.append(("sideslip", reading.t_valid_s, (0.0,), None))
+                    elif self._side is not None:
+                        entries.append(("airspeed", reading.t_valid_s, reading.values, None))
+                    else:
+                        entries.append(("air_data", reading.t_valid_s, (reading.values[0], 0.0), None))
+                elif kind in self._R:
+                    entries.append((kind, reading.t_valid_s, reading.values, None))
+            if lift_due:
+                self._lift.inputs = self._side.inputs = (*imu.values[0:3], *self._servos, self._rho)
+                r_lift = self._fusion["lift"][2][0]
+                if self.tuning.lift_model_error_fraction:
+                    model_sd = self.tuning.lift_model_error_fraction * imu.values[5]
+                    r_lift += model_sd * model_sd
+                entries.append(("lift", imu.t_valid_s, (imu.values[5],), [r_lift]))
+                entries.append(("side_force", imu.t_valid_s, (imu.values[4],), None))
+            if entries:
+                self._fuse(entries)
+        return self._check_and_fill(t)
 
     # -- internals -----------------------------------------------------------------------------------
     _NOT_GATED = frozenset(("imu", "servos", "air"))  # readings that update no covariance
@@ -459,80 +438,79 @@ class EkfEstimator:
         """When the range reading was found stuck (s), None while it is not."""
         return self._range_repeats.failed_at_s
 
+    def _remember_step(self, t_s: float, increment: np.ndarray) -> None:
+        """Keep a propagation step (its end time, s, and its change of x) in the ring of the last second's."""
+        i = (self._ring_newest + 1) % len(self._ring_t)
+        self._ring_t[i] = t_s
+        self._ring_dx[i] = increment
+        self._ring_newest, self._ring_count = i, min(self._ring_count + 1, len(self._ring_t))
+
     def _state_at(self, t_valid: float) -> np.ndarray:
         """The current estimate moved back to a past time along the prediction (the propagation steps since
-        then undone; every correction made since kept), for a late report."""
-        x = self.filter.x
-        back = None
-        for t, increment in reversed(self._history):
-            if t <= t_valid + 1e-9:
-                break
-            back = increment if back is None else back + increment
-        return x if back is None else x - back
+        then undone; every correction made since kept), for a late report
+        (:func:`~ae2ctl.estimation.filter_equations.past_state`)."""
+        return FE.past_state(self.filter.x, self._ring_t, self._ring_dx, self._ring_newest, self._ring_count,
+                             t_valid)
 
-    def _gate(self, reading: Reading, R: np.ndarray, accepted: list) -> None:
-        """Form the reading's innovation against the estimate at its time of validity and gate it: appended to
-        ``accepted`` as (kind, innovation, H, R) when its NIS is within the chi-square gate, else counted."""
-        h, Hj, _wrapped = self._measurements[reading.kind]
-        f = self.filter
-        past = self._state_at(reading.t_valid_s)
-        z = np.array(reading.values, dtype=float)
-        Hm = Hj(past)
-        y = self._residuals[reading.kind](z, h(past))
-        try:
-            # (a NaN is not caught here: the gate rejects it and _check ends the run)
-            nis, S = FE.normalised_innovation(f.P, Hm, y, R)
-        except np.linalg.LinAlgError:
-            raise EstimationFailed(f"EKF: singular innovation covariance for {reading.kind} at "
-                                   f"t = {reading.t_valid_s:.2f} s") from None
-        if not nis <= CHI2_GATE[len(z)]:
-            self.rejected[reading.kind] += 1
-            return
-        self.nis_history.append((reading.kind, nis, len(z)))
-        if self.record_innovations:
-            self.innovation_history.append((reading.kind, y, S))
-        accepted.append((reading.kind, y, Hm, R))
+    def _fuse(self, entries: list[tuple]) -> None:
+        """Gate the step's readings, each against the estimate at its time of validity, and update with those
+        accepted, stacked (:func:`~ae2ctl.estimation.filter_equations.fuse`: one Joseph-form update; the readings'
+        noises are independent, so one stacked update equals updating with each in turn).
 
-    def _update(self, gated: list) -> None:
-        """One update (:func:`~ae2ctl.estimation.filter_equations.update`, Joseph form) with every accepted reading
-        of this step stacked.
-
-        Each innovation was formed at its reading's time of validity; the correction applies to the state
-        now (the estimate's error taken as unchanged over a report's delay). The readings' noises are
-        independent (each R diagonal), so one stacked update equals updating with each in turn.
+        ``entries``: (kind, time of validity (s), values, noise variances or None for the kind's own R). A reading
+        whose normalised innovation squared exceeds the chi-square 99.99 % point of its dimension is rejected and
+        counted in :attr:`rejected`; each accepted one's NIS goes to :attr:`nis_history` (and, with
+        ``record_innovations``, its innovation and S to :attr:`innovation_history`). The lift and the side force
+        (model-aided) have their innovation and H row formed here, at the estimate now (they are valid now).
         """
         f = self.filter
-        if len(gated) == 1:
-            _kind, y, Hm, R = gated[0]
-            f.x, f.P = FE.update(f.x, f.P, y, Hm, np.diag(R).copy())
-            return
-        y_all, H_all, r_all = self._stacked
-        rows = 0
-        for _kind, y, Hm, R in gated:
-            rows = FE.stack_rows(y_all, H_all, r_all, rows, y, Hm, R)
-        f.x, f.P = FE.update(f.x, f.P, y_all[:rows], H_all[:rows], r_all[:rows])
+        m = len(entries)
+        codes, t_valid, z, dims, r, aided_y, aided_H = self._fusion_in
+        air = None  # the air data's partials at the estimate, for the model-aided readings (valid now)
+        for i, (kind, t_s, values, variances) in enumerate(entries):
+            code, dim, own = self._fusion[kind]
+            codes[i], dims[i], t_valid[i] = code, dim, t_s
+            z[i, :dim] = values
+            r[i, :dim] = own if variances is None else variances
+            if code == K.MODEL_AIDED:
+                model = self._lift if kind == "lift" else self._side
+                air = K.air_partials(f.x) if air is None else air
+                aided_y[i], aided_H[i] = model.innovation_and_row(f.x, values[0], air)
+        nis, accepted, ys, Ss = self._fusion_out
+        status = FE.fuse(f.x, f.P, self._ring_t, self._ring_dx, self._ring_newest, self._ring_count, m, codes,
+                         t_valid, z, dims, r, aided_y, aided_H, self._chi2, nis, accepted, ys, Ss)
+        if status:
+            kind, t_s = entries[status - 1][0], entries[status - 1][1]
+            raise EstimationFailed(f"EKF: singular innovation covariance for {kind} at t = {t_s:.2f} s")
+        f.covariance_moves += 1
+        for i, (ok, value) in enumerate(zip(accepted[:m].tolist(), nis[:m].tolist())):
+            kind = entries[i][0]
+            if not ok:
+                self.rejected[kind] += 1
+                continue
+            dim = int(dims[i])
+            self.nis_history.append((kind, value, dim))
+            if self.record_innovations:
+                self.innovation_history.append((kind, ys[i, :dim].copy(), Ss[i, :dim, :dim].copy()))
 
-    def _check(self, t: float) -> None:
-        """The state every step; the covariance whenever it has moved (a NaN anywhere makes a sum non-finite)."""
+    def _check_and_fill(self, t: float) -> State:
+        """The estimate handed on (:func:`~ae2ctl.estimation.kinematics.estimate_outputs`), once the state is found
+        finite (every step) and the covariance finite with a positive diagonal (whenever it has moved)."""
         f = self.filter
-        P = f.P
-        changed = P is not self._checked_P
-        problem = FE.check_estimate(f.x, P, changed)
-        if problem == 1:
+        moved = f.covariance_moves != self._checked_moves
+        status, outputs = K.estimate_outputs(f.x, f.P, moved)
+        if status == 1:
             raise EstimationFailed(f"EKF diverged: NaN in the state or covariance at t = {t:.2f} s")
-        if problem == 2:
+        if status == 2:
             raise EstimationFailed(f"EKF diverged: covariance not positive definite at t = {t:.2f} s")
-        self._checked_P = P
-
-    def _fill_state(self, t: float) -> State:
-        x = self.filter.x
+        self._checked_moves = f.covariance_moves
         (x_m, y_m, h, u, v, w, phi, theta, psi, bgx, bgy, bgz, wx, wy, wd, x_dot, y_dot, h_dot, ua, va, wa, Vt, alpha,
-         beta) = K.estimate_outputs(x)
+         beta) = outputs
         s = self._state
         s.t = t
         s.x, s.y, s.h, s.u, s.v, s.w, s.phi, s.theta, s.psi = x_m, y_m, h, u, v, w, phi, theta, psi
         gyro = self._gyro
-        s.p, s.q, s.r = float(gyro[0]) - bgx, float(gyro[1]) - bgy, float(gyro[2]) - bgz
+        s.p, s.q, s.r = gyro[0] - bgx, gyro[1] - bgy, gyro[2] - bgz
         s.elevator, s.aileron, s.rudder = self._servos
         s.rho = self._rho
         s.x_dot, s.y_dot, s.h_dot = x_dot, y_dot, h_dot
@@ -549,8 +527,8 @@ class EkfEstimator:
         """This step's estimate and standard deviations in :data:`LOG_COLUMNS`' order (SI, rad)."""
         s = self._state
         P = self.filter.P
-        if P is not self._logged_P:  # the covariance moves every few steps: its square roots are kept till then
-            self._logged_P, self._logged_sd = P, np.sqrt(np.diagonal(P)[_LOGGED_SD]).tolist()
+        if self.filter.covariance_moves != self._logged_moves:  # P moves every few steps: its roots are kept till then
+            self._logged_moves, self._logged_sd = self.filter.covariance_moves, np.sqrt(np.diagonal(P)[_LOGGED_SD]).tolist()
         sd = self._logged_sd
         return (s.x, s.y, s.h, s.u, s.v, s.w, s.phi, s.theta, s.psi, s.p, s.q, s.r, s.Vt, s.alpha, s.beta,
                 s.wind_north, s.wind_east, -s.wind_down, *sd, *self.filter.x[_LOG_BIASES].tolist())

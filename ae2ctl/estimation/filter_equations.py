@@ -82,41 +82,17 @@ def propagate_covariance(P: np.ndarray, x: np.ndarray, F0: np.ndarray, cells: np
 
 
 @jit
-def normalised_innovation(P: np.ndarray, H: np.ndarray, y: np.ndarray, R: np.ndarray) -> tuple[float, np.ndarray]:
-    """(the normalised innovation squared y^T S^-1 y, S = H P H^T + R) of the innovations ``y`` with Jacobian ``H``
-    and noise covariance ``R``; raises ``numpy.linalg.LinAlgError`` when S is singular (or, 1 x 1, not positive)."""
-    S = (H @ P) @ H.T + R
-    if len(y) == 1:
-        if S[0, 0] <= 0.0:
-            raise np.linalg.LinAlgError("singular innovation covariance")
-        return y[0] * y[0] / S[0, 0], S
-    return y @ np.linalg.solve(S, y), S
-
-
-@jit
-def stack_rows(y_all: np.ndarray, H_all: np.ndarray, r_all: np.ndarray, row: int, y: np.ndarray, H: np.ndarray,
-               R: np.ndarray) -> int:
-    """Copy one reading's innovations ``y``, Jacobian ``H`` and noise variances (``R``'s diagonal) into the stacked
-    arrays from ``row`` on; the next free row."""
-    for i in range(len(y)):
-        y_all[row + i] = y[i]
-        H_all[row + i, :] = H[i, :]
-        r_all[row + i] = R[i, i]
-    return row + len(y)
-
-
-@jit
-def check_estimate(x: np.ndarray, P: np.ndarray, check_covariance: bool) -> int:
-    """0 when the state is finite and (``check_covariance``) the covariance finite with a positive diagonal; 1 for a
-    NaN or an infinity, 2 for a variance <= 0."""
-    if not np.isfinite(x.sum()):
-        return 1
-    if check_covariance:
-        if not np.isfinite(P.sum()):
-            return 1
-        if not np.diag(P).min() > 0.0:
-            return 2
-    return 0
+def propagate_covariance_in_place(P: np.ndarray, x: np.ndarray, rates: np.ndarray, g: float, F_start: np.ndarray,
+                                  has_start: bool, F0: np.ndarray, cells: np.ndarray, qc: np.ndarray,
+                                  dt_s: float) -> None:
+    """P moved over ``dt_s`` in place (:func:`propagate_covariance`) with the integral of F by the trapezoid rule:
+    F's state-dependent entries where P last moved (``F_start``; ``has_start`` False: none yet, F now for both
+    ends) and now (at ``x`` and the body ``rates``, gravity ``g``), which ``F_start`` then keeps."""
+    end = K.process_jacobian_values(x, rates, g)
+    if not has_start:
+        F_start[:] = end
+    P[:, :] = propagate_covariance(P, x, F0, cells, (0.5 * dt_s) * (F_start + end), qc, dt_s)
+    F_start[:] = end
 
 
 @jit
@@ -125,15 +101,147 @@ def update(x: np.ndarray, P: np.ndarray, y: np.ndarray, H: np.ndarray, r: np.nda
     formed at x, their Jacobian ``H`` (m x n) and independent noises of variances ``r`` (R = diag(r)).
 
     With B = P H^T, S = H B + R and the gain K = B S^-1 the Joseph form is P - (K B^T + B K^T) + K S K^T (for any
-    K: the gain's rounding enters to second order), made exactly symmetric."""
-    B = P @ H.T
-    S = H @ B
-    for i in range(len(S)):
-        S[i, i] += r[i]
-    if len(S) == 1:
+    K: the gain's rounding enters to second order), made exactly symmetric (each entry of the upper triangle computed
+    from both halves, the lower one its mirror). Written as loops: for these sizes (n = 22, m <= 12) they are several
+    times faster than BLAS calls."""
+    n, m = P.shape[0], H.shape[0]
+    B = _times_transpose(P, H)
+    S = _times(H, B)
+    for a in range(m):
+        S[a, a] += r[a]
+    if m == 1:
         K = B / S[0, 0]
     else:
-        K = np.linalg.solve(S, np.ascontiguousarray(B.T)).T  # S is symmetric
-    KB = K @ B.T
-    M = P - (KB + KB.T) + (K @ S) @ K.T
-    return x + K @ y, 0.5 * (M + M.T)
+        K = np.ascontiguousarray(np.linalg.solve(S, np.ascontiguousarray(B.T)).T)  # S is symmetric
+    KS = _times(K, S)
+    x_new = x.copy()
+    M = np.empty((n, n))
+    for i in range(n):
+        acc = 0.0
+        for a in range(m):
+            acc += K[i, a] * y[a]
+        x_new[i] += acc
+        for j in range(i, n):
+            kb = 0.0
+            ksk = 0.0
+            for a in range(m):
+                kb += K[i, a] * B[j, a] + B[i, a] * K[j, a]
+                ksk += KS[i, a] * K[j, a] + KS[j, a] * K[i, a]
+            value = 0.5 * (P[i, j] + P[j, i]) - kb + 0.5 * ksk
+            M[i, j] = value
+            M[j, i] = value
+    return x_new, M
+
+
+@jit
+def _times(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """A B, as loops (small matrices)."""
+    n, k, m = A.shape[0], A.shape[1], B.shape[1]
+    out = np.zeros((n, m))
+    for i in range(n):
+        for j in range(k):
+            a = A[i, j]
+            if a != 0.0:
+                for c in range(m):
+                    out[i, c] += a * B[j, c]
+    return out
+
+
+@jit
+def _times_transpose(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """A B^T, as loops (small matrices)."""
+    n, k, m = A.shape[0], A.shape[1], B.shape[0]
+    out = np.empty((n, m))
+    for i in range(n):
+        for c in range(m):
+            acc = 0.0
+            for j in range(k):
+                acc += A[i, j] * B[c, j]
+            out[i, c] = acc
+    return out
+
+
+@jit
+def past_state(x: np.ndarray, times_s: np.ndarray, increments: np.ndarray, newest: int, count: int,
+               t_valid_s: float) -> np.ndarray:
+    """The estimate ``x`` moved back to ``t_valid_s`` along the prediction: the propagation steps since then undone,
+    every correction made since kept. ``times_s``, ``increments``: a ring of the last ``count`` steps' end times and
+    changes of x, the newest at ``newest``."""
+    n = len(times_s)
+    back = np.zeros(len(x))
+    moved = False
+    for k in range(count):
+        i = (newest - k) % n
+        if times_s[i] <= t_valid_s + 1e-9:
+            break
+        back += increments[i]
+        moved = True
+    return x - back if moved else x.copy()
+
+
+@jit
+def fuse(x: np.ndarray, P: np.ndarray, times_s: np.ndarray, increments: np.ndarray, newest: int, count: int, m: int,
+         codes: np.ndarray, t_valid_s: np.ndarray, z: np.ndarray, dims: np.ndarray, r: np.ndarray,
+         aided_y: np.ndarray, aided_H: np.ndarray, chi2_gate: np.ndarray, nis: np.ndarray, accepted: np.ndarray,
+         ys: np.ndarray, Ss: np.ndarray) -> int:
+    """Gate a step's ``m`` readings and update x and P in place with those accepted, stacked (one Joseph-form
+    :func:`update`).
+
+    Reading i is of kind ``codes[i]`` (:data:`~ae2ctl.estimation.kinematics.KINDS`), valid at ``t_valid_s[i]``, with
+    ``dims[i]`` values ``z[i, :dims[i]]`` of independent noise variances ``r[i, :dims[i]]``; its innovation is formed
+    against the state at its time of validity (:func:`past_state`; ``times_s``, ``increments``, ``newest``,
+    ``count``: the ring of the last propagation steps) and applied to the state now (the estimate's error taken as
+    unchanged over a report's delay). A reading of code :data:`~ae2ctl.estimation.kinematics.MODEL_AIDED` has its
+    one innovation and H row given (``aided_y[i]``, ``aided_H[i]``). The gate: the reading's normalised innovation
+    squared within ``chi2_gate[dims[i]]``.
+
+    Writes each reading's NIS (``nis``), whether it was accepted (``accepted``), its innovations (``ys[i, :d]``)
+    and their covariance S (``Ss[i, :d, :d]``); returns 0, or 1 + the index of a reading whose S is singular
+    (nothing updated then).
+    """
+    n = len(x)
+    rows = 0
+    for i in range(m):
+        rows += dims[i]
+    y_all, H_all, r_all = np.empty(rows), np.empty((rows, n)), np.empty(rows)
+    used = 0
+    for i in range(m):
+        d = dims[i]
+        code = codes[i]
+        accepted[i] = False
+        nis[i] = np.nan
+        if code == -1:
+            y = aided_y[i:i + 1].copy()
+            Hm = aided_H[i:i + 1, :].copy()
+        else:
+            past = past_state(x, times_s, increments, newest, count, t_valid_s[i])
+            hx, Hm = K.measurement_model(code, past)
+            y = K.residual(code, z[i, :d].copy(), hx)
+        S = _times(Hm, _times_transpose(P, Hm))
+        for j in range(d):
+            S[j, j] += r[i, j]
+        if d == 1:
+            if S[0, 0] <= 0.0:
+                return 1 + i
+            value = y[0] * y[0] / S[0, 0]
+        else:
+            try:
+                value = y @ np.linalg.solve(S, y)
+            except Exception:  # numpy.linalg.LinAlgError: singular
+                return 1 + i
+        nis[i] = value
+        ys[i, :d] = y
+        Ss[i, :d, :d] = S
+        if not value <= chi2_gate[d]:  # a NaN is rejected here (and the estimate's check ends the run)
+            continue
+        accepted[i] = True
+        for j in range(d):
+            y_all[used + j] = y[j]
+            H_all[used + j, :] = Hm[j, :]
+            r_all[used + j] = r[i, j]
+        used += d
+    if used > 0:
+        x_new, P_new = update(x, P, y_all[:used], H_all[:used], r_all[:used])
+        x[:] = x_new
+        P[:, :] = P_new
+    return 0

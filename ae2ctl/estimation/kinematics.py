@@ -136,16 +136,39 @@ def process_derivative(x: np.ndarray, gyro: np.ndarray, accel: np.ndarray, g: fl
 
 
 @jit
-def euler_step(x: np.ndarray, gyro: np.ndarray, accel: np.ndarray, dt_s: float, g: float, k_wd: float,
-               k_e: float) -> tuple[np.ndarray, np.ndarray]:
-    """(x after one rectangular Euler step of ``dt_s`` of :func:`process_derivative`, the step's increment); the
-    heading wrapped to (-pi, pi]. The increment is the step's own (the heading's before its wrap)."""
-    dx = process_derivative(x, gyro, accel, g, k_wd, k_e) * dt_s
-    x_new = x + dx
-    psi = x_new[PSI]
-    if not -math.pi < psi <= math.pi:
-        x_new[PSI] = math.atan2(math.sin(psi), math.cos(psi))
-    return x_new, dx
+def imu_step(x: np.ndarray, gyro: np.ndarray, accel: np.ndarray, dt_s: float, last: np.ndarray, last_dt_s: float,
+             g: float, k_wd: float, k_e: float, increment: np.ndarray, rates: np.ndarray) -> None:
+    """One step of the kinematics over ``dt_s``, in place, integrated as JSBSim integrates the airplane the IMU
+    samples: the attitude (and the velocity's rotation terms) with the body rates at the start of the step, JSBSim's
+    rectangular Euler step (``simulation/integrator/rate/rotational`` 1); the velocity with a second-order
+    Adams-Bashforth step on the specific force (``.../translational`` 3), a_k + dt/(2 dt_prev) (a_k - a_k-1), where
+    the specific force sampled after a step is the one that drove it; after a gap (an interval over twice the last)
+    no extrapolation.
+
+    ``gyro``, ``accel``: the sample at the end of the interval; ``last``: the previous sample (gyro, accel; 6
+    values) and ``last_dt_s`` its interval (< 0: no previous sample, the one sample for both ends). Writes x, the
+    step's change of x (``increment``, the heading's before its wrap), the rates it used (``rates``) and the
+    sample into ``last``."""
+    if last_dt_s < 0.0:
+        for i in range(3):
+            rates[i] = gyro[i]
+        specific_force = accel.copy()
+    else:
+        for i in range(3):
+            rates[i] = last[i]
+        ratio = dt_s / last_dt_s if last_dt_s > 0.0 else math.inf
+        specific_force = accel.copy()
+        if ratio <= 2.0:
+            for i in range(3):
+                specific_force[i] = accel[i] + (0.5 * ratio) * (accel[i] - last[3 + i])
+    dx = process_derivative(x, rates, specific_force, g, k_wd, k_e) * dt_s
+    for i in range(len(x)):
+        increment[i] = dx[i]
+        x[i] += dx[i]
+    x[PSI] = (x[PSI] + math.pi) % (2.0 * math.pi) - math.pi
+    for i in range(3):
+        last[i] = gyro[i]
+        last[3 + i] = accel[i]
 
 
 @jit
@@ -189,10 +212,6 @@ class ProcessModel:
         """x' = f(x, u)."""
         return process_derivative(np.asarray(x, dtype=float), np.asarray(gyro, dtype=float),
                                   np.asarray(accel, dtype=float), self.g, self.k_wd, self.k_e)
-
-    def step(self, x: np.ndarray, gyro: np.ndarray, accel: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-        """(x after one Euler step of ``dt_s``, its increment): :func:`euler_step`."""
-        return euler_step(x, gyro, accel, dt_s, self.g, self.k_wd, self.k_e)
 
     def jacobian(self, x: np.ndarray, gyro) -> np.ndarray:
         """F = df/dx at (x, u) (analytic; tests compare it with finite differences)."""
@@ -331,17 +350,28 @@ def air_partials(x: np.ndarray) -> tuple[float, float, float, np.ndarray, np.nda
 
 
 @jit
-def estimate_outputs(x: np.ndarray) -> tuple[float, ...]:
-    """What the estimator hands on, from the state: (x, y, h, u, v, w, phi, theta, psi, bgx, bgy, bgz, wx, wy, wd,
-    x_dot, y_dot, h_dot (ground velocity in L, h up), u_air, v_air, w_air (body air velocity), Vt, alpha, beta);
-    m, m/s, rad, rad/s."""
+def estimate_outputs(x: np.ndarray, P: np.ndarray, check_covariance: bool) -> tuple:
+    """(status, outputs): status 0 when the state is finite and (``check_covariance``) the covariance ``P`` finite
+    with a positive diagonal, 1 for a NaN or an infinity, 2 for a variance <= 0; outputs, what the estimator hands
+    on, from the state: (x, y, h, u, v, w, phi, theta, psi, bgx, bgy, bgz, wx, wy, wd, x_dot, y_dot, h_dot (ground
+    velocity in L, h up), u_air, v_air, w_air (body air velocity), Vt, alpha, beta); m, m/s, rad, rad/s."""
+    status = 0
+    if not np.isfinite(x.sum()):
+        status = 1
+    elif check_covariance:
+        if not np.isfinite(P.sum()):
+            status = 1
+        elif not np.diag(P).min() > 0.0:
+            status = 2
+    if status:
+        return status, (0.0,) * 24
     u, v, w = x[U], x[V], x[W]
     xd, yd, zd = mat_vec(rotation_terms(x[PHI], x[THETA], x[PSI]), u, v, w)
     ua, va, wa = _air_velocity_terms(x)
     Vt = math.sqrt(ua * ua + va * va + wa * wa)
     beta = math.asin(max(-1.0, min(1.0, va / Vt))) if Vt > 0 else 0.0
-    return (x[X], x[Y], x[H], u, v, w, x[PHI], x[THETA], x[PSI], x[9], x[10], x[11], x[WX], x[WY], x[WD], xd, yd, -zd,
-            ua, va, wa, Vt, math.atan2(wa, ua), beta)
+    return status, (x[X], x[Y], x[H], u, v, w, x[PHI], x[THETA], x[PSI], x[9], x[10], x[11], x[WX], x[WY], x[WD],
+                    xd, yd, -zd, ua, va, wa, Vt, math.atan2(wa, ua), beta)
 
 
 @jit
@@ -441,9 +471,18 @@ class LiftMeasurement:
 
     def h(self, x: np.ndarray) -> np.ndarray:
         Vt, alpha, beta = self._air(x)
-        return np.array([self._z(Vt, alpha, beta, x) + x[BA][2]])
+        return np.array([self._value(Vt, alpha, beta, x)])
 
-    _air_partials = staticmethod(air_partials)
+    def H(self, x: np.ndarray) -> np.ndarray:
+        return self._row(*air_partials(x), x)[None, :]
+
+    def innovation_and_row(self, x: np.ndarray, z: float, air: tuple | None = None) -> tuple[float, np.ndarray]:
+        """(z - h(x), H's one row) for the reading ``z`` (m/s^2); ``air``: :func:`air_partials` at x, when known."""
+        Vt, alpha, beta, dVt, dalpha, dbeta = air_partials(x) if air is None else air
+        return z - self._value(Vt, alpha, beta, x), self._row(Vt, alpha, beta, dVt, dalpha, dbeta, x)
+
+    def _value(self, Vt: float, alpha: float, beta: float, x: np.ndarray) -> float:
+        return self._z(Vt, alpha, beta, x) + float(x[14])  # + baz
 
     def _held_partials(self, Vt: float, alpha: float, beta: float, x: np.ndarray) -> tuple[float, ...]:
         """The model's partials at (``Vt``, ``alpha``, ``beta``, ``x``), or those last evaluated when fewer than
@@ -462,13 +501,13 @@ class LiftMeasurement:
         return ((self._z(Vt + e, alpha, beta, x) - z0) / e, (self._z(Vt, alpha + e, beta, x) - z0) / e,
                 (self._z(Vt, alpha, beta + e, x) - z0) / e, (self._z(Vt, alpha, beta, x, e) - z0) / e)
 
-    def H(self, x: np.ndarray) -> np.ndarray:
-        Vt, alpha, beta, dVt, dalpha, dbeta = self._air_partials(x)
+    def _row(self, Vt: float, alpha: float, beta: float, dVt: np.ndarray, dalpha: np.ndarray, dbeta: np.ndarray,
+             x: np.ndarray) -> np.ndarray:
         z_V, z_a, z_b, z_q = self._held_partials(Vt, alpha, beta, x)
         row = z_V * dVt + z_a * dalpha + z_b * dbeta
         row[10] -= z_q  # q = gyro q - bgy
         row[14] += 1.0  # baz
-        return row[None, :]
+        return row
 
 
 class SideForceMeasurement(LiftMeasurement):
@@ -484,9 +523,8 @@ class SideForceMeasurement(LiftMeasurement):
         p, q, r = gp - float(x[9]) + dp, gq - float(x[10]), gr - float(x[11]) + dr_rate
         return float(self._aero(Vt, alpha, beta, p, q, r, float(x[H])).Y) / self.mass
 
-    def h(self, x: np.ndarray) -> np.ndarray:
-        Vt, alpha, beta = self._air(x)
-        return np.array([self._y(Vt, alpha, beta, x) + x[BA][1]])
+    def _value(self, Vt: float, alpha: float, beta: float, x: np.ndarray) -> float:
+        return self._y(Vt, alpha, beta, x) + float(x[13])  # + bay
 
     def _model_partials(self, Vt: float, alpha: float, beta: float, x: np.ndarray) -> tuple[float, ...]:
         """dY/m over (Vt, alpha, beta, p, r) by forward differences."""
@@ -496,14 +534,14 @@ class SideForceMeasurement(LiftMeasurement):
                 (self._y(Vt, alpha, beta + e, x) - y0) / e, (self._y(Vt, alpha, beta, x, dp=e) - y0) / e,
                 (self._y(Vt, alpha, beta, x, dr_rate=e) - y0) / e)
 
-    def H(self, x: np.ndarray) -> np.ndarray:
-        Vt, alpha, beta, dVt, dalpha, dbeta = self._air_partials(x)
+    def _row(self, Vt: float, alpha: float, beta: float, dVt: np.ndarray, dalpha: np.ndarray, dbeta: np.ndarray,
+             x: np.ndarray) -> np.ndarray:
         y_V, y_a, y_b, y_p, y_r = self._held_partials(Vt, alpha, beta, x)
         row = y_V * dVt + y_a * dalpha + y_b * dbeta
         row[9] -= y_p  # p = gyro p - bgx
         row[11] -= y_r  # r = gyro r - bgz
         row[13] += 1.0  # bay
-        return row[None, :]
+        return row
 
 
 @jit
@@ -528,3 +566,36 @@ MEASUREMENTS = {  # sensor kind -> (h, H, indices of angle components in z that 
     "magnetometer": (heading, heading_jacobian, (0,)),
     "rangefinder": (slant_range, slant_range_jacobian, ()),
 }
+KINDS = tuple(MEASUREMENTS)  # a kind's code in compiled code is its index here
+KIND_CODES = {kind: code for code, kind in enumerate(KINDS)}
+MODEL_AIDED = -1  # the code of a reading whose innovation and H are formed outside (the lift, the side force)
+
+
+@jit
+def measurement_model(code: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(h(x), H(x)) of the kind whose code is ``code`` (:data:`KINDS`); the heading's component wraps (see
+    :func:`residual`)."""
+    if code == 0:
+        return gnss_position(x), gnss_position_jacobian(x)
+    if code == 1:
+        return gnss_velocity(x), gnss_velocity_jacobian(x)
+    if code == 2:
+        return baro_height(x), baro_height_jacobian(x)
+    if code == 3:
+        return side_air_velocity(x).copy(), side_air_velocity_jacobian(x).copy()
+    if code == 4:
+        return air_data(x), air_data_jacobian(x)
+    if code == 5:
+        return airspeed(x), airspeed_jacobian(x).copy()
+    if code == 6:
+        return heading(x), heading_jacobian(x)
+    return slant_range(x), slant_range_jacobian(x)
+
+
+@jit
+def residual(code: int, z: np.ndarray, hx: np.ndarray) -> np.ndarray:
+    """z - h(x), the heading's difference wrapped to [-pi, pi) (as :func:`~ae2ctl.core.angles.wrap_rad`)."""
+    y = z - hx
+    if code == 6:
+        y[0] = (y[0] + math.pi) % (2.0 * math.pi) - math.pi
+    return y

@@ -129,6 +129,7 @@ def sensor_faults_toml(faults: SensorFaults) -> list[str]:
 @dataclass
 class _Schedule:
     period_s: float
+    delay_s: float = 0.0  # from the sample's time to its report's
     next_t: float = 0.0
     queue: deque = field(default_factory=deque)
 
@@ -150,11 +151,12 @@ class SensorSuite:
         streams = np.random.SeedSequence([int(seed), 0x5E45]).spawn(len(_SENSORS))
         rngs = {name: np.random.default_rng(s) for name, s in zip(_SENSORS, streams)}
         c = config
-        self._schedules = {name: _Schedule(1.0 / getattr(c, name).rate_hz) for name in _SENSORS}
+        self._schedules = {name: _Schedule(1.0 / getattr(c, name).rate_hz, getattr(c, name).delay_s)
+                           for name in _SENSORS}
         imu = c.imu
         rng = rngs["imu"]
-        self.gyro_bias = list(rng.uniform(-1.0, 1.0, 3) * math.radians(imu.gyro_turn_on_bias_max_dps))
-        self.accel_bias = list(rng.uniform(-1.0, 1.0, 3) * imu.accel_turn_on_bias_max_mps2)
+        self.gyro_bias = (rng.uniform(-1.0, 1.0, 3) * math.radians(imu.gyro_turn_on_bias_max_dps)).tolist()
+        self.accel_bias = (rng.uniform(-1.0, 1.0, 3) * imu.accel_turn_on_bias_max_mps2).tolist()
         self._imu_noise = _Normals(rng, 12)
         dt = 1.0 / imu.rate_hz
         self._gyro_sd = imu.gyro_noise_density_rps_rthz * math.sqrt(imu.rate_hz)
@@ -164,7 +166,7 @@ class SensorSuite:
         g = c.gnss
         rng = rngs["gnss"]
         self._gnss_sd = (g.position_sd_horizontal_m, g.position_sd_horizontal_m, g.position_sd_vertical_m)
-        self.gnss_error = [sd * n for sd, n in zip(self._gnss_sd, rng.standard_normal(3))]  # stationary start
+        self.gnss_error = [sd * n for sd, n in zip(self._gnss_sd, rng.standard_normal(3).tolist())]  # stationary start
         self._gnss_a = math.exp(-1.0 / (g.rate_hz * g.position_correlation_time_s))
         self._gnss_noise = _Normals(rng, 6)
         self._baro_noise = _Normals(rngs["baro"], 2)
@@ -180,9 +182,12 @@ class SensorSuite:
     def _release(self, name: str, t: float, reading: Reading | None, out: list[Reading]) -> None:
         """Queue a reading for its delay; hand over those whose time has come."""
         schedule = self._schedules[name]
-        if reading is not None:
-            schedule.queue.append((reading.t_valid_s + getattr(self.config, name).delay_s, reading))
         queue = schedule.queue
+        if reading is not None:
+            if not queue and schedule.delay_s == 0.0:  # nothing waiting and no delay: handed over now
+                out.append(reading)
+                return
+            queue.append((reading.t_valid_s + schedule.delay_s, reading))
         while queue and queue[0][0] <= t + 1e-9:
             out.append(queue.popleft()[1])
 
