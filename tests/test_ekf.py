@@ -655,3 +655,21 @@ def test_the_lift_and_side_force_share_the_models_evaluations_and_give_what_each
     lift.inputs = side.inputs = alone_lift.inputs = later
     np.testing.assert_array_equal(lift.h(x), alone_lift.h(x))
     assert len(calls) == 8
+
+
+@pytest.mark.subprocess
+@pytest.mark.slow
+def test_numba_is_imported_only_by_a_run_on_the_ekf():
+    """Design note N25: a true-state landing does not import numba (its import costs a user's wait); the EKF does."""
+    import subprocess
+    import sys
+    probe = ("import sys; from ae2ctl.scenarios.landing import Scenario, run_landing; "
+             "r = run_landing(Scenario(estimator={!r}, max_duration_s=1.0), figures=False); "
+             "print('numba' in sys.modules)")
+    seen = {}
+    for estimator in ("truth", "ekf"):
+        done = subprocess.run([sys.executable, "-c", probe.format(estimator)], capture_output=True, text=True,
+                              timeout=300)
+        assert done.returncode == 0, done.stderr
+        seen[estimator] = done.stdout.strip().splitlines()[-1]
+    assert seen == {"truth": "False", "ekf": "True"}

@@ -55,14 +55,14 @@ def noise_input_matrix(x: np.ndarray) -> np.ndarray:
 def discretise(A: np.ndarray, Q_dt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Phi and Qd of x' = F x + G w over Delta from A = F Delta and Q_dt = G Qc G^T Delta, to second order:
     Phi = I + A + A^2/2, Qd = Q_dt + (A Q_dt + Q_dt A^T)/2 + A Q_dt A^T/3 (van Loan's series, truncated)."""
-    AQ = A @ Q_dt
-    return np.eye(len(A)) + A + 0.5 * (A @ A), Q_dt + 0.5 * (AQ + AQ.T) + (AQ @ A.T) / 3.0
+    AQ = _times(A, Q_dt)
+    return np.eye(len(A)) + A + 0.5 * _times(A, A), Q_dt + 0.5 * (AQ + AQ.T) + _times_transpose(AQ, A) / 3.0
 
 
 @jit
 def predict_covariance(P: np.ndarray, Phi: np.ndarray, Qd: np.ndarray) -> np.ndarray:
     """Phi P Phi^T + Qd, made exactly symmetric (the products' rounding is not)."""
-    M = Phi @ P @ Phi.T + Qd
+    M = _times_transpose(_times(Phi, P), Phi) + Qd
     return 0.5 * (M + M.T)
 
 
@@ -77,7 +77,7 @@ def propagate_covariance(P: np.ndarray, x: np.ndarray, F0: np.ndarray, cells: np
     for k in range(len(cells)):
         flat[cells[k]] = F_integral[k]
     G = noise_input_matrix(x)
-    Phi, Qd = discretise(A, (G * (qc * dt_s)) @ G.T)
+    Phi, Qd = discretise(A, _times_transpose(G * (qc * dt_s), G))
     return predict_covariance(P, Phi, Qd)
 
 
@@ -109,10 +109,7 @@ def update(x: np.ndarray, P: np.ndarray, y: np.ndarray, H: np.ndarray, r: np.nda
     S = _times(H, B)
     for a in range(m):
         S[a, a] += r[a]
-    if m == 1:
-        K = B / S[0, 0]
-    else:
-        K = np.ascontiguousarray(np.linalg.solve(S, np.ascontiguousarray(B.T)).T)  # S is symmetric
+    K = _right_divide(B, S)
     KS = _times(K, S)
     x_new = x.copy()
     M = np.empty((n, n))
@@ -131,6 +128,55 @@ def update(x: np.ndarray, P: np.ndarray, y: np.ndarray, H: np.ndarray, r: np.nda
             M[i, j] = value
             M[j, i] = value
     return x_new, M
+
+
+@jit
+def _cholesky(S: np.ndarray) -> np.ndarray:
+    """L with L L^T = S (symmetric); NaN in L when S is not positive definite."""
+    m = len(S)
+    L = np.zeros((m, m))
+    for j in range(m):
+        d = S[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        if not d > 0.0:
+            L[:, :] = np.nan
+            return L
+        L[j, j] = math.sqrt(d)
+        for i in range(j + 1, m):
+            acc = S[i, j]
+            for k in range(j):
+                acc -= L[i, k] * L[j, k]
+            L[i, j] = acc / L[j, j]
+    return L
+
+
+@jit
+def _cholesky_solve(L: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """S^-1 b from S's Cholesky factor L."""
+    m = len(b)
+    v = b.copy()
+    for i in range(m):  # L v = b
+        for k in range(i):
+            v[i] -= L[i, k] * v[k]
+        v[i] /= L[i, i]
+    for i in range(m - 1, -1, -1):  # L^T u = v
+        for k in range(i + 1, m):
+            v[i] -= L[k, i] * v[k]
+        v[i] /= L[i, i]
+    return v
+
+
+@jit
+def _right_divide(B: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """B S^-1 for a symmetric positive definite S (each row of B solved with S's Cholesky factor)."""
+    if len(S) == 1:
+        return B / S[0, 0]
+    L = _cholesky(S)
+    out = np.empty_like(B)
+    for i in range(B.shape[0]):
+        out[i, :] = _cholesky_solve(L, B[i, :].copy())
+    return out
 
 
 @jit
@@ -197,7 +243,7 @@ def fuse(x: np.ndarray, P: np.ndarray, times_s: np.ndarray, increments: np.ndarr
 
     Writes each reading's NIS (``nis``), whether it was accepted (``accepted``), its innovations (``ys[i, :d]``)
     and their covariance S (``Ss[i, :d, :d]``); returns 0, or 1 + the index of a reading whose S is singular
-    (nothing updated then).
+    (or not positive definite; nothing updated then).
     """
     n = len(x)
     rows = 0
@@ -225,10 +271,10 @@ def fuse(x: np.ndarray, P: np.ndarray, times_s: np.ndarray, increments: np.ndarr
                 return 1 + i
             value = y[0] * y[0] / S[0, 0]
         else:
-            try:
-                value = y @ np.linalg.solve(S, y)
-            except Exception:  # numpy.linalg.LinAlgError: singular
+            L = _cholesky(S)
+            if np.isnan(L[0, 0]):  # not positive definite
                 return 1 + i
+            value = y @ _cholesky_solve(L, y)
         nis[i] = value
         ys[i, :d] = y
         Ss[i, :d, :d] = S

@@ -183,20 +183,22 @@ def process_jacobian_values(x: np.ndarray, gyro: np.ndarray, g: float) -> np.nda
     dphi, dtheta, dpsi = mat_vec(d_phi, u, v, w), mat_vec(d_theta, u, v, w), mat_vec(d_psi, u, v, w)
     a = q * sf + r * cf
     b = q * cf - r * sf
-    return np.array([
-        # x, y: d/d(u, v, w, phi, theta, psi); h = -z
-        r00, r01, r02, dphi[0], dtheta[0], dpsi[0],
-        r10, r11, r12, dphi[1], dtheta[1], dpsi[1],
-        -r20, -r21, -r22, -dphi[2], -dtheta[2], -dpsi[2],
-        # u, v, w: d/d(u, v, w, phi, theta, bg); -omega x v with omega = gyro - bg
-        0.0, r, -q, 0.0, -g * ct, 0.0, w, -v,
-        -r, 0.0, p, g * cf * ct, -g * sf * st, -w, 0.0, u,
-        q, -p, 0.0, -g * sf * ct, -g * cf * st, v, -u, 0.0,
-        # phi, theta, psi: d/d(phi, theta, bg); Theta' = E omega
-        b * tt, a / (ct * ct), -1.0, -sf * tt, -cf * tt,
-        -a, 0.0, 0.0, -cf, sf,
-        b / ct, a * st / (ct * ct), 0.0, -sf / ct, -cf / ct,
-    ])
+    out = np.empty(57)
+    # x, y: d/d(u, v, w, phi, theta, psi); h = -z
+    out[0], out[1], out[2], out[3], out[4], out[5] = r00, r01, r02, dphi[0], dtheta[0], dpsi[0]
+    out[6], out[7], out[8], out[9], out[10], out[11] = r10, r11, r12, dphi[1], dtheta[1], dpsi[1]
+    out[12], out[13], out[14], out[15], out[16], out[17] = -r20, -r21, -r22, -dphi[2], -dtheta[2], -dpsi[2]
+    # u, v, w: d/d(u, v, w, phi, theta, bg); -omega x v with omega = gyro - bg
+    out[18], out[19], out[20], out[21], out[22], out[23], out[24], out[25] = 0.0, r, -q, 0.0, -g * ct, 0.0, w, -v
+    out[26], out[27], out[28], out[29], out[30], out[31], out[32], out[33] = (-r, 0.0, p, g * cf * ct, -g * sf * st,
+                                                                              -w, 0.0, u)
+    out[34], out[35], out[36], out[37], out[38], out[39], out[40], out[41] = (q, -p, 0.0, -g * sf * ct, -g * cf * st,
+                                                                              v, -u, 0.0)
+    # phi, theta, psi: d/d(phi, theta, bg); Theta' = E omega
+    out[42], out[43], out[44], out[45], out[46] = b * tt, a / (ct * ct), -1.0, -sf * tt, -cf * tt
+    out[47], out[48], out[49], out[50], out[51] = -a, 0.0, 0.0, -cf, sf
+    out[52], out[53], out[54], out[55], out[56] = b / ct, a * st / (ct * ct), 0.0, -sf / ct, -cf / ct
+    return out
 
 
 class ProcessModel:
