@@ -231,3 +231,31 @@ def test_a_setpoint_s_heading_rate_bound_replaces_the_controller_s(model):
     assert math.degrees(ctrl.outer_loop(s, Setpoint(u=20.0))[2]) == pytest.approx(-15.0)
     assert math.degrees(ctrl.outer_loop(s, Setpoint(u=20.0, max_heading_rate=math.radians(30.0)))[2]) == \
         pytest.approx(-30.0)
+
+
+def test_a_tailwind_flattens_the_glideslope_so_its_descent_through_the_air_is_the_planned_one():
+    """Over the ground at V + tailwind, the flattened glideslope's air-relative descent is the scenario's; calm air and
+    a headwind keep the scenario's glideslope; never below 3 deg."""
+    from ae2ctl.scenarios.landing import glideslope_in_tailwind_deg, tailwind_mps
+    V = 16.0
+    flat = glideslope_in_tailwind_deg(4.0, V, 2.0)
+    air = math.degrees(math.atan(math.tan(math.radians(flat)) * (V + 2.0) / V))
+    assert flat < 4.0 and air == pytest.approx(4.0, abs=1e-9)
+    assert glideslope_in_tailwind_deg(4.0, V, 0.0) == 4.0 and glideslope_in_tailwind_deg(4.0, V, -6.0) == 4.0
+    assert glideslope_in_tailwind_deg(4.0, V, 6.0) == 3.0  # 2.94 deg, held at the thesis's shallowest
+    assert glideslope_in_tailwind_deg(4.0, 16.4, 2.0) == pytest.approx(3.57, abs=0.02)  # docs/wind.md
+    assert tailwind_mps(6.0, 180.0, 0.0) == pytest.approx(6.0) and tailwind_mps(6.0, 0.0, 0.0) == pytest.approx(-6.0)
+    assert tailwind_mps(6.0, 90.0, 90.0) == pytest.approx(-6.0) and abs(tailwind_mps(6.0, 90.0, 0.0)) < 1e-12
+
+
+@pytest.mark.slow
+def test_a_6_mps_tailwind_lands_within_the_criteria_on_a_flattened_glideslope(fdm_and_model):
+    """The approach box's worst start in wind (a 6 m/s W20 from behind, 4.6 km out and 429 m up): on the 4 deg
+    glideslope it floated 15 m long; on the glideslope flattened for the tailwind it lands within the criteria."""
+    fdm, model = fdm_and_model
+    scenario = Scenario(x0_m=-4626.0, y0_m=-1550.0, h0_m=429.0, psi0_deg=-179.0, airspeed_mps=21.8,
+                        wind=WindConfig(speed_mps=6.0, from_deg=172.0))
+    run = run_landing(scenario, fdm=fdm, model=model, figures=False)
+    assert run.summary["path"]["glideslope_deg"] == pytest.approx(3.0)
+    assert run.summary["success"], run.summary["failure_reasons"]
+    assert abs(run.summary["touchdown_x_m"] - run.summary["target_x_m"]) < 5.0

@@ -21,7 +21,7 @@ from ..estimation.truth import FullStatePassThrough
 from ..guidance.approach import ApproachPlan, RoutePlanner
 from ..guidance.approach_laws import ApproachGuidance
 from ..guidance.landing_laws import LandingGains, LandingGuidance
-from ..guidance.path import APPROACH_DESCENT_DEG, LandingPath, UnflyableStart, plan_landing
+from ..guidance.path import APPROACH_DESCENT_DEG, GLIDESLOPE_RANGE_DEG, LandingPath, UnflyableStart, plan_landing
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
 from ..sim.loop import Envelope, RunResult, simulate
@@ -83,11 +83,39 @@ def setup_landing(scenario: Scenario, fdm: Fdm, model: AircraftModel, criteria: 
         load_sensor_config(scenario_sensor_file(scenario, fdm.aircraft, fdm.root), scenario.control_rate_hz)
     trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
     rho, g = trim.density_kgpm3, trim.gravity_mps2
-    planner = route_planner(scenario, model, rho, g, guidance_gains)
-    path, V_td, approach = plan_route(scenario, model, rho, g, guidance_gains, planner)
-    final = path if approach is not None else _final_for(scenario, path, V_td, guidance_gains)
+    V_td = trim_airspeed_for_alpha(model, math.radians(scenario.touchdown_pitch_deg), rho, g)
+    tailwind = tailwind_mps(scenario.wind.speed_mps, scenario.wind.from_deg, fdm.runway.heading_deg)
+    glideslope = glideslope_in_tailwind_deg(scenario.glideslope_deg, V_td, tailwind)
+    planning = replace(scenario, glideslope_deg=glideslope) if glideslope != scenario.glideslope_deg else scenario
+    planner = route_planner(planning, model, rho, g, guidance_gains)
+    path, V_td, approach = plan_route(planning, model, rho, g, guidance_gains, planner)
+    final = path if approach is not None else _final_for(planning, path, V_td, guidance_gains)
     return LandingSetup(scenario, criteria or profile.criteria, guidance_gains, ndi_gains or profile.ndi, trim,
                         path, V_td, approach, planner, final)
+
+
+TAILWIND_MIN_MPS = 0.01  # less than this along the runway is no tailwind (a crosswind's rounding)
+
+
+def tailwind_mps(w20_mps: float, from_deg: float, runway_heading_deg: float) -> float:
+    """The mean wind's component along the runway at 6.1 m (W20), positive from behind (a tailwind), m/s."""
+    return -w20_mps * math.cos(math.radians(from_deg - runway_heading_deg))
+
+
+def glideslope_in_tailwind_deg(glideslope_deg: float, airspeed_mps: float, tailwind_mps: float) -> float:
+    """The glideslope flown over the ground (deg) in a tailwind of ``tailwind_mps`` (W20, along the runway): the one
+    whose descent relative to the air at ``airspeed_mps`` is ``glideslope_deg``, atan(tan(glideslope) V / (V +
+    tailwind)); the scenario's own in calm air and in a headwind.
+
+    Over the ground a tailwind steepens the air-relative descent a glideslope asks for: 4 deg at 16 m/s with 6 m/s
+    from behind is 5.5 deg through the air, steeper than the AE-2's idle glide, and the airplane floats into the flare
+    fast and long. The flattened glideslope keeps the descent the airplane flies through the air the planned one; it
+    is never flatter than the thesis's shallowest, 3 deg (``GLIDESLOPE_RANGE_DEG``), nor steeper than the scenario's."""
+    if tailwind_mps < TAILWIND_MIN_MPS:
+        return glideslope_deg
+    flattened = math.degrees(math.atan(math.tan(math.radians(glideslope_deg)) * airspeed_mps
+                                       / (airspeed_mps + tailwind_mps)))
+    return max(min(glideslope_deg, GLIDESLOPE_RANGE_DEG[0]), flattened)
 
 
 def with_scenario_limits(gains: LandingGains, scenario: Scenario) -> LandingGains:
@@ -468,7 +496,7 @@ def landing_summary(scenario: Scenario, path: LandingPath, V_td: float, result: 
             "touchdown_t_s": td.state.t if td else float("nan"), "end_t_s": result.end_time_s,
             "duration_limit_s": limit_s,
             "scenario": asdict(scenario), "criteria": asdict(criteria),
-            "path": {"glideslope_entry_x_m": path.xg, "glideslope_entry_h_m": path.hg, "flare_x_m": path.flare.xf,
+            "path": {"glideslope_deg": math.degrees(path.gamma), "glideslope_entry_x_m": path.xg, "glideslope_entry_h_m": path.hg, "flare_x_m": path.flare.xf,
                      "flare_h_m": path.flare.hf, "flare_hc_m": path.flare.hc, "flare_kx_per_m": path.flare.kx,
                      "aim_point_x_m": path.x_aim, "touchdown_speed_mps": V_td,
                      "flare_ground_speed_mps": V_td if flare_ground_speed_mps is None else flare_ground_speed_mps},
@@ -507,7 +535,7 @@ def report(summary: dict) -> str:
         f"  flown on    {_flown_on(sc)}",
         f"  start       x0 {sc['x0_m']:.0f} m, y0 {sc['y0_m']:.0f} m, h0 {sc['h0_m']:.0f} m, "
         f"psi0 {sc['psi0_deg']:.0f} deg, {sc['airspeed_mps']:.1f} m/s",
-        f"  path        glideslope {sc['glideslope_deg']:g} deg from x = {p['glideslope_entry_x_m']:.0f} m; flare "
+        f"  path        glideslope {p['glideslope_deg']:.2f} deg from x = {p['glideslope_entry_x_m']:.0f} m; flare "
         f"from x = {p['flare_x_m']:.1f} m, h = {p['flare_h_m']:.2f} m; touchdown speed {p['touchdown_speed_mps']:.2f} m/s",
         f"  touchdown   t = {s['touchdown_t_s']:.1f} s",
         f"    x         {s['touchdown_x_m']:8.2f} m    (target {s['target_x_m']:g} m, error "

@@ -44,6 +44,8 @@ LANDING_SUMMARY: dict[str, str] = {
 }
 
 LANDING_SUMMARY_PATH: dict[str, str] = {
+    "glideslope_deg": ("the glideslope flown over the ground, deg: the scenario's, flattened in a tailwind so that "
+                       "its descent through the air is the scenario's (never below 3)"),
     "glideslope_entry_x_m": "where the glideslope begins, m along the runway",
     "glideslope_entry_h_m": "its height, m",
     "flare_x_m": "where the flare begins (as last solved), m",
