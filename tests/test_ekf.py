@@ -673,3 +673,11 @@ def test_numba_is_imported_only_by_a_run_on_the_ekf():
         assert done.returncode == 0, done.stderr
         seen[estimator] = done.stdout.strip().splitlines()[-1]
     assert seen == {"truth": "False", "ekf": "True"}
+
+
+def test_the_compiled_core_is_cached_beside_its_sources():
+    """README: the first run compiles the filter's core and later runs load it (numba's on-disk cache)."""
+    from numba.core.caching import FunctionCache
+    from ae2ctl.estimation import filter_equations as FE
+    for function in (K.imu_step, K.estimate_outputs, K.air_partials, FE.fuse, FE.propagate_covariance_in_place):
+        assert isinstance(function._cache, FunctionCache), function.__name__

@@ -195,16 +195,8 @@ def _times(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 
 @jit
 def _times_transpose(A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """A B^T, as loops (small matrices)."""
-    n, k, m = A.shape[0], A.shape[1], B.shape[0]
-    out = np.empty((n, m))
-    for i in range(n):
-        for c in range(m):
-            acc = 0.0
-            for j in range(k):
-                acc += A[i, j] * B[c, j]
-            out[i, c] = acc
-    return out
+    """A B^T (small matrices): :func:`_times` with B's transpose (a view)."""
+    return _times(A, B.T)
 
 
 @jit
