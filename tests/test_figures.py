@@ -118,3 +118,18 @@ def test_the_batch_scatter_keeps_the_criteria_box_in_view_and_counts_what_lies_b
     assert ax.get_ylim() == (-3.0 * criteria.max_cross_error_m, 3.0 * criteria.max_cross_error_m)
     assert ax.get_title().startswith("1 touchdowns beyond the axes (the farthest at x - target = -1793 m")
     plt.close(fig)
+
+
+def test_the_flare_figure_shows_the_last_final_only():
+    """A route from beyond the threshold passes over the flare's x flying away, and a go-around flies the final twice:
+    the flare figure draws the rows from the last glideslope on."""
+    import pandas as pd
+    from ae2ctl.scenarios.figures import _last_final
+    log = pd.DataFrame({"x_m": [800.0, 90.0, -500.0, -300.0, 0.0, 50.0, 95.0, 120.0],
+                        "phase": ["approach", "approach", "final", "glideslope", "glideslope", "flare", "decrab",
+                                  "rollout"]})
+    assert _last_final(log)["x_m"].tolist() == [-300.0, 0.0, 50.0, 95.0, 120.0]
+    again = pd.concat([log, pd.DataFrame({"x_m": [130.0, -200.0, 10.0], "phase": ["go-around", "final", "glideslope"]})],
+                      ignore_index=True)
+    assert _last_final(again)["x_m"].tolist() == [10.0]
+    assert len(_last_final(log.drop(columns="phase"))) == len(log)

@@ -240,10 +240,23 @@ def _route(log, summary: dict):
     return fig
 
 
+LANDING_PHASES = ("glideslope", "flare", "decrab", "rollout")
+
+
+def _last_final(log):
+    """The log's rows from the last glideslope on (an approach from anywhere can pass over the flare's x before, in
+    the other direction, and a go-around flies it twice); all of it without a ``phase`` column."""
+    if "phase" not in log:
+        return log
+    before = (~log["phase"].isin(LANDING_PHASES)).to_numpy().nonzero()[0]
+    return log.iloc[before[-1] + 1:] if len(before) else log
+
+
 def _flare(log, summary: dict) -> dict:
     p, criteria = summary.get("path", {}), summary.get("criteria", {})
     start = p.get("flare_x_m", float(log["x_m"].iloc[-1]) - 150.0) - 100.0
-    near = log[log["x_m"] >= start]
+    near = _last_final(log)
+    near = near[near["x_m"] >= start]
     fig = plt.figure(figsize=(10, 7))
     ax1, ax2 = fig.subplots(2, 1, sharex=True)
     ax1.plot(near["x_m"], near["h_m"], label="flown (CG)")
