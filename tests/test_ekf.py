@@ -681,3 +681,17 @@ def test_the_compiled_core_is_cached_beside_its_sources():
     from ae2ctl.estimation import filter_equations as FE
     for function in (K.imu_step, K.estimate_outputs, K.air_partials, FE.fuse, FE.propagate_covariance_in_place):
         assert isinstance(function._cache, FunctionCache), function.__name__
+
+
+def test_a_step_with_more_readings_than_the_buffers_hold_is_fused_whole():
+    """A burst of late reports (20 barometer readings in one step) is gated and fused, each counted."""
+    from ae2ctl.core.types import InitialState, Inputs
+    from ae2ctl.scenarios.landing import Scenario, ekf_roles
+    from ae2ctl.sim.fdm import Fdm
+    fdm = Fdm()
+    start = fdm.initialize(InitialState(), Inputs(0.3))
+    _suite, ekf = ekf_roles(Scenario(estimator="ekf"), fdm, start, 9.80665, fdm.dt_s, None)
+    h = float(ekf.filter.x[K.H] + ekf.filter.x[K.BBARO])
+    before = len(ekf.nis_history)
+    ekf._fuse([("baro", 0.0, (h + 0.01 * i,), None) for i in range(20)])  # noqa: SLF001
+    assert len(ekf.nis_history) - before == 20

@@ -320,12 +320,7 @@ class EkfEstimator:
                         for kind, R in self._R.items()}
         self._fusion["rangefinder"] = (K.KIND_CODES["rangefinder"], 1, [math.nan])  # its R is the reading's own
         self._chi2 = np.array([math.inf, CHI2_GATE[1], CHI2_GATE[2], CHI2_GATE[3]])
-        most = 16  # readings in one step, at most (the sensors' kinds, the GNSS's two, the lift and the side force)
-        self._fusion_in = (np.empty(most, dtype=np.int64), np.empty(most), np.zeros((most, 3)),
-                           np.empty(most, dtype=np.int64), np.zeros((most, 3)), np.zeros(most),
-                           np.zeros((most, K.N_STATES)))  # codes, times of validity, z, dims, r, aided y and H
-        self._fusion_out = (np.empty(most), np.zeros(most, dtype=np.bool_), np.zeros((most, 3)),
-                            np.zeros((most, 3, 3)))  # NIS, accepted, innovations, S
+        self._fusion_buffers(16)  # readings in one step (one per sensor at most, the GNSS's two, lift, side force)
         # a ring of the last second's propagation steps: their end times (s) and their changes of x
         ring = int(math.ceil(1.0 / dt_s)) + 2
         self._ring_t, self._ring_dx = np.full(ring, -math.inf), np.zeros((ring, K.N_STATES))
@@ -438,6 +433,14 @@ class EkfEstimator:
         """When the range reading was found stuck (s), None while it is not."""
         return self._range_repeats.failed_at_s
 
+    def _fusion_buffers(self, most: int) -> None:
+        """The arrays one fusion of up to ``most`` readings fills and reads."""
+        self._fusion_in = (np.empty(most, dtype=np.int64), np.empty(most), np.zeros((most, 3)),
+                           np.empty(most, dtype=np.int64), np.zeros((most, 3)), np.zeros(most),
+                           np.zeros((most, K.N_STATES)))  # codes, times of validity, z, dims, r, aided y and H
+        self._fusion_out = (np.empty(most), np.zeros(most, dtype=np.bool_), np.zeros((most, 3)),
+                            np.zeros((most, 3, 3)))  # NIS, accepted, innovations, S
+
     def _remember_step(self, t_s: float, increment: np.ndarray) -> None:
         """Keep a propagation step (its end time, s, and its change of x) in the ring of the last second's."""
         i = (self._ring_newest + 1) % len(self._ring_t)
@@ -465,6 +468,8 @@ class EkfEstimator:
         """
         f = self.filter
         m = len(entries)
+        if m > len(self._fusion_in[0]):
+            self._fusion_buffers(2 * m)
         codes, t_valid, z, dims, r, aided_y, aided_H = self._fusion_in
         air = None  # the air data's partials at the estimate, for the model-aided readings (valid now)
         for i, (kind, t_s, values, variances) in enumerate(entries):

@@ -143,7 +143,10 @@ def imu_step(x: np.ndarray, gyro: np.ndarray, accel: np.ndarray, dt_s: float, la
     rectangular Euler step (``simulation/integrator/rate/rotational`` 1); the velocity with a second-order
     Adams-Bashforth step on the specific force (``.../translational`` 3), a_k + dt/(2 dt_prev) (a_k - a_k-1), where
     the specific force sampled after a step is the one that drove it; after a gap (an interval over twice the last)
-    no extrapolation.
+    no extrapolation. Measured in light turbulence on JSBSim's own states (``tests/test_ekf.py``, 6 s of a landing):
+    one Euler step with the end-of-step sample misses the next state by 0.8 deg/s of roll rate and 0.15 m/s^2 of
+    body-z acceleration (rms, the acceleration's spread); this, by 0.001 deg/s and 0.002 m/s^2. With instantaneous
+    samples, that is what a real IMU's delta angles and delta velocities give a filter.
 
     ``gyro``, ``accel``: the sample at the end of the interval; ``last``: the previous sample (gyro, accel; 6
     values) and ``last_dt_s`` its interval (< 0: no previous sample, the one sample for both ends). Writes x, the
