@@ -60,6 +60,14 @@ def _record_use() -> None:
 _record_use()
 
 
+def pytest_configure(config) -> None:
+    """Before any test (and before xdist's workers start), the EKF's compiled core is compiled into numba's cache or
+    loaded from it: every worker and every process a test starts then loads it instead of compiling it again."""
+    if not hasattr(config, "workerinput"):
+        from ae2ctl.estimation.ekf import compile_core
+        compile_core()
+
+
 def pytest_runtest_setup(item):
     USED.clear()
 

@@ -499,6 +499,30 @@ def test_a_sensor_file_edited_between_resumes_is_refused_naming_it(tmp_path, roo
         prepare_folder(config, out)
 
 
+def test_a_local_batch_on_the_ekf_compiles_the_filters_core_before_its_workers_start(monkeypatch, tmp_path):
+    """Design note N26: the client compiles (or loads) the core, so that the local workers load it; a batch on the
+    true state, or on a remote scheduler (other machines), does not."""
+    import ae2ctl.batch.runner as runner
+    import ae2ctl.estimation.ekf as ekf
+    calls = []
+
+    class Stop(Exception):
+        pass
+
+    def no_cluster(*_args):
+        raise Stop
+
+    monkeypatch.setattr(ekf, "compile_core", lambda: calls.append("compiled"))
+    monkeypatch.setattr(runner, "_client", no_cluster)
+    on_ekf = parse_config(SMALL.replace("h0_m = 60", "h0_m = 60\nestimator = 'ekf'"))
+    for config, scheduler, expected in ((on_ekf, None, ["compiled"]), (parse_config(SMALL), None, []),
+                                        (on_ekf, "tcp://10.0.0.1:8786", [])):
+        calls.clear()
+        with pytest.raises(Stop):
+            runner._fly(config, tmp_path, [0], 0, [], tmp_path / "results.csv", scheduler, 1, False, False)
+        assert calls == expected, (scheduler, config.scenario.get("estimator"))
+
+
 def test_a_batch_whose_sensor_file_is_missing_is_refused_before_any_run(tmp_path):
     from ae2ctl.batch.runner import referenced_files
     config = parse_config(SMALL.replace("h0_m = 60", f"h0_m = 60\nestimator = 'ekf'\nsensor_file = "

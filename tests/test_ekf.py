@@ -695,3 +695,19 @@ def test_a_step_with_more_readings_than_the_buffers_hold_is_fused_whole():
     before = len(ekf.nis_history)
     ekf._fuse([("baro", 0.0, (h + 0.01 * i,), None) for i in range(20)])  # noqa: SLF001
     assert len(ekf.nis_history) - before == 20
+
+
+@pytest.mark.slow
+def test_compile_core_compiles_every_signature_a_landing_calls():
+    """A batch's workers and the test suite's load what compile_core compiled: a landing on the EKF afterwards
+    (with the lift and side force, GNSS, every sensor) needs no compiled function for new argument types."""
+    from numba.core.registry import CPUDispatcher
+    from ae2ctl.estimation import filter_equations as FE
+    from ae2ctl.scenarios.landing import Scenario, run_landing
+    E.compile_core()
+    dispatchers = [f for module in (K, FE) for f in vars(module).values() if isinstance(f, CPUDispatcher)]
+    before = {f: len(f.signatures) for f in dispatchers}
+    run = run_landing(Scenario(estimator="ekf", max_duration_s=3.0), figures=False)
+    assert run.summary["estimator"]["rejected_readings"] is not None
+    grown = [f.__name__ for f in dispatchers if len(f.signatures) != before[f]]
+    assert grown == []

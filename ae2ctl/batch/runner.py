@@ -198,6 +198,14 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
+def flies_the_ekf(config: BatchConfig) -> bool:
+    """Whether some run of the batch flies on the EKF (its scenario's or a varied ``estimator``)."""
+    varied = {d.key: d for d in config.vary}
+    estimators = (list(varied["estimator"].args) if "estimator" in varied
+                  else [config.scenario.get("estimator", "truth")])
+    return "ekf" in estimators
+
+
 def referenced_files(config: BatchConfig) -> dict[str, Path]:
     """The files a batch's runs read beyond its configuration: the aircraft's data file (the AE-2 family) or XML,
     and the sensor data files of EKF runs (each checked here: a missing or broken one is a UserError)."""
@@ -208,9 +216,7 @@ def referenced_files(config: BatchConfig) -> dict[str, Path]:
     source = find_aircraft(config.aircraft)
     files = {"aircraft": source.data_file or source.xml_path}
     varied = {d.key: d for d in config.vary}
-    estimators = (list(varied["estimator"].args) if "estimator" in varied
-                  else [config.scenario.get("estimator", "truth")])
-    if "ekf" not in estimators:
+    if not flies_the_ekf(config):
         return files
     sensor_files = (list(varied["sensor_file"].args) if "sensor_file" in varied
                     else [config.scenario.get("sensor_file", "")])
@@ -471,6 +477,9 @@ def _fly(config: BatchConfig, out_dir: Path, todo: list[int], n_done: int, colum
     row to ``results`` as it arrives."""
     from distributed import as_completed
 
+    if scheduler is None and flies_the_ekf(config):  # local workers then load the filter's core, none compiles it
+        from ..estimation.ekf import compile_core
+        compile_core()
     client, cluster = _client(scheduler, workers)
     try:
         logs = str(out_dir / "runs") if keep_logs else None

@@ -590,3 +590,30 @@ def initial_state(truth: State, config: SensorSuiteConfig, tuning: EkfTuning, rn
     x[drawn] += rng.standard_normal(K.PSI + 1) * np.sqrt(np.diag(P0)[drawn])
     x[K.WX:K.WD + 1] += rng.standard_normal(3) * np.sqrt(np.diag(P0)[K.WX:K.WD + 1])
     return x
+
+
+def compile_core() -> None:
+    """Compile the filter's numerical core into numba's on-disk cache, or load it from there: the AE-2's filter run
+    on a second of made-up readings of level flight, so that every compiled function is called with the types a
+    landing calls it with. A batch calls this before its local workers start, so that they load the core rather than
+    each compile it (tens of seconds); the test suite calls it once before its workers start."""
+    from ..airframe.model import load_model
+    from ..sensors.config import load_sensor_config, sensor_file
+
+    rate_hz = 120.0
+    config = load_sensor_config(sensor_file("ae2"), rate_hz)
+    truth = State(x=-1000.0, h=50.0, u=16.0, Vt=16.0, u_air=16.0, theta=0.05, rho=1.225)
+    tuning = EkfTuning()
+    x0 = initial_state(truth, config, tuning, np.random.default_rng(0))
+    ekf = EkfEstimator(config, x0, 9.80665, 1.0 / rate_hz, 0.0, tuning, load_model("ae2"))
+    g = 9.80665
+    for k in range(int(rate_hz)):
+        t = k / rate_hz
+        x = -1000.0 + 16.0 * t
+        readings = [Reading("servos", t, (-0.02, 0.0, 0.0)), Reading("air", t, (1.225,)),
+                    Reading("imu", t, (0.0, 0.0, 0.0, -g * math.sin(0.05), 0.0, -g * math.cos(0.05)))]
+        if k % 6 == 0:
+            readings += [Reading("baro", t, (50.0,)), Reading("pitot", t, (16.0,)), Reading("magnetometer", t, (0.0,)),
+                         Reading("rangefinder", t, (50.0,)), Reading("gnss_position", t - 0.15, (x - 2.4, 0.0, 50.0)),
+                         Reading("gnss_velocity", t - 0.15, (16.0, 0.0, 0.0))]
+        ekf.estimate(Measurements(t=t, readings=readings))
