@@ -135,9 +135,11 @@ def test_a_single_run_replays_alone_from_its_scenario(ae2ctl_cli, two_workers, t
 
 
 @pytest.mark.slow
-def test_a_folder_of_another_configuration_is_refused(ae2ctl_cli, two_workers):
+def test_a_folder_of_another_configuration_is_refused(ae2ctl_cli, two_workers, tmp_path):
     tmp, _results_ = two_workers
-    done = _batch(ae2ctl_cli, tmp, "two", "--workers", "1", config=SMALL.replace("seed = 7", "seed = 8"))
+    other = tmp_path / "other.toml"  # not the module's batch.toml, which the tests sharing two_workers read
+    other.write_text(SMALL.replace("seed = 7", "seed = 8"))
+    done = ae2ctl_cli("batch", str(other), "--out", str(tmp / "two"), "--workers", "1", timeout=300)
     assert done.returncode == 2
     assert "another configuration" in done.stderr and "seed = 7" in done.stderr and "Traceback" not in done.stderr
 

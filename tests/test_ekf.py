@@ -708,6 +708,6 @@ def test_compile_core_compiles_every_signature_a_landing_calls():
     dispatchers = [f for module in (K, FE) for f in vars(module).values() if isinstance(f, CPUDispatcher)]
     before = {f: len(f.signatures) for f in dispatchers}
     run = run_landing(Scenario(estimator="ekf", max_duration_s=3.0), figures=False)
-    assert run.summary["estimator"]["rejected_readings"] is not None
+    assert run.summary["end_t_s"] >= 2.9 and len(run.result.log.column("t_s")) > 300  # three seconds on the filter
     grown = [f.__name__ for f in dispatchers if len(f.signatures) != before[f]]
     assert grown == []

@@ -308,11 +308,8 @@ class EkfEstimator:
         self._side = K.SideForceMeasurement(model, self._lift.evaluations, every) if model is not None else None
         self._lift_every = max(1, int(round(1.0 / (tuning.lift_rate_hz * dt_s))))
         self._imu_count = 0
-        self._measurements = dict(K.MEASUREMENTS)
         if self._lift is not None:
-            self._measurements["lift"] = (self._lift.h, self._lift.H, ())
             self._R["lift"] = np.array([[tuning.lift_sd_mps2 ** 2]])
-            self._measurements["side_force"] = (self._side.h, self._side.H, ())
             self._R["side_force"] = np.array([[tuning.side_force_sd_mps2 ** 2]])
             self._R["airspeed"] = np.array([[c.pitot.noise_sd_mps ** 2]])
         # per kind: its code in compiled code, its dimension and its noise variances (R's diagonal)
@@ -333,7 +330,8 @@ class EkfEstimator:
         heading = math.radians(runway_heading_deg)
         self._ch, self._sh = math.cos(heading), math.sin(heading)
         # per kind of report (a frozen airspeed's readings count as "pitot")
-        self.rejected: dict[str, int] = {kind: 0 for kind in (*self._measurements, "pitot")}
+        aided = ("lift", "side_force") if self._lift is not None else ()
+        self.rejected: dict[str, int] = {kind: 0 for kind in (*K.KINDS, *aided, "pitot")}
         self.nis_history: list[tuple[str, float, int]] = []  # (kind, NIS, dimension) of every update made
         # (kind, innovation, its predicted covariance S) of every update made, when record_innovations is set (the
         # whiteness test's data: studies.consistency.record_landing sets it)
@@ -403,7 +401,6 @@ class EkfEstimator:
         return self._check_and_fill(t)
 
     # -- internals -----------------------------------------------------------------------------------
-    _NOT_GATED = frozenset(("imu", "servos", "air"))  # readings that update no covariance
 
     def _pitot_frozen(self, value: float) -> bool:
         """True once the airspeed is found frozen (:class:`_RepeatedReading`): from then on it is not used, and the

@@ -49,7 +49,6 @@ EX, EY, EH = 19, 20, 21
 N_STATES = 22
 STATE_NAMES = ("x", "y", "h", "u", "v", "w", "phi", "theta", "psi", "bgx", "bgy", "bgz", "bax", "bay", "baz",
                "wx", "wy", "wd", "bbaro", "ex", "ey", "eh")
-ANGLES = (PHI, THETA, PSI)
 
 
 @jit
@@ -88,17 +87,6 @@ def mat_vec(m: tuple[float, ...], u: float, v: float, w: float) -> tuple[float, 
 def rotation(phi: float, theta: float, psi: float) -> np.ndarray:
     """R: body -> L (3-2-1 Euler angles)."""
     return np.array(rotation_terms(phi, theta, psi)).reshape(3, 3)
-
-
-def rotation_derivatives(phi: float, theta: float, psi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """dR/dphi, dR/dtheta, dR/dpsi."""
-    return tuple(np.array(m).reshape(3, 3) for m in rotation_derivative_terms(phi, theta, psi))  # type: ignore[return-value]
-
-
-def euler_rates_matrix(phi: float, theta: float) -> np.ndarray:
-    """E: body rates -> Euler angle rates."""
-    sf, cf, tt, ct = math.sin(phi), math.cos(phi), math.tan(theta), math.cos(theta)
-    return np.array([[1.0, sf * tt, cf * tt], [0.0, cf, -sf], [0.0, sf / ct, cf / ct]])
 
 
 def _jacobian_template(tau_wd: float, tau_gnss: float) -> tuple[np.ndarray, np.ndarray]:
@@ -574,25 +562,30 @@ MEASUREMENTS = {  # sensor kind -> (h, H, indices of angle components in z that 
 KINDS = tuple(MEASUREMENTS)  # a kind's code in compiled code is its index here
 KIND_CODES = {kind: code for code, kind in enumerate(KINDS)}
 MODEL_AIDED = -1  # the code of a reading whose innovation and H are formed outside (the lift, the side force)
+# the codes as constants of the compiled code (which reads no dict)
+_GNSS_POSITION, _GNSS_VELOCITY, _BARO, _SIDESLIP, _AIR_DATA, _AIRSPEED, _HEADING, _RANGE = (
+    KIND_CODES[kind] for kind in ("gnss_position", "gnss_velocity", "baro", "sideslip", "air_data", "airspeed",
+                                  "magnetometer", "rangefinder"))
+assert [kind for kind, (_h, _H, wrapped) in MEASUREMENTS.items() if wrapped] == ["magnetometer"]  # residual's wrap
 
 
 @jit
 def measurement_model(code: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(h(x), H(x)) of the kind whose code is ``code`` (:data:`KINDS`); the heading's component wraps (see
     :func:`residual`)."""
-    if code == 0:
+    if code == _GNSS_POSITION:
         return gnss_position(x), gnss_position_jacobian(x)
-    if code == 1:
+    if code == _GNSS_VELOCITY:
         return gnss_velocity(x), gnss_velocity_jacobian(x)
-    if code == 2:
+    if code == _BARO:
         return baro_height(x), baro_height_jacobian(x)
-    if code == 3:
+    if code == _SIDESLIP:
         return side_air_velocity(x).copy(), side_air_velocity_jacobian(x).copy()
-    if code == 4:
+    if code == _AIR_DATA:
         return air_data(x), air_data_jacobian(x)
-    if code == 5:
+    if code == _AIRSPEED:
         return airspeed(x), airspeed_jacobian(x).copy()
-    if code == 6:
+    if code == _HEADING:
         return heading(x), heading_jacobian(x)
     return slant_range(x), slant_range_jacobian(x)
 
@@ -601,6 +594,6 @@ def measurement_model(code: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]
 def residual(code: int, z: np.ndarray, hx: np.ndarray) -> np.ndarray:
     """z - h(x), the heading's difference wrapped to [-pi, pi) (as :func:`~ae2ctl.core.angles.wrap_rad`)."""
     y = z - hx
-    if code == 6:
+    if code == _HEADING:
         y[0] = (y[0] + math.pi) % (2.0 * math.pi) - math.pi
     return y
