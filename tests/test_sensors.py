@@ -104,6 +104,29 @@ def test_gnss_position_error_is_a_gauss_markov_process_of_its_sd_and_correlation
         assert e.std() == pytest.approx(config.gnss.position_sd_horizontal_m, rel=0.12)  # 300 samples: sd 4 %
 
 
+def test_the_barometers_offset_at_the_start_is_drawn_with_the_sd_the_filter_assumes():
+    """Over 1,000 barometers (seeds) the offset at the start has the data file's offset_sd_m (1 m; the estimate's sd
+    is 2 % here) and no mean, and the EKF's prior on its baro bias is that variance: a filter that assumes an offset
+    the sensors never have is pessimistic about its height (the NEES above the rangefinder's range)."""
+    from ae2ctl.estimation import kinematics as K
+    from ae2ctl.estimation.ekf import EkfTuning, initial_covariance
+
+    config = load_sensor_config(REFERENCE, 120.0)
+    offsets = np.array([SensorSuite(config, seed).baro_drift for seed in range(1000)])
+    assert config.baro.offset_sd_m == 1.0
+    assert offsets.std() == pytest.approx(config.baro.offset_sd_m, rel=0.08)
+    assert abs(offsets.mean()) < 0.1
+    assert initial_covariance(config, EkfTuning())[K.BBARO, K.BBARO] == pytest.approx(config.baro.offset_sd_m ** 2)
+
+
+def test_a_sensor_file_without_the_baro_offset_takes_its_default(tmp_path):
+    """offset_sd_m is the one optional key: a file written before it reads as 1 m."""
+    text = REFERENCE.read_text()
+    path = tmp_path / "sensors.toml"
+    path.write_text("\n".join(line for line in text.splitlines() if not line.startswith("offset_sd_m")))
+    assert load_sensor_config(path, 120.0).baro.offset_sd_m == 1.0
+
+
 @pytest.mark.slow
 def test_the_imu_biases_walk_at_the_data_files_rate():
     """Over 2 s the gyro and accelerometer biases wander by walk x sqrt(2 s) (a random walk), per axis: 400

@@ -16,7 +16,7 @@ from ..batch.config import DISTRIBUTIONS, MAX_RUNS, UNCERTAINTY_RANGES
 from ..environment.turbulence import TURBULENCE_MODELS
 from ..environment.wind import (DOWNBURST_RANGES, DOWNBURST_REQUIRED, GUST_RANGES, GUST_REQUIRED, TURBULENCE_LEVELS,
                                 WIND_RANGES, Downburst, Gust, WindConfig)
-from ..sensors.config import SENSOR_RANGES
+from ..sensors.config import SENSOR_RANGES, SENSOR_TABLES
 from ..sensors.suite import FAULT_RANGES, FAULT_TIME_RANGE_S, SensorFaults
 from ..scenarios.airframe_differences import AERO_SCALE_RANGE, PAYLOAD_MASS_RANGE_KG, PAYLOAD_X_RANGE_M, AirframeDifferences
 from ..scenarios.landing_scenario import (AIRCRAFT_RANGED, ESTIMATORS, INNER_LOOPS, SCENARIO_RANGES, SEED_RANGE, LandingCriteria,
@@ -142,6 +142,7 @@ SENSOR_KEYS: dict[str, str] = {
     "position_correlation_time_s": "the position error's correlation time, s",
     "velocity_sd_mps": "velocity noise sd, m/s",
     "noise_sd_m": "white noise sd, m", "drift_walk_m_rts": "drift random walk, m/sqrt(s)",
+    "offset_sd_m": "offset at the start (drawn per run from N(0, this); the EKF's prior on it), m",
     "noise_sd_mps": "white noise sd, m/s", "noise_sd_deg": "white noise sd, deg",
     "noise_fraction_of_range": "noise sd growing with the range, as a fraction of it",
     "max_range_m": "the longest range it reports, m",
@@ -243,7 +244,9 @@ def uncertainty_rows() -> list[tuple[str, str, str, str]]:
 
 
 def sensor_rows(section: str) -> list[tuple[str, str, str, str]]:
-    return [(k, "required", _range(*r), SENSOR_KEYS[k]) for k, r in SENSOR_RANGES[section].items()]
+    defaults = _defaults(SENSOR_TABLES[section])
+    return [(k, _fmt(defaults[k]) if k in defaults else "required", _range(*r), SENSOR_KEYS[k])
+            for k, r in SENSOR_RANGES[section].items()]
 
 
 def markdown() -> str:

@@ -79,7 +79,6 @@ class EkfTuning:
     p0_heading_sd_deg: float = 5.0
     p0_wind_sd_mps: float = 2.0
     p0_wind_vertical_sd_mps: float = 0.1  # the vertical wind at the start (the approach begins in still air above)
-    p0_baro_bias_sd_m: float = 1.0
     # > 0: the forecast turbulence's W20 (m/s). The wind states' process noise then follows MIL-F-8785C's
     # low-altitude intensities and scale lengths at the estimated height (see ContinuousDiscreteEKF), never
     # below the fields above
@@ -231,7 +230,8 @@ def spectral_densities(config: SensorSuiteConfig, tuning: EkfTuning) -> np.ndarr
 
 
 def initial_covariance(config: SensorSuiteConfig, tuning: EkfTuning) -> np.ndarray:
-    """P0 (diagonal): the start's uncertainty and the sensors' turn-on biases (uniform: sd = max/sqrt 3)."""
+    """P0 (diagonal): the start's uncertainty and the sensors' turn-on biases (uniform: sd = max/sqrt 3) and offsets
+    (the barometer's offset_sd_m), as the sensor data file gives them."""
     t, imu, gnss = tuning, config.imu, config.gnss
     sd = np.zeros(K.N_STATES)
     sd[K.X] = sd[K.Y] = t.p0_position_sd_m
@@ -243,7 +243,7 @@ def initial_covariance(config: SensorSuiteConfig, tuning: EkfTuning) -> np.ndarr
     sd[K.BA] = imu.accel_turn_on_bias_max_mps2 / math.sqrt(3.0)
     sd[K.WX] = sd[K.WY] = t.p0_wind_sd_mps
     sd[K.WD] = t.p0_wind_vertical_sd_mps
-    sd[K.BBARO] = t.p0_baro_bias_sd_m
+    sd[K.BBARO] = max(config.baro.offset_sd_m, 1e-3)  # the sensor's offset at the start (a variance of 0 is refused)
     sd[K.EX] = sd[K.EY] = gnss.position_sd_horizontal_m
     sd[K.EH] = gnss.position_sd_vertical_m
     return np.diag(sd ** 2)

@@ -1,7 +1,7 @@
 """The sensor data file of an airplane (``aircraft/<name>/sensors.toml``): loading and validation.
 
 One table per sensor (``imu``, ``gnss``, ``baro``, ``pitot``, ``magnetometer``, ``rangefinder``),
-each with its rate, delay and noise; every problem is one :class:`~ae2ctl.core.errors.UserError`
+each with its rate, delay and noise (every key required but the baro's ``offset_sd_m``); every problem is one :class:`~ae2ctl.core.errors.UserError`
 naming the file, the entry and what is expected, before anything runs.
 """
 
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, fields
+from dataclasses import MISSING, dataclass, fields
 from pathlib import Path
 
 from ..core.errors import UserError
@@ -43,12 +43,15 @@ class GnssConfig:
 
 @dataclass(frozen=True)
 class BaroConfig:
-    """Barometric height above the runway: white noise plus a random-walk drift."""
+    """Barometric height above the runway: an offset at the start, white noise and a random-walk drift."""
 
     rate_hz: float
     delay_s: float
     noise_sd_m: float
     drift_walk_m_rts: float
+    # the offset at the start of the flight (the field's pressure and temperature since the altimeter was set): drawn
+    # per run from N(0, this); the EKF's prior on its baro bias
+    offset_sd_m: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -94,7 +97,7 @@ SENSOR_RANGES: dict[str, dict[str, tuple[float, float]]] = {
              "position_sd_vertical_m": (0.001, 50.0), "position_correlation_time_s": (0.1, 3600.0),
              "velocity_sd_mps": (0.001, 10.0)},
     "baro": {"rate_hz": (1.0, 1000.0), "delay_s": (0.0, 1.0), "noise_sd_m": (0.001, 20.0),
-             "drift_walk_m_rts": (0.0, 1.0)},
+             "drift_walk_m_rts": (0.0, 1.0), "offset_sd_m": (0.0, 50.0)},
     "pitot": {"rate_hz": (1.0, 1000.0), "delay_s": (0.0, 1.0), "noise_sd_mps": (0.001, 10.0)},
     "magnetometer": {"rate_hz": (1.0, 1000.0), "delay_s": (0.0, 1.0), "noise_sd_deg": (0.01, 30.0)},
     "rangefinder": {"rate_hz": (1.0, 1000.0), "delay_s": (0.0, 1.0), "noise_sd_m": (0.0, 5.0),
@@ -148,6 +151,7 @@ def load_sensor_config(path: Path, sim_rate_hz: float) -> SensorSuiteConfig:
             raise UserError(f"{path}: [{name}] is missing: expected a table with "
                             f"{', '.join(f.name for f in fields(cls))}")
         names = [f.name for f in fields(cls)]
+        optional = {f.name: f.default for f in fields(cls) if f.default is not MISSING}
         extra = sorted(set(entry) - set(names))
         if extra:
             raise UserError(f"{path}: entry '{name}.{extra[0]}' is unknown: expected {', '.join(names)}")
@@ -155,6 +159,9 @@ def load_sensor_config(path: Path, sim_rate_hz: float) -> SensorSuiteConfig:
         for key in names:
             where = f"{path}: entry '{name}.{key}'"
             if key not in entry:
+                if key in optional:
+                    values[key] = optional[key]
+                    continue
                 raise UserError(f"{where} is missing: expected a number")
             value = entry[key]
             lo, hi = SENSOR_RANGES[name][key]

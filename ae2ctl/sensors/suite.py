@@ -169,8 +169,8 @@ class SensorSuite:
         self.gnss_error = [sd * n for sd, n in zip(self._gnss_sd, rng.standard_normal(3).tolist())]  # stationary start
         self._gnss_a = math.exp(-1.0 / (g.rate_hz * g.position_correlation_time_s))
         self._gnss_noise = _Normals(rng, 6)
+        self.baro_drift = c.baro.offset_sd_m * float(rngs["baro"].standard_normal())  # the offset at the start, m
         self._baro_noise = _Normals(rngs["baro"], 2)
-        self.baro_drift = 0.0
         self._pitot_noise = _Normals(rngs["pitot"], 1)
         self._mag_noise = _Normals(rngs["magnetometer"], 1)
         self._range_noise = _Normals(rngs["rangefinder"], 1)
