@@ -1,7 +1,7 @@
 """The EKF's consistency over seeded landings flown on it: NEES, NIS, RMS errors.
 
     python benchmarks/ekf_consistency.py [--landings 30] [--turbulence light] [--wind-speed-mps 0] [--json]
-    python benchmarks/ekf_consistency.py --wind calm|steady|gust|downburst [--sensor-file FILE] [--aero-scale-sd 0.1]
+    python benchmarks/ekf_consistency.py --wind calm|steady|gust|downburst|all [--sensor-file FILE] [--aero-scale-sd 0.1]
                                          [--lift-model-error-fraction 0]
 
 Each landing is the default scenario with seed 1..N (turbulence and sensor noise from the seed), flown on
@@ -11,7 +11,9 @@ the two-sided 95 % chi-square band (by height: also the fractions below it, wher
 too large, and above it, and each state's squared error over its variance), the mean NIS of each sensor over its dimension (1 when consistent),
 the lag-1 autocorrelation of the NIS series and of each component of the whitened innovations (0 when
 white), the RMS error of each state and of the wind. ``--wind`` flies one of the wind table's non-turbulent
-winds instead (steady: its 5 m/s quartering wind; gust and downburst: its glideslope gust and its downburst).
+winds instead (steady: its 5 m/s quartering wind; gust and downburst: its glideslope gust and its downburst);
+``--wind all`` flies the four, one after the other, and prints first a table of the NEES in its band by wind and
+height band against the 90 % target.
 ``--aero-scale-sd``: every aerodynamic term group of the airplane JSBSim flies times N(1, sd), drawn per landing
 from its seed (the scenario's ``[airframe]``), the filter keeping the nominal model.
 Not a test: it takes minutes (two processes) and reports what it measures.
@@ -60,24 +62,8 @@ def _one(args):
     return record_landing(scenario)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--landings", type=int, default=30)
-    parser.add_argument("--turbulence", default="light", choices=("none", "light", "moderate", "severe"))
-    parser.add_argument("--wind-speed-mps", type=float, default=0.0)
-    parser.add_argument("--wind", choices=tuple(NAMED_WINDS), help="a wind of the wind table instead of the two above")
-    parser.add_argument("--sensor-file", default="", help="a sensor data file (default: the aircraft's sensors.toml)")
-    parser.add_argument("--aero-scale-sd", type=float, default=0.0,
-                        help="the airplane's aerodynamic term groups times N(1, sd), per landing (default 0)")
-    parser.add_argument("--lift-model-error-fraction", type=float, default=None,
-                        help="the filter's EkfTuning.lift_model_error_fraction (default: the tuning's, 0.05)")
-    parser.add_argument("--json", action="store_true")
-    args = parser.parse_args()
-    if args.wind:
-        wind = WINDS[NAMED_WINDS[args.wind]]
-        args.turbulence, args.wind_speed_mps = "none", wind.speed_mps
-    else:
-        wind = WindConfig(speed_mps=args.wind_speed_mps, from_deg=30.0, turbulence=args.turbulence)
+def _fly(args, wind: WindConfig) -> dict:
+    """The consistency figures of ``args.landings`` seeded landings in ``wind``."""
     progress = Progress(args.landings, "landings", counted_as=None)
     runs = []
     with ProcessPoolExecutor(2) as pool:
@@ -85,11 +71,64 @@ def main() -> None:
                                    for seed in range(1, args.landings + 1)]):
             runs.append(run)
             progress.advance()
-    figures = consistency(runs)
+    return consistency(runs)
+
+
+NEES_TARGET = 0.90  # of the samples in the 95 % band, in every height band
+
+
+def _print_winds_table(by_wind: dict[str, dict]) -> None:
+    bands = list(next(iter(by_wind.values()))["nees_inside_band_fraction_by_height"])
+    print(f"NEES (12 states) inside its 95 % band, by height band (target: at least {NEES_TARGET:.0%} in each):\n")
+    print("| wind | landings | within the criteria | all | " + " | ".join(bands) + " | target met |")
+    print("|---|---:|---:|---:|" + "---:|" * len(bands) + "---|")
+    for name, figures in by_wind.items():
+        per_band = figures["nees_inside_band_fraction_by_height"]
+        met = all(v >= NEES_TARGET for v in per_band.values())
+        print(f"| {name} | {figures['landings']} | {figures['landings_within_criteria']} | "
+              f"{figures['nees_inside_band_fraction']:.1%} | " + " | ".join(f"{per_band[b]:.1%}" for b in bands)
+              + f" | {'yes' if met else 'no'} |")
+    print()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--landings", type=int, default=30)
+    parser.add_argument("--turbulence", default="light", choices=("none", "light", "moderate", "severe"))
+    parser.add_argument("--wind-speed-mps", type=float, default=0.0)
+    parser.add_argument("--wind", choices=(*NAMED_WINDS, "all"),
+                        help="a wind of the wind table instead of the two above (all: the four in turn)")
+    parser.add_argument("--sensor-file", default="", help="a sensor data file (default: the aircraft's sensors.toml)")
+    parser.add_argument("--aero-scale-sd", type=float, default=0.0,
+                        help="the airplane's aerodynamic term groups times N(1, sd), per landing (default 0)")
+    parser.add_argument("--lift-model-error-fraction", type=float, default=None,
+                        help="the filter's EkfTuning.lift_model_error_fraction (default: the tuning's, 0.05)")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    if args.wind == "all":
+        by_wind = {name: _fly(args, WINDS[NAMED_WINDS[name]]) for name in NAMED_WINDS}
+        if args.json:
+            print(json.dumps(by_wind, indent=2))
+            return
+        _print_winds_table(by_wind)
+        for name, figures in by_wind.items():
+            _report(figures, name)
+            print()
+        return
+    if args.wind:
+        wind = WINDS[NAMED_WINDS[args.wind]]
+        args.turbulence, args.wind_speed_mps = "none", wind.speed_mps
+    else:
+        wind = WindConfig(speed_mps=args.wind_speed_mps, from_deg=30.0, turbulence=args.turbulence)
+    figures = _fly(args, wind)
     if args.json:
         print(json.dumps(figures, indent=2))
         return
-    what = args.wind or f"turbulence {args.turbulence}, mean wind {args.wind_speed_mps:g} m/s"
+    _report(figures, args.wind or f"turbulence {args.turbulence}, mean wind {args.wind_speed_mps:g} m/s")
+
+
+def _report(figures: dict, what: str) -> None:
+    """One run's figures, a line per kind."""
     print(f"{figures['landings']} landings on the EKF, {what}: "
           f"{figures['landings_within_criteria']} within the criteria; {figures['samples']} samples")
     lo, hi = figures["nees_band_12_dof"]

@@ -59,6 +59,10 @@ RESULTS = [
     ResultsPage("ekf_consistency", "The EKF's consistency in light turbulence",
                 "NEES, NIS and RMS errors over 30 seeded default landings in light turbulence, flown on the EKF.",
                 "python benchmarks/ekf_consistency.py", 5),
+    ResultsPage("ekf_consistency_winds", "The EKF's consistency in the wind table's non-turbulent winds",
+                "NEES by height band, NIS and RMS errors over 30 seeded default landings in each of calm air, a steady "
+                "5 m/s quartering wind, the glideslope gust and the downburst, flown on the EKF (the default sensors).",
+                "python benchmarks/ekf_consistency.py --wind all", 15),
     ResultsPage("turbulence_limit", "The turbulence the default landing takes",
                 "The default landing at rising turbulence intensities, and the flare's climb-rate scatter beside the "
                 "vertical gust's.", "python benchmarks/turbulence_limit.py", 3),
