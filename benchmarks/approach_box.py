@@ -59,7 +59,8 @@ def main() -> None:
         error = (flown["touchdown_x_m"] - flown["target_x_m"]).abs()
         print(f"\n## {name}: {ok} of {len(flown)} flown within the criteria, {int(frame['refused'].sum())} refused; "
               f"worst along-runway error {error.max():.2f} m, worst |cross-track| "
-              f"{flown['touchdown_y_m'].abs().max():.2f} m, worst sink {flown['touchdown_sink_mps'].max():.3f} m/s")
+              f"{flown['touchdown_y_m'].abs().max():.2f} m, worst sink {flown['touchdown_sink_mps'].max():.3f} m/s; "
+              f"{int((flown['go_arounds'] > 0).sum())} went around")
         for _, row in frame[~frame["success"]].iterrows():
             print(f"- run {int(row['run'])}: {row['failure_reasons']}")
         failed = flown[~flown["success"]]

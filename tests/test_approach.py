@@ -155,6 +155,38 @@ def test_an_unstable_approach_goes_around_and_lands_from_anywhere():
     assert direct["approach"]["planned"] == "direct" and direct["go_arounds"] == 0 and direct["success"]
 
 
+@pytest.mark.slow
+def test_a_long_landing_goes_around_and_lands_from_anywhere():
+    """A 2 m/s updraft in the flare (from x = 40 m, for 4 s) floats the airplane: without the balked landing it
+    touches down far beyond the criteria's 10 m window; with it (the default: still airborne 10 m past the
+    touchdown point) it climbs away on the runway heading, the approach is planned again and the second one lands
+    within the criteria. A landing that meets the criteria is never sent round: the same start in calm air."""
+    from dataclasses import replace
+
+    from ae2ctl.guidance.landing_laws import LandingGains
+    from ae2ctl.scenarios.landing import run_landing
+
+    updraft = {"gusts": [{"start_x_m": 40.0, "rise_s": 0.5, "hold_s": 4.0, "fall_s": 0.5, "speed_mps": 0.0,
+                          "up_mps": 2.0}]}
+    scenario = Scenario(x0_m=-600.0, h0_m=150.0, wind=updraft)
+    never = replace(LandingGains(), long_landing_go_around_m=0.0)
+    floated = run_landing(scenario, None, figures=False, guidance_gains=never).summary
+    assert not floated["success"] and floated["touchdown_x_m"] - floated["target_x_m"] > 10.0
+    run = run_landing(scenario, None, figures=False)
+    s = run.summary
+    assert s["success"], s["failure_reasons"]
+    assert s["go_arounds"] == 1 and "a long landing" in s["go_around_reasons"][0]
+    log = run.result.log.to_dataframe()
+    phases = list(log["phase"][log["phase"] != log["phase"].shift()])
+    assert phases[phases.index("go-around") - 1] in ("flare", "decrab")
+    assert phases[-5:] == ["final", "glideslope", "flare", "decrab", "rollout"]
+    climbing = log[log["phase"] == "go-around"]
+    assert climbing["x_m"].iloc[0] > s["target_x_m"] + 10.0 and climbing["h_m"].min() > 0.5
+    assert climbing["h_m"].iloc[-1] > 30.0 and climbing["psi_deg"].abs().max() < 2.0
+    calm = run_landing(replace(scenario, wind=Scenario().wind), None, figures=False).summary
+    assert calm["success"] and calm["go_arounds"] == 0
+
+
 @pytest.mark.parametrize("flag, value, words", [
     ("--approach-bank-deg", "45", "--approach-bank-deg: 45 is out of range; expected 10..30 deg"),
     ("--final-length-m", "100", "--final-length-m: 100 is out of range; expected 300..5000 m"),

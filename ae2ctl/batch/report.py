@@ -130,8 +130,12 @@ def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -
              "| cross-track (m) " + stats(touched["touchdown_y_m"]),
              "| sink rate (m/s) " + stats(touched["touchdown_sink_mps"]),
              "| pitch (deg) " + stats(touched["touchdown_theta_deg"]),
-             "| bank (deg) " + stats(touched["touchdown_phi_deg"]), "",
-             "Failure reasons (a run may have several):", ""]
+             "| bank (deg) " + stats(touched["touchdown_phi_deg"]), ""]
+    if "go_arounds" in flown and n:
+        went = flown[flown["go_arounds"].fillna(0) > 0]
+        lines += [f"Go-arounds: {len(went)} of the {n} flown runs went around ({int(went['success'].sum())} of them "
+                  f"then landed within the criteria).", ""]
+    lines += ["Failure reasons (a run may have several):", ""]
     lines += [f"- {kind}: {count} (for example: {example[kind]})" for kind, count in reasons.most_common()] or \
         ["- none"]
     if n:

@@ -34,7 +34,7 @@ from .config import BatchConfig
 
 RESULT_KEYS = ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_phi_deg",
                "touchdown_Vt_mps", "touchdown_psi_deg", "touchdown_drift_mps", "touchdown_crab_deg",
-               "touchdown_t_s", "target_x_m", "target_sink_mps")
+               "touchdown_t_s", "target_x_m", "target_sink_mps", "go_arounds")
 
 OUTPUT_ERROR = "output_error"  # a worker's row key: the run's files could not be written (the row is no result)
 _WORKER_FDMS: dict = {}  # one FDM and model per aircraft in each worker process
@@ -325,9 +325,18 @@ def local_cluster(workers: int):
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host=LOOPBACK,
                                dashboard_address=f"{LOOPBACK}:0")
     if arrived:  # Ctrl-C or SIGTERM while it started: closed whole (stopped half-built, distributed fails at exit)
-        cluster.close()
+        close_cluster(cluster)
         signal.raise_signal(arrived[0])
     return cluster
+
+
+def close_cluster(cluster) -> None:
+    """Close a local cluster without its nannies' warnings in the user's terminal (a worker still busy with a run
+    when the batch stops takes longer than the nanny's 4 s to exit on a loaded machine: it is killed, as meant)."""
+    import logging
+
+    logging.getLogger("distributed.nanny").setLevel(logging.ERROR)
+    cluster.close()
 
 
 @contextlib.contextmanager
@@ -505,7 +514,7 @@ def _fly(config: BatchConfig, out_dir: Path, todo: list[int], n_done: int, colum
     finally:
         client.close()
         if cluster is not None:
-            cluster.close()
+            close_cluster(cluster)
 
 
 def _append(handle, line: str, results: Path, kept: int) -> None:
@@ -612,7 +621,7 @@ def _client(scheduler: str | None, workers: int | None):
     try:
         return Client(cluster), cluster
     except BaseException:
-        cluster.close()
+        close_cluster(cluster)
         raise
 
 

@@ -74,7 +74,10 @@ class ApproachGuidance(LandingGuidance):
     slower than its airspeed schedule by more than ``gate_speed_mps`` (faster by ``gate_fast_mps``), it goes
     around: wings level on the runway heading, climbing at the planner's climb to the height of ``final`` (the
     landing path from a fix flown after it), and then the approach from anywhere (``planner``) to that fix, at
-    most ``gains.max_go_arounds`` times.
+    most ``gains.max_go_arounds`` times. A flare still airborne ``gains.long_landing_go_around_m`` past the
+    touchdown point (wherever it touches from there, beyond the criteria's along-runway window) goes around the
+    same way: a rule that never sends round a landing that would have met the criteria (a touchdown predicted from
+    the sink rate higher up is, since the flare's law brings a floating airplane back down to its path).
     """
 
     def __init__(self, plan: ApproachPlan | None, planner: RoutePlanner, final: LandingPath, *args, **kwargs) -> None:
@@ -92,16 +95,28 @@ class ApproachGuidance(LandingGuidance):
         if sp.phase == "approach" and self.plan is not None:  # the landing path's level segment from the fix
             sp.phase = "final"
         gains = self.gains
-        if (self.plan is not None and not self._gate_passed and sp.phase == "glideslope" and gains.gate_height_m > 0.0
+        if self.plan is None or self.go_arounds >= gains.max_go_arounds:
+            return sp
+        if (not self._gate_passed and sp.phase == "glideslope" and gains.gate_height_m > 0.0
                 and s.h - self.wheel_height_m <= gains.gate_height_m):
             self._gate_passed = True
             unstable = self._unstable(s, sp)
-            if unstable and self.go_arounds < gains.max_go_arounds:
-                self.go_arounds += 1
-                self.go_around_reasons.append(f"t = {s.t:.1f} s: {unstable}")
-                self._climb = (s.x, s.h)
-                return self._go_around(s, aero)
+            if unstable:
+                return self._begin_go_around(s, aero, unstable)
+        beyond = s.x - self.path.x_td
+        if sp.phase in ("flare", "decrab") and 0.0 < gains.long_landing_go_around_m < beyond:
+            # still airborne past the criteria's window: wherever it touches now, it lands beyond it
+            return self._begin_go_around(
+                s, aero, f"a long landing: still {s.h - self.wheel_height_m:.2f} m up {beyond:.1f} m past the "
+                         f"touchdown point (the go-around's limit {gains.long_landing_go_around_m:g} m)")
         return sp
+
+    def _begin_go_around(self, s: State, aero: Aero | None, why: str) -> Setpoint:
+        """Count the go-around and its reason, and climb away."""
+        self.go_arounds += 1
+        self.go_around_reasons.append(f"t = {s.t:.1f} s: {why}")
+        self._climb = (s.x, s.h)
+        return self._go_around(s, aero)
 
     def _unstable(self, s: State, sp: Setpoint) -> str:
         """Why the approach at the gate is not stable ('' when it is)."""

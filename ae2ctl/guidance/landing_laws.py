@@ -98,6 +98,10 @@ class LandingGains:
     gate_speed_mps: float = 2.0
     gate_fast_mps: float = 4.0
     max_go_arounds: int = 1
+    # a balked landing: a flare still airborne this far past the touchdown point (m; 0: never) lands beyond the
+    # along-runway window of the criteria (LandingCriteria.max_along_error_m, 10 m by default): it goes around as
+    # at the gate (on the approach from anywhere, within max_go_arounds)
+    long_landing_go_around_m: float = 10.0
 
 
 class LandingGuidance:

@@ -37,7 +37,8 @@ LANDING_SUMMARY: dict[str, str] = {
     "runway_heading_deg": "the runway's heading, deg true (the runway frame's x axis)",
     "approach": "how the start was brought to the landing path (the keys below; after a go-around, the route "
                 "flown since)",
-    "go_arounds": "go-arounds flown (the stabilised-approach gate found the approach unstable)",
+    "go_arounds": "go-arounds flown (the stabilised-approach gate found the approach unstable, or the flare was "
+                  "still airborne past the criteria's window: LandingGains.long_landing_go_around_m)",
     "go_around_reasons": "why, one sentence each with its time",
     "estimator": "(flown on the EKF only) what the filter found wrong with its sensors: the keys below",
     "figures": "(when figures were drawn) the figure files written",
@@ -106,6 +107,7 @@ RESULTS_COLUMNS: dict[str, str] = {
                                          "touchdown_theta_deg, touchdown_phi_deg, touchdown_Vt_mps, touchdown_psi_deg, "
                                          "touchdown_drift_mps, touchdown_crab_deg, touchdown_t_s, target_x_m, "
                                          "target_sink_mps",
+    "go_arounds": "the summary's go_arounds (a landing after a go-around that meets every criterion is a success)",
     "success": "the landing met every criterion",
     "refused": "the start was refused before it flew (its reason in failure_reasons)",
     "failure_reasons": "why not, the summary's reasons joined by '; '",
