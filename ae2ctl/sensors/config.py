@@ -1,8 +1,9 @@
 """The sensor data file of an airplane (``aircraft/<name>/sensors.toml``): loading and validation.
 
 One table per sensor (``imu``, ``gnss``, ``baro``, ``pitot``, ``magnetometer``, ``rangefinder``),
-each with its rate, delay and noise (every key required but the baro's ``offset_sd_m``); every problem is one :class:`~ae2ctl.core.errors.UserError`
-naming the file, the entry and what is expected, before anything runs.
+each with its rate, delay and noise (every key required but the baro's ``offset_sd_m``); every problem
+is one :class:`~ae2ctl.core.errors.UserError` naming the file, the entry and what is expected, before
+anything runs.
 """
 
 from __future__ import annotations
