@@ -745,6 +745,20 @@ def test_the_report_counts_failures_by_kind_and_quotes_one_in_full(tmp_path):
             "along the runway (limit 10 m))") in text
 
 
+def test_the_report_counts_the_go_arounds_and_how_many_then_landed(tmp_path):
+    from ae2ctl.batch.report import write_report
+    from ae2ctl.scenarios.landing_scenario import LandingCriteria
+    rows = [dict(run=i, success=ok, refused=False, failure_reasons="" if ok else "sink rate 0.62 m/s (limit 0.5 m/s)",
+                 touchdown_x_m=100.2, touchdown_y_m=0.1, touchdown_sink_mps=0.3, touchdown_theta_deg=5.0,
+                 touchdown_phi_deg=0.0, target_x_m=100.0, go_arounds=went)
+            for i, (ok, went) in enumerate([(True, 0), (True, 1), (False, 1), (True, 0)])]
+    pd.DataFrame(rows).to_csv(tmp_path / "results.csv", index=False)
+    text = write_report(tmp_path, LandingCriteria()).read_text()
+    assert "Go-arounds: 2 of the 4 flown runs went around (1 of them then landed within the criteria)." in text
+    pd.DataFrame(rows).assign(go_arounds=0).to_csv(tmp_path / "results.csv", index=False)
+    assert "Go-arounds: none of the 4 flown runs." in write_report(tmp_path, LandingCriteria()).read_text()
+
+
 @pytest.mark.slow
 def test_the_local_cluster_listens_on_the_loopback_interface_only():
     """Whoever reaches a Dask scheduler runs code on its workers: every socket the local cluster's processes

@@ -134,7 +134,7 @@ def write_report(out_dir: Path, criteria: LandingCriteria = LandingCriteria()) -
     if "go_arounds" in flown and n:
         went = flown[flown["go_arounds"].fillna(0) > 0]
         lines += [f"Go-arounds: {len(went)} of the {n} flown runs went around ({int(went['success'].sum())} of them "
-                  f"then landed within the criteria).", ""]
+                  f"then landed within the criteria)." if len(went) else f"Go-arounds: none of the {n} flown runs.", ""]
     lines += ["Failure reasons (a run may have several):", ""]
     lines += [f"- {kind}: {count} (for example: {example[kind]})" for kind, count in reasons.most_common()] or \
         ["- none"]
