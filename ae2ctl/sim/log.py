@@ -66,7 +66,8 @@ GUIDANCE_COLUMNS: tuple[tuple[str, str], ...] = (
                 "CG's height above the wheels at the touchdown pitch, m"),
     ("y_cmd_m", "planned cross-track position at this x (on a route from anywhere: the y of its point abeam), m"),
     ("phase", "guidance phase: approach, orbit (a lap to lose or gain height), final (from the fix to the "
-              "glideslope; the direct approach calls it approach), glideslope, flare, decrab, rollout"),
+              "glideslope; the direct approach calls it approach), glideslope, flare, decrab, go-around (climbing away "
+              "on the runway heading), rollout"),
 )
 
 
