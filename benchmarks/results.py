@@ -56,6 +56,10 @@ RESULTS = [
     ResultsPage("wind_table_ekf", "The wind table on the EKF with RTK",
                 "The same winds flown on the EKF with the RTK sensor file.",
                 f"python benchmarks/wind_table.py --estimator ekf --sensor-file {RTK}", 30),
+    ResultsPage("wind_table_ekf_gnss", "The wind table on the EKF with the plain GNSS",
+                "The same winds flown on the EKF with the default sensors (GNSS 1.5 m, correlated over 30 s): a common "
+                "position error no filter removes, so cross-track may miss its 1 m limit (within 3.5 m, 2 sigma).",
+                "python benchmarks/wind_table.py --estimator ekf", 30),
     ResultsPage("ekf_consistency", "The EKF's consistency in light turbulence",
                 "NEES, NIS and RMS errors over 30 seeded default landings in light turbulence, flown on the EKF.",
                 "python benchmarks/ekf_consistency.py", 5),
