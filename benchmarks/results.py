@@ -73,6 +73,11 @@ RESULTS = [
     ResultsPage("turbulence_components", "Which turbulence component moves the touchdown",
                 "The default landing in light turbulence with some of the six Dryden components left out, same seeds.",
                 "python benchmarks/turbulence_components.py", 2),
+    ResultsPage("turbulence_sink_limit", "The touchdown sink in light turbulence against the heave mode's limit",
+                "The climb-rate scatter near the ground and the contact sink it gives (Rice's crossing-rate "
+                "weighting): what the turbulence criteria allow, what the airplane with its attitude held follows of "
+                "the vertical gust, and what the default laws fly.",
+                "python benchmarks/turbulence_sink_limit.py", 1),
     ResultsPage("turbulence_batches", "Landing in turbulence: 200 landings per condition",
                 "The committed turbulence batch reports (docs/batch_turbulence_*), judged as autoland is certified.",
                 "python benchmarks/turbulence_batches.py docs/batch_turbulence_calm docs/batch_turbulence_calm_ndi docs/batch_turbulence_calm_ekf "
