@@ -325,6 +325,14 @@ MUTATIONS = [
      "scenario.h0_m)\n", False, ["tests/test_loop_parts.py"]),
     ("the markers' check passes a test without its marker", "tests/conftest.py", "    if missing:\n",
      "    if False:\n", False, ["tests/test_markers.py"]),
+    # issue 22: the closed forms the touchdown sink is judged against
+    ("the heave lag's gain not squared in the held attitude's climb rate", "ae2ctl/analysis/gust_response.py",
+     "return heave_rate ** 2 / (omega ** 2 + heave_rate ** 2) * shape(omega)",
+     "return heave_rate / math.sqrt(omega ** 2 + heave_rate ** 2) * shape(omega)", False,
+     ["tests/test_gust_response.py"]),
+    ("the contact sink without the crossing rate's weighting", "ae2ctl/analysis/gust_response.py",
+     "    return float(second / first), float(p)", "    return float(mean_descent_mps), float(p)", False,
+     ["tests/test_gust_response.py"]),
 ]
 
 
