@@ -6,7 +6,8 @@
    folder whose ``aero/function/kCLge`` table is 1 everywhere): what the ground effect costs.
 2. The identified model's lift against JSBSim's through that landing's flare (CG below 8 m), in % of JSBSim's:
    the error the on-board model still has with its ground effect.
-3. The pa28's default landing with its flare's pitch floor at 0 deg (the default) and at -2 deg.
+3. The pa28's default landing with its flare's pitch floor at 0 deg (the default) and at -2 deg (the floor rises
+   from the glideslope's pitch as the flare descends, design note N30: where it ends matters only near the ground).
 """
 
 from __future__ import annotations

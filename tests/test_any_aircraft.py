@@ -337,6 +337,34 @@ def test_the_pa28_lands_within_its_criteria(wind):
     assert s["success"], s["failure_reasons"]
 
 
+@pytest.mark.slow
+def test_the_j3cub_lands_in_a_6_mps_tailwind_on_a_flattened_glideslope(j3cub):
+    """The J3Cub's 3 deg glideslope in 6 m/s from behind asks for 3.7 deg through the air, steeper than its idle
+    glide: held at 3 deg over the ground it reached the flare 8 m/s fast and floated 320 m long. Flattened to 2.3 deg
+    (its descent through the air the planned 3 deg) it lands within 5 m."""
+    fdm, model = j3cub
+    scenario = replace(profile_for(model).scenario, x0_m=-6343.0, y0_m=-3308.0, h0_m=247.0, psi0_deg=18.5,
+                       airspeed_mps=24.9, wind=WindConfig(speed_mps=6.0, from_deg=175.8))
+    s = run_landing(scenario, None, fdm.aircraft, fdm, model, figures=False).summary
+    assert s["path"]["glideslope_deg"] == pytest.approx(2.34, abs=0.01)
+    assert s["success"], s["failure_reasons"]
+    assert abs(s["touchdown_x_m"] - s["target_x_m"]) < 5.0
+
+
+@pytest.mark.slow
+def test_the_pa28_s_flare_floor_starts_at_its_nose_down_glideslope_pitch():
+    """The pa28 flies its glideslope 2.6 deg nose-down: a flare floor of 0 deg from the flare's first step held it
+    level for 5 s and it landed 3.7 m long; the floor rising from the entry's pitch lands it within 2.5 m."""
+    fdm = Fdm("pa28")
+    model = model_for(fdm)
+    run = run_landing(profile_for(model).scenario, None, fdm.aircraft, fdm, model, figures=False)
+    log = run.result.log.to_dataframe()
+    flare = log[log["phase"] == "flare"]
+    assert flare["theta_cmd_deg"].iloc[0] < -1.0  # the floor did not bind at the flare's entry
+    assert run.summary["success"], run.summary["failure_reasons"]
+    assert abs(run.summary["touchdown_x_m"] - run.summary["target_x_m"]) < 2.5
+
+
 def _assert_tracks(aircraft, axis: str, amplitude_deg: float = 5.0) -> None:
     """The AE-2's standard: into +-0.5 deg within 3 s of each step, within 0.5 deg 3 s after it."""
     fdm, model = aircraft

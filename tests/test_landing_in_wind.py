@@ -235,14 +235,16 @@ def test_a_setpoint_s_heading_rate_bound_replaces_the_controller_s(model):
 
 def test_a_tailwind_flattens_the_glideslope_so_its_descent_through_the_air_is_the_planned_one():
     """Over the ground at V + tailwind, the flattened glideslope's air-relative descent is the scenario's; calm air and
-    a headwind keep the scenario's glideslope; never below 3 deg."""
+    a headwind keep the scenario's glideslope; never below 3/4 of the scenario's (the AE-2's 4 deg to 3 deg)."""
     from ae2ctl.scenarios.landing import glideslope_in_tailwind_deg, tailwind_mps
     V = 16.0
     flat = glideslope_in_tailwind_deg(4.0, V, 2.0)
     air = math.degrees(math.atan(math.tan(math.radians(flat)) * (V + 2.0) / V))
     assert flat < 4.0 and air == pytest.approx(4.0, abs=1e-9)
     assert glideslope_in_tailwind_deg(4.0, V, 0.0) == 4.0 and glideslope_in_tailwind_deg(4.0, V, -6.0) == 4.0
-    assert glideslope_in_tailwind_deg(4.0, V, 6.0) == 3.0  # 2.94 deg, held at the thesis's shallowest
+    assert glideslope_in_tailwind_deg(4.0, V, 6.0) == 3.0  # 2.94 deg, held at 3/4 of 4 deg
+    assert glideslope_in_tailwind_deg(3.0, 21.1, 6.0) == pytest.approx(2.34, abs=0.01)  # a stock aircraft's 3 deg
+    assert glideslope_in_tailwind_deg(3.0, 21.1, 12.0) == 2.25
     assert glideslope_in_tailwind_deg(4.0, 16.4, 2.0) == pytest.approx(3.57, abs=0.02)  # docs/wind.md
     assert tailwind_mps(6.0, 180.0, 0.0) == pytest.approx(6.0) and tailwind_mps(6.0, 0.0, 0.0) == pytest.approx(-6.0)
     assert tailwind_mps(6.0, 90.0, 90.0) == pytest.approx(-6.0) and abs(tailwind_mps(6.0, 90.0, 0.0)) < 1e-12

@@ -53,6 +53,10 @@ class LandingGains:
     # it floated 35 m long. In calm air the flare flies at ~5 deg and never meets either floor
     flare_pitch_min_deg: float = 0.0
     flare_pitch_max_deg: float = 8.0
+    # an airplane that enters the flare nose-down (the J3Cub's glideslope in a tailwind, at -3.2 deg) would be
+    # pitched up to the floor at once and float at it: the floor starts at the entry's pitch and reaches
+    # flare_pitch_min_deg when the flare has taken this fraction of its height
+    flare_floor_ramp_fraction: float = 0.7
     command_derivative_tau_s: float = 0.5  # see the module docstring
     speed_ramp_m: float = 300.0  # the speed falls from approach to touchdown speed over this distance before the glideslope
     wind_filter_tau_s: float = 2.0  # low-pass of the along-runway wind the flare is re-solved with (turbulence out)
@@ -142,6 +146,7 @@ class LandingGuidance:
         self._flare_pitch = (math.radians(gains.flare_pitch_min_deg), math.radians(gains.flare_pitch_max_deg))
         self._set_path(path)
         self.rolling_out = False
+        self._entry_theta = math.inf  # the last glideslope pitch command (rad): the flare floor's start
         self._heading_turns, self._last_heading = 0.0, None  # see _continuous_heading
 
     def _set_path(self, path: LandingPath) -> None:
@@ -245,14 +250,30 @@ class LandingGuidance:
         # pitch from height (4.13-4.16)
         h_cmd += self.wheel_height_m
         theta = self._pitch_for_height(s, h_cmd, dh_dx * x_dot, sphi, cphi)
-        lo, hi = self._flare_pitch if phase == "flare" else self._pitch
+        if phase == "flare":
+            lo, hi = self._flare_pitch
+            if self._entry_theta < lo:
+                lo = self._flare_floor(lo, h_cmd - self.wheel_height_m)
+        else:
+            lo, hi = self._pitch
         theta = lo if theta < lo else hi if theta > hi else theta
+        if phase != "flare":
+            self._entry_theta = theta
         if phase == "flare" and x >= self._decrab_x():
             return self._decrab(s, aero, sp, psi_track=math.atan2(dy_dx * x_dot - gains.k_y * (s.y - y_cmd), x_dot),
                                 theta=theta, h_cmd=h_cmd, y_cmd=y_cmd, x_dot=x_dot, ctheta=ctheta)
         phi = self._coordinated_bank(s, aero, psi, ctheta)
         u_cmd, du_dx = self._speed(x)
         return self._fill(phi, theta, psi, u_cmd, du_dx * x_dot, h_cmd, y_cmd, phase)
+
+    def _flare_floor(self, floor: float, h_cmd_m: float) -> float:
+        """The flare's pitch floor (rad) at the flare's commanded height ``h_cmd_m`` (m above the wheels' touchdown):
+        from the glideslope's last pitch at the flare's entry height up to ``floor`` when the flare has taken
+        ``flare_floor_ramp_fraction`` of its height."""
+        hf = self.path.flare.hf
+        done = (1.0 - h_cmd_m / hf) / self.gains.flare_floor_ramp_fraction if hf > 0.0 else 1.0
+        done = 0.0 if done < 0.0 else 1.0 if done > 1.0 else done
+        return self._entry_theta + (floor - self._entry_theta) * done
 
     def _heading(self, s: State, course: float, cross_rate_ff: float, cross_error: float, sphi: float, cphi: float,
                  stheta: float, ctheta: float) -> float:

@@ -35,6 +35,9 @@ LEVEL_BEFORE_GLIDESLOPE_M = 300.0  # level flight before a glideslope entered fr
 MIN_GLIDESLOPE_M = 50.0  # at least this much glideslope before the flare
 FILLET_HALF_LENGTH_M = 75.0  # the approach's corners are rounded over +- this distance (parabolas)
 GLIDESLOPE_RANGE_DEG = (3.0, 5.0)  # thesis section 4.1.2
+# a tailwind flattens the glideslope flown over the ground, never below this fraction of the scenario's (design note
+# N27): the AE-2's 4 deg to 3 deg, a stock aircraft's 3 deg to 2.25 deg
+TAILWIND_FLATTENING_MIN_FRACTION = 0.75
 
 
 class UnflyableStart(UserError):
@@ -175,8 +178,9 @@ def plan_landing(x0: float, y0: float, h0: float, gamma_deg: float, x_aim: float
     A start too high to meet the glideslope from below 400 m ahead descends to it (module docstring).
     """
     lo, hi = GLIDESLOPE_RANGE_DEG
-    if not lo <= gamma_deg <= hi:
-        raise UserError(f"--glideslope-deg {gamma_deg:g}: expected {lo:g}..{hi:g} deg (thesis section 4.1.2)")
+    if not TAILWIND_FLATTENING_MIN_FRACTION * lo <= gamma_deg <= hi:
+        raise UserError(f"--glideslope-deg {gamma_deg:g}: expected {lo:g}..{hi:g} deg (thesis section 4.1.2; a tailwind "
+                        f"flattens the one flown to {TAILWIND_FLATTENING_MIN_FRACTION:g} of it)")
     gamma = math.radians(gamma_deg)
     if not h0 > 0:
         raise UserError(f"--h0-m {h0:g}: expected a height above the runway, > 0 m")

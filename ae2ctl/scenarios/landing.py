@@ -21,7 +21,8 @@ from ..estimation.truth import FullStatePassThrough
 from ..guidance.approach import ApproachPlan, RoutePlanner
 from ..guidance.approach_laws import ApproachGuidance
 from ..guidance.landing_laws import LandingGains, LandingGuidance
-from ..guidance.path import APPROACH_DESCENT_DEG, GLIDESLOPE_RANGE_DEG, LandingPath, UnflyableStart, plan_landing
+from ..guidance.path import (APPROACH_DESCENT_DEG, TAILWIND_FLATTENING_MIN_FRACTION, LandingPath, UnflyableStart,
+                             plan_landing)
 from ..sensors.truth import PerfectStateSensor
 from ..sim.fdm import Fdm
 from ..sim.loop import Envelope, RunResult, simulate
@@ -110,12 +111,13 @@ def glideslope_in_tailwind_deg(glideslope_deg: float, airspeed_mps: float, tailw
     Over the ground a tailwind steepens the air-relative descent a glideslope asks for: 4 deg at 16 m/s with 6 m/s
     from behind is 5.5 deg through the air, steeper than the AE-2's idle glide, and the airplane floats into the flare
     fast and long. The flattened glideslope keeps the descent the airplane flies through the air the planned one; it
-    is never flatter than the thesis's shallowest, 3 deg (``GLIDESLOPE_RANGE_DEG``), nor steeper than the scenario's."""
+    is never flatter than 3/4 of the scenario's (``TAILWIND_FLATTENING_MIN_FRACTION``: the AE-2's 4 deg to the
+    thesis's shallowest, 3 deg), nor steeper than the scenario's."""
     if tailwind_mps < TAILWIND_MIN_MPS:
         return glideslope_deg
     flattened = math.degrees(math.atan(math.tan(math.radians(glideslope_deg)) * airspeed_mps
                                        / (airspeed_mps + tailwind_mps)))
-    return max(min(glideslope_deg, GLIDESLOPE_RANGE_DEG[0]), flattened)
+    return max(TAILWIND_FLATTENING_MIN_FRACTION * glideslope_deg, min(glideslope_deg, flattened))
 
 
 def with_scenario_limits(gains: LandingGains, scenario: Scenario) -> LandingGains:
