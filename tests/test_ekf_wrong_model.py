@@ -27,7 +27,8 @@ def _nees_in_band(monkeypatch, fraction: float) -> float:
 
 @pytest.mark.slow
 def test_the_lift_reading_s_model_uncertainty_keeps_the_filter_consistent(monkeypatch):
-    assert E.EkfTuning().lift_model_error_fraction == pytest.approx(0.05)
+    assert E.EkfTuning().lift_model_error_fraction == pytest.approx(0.3)
     exact = _nees_in_band(monkeypatch, 0.0)
-    uncertain = _nees_in_band(monkeypatch, 0.05)
+    uncertain = _nees_in_band(monkeypatch, 0.3)
     assert uncertain > exact + 0.15, (exact, uncertain)
+    assert uncertain >= 0.9, uncertain  # the 95 % band at least 90 % of the time, as with the exact model

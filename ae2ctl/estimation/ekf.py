@@ -63,7 +63,7 @@ class EkfTuning:
     side_force_sd_mps2: float = 0.1  # the side-force measurement (accelerometer y against the model's Y/m), the same
     # the on-board model's normal force is uncertain by this fraction: the lift measurement's variance gets
     # (fraction x the measured specific force)^2 more (0: the model taken as exact)
-    lift_model_error_fraction: float = 0.05
+    lift_model_error_fraction: float = 0.3
     lift_rate_hz: float = 20.0  # how often the lift measurement is made (from that step's IMU sample)
     # the model's partials in the lift's and the side force's H are evaluated at every this many of their
     # measurements (5 Hz) and held in between: they follow the airspeed and the incidences, which move little in
