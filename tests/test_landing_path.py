@@ -52,7 +52,7 @@ def test_path_phases_and_approach_line():
 
 
 @pytest.mark.parametrize("kwargs, words", [
-    (dict(gamma_deg=2.5), "--glideslope-deg"),
+    (dict(gamma_deg=2.0), "--glideslope-deg"),  # below 3/4 of the 3 deg floor (a tailwind flattens to 2.25)
     (dict(gamma_deg=5.5), "--glideslope-deg"),
     (dict(sink=1.2), "--touchdown-sink-mps"),  # the 4 deg glideslope sinks at 16 tan 4 = 1.12 m/s
     (dict(sink=0.0), "--touchdown-sink-mps"),
@@ -111,3 +111,12 @@ def test_at_is_the_three_queries_in_one():
         path = plan_landing(*args, 4.0, 60.0, 100.0, 0.3, 16.0)
         for x in np.linspace(path.x0, path.x_td + 20.0, 2001):
             assert path.at(x) == (*path.cross_track(x), *path.height(x), path.phase(x))
+
+
+@pytest.mark.parametrize("fraction", [0.0, -0.5, 1.5, float("nan")])
+def test_a_flare_floor_ramp_outside_its_range_is_refused(model, fraction):
+    from ae2ctl.guidance.landing_laws import LandingGains, LandingGuidance
+
+    path = plan_landing(-3000.0, 0.0, 100.0, 4.0, 60.0, 100.0, 0.3, 16.0)
+    with pytest.raises(UserError, match="flare_floor_ramp_fraction"):
+        LandingGuidance(path, model, 20.0, 16.0, 1 / 120, LandingGains(flare_floor_ramp_fraction=fraction))

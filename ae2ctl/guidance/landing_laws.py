@@ -132,6 +132,9 @@ class LandingGuidance:
         self._sp = Setpoint()
         if gains.laws not in ("thesis", "heavy"):
             raise UserError(f"guidance laws {gains.laws!r}: expected 'thesis' or 'heavy' (LandingGains.laws)")
+        if not 0.0 < gains.flare_floor_ramp_fraction <= 1.0:
+            raise UserError(f"flare_floor_ramp_fraction {gains.flare_floor_ramp_fraction!r}: expected a fraction of "
+                            "the flare's height in (0, 1] (LandingGains)")
         if not (math.isfinite(gains.bank_rate_filter_tau_s) and gains.bank_rate_filter_tau_s > 0):
             raise UserError(f"bank_rate_filter_tau_s {gains.bank_rate_filter_tau_s!r}: expected a time constant > 0 s")
         self._heavy = gains.laws == "heavy"  # the heavier airplane's laws (see LandingGains)
