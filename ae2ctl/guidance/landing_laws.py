@@ -273,8 +273,7 @@ class LandingGuidance:
         """The flare's pitch floor (rad) at the flare's commanded height ``h_cmd_m`` (m above the wheels' touchdown):
         from the glideslope's last pitch at the flare's entry height up to ``floor`` when the flare has taken
         ``flare_floor_ramp_fraction`` of its height."""
-        hf = self.path.flare.hf
-        done = (1.0 - h_cmd_m / hf) / self.gains.flare_floor_ramp_fraction if hf > 0.0 else 1.0
+        done = (1.0 - h_cmd_m / self.path.flare.hf) / self.gains.flare_floor_ramp_fraction  # hf > 0 (solve_flare)
         done = 0.0 if done < 0.0 else 1.0 if done > 1.0 else done
         return self._entry_theta + (floor - self._entry_theta) * done
 

@@ -178,9 +178,11 @@ def plan_landing(x0: float, y0: float, h0: float, gamma_deg: float, x_aim: float
     A start too high to meet the glideslope from below 400 m ahead descends to it (module docstring).
     """
     lo, hi = GLIDESLOPE_RANGE_DEG
-    if not TAILWIND_FLATTENING_MIN_FRACTION * lo <= gamma_deg <= hi:
-        raise UserError(f"--glideslope-deg {gamma_deg:g}: expected {lo:g}..{hi:g} deg (thesis section 4.1.2; a tailwind "
-                        f"flattens the one flown to {TAILWIND_FLATTENING_MIN_FRACTION:g} of it)")
+    lowest = TAILWIND_FLATTENING_MIN_FRACTION * lo  # a scenario's 3..5 deg (section 4.1.2), flattened in a tailwind
+    if not lowest <= gamma_deg <= hi:
+        raise UserError(f"--glideslope-deg {gamma_deg:g}: expected {lowest:g}..{hi:g} deg (a scenario's {lo:g}..{hi:g} "
+                        f"deg, thesis section 4.1.2, flattened in a tailwind to no less than "
+                        f"{TAILWIND_FLATTENING_MIN_FRACTION:g} of it)")
     gamma = math.radians(gamma_deg)
     if not h0 > 0:
         raise UserError(f"--h0-m {h0:g}: expected a height above the runway, > 0 m")
