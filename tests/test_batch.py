@@ -816,3 +816,29 @@ def test_a_batch_on_a_tls_scheduler_equals_the_local_one_and_a_client_without_th
     assert not (tmp_path / "bare" / "results.csv").exists() or len(_results(tmp_path / "bare")) == 0
     assert done.returncode == 0, done.stderr
     pd.testing.assert_frame_equal(_results(tmp_path / "tls"), results)
+
+
+@pytest.mark.slow
+def test_a_run_whose_log_is_not_kept_gives_the_result_of_one_whose_log_is(tmp_path):
+    """Without --keep-logs a run records one log row a second (``UNKEPT_LOG_RATE_HZ``), not one per step: its row
+    of results.csv is the same, bit for bit, as the run's whose log.csv is kept (every step), on the EKF, whose log
+    row reads the filter's covariance."""
+    from ae2ctl.batch.runner import fly_run
+
+    config = """runs = 1
+seed = 3
+[scenario]
+x0_m = -1500
+h0_m = 60
+estimator = "ekf"
+sensor_file = "aircraft/ae2/sensors_rtk.toml"
+wind = {speed_mps = 3.0, from_deg = 30.0}
+"""
+    unkept = fly_run(0, config, "ae2")
+    kept = fly_run(0, config, "ae2", str(tmp_path))
+    assert unkept["success"] and kept["success"], (unkept, kept)
+    for key in unkept:
+        if key != "worker_max_rss_mb":
+            assert unkept[key] == kept[key], key
+    log = pd.read_csv(tmp_path / "00000" / "log.csv")
+    assert log["t_s"].diff().median() == pytest.approx(1.0 / 120.0, abs=1e-5)  # every step (t_s to 9 digits)

@@ -26,6 +26,7 @@ import resource
 import signal
 import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from ..core.errors import OutputError, UserError
@@ -35,6 +36,10 @@ from .config import BatchConfig
 RESULT_KEYS = ("touchdown_x_m", "touchdown_y_m", "touchdown_sink_mps", "touchdown_theta_deg", "touchdown_phi_deg",
                "touchdown_Vt_mps", "touchdown_psi_deg", "touchdown_drift_mps", "touchdown_crab_deg",
                "touchdown_t_s", "target_x_m", "target_sink_mps", "go_arounds")
+
+# the log rate (Hz) of a run whose log is not kept (no --keep-logs): a row a second instead of every step, as
+# nothing reads it (the row of results.csv comes from the touchdown and the run's result, never from its log)
+UNKEPT_LOG_RATE_HZ = 1.0
 
 OUTPUT_ERROR = "output_error"  # a worker's row key: the run's files could not be written (the row is no result)
 _WORKER_FDMS: dict = {}  # one FDM and model per aircraft in each worker process
@@ -90,6 +95,8 @@ def _fly_run(index: int, config_text: str, aircraft: str, keep_logs_dir: str | N
     if payload is not None:
         row["payload_mass_kg"], row["payload_x_m"] = payload
     out = Path(keep_logs_dir) / f"{index:05d}" if keep_logs_dir else None
+    if out is None:  # no log is kept: one row a second is recorded (the results do not depend on the log's rate)
+        scenario = replace(scenario, log_rate_hz=UNKEPT_LOG_RATE_HZ)
     try:
         landing = run_landing(scenario, out, aircraft, fdm=fdm, model=model,
                               criteria=config.criteria_object(profile.criteria), figures=False)
