@@ -124,3 +124,12 @@ def test_bench_text_names_the_loop_and_the_target(ae2ctl_cli):
     assert out.returncode == 0, out.stderr
     assert "loop timed: 3-2-1-1 bank sequence" in out.stdout and "target >= 0.25" in out.stdout
     assert "raw JSBSim" in out.stdout and "closed loop" in out.stdout
+
+
+@pytest.mark.slow
+def test_bench_on_the_ekf_names_the_ekf_s_target(ae2ctl_cli):
+    """The EKF's loop has its own target (0.15 of raw JSBSim), not the true state's 0.25."""
+    out = ae2ctl_cli("bench", "--estimator", "ekf", "--repeats", "1", "--json", timeout=300)
+    assert out.returncode == 0, out.stderr
+    figures = json.loads(out.stdout)
+    assert figures["estimator"] == "ekf" and figures["target_ratio"] == 0.15

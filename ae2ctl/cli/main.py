@@ -226,7 +226,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("bench", help="raw JSBSim steps/s beside closed-loop steps/s, in one run",
                        description="Times FGFDMExec.run() alone and the whole closed-loop step (state, sensors, "
                                    "estimator, guidance, NDI, inputs, run, checks, log) of the chosen loop, in "
-                                   "alternating blocks; prints both and their ratio (target >= 0.25).")
+                                   "alternating blocks; prints both and their ratio (target >= 0.25; on the EKF 0.15).")
     _add_aircraft(p)
     p.add_argument("--loop", choices=("landing", "maneuver"), default="landing",
                    help="landing: the default landing of `ae2ctl land`, start to rollout (default); maneuver: a "

@@ -178,6 +178,9 @@ class SensorSuite:
         self._range_stuck: float | None = None
         self._accel_getters = None
         self._measurements = Measurements()
+        sch = self._schedules
+        self._imu_s, self._gnss_s, self._baro_s, self._pitot_s, self._mag_s, self._range_s = (
+            sch[name] for name in _SENSORS)
 
     def _release(self, name: str, t: float, reading: Reading | None, out: list[Reading]) -> None:
         """Queue a reading for its delay; hand over those whose time has come."""
@@ -198,9 +201,8 @@ class SensorSuite:
                                    for a in "xyz"]
         t, s, c, faults = truth.t, truth, self.config, self.faults
         out: list[Reading] = [Reading("servos", t, (s.elevator, s.aileron, s.rudder)), Reading("air", t, (s.rho,))]
-        sch = self._schedules
         reading = None
-        if sch["imu"].due(t):
+        if self._imu_s.due(t):
             n = self._imu_noise()
             bg, ba = self.gyro_bias, self.accel_bias
             for i in range(3):
@@ -210,10 +212,11 @@ class SensorSuite:
             gs, as_ = self._gyro_sd, self._accel_sd
             reading = Reading("imu", t, (s.p + bg[0] + gs * n[0], s.q + bg[1] + gs * n[1], s.r + bg[2] + gs * n[2],
                                          fx + ba[0] + as_ * n[3], fy + ba[1] + as_ * n[4], fz + ba[2] + as_ * n[5]))
-        self._release("imu", t, reading, out)
+        if reading is not None or self._imu_s.queue:  # (nothing to release otherwise)
+            self._release("imu", t, reading, out)
 
         position = velocity = None
-        if sch["gnss"].due(t):
+        if self._gnss_s.due(t):
             n = self._gnss_noise()
             a = self._gnss_a
             b = math.sqrt(1.0 - a * a)
@@ -225,36 +228,40 @@ class SensorSuite:
             if not dropped:
                 position = Reading("gnss_position", t, (s.x + e[0], s.y + e[1], s.h + e[2]))
                 velocity = Reading("gnss_velocity", t, (s.x_dot + sv * n[3], s.y_dot + sv * n[4], s.h_dot + sv * n[5]))
-        self._release("gnss", t, position, out)
-        self._release("gnss", t, velocity, out)
+        if position is not None or self._gnss_s.queue:
+            self._release("gnss", t, position, out)
+            self._release("gnss", t, velocity, out)
 
         reading = None
-        if sch["baro"].due(t):
+        if self._baro_s.due(t):
             n = self._baro_noise()
             self.baro_drift += c.baro.drift_walk_m_rts * math.sqrt(1.0 / c.baro.rate_hz) * n[1]
             reading = Reading("baro", t, (s.h + self.baro_drift + c.baro.noise_sd_m * n[0],))
-        self._release("baro", t, reading, out)
+        if reading is not None or self._baro_s.queue:
+            self._release("baro", t, reading, out)
 
         reading = None
-        if sch["pitot"].due(t):
+        if self._pitot_s.due(t):
             value = s.Vt + c.pitot.noise_sd_mps * self._pitot_noise()[0]
             if faults.pitot_frozen_from_s is not None and t >= faults.pitot_frozen_from_s:
                 if self._pitot_frozen is None:
                     self._pitot_frozen = value
                 value = self._pitot_frozen
             reading = Reading("pitot", t, (value,))
-        self._release("pitot", t, reading, out)
+        if reading is not None or self._pitot_s.queue:
+            self._release("pitot", t, reading, out)
 
         reading = None
-        if sch["magnetometer"].due(t):
+        if self._mag_s.due(t):
             psi = s.psi + math.radians(c.magnetometer.noise_sd_deg) * self._mag_noise()[0]
             if faults.magnetometer_offset_deg is not None:
                 psi += math.radians(faults.magnetometer_offset_deg)
             reading = Reading("magnetometer", t, (wrap_rad(psi),))
-        self._release("magnetometer", t, reading, out)
+        if reading is not None or self._mag_s.queue:
+            self._release("magnetometer", t, reading, out)
 
         reading = None
-        if sch["rangefinder"].due(t):
+        if self._range_s.due(t):
             n = self._range_noise()[0]
             slant = s.h / (math.cos(s.phi) * math.cos(s.theta))
             rf = c.rangefinder
@@ -272,7 +279,8 @@ class SensorSuite:
                     self._range_stuck = reading.values[0]
                 if self._range_stuck is not None:
                     reading = Reading("rangefinder", t, (self._range_stuck,))
-        self._release("rangefinder", t, reading, out)
+        if reading is not None or self._range_s.queue:
+            self._release("rangefinder", t, reading, out)
 
         m = self._measurements
         m.t, m.full_state, m.readings = t, None, out

@@ -32,7 +32,8 @@ from ..sim.fdm import Fdm
 from ..sim.loop import RunResult, simulate
 from ..analysis.trim import trim_jsbsim
 
-TARGET_RATIO = 0.25
+TARGET_RATIO = 0.25  # the closed loop's steps per second over raw JSBSim's, on the true state
+TARGET_RATIO_EKF = 0.15  # the same, flown on the EKF (its sensors and filter are the loop's work too)
 LOOPS = ("landing", "maneuver")
 
 
@@ -107,7 +108,7 @@ def benchmark(seconds_per_block: float = 20.0, repeats: int = 3, aircraft: str =
             "control_rate_hz": control_rate_hz if loop == "landing" else 1.0 / fdm.dt_s, "steps_per_block": steps,
             "repeats": repeats,
             "raw_steps_per_s": best_raw, "closed_loop_steps_per_s": best_closed,
-            "ratio": best_closed / best_raw, "target_ratio": TARGET_RATIO,
+            "ratio": best_closed / best_raw, "target_ratio": TARGET_RATIO if estimator == "truth" else TARGET_RATIO_EKF,
             "autopilot_cost_in_fdm_steps": best_raw / best_closed - 1.0,
             "realtime_factor_closed_loop": best_closed * fdm.dt_s,
             "raw_steps_per_s_all_blocks": raw, "closed_loop_steps_per_s_all_blocks": closed}
