@@ -245,6 +245,36 @@ def test_the_identified_ground_effect_gives_jsbsims_lift_and_drag_near_the_groun
                 assert lift / lift_free > 1.03, (h_m, alpha)
 
 
+def test_the_identified_lift_follows_jsbsims_lift_curve_between_its_knots(c172p):
+    """The c172p's lift out of ground effect, at angles of attack between the alpha spline's knots (every degree) and
+    over the range the approach and the flare fly (4-11 deg), at elevator deflections and a throttle the identification did not
+    sample: the model's lift is JSBSim's within 1 % (a cubic in alpha leaves it 2.6 % low at the glideslope's
+    7.3 deg, where JSBSim's CL table bends)."""
+    fdm, model = c172p
+    ex = fdm.exec
+    worst = 0.0
+    for alpha_deg in (4.4, 5.5, 6.2, 7.3, 8.6, 9.5, 11.1):
+        for elevator in (-0.4, -0.15, 0.1):
+            alpha = math.radians(alpha_deg)
+            ex["ic/vt-fps"], ex["ic/alpha-rad"], ex["ic/beta-rad"], ex["ic/theta-rad"] = 36.0 / FT, alpha, 0.0, alpha
+            ex["ic/p-rad_sec"] = ex["ic/q-rad_sec"] = ex["ic/r-rad_sec"] = 0.0
+            ex["ic/h-agl-ft"] = 300.0 / FT
+            for name, cmd in (("elevator", elevator), ("aileron", 0.0), ("rudder", 0.0)):
+                ex[f"fcs/{name}-cmd-norm"] = cmd
+            ex.run_ic()
+            a = ex["aero/alpha-rad"]
+            X, Z = ex["forces/fbx-aero-lbs"] * 4.4482216152605, ex["forces/fbz-aero-lbs"] * 4.4482216152605
+            state = State(Vt=ex["velocities/vt-fps"] * FT, alpha=a, h=300.0,
+                          rho=ex["atmosphere/rho-slugs_ft3"] * 515.378818, elevator=ex["fcs/elevator-pos-rad"],
+                          aileron=ex["fcs/left-aileron-pos-rad"], rudder=ex["fcs/rudder-pos-rad"],
+                          thrust_N=ex["forces/fbx-prop-lbs"] * 4.4482216152605)
+            aero = aero_at(model, state)
+            lift = X * math.sin(a) - Z * math.cos(a)
+            mine = aero.X * math.sin(a) - aero.Z * math.cos(a)
+            worst = max(worst, abs(mine - lift) / lift)
+    assert worst < 0.01, worst
+
+
 def test_ground_effect_adds_lift_and_drag_and_nothing_else():
     aero = Aero(-40.0, 5.0, -600.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, (0.0,) * 3, (0.0,) * 3, (0.0,) * 3)
     alpha, qS = 0.1, 1000.0

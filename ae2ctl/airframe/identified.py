@@ -25,14 +25,59 @@ SURFACES = ("elevator", "aileron", "rudder")
 # (JSBSim computes it at run_ic from the state's accelerations: an unsteady sample carries it, and the
 # c172p's and J3Cub's pitching moments have a Cm_alpha-dot of -7.3 and -7.6). Longitudinal coefficients carry
 # only de, lateral ones only da and dr, each linearly: (3.24) is inverted exactly.
+# The normal force's alpha dependence is a linear spline (a table, as JSBSim's aircraft give their lift): hat
+# functions ``a@K`` at every whole degree K from -5 deg to the highest below the top of the sampled range, the end
+# segments extended linearly (:func:`alpha_hats`); a cubic leaves the c172p's lift 2.6 % low on its glideslope
+# (JSBSim's CL table bends at 5-6 deg), which floated its flare. The other terms stay polynomial.
 FEATURES: dict[str, tuple[str, ...]] = {
     "CX": ("1", "a", "a2", "b2", "qh", "de", "T"),
-    "CZ": ("1", "a", "a2", "a3", "b2", "qh", "adh", "T", "de", "deT"),
+    "CZ": ("b2", "qh", "adh", "T", "de", "deT"),  # and the alpha spline's hats (features_of)
     "Cm": ("1", "a", "a2", "a3", "b2", "qh", "adh", "T", "de", "deT"),
     "CY": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
     "Cl": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
     "Cn": ("1", "b", "ab", "ph", "rh", "T", "da", "dr", "drT"),
 }
+
+ALPHA_KNOT_FIRST_DEG = -5  # the alpha spline's first knot (the samples' lowest alpha), deg
+ALPHA_KNOT_STEP_DEG = 1  # and its spacing
+
+
+def alpha_knots_deg(alpha_top_rad: float) -> list[int]:
+    """The alpha spline's knots (whole degrees) for samples from -5 deg to ``alpha_top_rad``: every degree up to the
+    highest below the top (the last segment extends to it)."""
+    top = max(ALPHA_KNOT_FIRST_DEG + ALPHA_KNOT_STEP_DEG, math.floor(math.degrees(alpha_top_rad)))
+    return list(range(ALPHA_KNOT_FIRST_DEG, top + 1, ALPHA_KNOT_STEP_DEG))
+
+
+def features_of(coefficient: str, alpha_top_rad: float) -> tuple[str, ...]:
+    """The features of ``coefficient`` for samples up to ``alpha_top_rad``: :data:`FEATURES`, the normal force's with
+    its alpha spline's hats first (``a@K``, K in whole degrees)."""
+    if coefficient != "CZ":
+        return FEATURES[coefficient]
+    return tuple(f"a@{k}" for k in alpha_knots_deg(alpha_top_rad)) + FEATURES["CZ"]
+
+
+def alpha_segment(alpha_rad: float, n_knots: int) -> tuple[int, float]:
+    """(i, f): ``alpha_rad`` lies a fraction f of the way from knot i to knot i + 1 of an alpha spline of ``n_knots``
+    knots (:data:`ALPHA_KNOT_FIRST_DEG`, :data:`ALPHA_KNOT_STEP_DEG`); beyond the end knots the end segment's f
+    runs below 0 or above 1 (a linear extension)."""
+    u = (math.degrees(alpha_rad) - ALPHA_KNOT_FIRST_DEG) / ALPHA_KNOT_STEP_DEG
+    i = min(max(math.floor(u), 0), n_knots - 2)
+    return i, u - i
+
+
+def alpha_hats(alpha_rad: np.ndarray, knots_deg: list[int]) -> np.ndarray:
+    """The alpha spline's hat functions at an array of angles (samples x knots): the spline's value is their
+    weighted sum, linear between knots (:func:`alpha_segment`)."""
+    u = (np.degrees(np.asarray(alpha_rad, dtype=float)) - ALPHA_KNOT_FIRST_DEG) / ALPHA_KNOT_STEP_DEG
+    i = np.clip(np.floor(u).astype(int), 0, len(knots_deg) - 2)
+    f = u - i
+    hats = np.zeros((len(u), len(knots_deg)))
+    rows = np.arange(len(u))
+    hats[rows, i] = 1.0 - f
+    hats[rows, i + 1] = f
+    return hats
+
 
 _new_aero = tuple.__new__
 _LONG = ("1", "a", "a2", "a3", "b2", "qh", "T", "de", "deT")  # the order aero() unpacks them in
@@ -107,7 +152,13 @@ class IdentifiedAircraft:
         # the J3Cub's pitch 3-2-1-1 overshot; the NDI's rate integral takes up the damping left out
         self._long = tuple(tuple(k[c].get(f, 0.0) for f in _LONG) for c in ("CX", "CZ", "Cm"))
         self._lat = tuple(tuple(k[c].get(f, 0.0) for f in _LAT) for c in ("CY", "Cl", "Cn"))
-        unknown = {f for names in FEATURES.values() for f in names} - set(_LONG) - set(_LAT) - {"adh"}
+        # the normal force's alpha spline: its knots' values, in the knots' order
+        knots = sorted((int(f[2:]), v) for f, v in k["CZ"].items() if f.startswith("a@"))
+        assert [d for d, _v in knots] == list(range(ALPHA_KNOT_FIRST_DEG, knots[-1][0] + 1, ALPHA_KNOT_STEP_DEG)), \
+            "the alpha spline's knots are not every degree from -5"
+        self._cz_knots = tuple(v for _d, v in knots)
+        unknown = ({f for names in FEATURES.values() for f in names} | {f for f in k["CZ"] if not f.startswith("a@")}) \
+            - set(_LONG) - set(_LAT) - {"adh"}
         assert not unknown, f"features the model does not evaluate: {unknown}"
         effect = data["ground_effect"]
         self._ge_heights, self._ge_alphas = tuple(effect["height_m"]), tuple(effect["alpha_rad"])
@@ -138,7 +189,10 @@ class IdentifiedAircraft:
         (y0, y1, y2, y3, y4, y5, y6, y7, y8), (l0, l1, l2, l3, l4, l5, l6, l7, l8), \
             (n0, n1, n2, n3, n4, n5, n6, n7, n8) = self._lat
         CX = x0 + x1 * a + x2 * a2 + x3 * a3 + x4 * b2 + x5 * qh + x6 * T + x7 * de
-        CZ = z0 + z1 * a + z2 * a2 + z3 * a3 + z4 * b2 + z5 * qh + z6 * T + (z7 + z8 * T) * de
+        knots = self._cz_knots
+        i, f = alpha_segment(a, len(knots))
+        cz_alpha = knots[i] + f * (knots[i + 1] - knots[i])
+        CZ = cz_alpha + z0 + z1 * a + z2 * a2 + z3 * a3 + z4 * b2 + z5 * qh + z6 * T + (z7 + z8 * T) * de
         Cm0 = m0 + m1 * a + m2 * a2 + m3 * a3 + m4 * b2 + m5 * qh + m6 * T
         CY0 = y0 + y1 * b + y2 * ab + y3 * ph + y4 * rh + y5 * T
         Cl0 = l0 + l1 * b + l2 * ab + l3 * ph + l4 * rh + l5 * T

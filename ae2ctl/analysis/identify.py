@@ -14,7 +14,8 @@ Nothing about a stock airplane is typed in: everything below is read from, or me
   sideslip +-15 deg, the non-dimensional rates, 1.0-2.2 times the stall speed and every command's range, each
   set with ``run_ic`` (about 15 us here) and JSBSim's aerodynamic forces and moments about the CG read back;
   the six coefficients are fitted by least squares on the features of :data:`FEATURES` (linear in the
-  deflections, so that the NDI can invert them exactly, eq. 3.24). A fit that leaves more than
+  deflections, so that the NDI can invert them exactly, eq. 3.24; the normal force's alpha dependence a linear
+  spline with a knot every degree, :func:`~ae2ctl.airframe.identified.features_of`). A fit that leaves more than
   ``MAX_RELATIVE_RESIDUAL`` of a coefficient's spread unexplained, or finds no control power, is refused.
   The propeller turns while sampling: its rpm is set by JSBSim's steady state at each of
   :data:`THROTTLE_LEVELS` at the approach speed and held over a sixth of the samples (``run_ic`` recomputes its
@@ -40,12 +41,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..airframe.identified import FEATURES, SURFACES, IdentifiedAircraft
+from ..airframe.identified import FEATURES, SURFACES, IdentifiedAircraft, alpha_hats, features_of
 from ..airframe.model import AircraftModel, load_model
 from ..core.errors import UserError
 from ..core.units import FT_TO_M, LBF_TO_N, LBFFT_TO_NM, SLUG_TO_KG
 
-IDENTIFICATION_VERSION = 6
+IDENTIFICATION_VERSION = 7
 N_SAMPLES = 1500
 # rms residual / rms of the coefficient about its mean, beyond which a fit is refused: the moments and the lift
 # are what the NDI inverts; the axial force (drag and thrust's reaction) only feeds the speed loop
@@ -58,10 +59,14 @@ THROTTLE_LEVELS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)  # the propeller's rpm is set a
 
 
 def feature_columns(names: tuple[str, ...], a, b, ph, qh, rh, de, da, dr, T, adh) -> np.ndarray:
-    """The feature matrix (samples x features) of ``names`` at arrays of states."""
+    """The feature matrix (samples x features) of ``names`` at arrays of states (``a@K``: the alpha spline's hat at
+    K deg, :func:`~ae2ctl.airframe.identified.alpha_hats`)."""
     one = np.ones_like(a)
     table = {"1": one, "a": a, "a2": a * a, "a3": a * a * a, "b": b, "b2": b * b, "ab": a * b, "ph": ph, "qh": qh,
              "rh": rh, "de": de, "da": da, "dr": dr, "T": T, "deT": de * T, "drT": dr * T, "adh": adh}
+    knots = [int(n[2:]) for n in names if n.startswith("a@")]
+    if knots:
+        table.update({f"a@{k}": column for k, column in zip(knots, alpha_hats(a, knots).T)})
     return np.column_stack([table[n] for n in names])
 
 
@@ -249,7 +254,8 @@ def identify(fdm) -> dict:
     a, bb, ph, qh, rh, de, da, dr, Tc, adh = (data[:, i] for i in range(10))
     targets = dict(zip(("CX", "CY", "CZ", "Cl", "Cm", "Cn"), (data[:, 10 + i] for i in range(6))))
     fits, quality = {}, {}
-    for coefficient, names in FEATURES.items():
+    for coefficient in FEATURES:
+        names = features_of(coefficient, float(a.max()))
         X = feature_columns(names, a, bb, ph, qh, rh, de, da, dr, Tc, adh)
         y = targets[coefficient]
         theta, *_ = np.linalg.lstsq(X, y, rcond=None)
@@ -272,8 +278,11 @@ def identify(fdm) -> dict:
     held = grid[balance >= 0.0] if cm["de"] * up > 0 else grid[balance <= 0.0]
     alpha_held = float(held.max()) if held.size else math.radians(-5.0)
     cz = fits["CZ"]
-    cl_held = -(cz["1"] + cz["a"] * alpha_held + cz["a2"] * alpha_held ** 2 + cz["a3"] * alpha_held ** 3
-                + cz["de"] * 0.9 * up) * math.cos(alpha_held)
+    one = np.array([alpha_held])
+    zero = np.zeros(1)
+    names = tuple(cz)
+    cl_held = -float(feature_columns(names, one, zero, zero, zero, zero, np.array([0.9 * up]), zero, zero, zero,
+                                     zero)[0] @ np.array([cz[n] for n in names])) * math.cos(alpha_held)
     if not cl_held > 0.2:
         raise UserError(f"aircraft {name!r}: its elevator cannot hold an angle of attack with lift (at most "
                         f"{math.degrees(alpha_held):.1f} deg, CL {cl_held:.2f}): no speed to land at")
