@@ -27,8 +27,8 @@ SURFACES = ("elevator", "aileron", "rudder")
 # only de, lateral ones only da and dr, each linearly: (3.24) is inverted exactly.
 # The normal force's alpha dependence is a linear spline (a table, as JSBSim's aircraft give their lift): hat
 # functions ``a@K`` at every whole degree K from -5 deg to the highest below the top of the sampled range, the end
-# segments extended linearly (:func:`alpha_hats`); a cubic leaves the c172p's lift 2.6 % low on its glideslope
-# (JSBSim's CL table bends at 5-6 deg), which floated its flare. The other terms stay polynomial.
+# segments extended linearly (:func:`alpha_hats`); a cubic cannot follow the bends of JSBSim's CL tables (design
+# note N31). The other terms stay polynomial.
 FEATURES: dict[str, tuple[str, ...]] = {
     "CX": ("1", "a", "a2", "b2", "qh", "de", "T"),
     "CZ": ("b2", "qh", "adh", "T", "de", "deT"),  # and the alpha spline's hats (features_of)
@@ -192,6 +192,7 @@ class IdentifiedAircraft:
         knots = self._cz_knots
         i, f = alpha_segment(a, len(knots))
         cz_alpha = knots[i] + f * (knots[i + 1] - knots[i])
+        # (z0..z3, the polynomial's alpha terms, are 0 beside the spline)
         CZ = cz_alpha + z0 + z1 * a + z2 * a2 + z3 * a3 + z4 * b2 + z5 * qh + z6 * T + (z7 + z8 * T) * de
         Cm0 = m0 + m1 * a + m2 * a2 + m3 * a3 + m4 * b2 + m5 * qh + m6 * T
         CY0 = y0 + y1 * b + y2 * ab + y3 * ph + y4 * rh + y5 * T
