@@ -116,6 +116,10 @@ MUTATIONS = [
     ("the identified lift's alpha spline left out", "ae2ctl/airframe/identified.py",
      "        CZ = cz_alpha + z0", "        CZ = 0.0 * cz_alpha + z0", False,
      ["tests/test_any_aircraft.py::test_the_identified_lift_follows_jsbsims_lift_curve_between_its_knots"]),
+    # issue 22: the pitch law's answer to a vertical gust
+    ("the gust's angle of attack turned the nose up", "ae2ctl/guidance/landing_laws.py",
+     "aoa = self._gust_aoa(aoa) - self.gains.gust_angle_gain", "aoa = self._gust_aoa(aoa) + self.gains.gust_angle_gain",
+     False, ["tests/test_gust_response.py::test_turning_the_nose_into_the_vertical_gust_steadies_the_descent_near_the_ground"]),
     ("ground effect's drag increment turned with the lift's sign", "ae2ctl/airframe/model.py",
      "aero[2] - dL * ca - dD * sa", "aero[2] - dL * ca + dD * sa", False,
      ["tests/test_any_aircraft.py::test_ground_effect_adds_lift_and_drag_and_nothing_else"]),

@@ -84,3 +84,30 @@ def test_the_largest_climb_rate_scatter_meets_the_binding_criterion_exactly():
     assert max(mean - 0.4, p95 - 0.8) == pytest.approx(0.0, abs=1e-4)
     assert mean <= 0.4 + 1e-4 and p95 <= 0.8 + 1e-4
     assert largest_climb_rate_sd(0.5, 0.4, 0.8) == 0.0  # a steady 0.5 m/s descent already misses a 0.4 mean
+
+
+def _climb_rate_near_touchdown(gain: float, seeds=range(1, 5)) -> tuple[float, float]:
+    """(sd, mean contact sink) of the climb rate over the last 2 s before each touchdown of the default landing in
+    light turbulence, pooled over ``seeds``, with the pitch law's ``gust_angle_gain``."""
+    import ae2ctl
+
+    rates, sinks = [], []
+    for seed in seeds:
+        run = ae2ctl.land(seed=seed, wind={"turbulence": "light"}, gust_angle_gain=gain)
+        t_td = run.summary["touchdown_t_s"]
+        log = run.to_dataframe()
+        rates.append(log[(log["t_s"] > t_td - 2.0) & (log["t_s"] < t_td)]["h_dot_mps"].to_numpy())
+        sinks.append(run.summary["touchdown_sink_mps"])
+    return float(np.std(np.concatenate(rates))), float(np.mean(sinks))
+
+
+@pytest.mark.slow
+@pytest.mark.jsbsim
+def test_turning_the_nose_into_the_vertical_gust_steadies_the_descent_near_the_ground():
+    """The pitch law's answer to a vertical gust (LandingGains.gust_angle_gain, design note N32): over the same four
+    light-turbulence landings, turning the nose down by the gust's angle of attack leaves less climb-rate scatter
+    near the ground, and a slower touchdown, than the thesis's law, which holds the attitude and heaves with it."""
+    thesis_sd, thesis_sink = _climb_rate_near_touchdown(0.0)
+    gust_sd, gust_sink = _climb_rate_near_touchdown(1.0)
+    assert gust_sd < 0.85 * thesis_sd, (gust_sd, thesis_sd)
+    assert gust_sink < thesis_sink - 0.2, (gust_sink, thesis_sink)

@@ -106,6 +106,15 @@ class LandingGains:
     # along-runway window of the criteria (LandingCriteria.max_along_error_m, 10 m by default): it goes around as
     # at the gate (on the approach from anywhere, within max_go_arounds)
     long_landing_go_around_m: float = 10.0
+    # the pitch law's answer to a vertical gust (the thesis's laws; design note N32). 0: (4.16) as the thesis writes
+    # it, theta* = asin(...) + the nose-to-velocity angle (ground-referenced), which holds the attitude through a gust
+    # and leaves the airplane to heave with it. > 0: that angle low-passed over gust_aoa_tau_s, less this gain times
+    # the gust's angle of attack (the air-relative nose-to-velocity angle less the ground-referenced one, with its
+    # mean over gust_angle_tau_s taken out): the nose turns down into an updraft, so that the angle of attack and the
+    # lift stay as they were
+    gust_angle_gain: float = 0.0
+    gust_aoa_tau_s: float = 1.0
+    gust_angle_tau_s: float = 2.0
 
 
 class LandingGuidance:
@@ -138,6 +147,16 @@ class LandingGuidance:
         if not (math.isfinite(gains.bank_rate_filter_tau_s) and gains.bank_rate_filter_tau_s > 0):
             raise UserError(f"bank_rate_filter_tau_s {gains.bank_rate_filter_tau_s!r}: expected a time constant > 0 s")
         self._heavy = gains.laws == "heavy"  # the heavier airplane's laws (see LandingGains)
+        for name in ("gust_aoa_tau_s", "gust_angle_tau_s"):
+            value = getattr(gains, name)
+            if not (math.isfinite(value) and value > 0):
+                raise UserError(f"{name} {value!r}: expected a time constant > 0 s (LandingGains)")
+        if not (math.isfinite(gains.gust_angle_gain) and gains.gust_angle_gain >= 0):
+            raise UserError(f"gust_angle_gain {gains.gust_angle_gain!r}: expected a number >= 0 (LandingGains)")
+        self._gust = gains.gust_angle_gain > 0.0 and not self._heavy
+        self._gust_aoa, self._gust_angle = FirstOrderLag(gains.gust_aoa_tau_s, dt_s), FirstOrderLag(
+            gains.gust_angle_tau_s, dt_s)
+        self._gust_started = False
         tau = gains.bank_rate_filter_tau_s
         self._turn_filter, self._aoa_filter = FirstOrderLag(tau, dt_s), FirstOrderLag(tau, dt_s)
         self._aoa_started = False
@@ -302,6 +321,11 @@ class LandingGuidance:
         a_h, b_h = s.u, s.v * sphi + s.w * cphi
         arg = (h_rate_ff - self.gains.k_h * (s.h - h_cmd)) / math.hypot(a_h, b_h)
         aoa = math.atan2(b_h, a_h)
+        if self._gust:  # the vertical gust's angle of attack turned out (LandingGains.gust_angle_gain)
+            gust = math.atan2(s.v_air * sphi + s.w_air * cphi, s.u_air) - aoa
+            if not self._gust_started:
+                self._gust_aoa.value, self._gust_angle.value, self._gust_started = aoa, gust, True
+            aoa = self._gust_aoa(aoa) - self.gains.gust_angle_gain * (gust - self._gust_angle(gust))
         if self._heavy:  # the angle between nose and velocity low-passed: see bank_rate_filter_tau_s
             if not self._aoa_started:
                 self._aoa_filter.value, self._aoa_started = aoa, True

@@ -122,9 +122,10 @@ def glideslope_in_tailwind_deg(glideslope_deg: float, airspeed_mps: float, tailw
 
 def with_scenario_limits(gains: LandingGains, scenario: Scenario) -> LandingGains:
     """``gains`` with the scenario's approach keys: ``approach_bank_deg``, ``final_length_m``,
-    ``pattern_height_max_m`` (the lowest final no higher), ``gate_height_m``."""
+    ``pattern_height_max_m`` (the lowest final no higher), ``gate_height_m``; and its ``gust_angle_gain``."""
     return replace(gains, approach_bank_deg=scenario.approach_bank_deg, final_length_m=scenario.final_length_m,
                    pattern_height_max_m=scenario.pattern_height_max_m, gate_height_m=scenario.gate_height_m,
+                   gust_angle_gain=scenario.gust_angle_gain,
                    pattern_height_min_m=min(gains.pattern_height_min_m, scenario.pattern_height_max_m))
 
 

@@ -28,7 +28,7 @@ SCENARIO_RANGES: dict[str, tuple[float, float]] = {
     "rollout_s": (0.0, 60.0), "max_duration_s": (0.0, 7200.0), "control_rate_hz": (10.0, 120.0),
     "log_rate_hz": (1.0, 120.0),
     "approach_bank_deg": (10.0, 30.0), "final_length_m": (300.0, 5000.0), "pattern_height_max_m": (20.0, 2000.0),
-    "gate_height_m": (0.0, 100.0),
+    "gate_height_m": (0.0, 100.0), "gust_angle_gain": (0.0, 2.0),
 }
 SEED_RANGE = (0, 2**31 - 1)
 # the values whose range is the aircraft's (ae2ctl.scenarios.profile): their flags take any number and the
@@ -66,6 +66,9 @@ class Scenario:
     final_length_m: float = 400.0
     pattern_height_max_m: float = 150.0
     gate_height_m: float = 15.0  # the stabilised-approach gate on the glideslope (0: none; see ApproachGuidance)
+    # the pitch law's answer to a vertical gust (LandingGains.gust_angle_gain): 0, the thesis's law (4.16); 1, the
+    # nose turned down by the gust's angle of attack, its nose-to-velocity angle low-passed (design note N32)
+    gust_angle_gain: float = 0.0
     estimator: str = "truth"  # "truth": the true state; "ekf": the sensors of aircraft/<name>/sensors.toml and the EKF
     # another sensor data file for the EKF ("": aircraft/<name>/sensors.toml); relative: from the working directory,
     # else from the JSBSim root (so "aircraft/ae2/sensors_rtk.toml" is found from anywhere)
