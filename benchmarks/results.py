@@ -81,7 +81,9 @@ RESULTS = [
     ResultsPage("turbulence_batches", "Landing in turbulence: 200 landings per condition",
                 "The committed turbulence batch reports (docs/batch_turbulence_*), judged as autoland is certified.",
                 "python benchmarks/turbulence_batches.py docs/batch_turbulence_calm docs/batch_turbulence_calm_ndi docs/batch_turbulence_calm_ekf "
-                "docs/batch_turbulence_crosswind docs/batch_turbulence_headwind docs/batch_turbulence_moderate", 0.1),
+                "docs/batch_turbulence_crosswind docs/batch_turbulence_headwind docs/batch_turbulence_moderate "
+                "docs/batch_turbulence_calm_gust docs/batch_turbulence_crosswind_gust docs/batch_turbulence_headwind_gust "
+                "docs/batch_turbulence_moderate_gust", 0.1),
     ResultsPage("aircraft", "Stock JSBSim aircraft: landings and 3-2-1-1s",
                 "The c172p, J3Cub and pa28 with their default scenarios: identified stall speed, the landing in calm air "
                 "and 5 m/s crosswinds, the 3-2-1-1 on each axis.", "python benchmarks/any_aircraft.py c172p J3Cub pa28", 3),
