@@ -116,6 +116,14 @@ MUTATIONS = [
     ("the identified lift's alpha spline left out", "ae2ctl/airframe/identified.py",
      "        CZ = cz_alpha + z0", "        CZ = 0.0 * cz_alpha + z0", False,
      ["tests/test_any_aircraft.py::test_the_identified_lift_follows_jsbsims_lift_curve_between_its_knots"]),
+    # issue 21: the stock aircraft's box
+    ("a floating flare keeps its power", "ae2ctl/guidance/landing_laws.py",
+     "        if floating:\n            sp.throttle_idle = True", "        if False:\n            sp.throttle_idle = True",
+     False, ["tests/test_any_aircraft.py::test_a_pa28_floating_at_its_flare_s_pitch_floor_goes_to_idle_and_lands"]),
+    ("a start above the ceiling at its speed refused", "ae2ctl/scenarios/landing.py",
+     "    trim = start_trim(fdm, scenario.airspeed_mps, scenario.h0_m)",
+     "    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)", False,
+     ["tests/test_any_aircraft.py::test_a_start_above_the_pa28_s_ceiling_at_its_speed_begins_descending_and_a_hopeless_one_is_refused"]),
     # issue 22: the pitch law's answer to a vertical gust
     ("the gust's angle of attack turned the nose up", "ae2ctl/guidance/landing_laws.py",
      "aoa = self._gust_aoa(aoa) - self.gains.gust_angle_gain", "aoa = self._gust_aoa(aoa) + self.gains.gust_angle_gain",

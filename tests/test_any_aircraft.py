@@ -521,3 +521,47 @@ def test_an_identification_that_does_not_fit_is_refused(capsys, tmp_path):
 
 def test_zero_dynamics_says_it_is_the_ae2_familys(capsys):
     assert "takes an aircraft with a data file" in _error(capsys, "zero-dynamics", "--aircraft", "c172p")
+
+
+@pytest.mark.slow
+def test_a_start_above_the_pa28_s_ceiling_at_its_speed_begins_descending_and_a_hopeless_one_is_refused():
+    """JSBSim's pa28 cannot hold 41.4 m/s level at 1,736 m (its propeller at the coarse stop): the start is not
+    refused but trimmed in the shallowest steady descent it holds (start_trim, 0.5 deg steps); below its stall
+    speed no descent holds either, and the refusal says so."""
+    from ae2ctl.core.errors import NoTrimError
+    from ae2ctl.scenarios.landing import START_DESCENT_MAX_DEG, start_trim
+
+    fdm = Fdm("pa28")
+    model_for(fdm)
+    with pytest.raises(NoTrimError):
+        trim_jsbsim(fdm, 41.4, 1736.0)
+    trim = start_trim(fdm, 41.4, 1736.0)
+    assert -math.radians(START_DESCENT_MAX_DEG) <= trim.gamma < 0.0
+    assert 0.0 < trim.throttle <= 1.0
+    with pytest.raises(NoTrimError, match="nor in a steady descent"):
+        start_trim(fdm, 15.0, 300.0)
+    # the box's start there (5.2 km beyond the threshold, 3.9 km to the left) is planned, not refused
+    from ae2ctl.scenarios.landing import setup_landing
+    profile = profile_for(model_for(fdm))
+    setup = setup_landing(replace(profile.scenario, x0_m=5192.9, y0_m=-3891.2, h0_m=1736.0, psi0_deg=134.9,
+                                  airspeed_mps=41.4), fdm, model_for(fdm))
+    assert setup.trim.gamma < 0.0 and setup.approach is not None
+
+
+@pytest.mark.slow
+def test_a_pa28_floating_at_its_flare_s_pitch_floor_goes_to_idle_and_lands():
+    """A start of the box (x0 3,634 m beyond the threshold, 13 km to the left, 1,263 m up, 47 m/s): with the speed
+    loop holding the touchdown speed through the flare, the pa28 floated at its pitch floor in ground effect, went
+    around and floated 70 m long; at idle while it floats (LandingGains.idle_when_floating, the light airplanes'
+    profile) it lands within its along-runway window without a go-around."""
+    fdm = Fdm("pa28")
+    model = model_for(fdm)
+    profile = profile_for(model)
+    scenario = replace(profile.scenario, x0_m=3634.487, y0_m=-13331.209, h0_m=1263.465, psi0_deg=-154.151,
+                       airspeed_mps=47.091)
+    assert profile.guidance.idle_when_floating
+    floated = run_landing(scenario, None, fdm.aircraft, fdm, model, figures=False,
+                          guidance_gains=replace(profile.guidance, idle_when_floating=False)).summary
+    idled = run_landing(scenario, None, fdm.aircraft, fdm, model, figures=False).summary
+    assert not floated["success"] and floated["touchdown_x_m"] - floated["target_x_m"] > 45.0, floated
+    assert idled["success"] and idled["go_arounds"] == 0, idled["failure_reasons"]

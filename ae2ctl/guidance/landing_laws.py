@@ -106,6 +106,11 @@ class LandingGains:
     # along-runway window of the criteria (LandingCriteria.max_along_error_m, 10 m by default): it goes around as
     # at the gate (on the approach from anywhere, within max_go_arounds)
     long_landing_go_around_m: float = 10.0
+    # True: a flare whose law wants the nose below its pitch floor while the airplane is above the flare's path (a
+    # float: in ground effect a light airplane holds its weight at the floor's pitch) is flown at idle, as a pilot
+    # takes the power off, instead of the speed loop holding the touchdown speed with it (the light airplanes'
+    # profile; the AE-2's flare never meets its floor in calm air)
+    idle_when_floating: bool = False
     # the pitch law's answer to a vertical gust (the thesis's laws; design note N32). 0: (4.16) as the thesis writes
     # it, theta* = asin(...) + the nose-to-velocity angle (ground-referenced), which holds the attitude through a gust
     # and leaves the airplane to heave with it. > 0: that angle low-passed over gust_aoa_tau_s, less this gain times
@@ -278,15 +283,21 @@ class LandingGuidance:
                 lo = self._flare_floor(lo, h_cmd - self.wheel_height_m)
         else:
             lo, hi = self._pitch
+        # floating: the flare's law wants the nose below its floor and the airplane is above the flare's path
+        floating = phase == "flare" and theta < lo and s.h > h_cmd and gains.idle_when_floating
         theta = lo if theta < lo else hi if theta > hi else theta
         if phase != "flare":
             self._entry_theta = theta
         if phase == "flare" and x >= self._decrab_x():
-            return self._decrab(s, aero, sp, psi_track=math.atan2(dy_dx * x_dot - gains.k_y * (s.y - y_cmd), x_dot),
-                                theta=theta, h_cmd=h_cmd, y_cmd=y_cmd, x_dot=x_dot, ctheta=ctheta)
-        phi = self._coordinated_bank(s, aero, psi, ctheta)
-        u_cmd, du_dx = self._speed(x)
-        return self._fill(phi, theta, psi, u_cmd, du_dx * x_dot, h_cmd, y_cmd, phase)
+            sp = self._decrab(s, aero, sp, psi_track=math.atan2(dy_dx * x_dot - gains.k_y * (s.y - y_cmd), x_dot),
+                              theta=theta, h_cmd=h_cmd, y_cmd=y_cmd, x_dot=x_dot, ctheta=ctheta)
+        else:
+            phi = self._coordinated_bank(s, aero, psi, ctheta)
+            u_cmd, du_dx = self._speed(x)
+            sp = self._fill(phi, theta, psi, u_cmd, du_dx * x_dot, h_cmd, y_cmd, phase)
+        if floating:
+            sp.throttle_idle = True
+        return sp
 
     def _flare_floor(self, floor: float, h_cmd_m: float) -> float:
         """The flare's pitch floor (rad) at the flare's commanded height ``h_cmd_m`` (m above the wheels' touchdown):

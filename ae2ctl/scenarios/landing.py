@@ -12,7 +12,7 @@ from ..analysis.trim import Trim, level_throttle, trim_airspeed_for_alpha, trim_
 from ..control.choice import controller_for
 from ..control.ndi import NdiController, NdiGains
 from ..core.angles import wrap_deg
-from ..core.errors import UserError
+from ..core.errors import NoTrimError, UserError
 from ..core.roles import Estimator, Sensors
 from ..core.types import InitialState, State
 from ..core.units import R2D
@@ -82,7 +82,7 @@ def setup_landing(scenario: Scenario, fdm: Fdm, model: AircraftModel, criteria: 
     if scenario.estimator == "ekf":  # the sensor data file's errors
         from ..sensors.config import load_sensor_config
         load_sensor_config(scenario_sensor_file(scenario, fdm.aircraft, fdm.root), scenario.control_rate_hz)
-    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)
+    trim = start_trim(fdm, scenario.airspeed_mps, scenario.h0_m)
     rho, g = trim.density_kgpm3, trim.gravity_mps2
     V_td = trim_airspeed_for_alpha(model, math.radians(scenario.touchdown_pitch_deg), rho, g)
     tailwind = tailwind_mps(scenario.wind.speed_mps, scenario.wind.from_deg, fdm.runway.heading_deg)
@@ -96,6 +96,28 @@ def setup_landing(scenario: Scenario, fdm: Fdm, model: AircraftModel, criteria: 
 
 
 TAILWIND_MIN_MPS = 0.01  # less than this along the runway is no tailwind (a crosswind's rounding)
+# a start the airplane cannot hold level (above its ceiling at that airspeed) begins in the shallowest steady descent
+# it holds, tried in these steps down to this flight-path angle (deg); with none it is refused
+START_DESCENT_STEP_DEG = 0.5
+START_DESCENT_MAX_DEG = 4.0
+
+
+def start_trim(fdm: Fdm, airspeed_mps: float, h_m: float):
+    """JSBSim's trim at the start: level, or where the airplane cannot hold level flight at ``h_m`` and
+    ``airspeed_mps`` (full throttle short of the drag, high up), the shallowest steady descent it holds
+    (``START_DESCENT_STEP_DEG`` steps to ``START_DESCENT_MAX_DEG``): the approach from anywhere brings it down
+    anyway. A NoTrimError (the start refused) when neither exists: below the stall speed, or beyond the throttle
+    even descending."""
+    try:
+        return trim_jsbsim(fdm, airspeed_mps, h_m)
+    except NoTrimError as level:
+        steps = int(round(START_DESCENT_MAX_DEG / START_DESCENT_STEP_DEG))
+        for k in range(1, steps + 1):
+            try:
+                return trim_jsbsim(fdm, airspeed_mps, h_m, gamma_rad=-math.radians(k * START_DESCENT_STEP_DEG))
+            except NoTrimError:
+                continue
+        raise NoTrimError(f"{level}; nor in a steady descent of up to {START_DESCENT_MAX_DEG:g} deg") from None
 
 
 def tailwind_mps(w20_mps: float, from_deg: float, runway_heading_deg: float) -> float:

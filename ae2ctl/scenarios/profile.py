@@ -104,7 +104,7 @@ def _light_airplane(model) -> AircraftProfile:
                          pattern_height_min_m=30.0 * k, gate_cross_m=4.0 * k,
                          gate_speed_mps=2.0 * V_app / AE2_APPROACH_MPS, gate_fast_mps=4.0 * V_app / AE2_APPROACH_MPS,
                          laws="heavy", bank_rate_filter_tau_s=1.0, decrab_time_s=2.0,
-                         decrab_speed_along_nose=True)
+                         decrab_speed_along_nose=True, idle_when_floating=True)
     envelope = Envelope(Vt_max=max(60.0, 3.0 * Vs))
     # a piston engine's thrust answers in ~1.5 s (identified), not the AE-2's 0.1 s: leading it would differentiate
     # the speed error's noise into full-range throttle swings; k_u 0.5 with the lag gives a damping of ~0.6
