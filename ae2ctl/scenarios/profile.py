@@ -20,7 +20,8 @@ model identified from JSBSim, :mod:`ae2ctl.analysis.identify`) gets, from its st
 - the guidance laws for a heavier airplane (:class:`~ae2ctl.guidance.landing_laws.LandingGains`
   ``laws = "heavy"``, ``bank_rate_filter_tau_s`` = 1 s: the bank coordinating the commanded turn rate, the heading
   from the wind triangle, the pitch law's nose-to-velocity angle low-passed), the decrab 2 s before touchdown with
-  the speed asked along the nose;
+  the speed asked along the nose, and a flare that floats at its pitch floor above its path flown at idle
+  (``idle_when_floating``: in ground effect the pa28 holds its weight at 0 deg of pitch);
 - the speed loop's k_u 0.5 1/s without the thrust-lag lead (a piston engine answers in ~1.5 s); the NDI's rate
   integral (10 1/s^2, the AE-2's 2) held only while a surface is clipped, not while the throttle sits at idle;
 - airspeeds 1.15-2.5 V_s accepted; the divergence envelope's airspeed ceiling 3 V_s (at least 60 m/s).
