@@ -565,3 +565,12 @@ def test_a_pa28_floating_at_its_flare_s_pitch_floor_goes_to_idle_and_lands():
     idled = run_landing(scenario, None, fdm.aircraft, fdm, model, figures=False).summary
     assert not floated["success"] and floated["touchdown_x_m"] - floated["target_x_m"] > 45.0, floated
     assert idled["success"] and idled["go_arounds"] == 0, idled["failure_reasons"]
+
+
+def test_the_gust_answer_of_the_thesis_s_pitch_law_is_refused_for_a_stock_aircraft(c172p):
+    """gust_angle_gain belongs to the thesis's pitch law; a stock aircraft's 'heavy' laws would ignore it: refused with
+    one line before anything flies."""
+    fdm, model = c172p
+    scenario = replace(profile_for(model).scenario, gust_angle_gain=1.0)
+    with pytest.raises(UserError, match="gust_angle_gain 1: .*set it to 0"):
+        run_landing(scenario, None, fdm.aircraft, fdm, model, figures=False)

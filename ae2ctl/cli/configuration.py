@@ -44,7 +44,8 @@ SCENARIO_KEYS: dict[str, str] = {
     "pattern_height_max_m": "the approach from anywhere: the highest final height it may choose, m",
     "gate_height_m": "the stabilised-approach gate's height on the glideslope (approach from anywhere; 0: none), m",
     "gust_angle_gain": "the pitch law's answer to a vertical gust: 0, the thesis's (4.16); 1, the nose turned down by "
-                       "the gust's angle of attack (design note N32)",
+                       "the gust's angle of attack (design note N32; the AE-2 family's laws, refused for a stock "
+                       "aircraft)",
     "estimator": "what the autopilot flies on",
     "sensor_file": "the EKF's sensor data file (\"\": aircraft/<name>/sensors.toml); relative: from the working "
                    "directory, else from the JSBSim root",

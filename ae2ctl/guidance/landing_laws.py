@@ -158,7 +158,11 @@ class LandingGuidance:
                 raise UserError(f"{name} {value!r}: expected a time constant > 0 s (LandingGains)")
         if not (math.isfinite(gains.gust_angle_gain) and gains.gust_angle_gain >= 0):
             raise UserError(f"gust_angle_gain {gains.gust_angle_gain!r}: expected a number >= 0 (LandingGains)")
-        self._gust = gains.gust_angle_gain > 0.0 and not self._heavy
+        if gains.gust_angle_gain > 0.0 and self._heavy:
+            raise UserError(f"gust_angle_gain {gains.gust_angle_gain:g}: the gust's answer is the thesis's pitch law's "
+                            f"(the AE-2 family's); the 'heavy' laws of a stock aircraft low-pass that angle already: "
+                            f"set it to 0")
+        self._gust = gains.gust_angle_gain > 0.0
         self._gust_aoa, self._gust_angle = FirstOrderLag(gains.gust_aoa_tau_s, dt_s), FirstOrderLag(
             gains.gust_angle_tau_s, dt_s)
         self._gust_started = False

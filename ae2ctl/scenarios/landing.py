@@ -102,7 +102,7 @@ START_DESCENT_STEP_DEG = 0.5
 START_DESCENT_MAX_DEG = 4.0
 
 
-def start_trim(fdm: Fdm, airspeed_mps: float, h_m: float):
+def start_trim(fdm: Fdm, airspeed_mps: float, h_m: float) -> Trim:
     """JSBSim's trim at the start: level, or where the airplane cannot hold level flight at ``h_m`` and
     ``airspeed_mps`` (full throttle short of the drag, high up), the shallowest steady descent it holds
     (``START_DESCENT_STEP_DEG`` steps to ``START_DESCENT_MAX_DEG``): the approach from anywhere brings it down
