@@ -391,7 +391,8 @@ def main() -> int:
             survived += 1
             print(f"SURVIVED     {what}")
         else:
-            print(f"caught       {what}: {failed[0] if failed else out.stdout.strip().splitlines()[-1]}")
+            said = (out.stdout.strip() or out.stderr.strip() or "(no output)").splitlines()
+            print(f"caught       {what}: {failed[0] if failed else said[-1]}")
     return 1 if survived else 0
 
 

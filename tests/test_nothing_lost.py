@@ -123,15 +123,19 @@ def test_the_figure_process_dies_with_its_run(tmp_path):
               "run = run_landing(Scenario(x0_m=-900.0, h0_m=40.0))\n"
               "w = figure_worker.start()\n"
               f"d = RunDirectory({str(out)!r}).open()\n"
-              "w.render('landing_figures', (run.result.log, run.path), d)\n"
+              "w.render('landing_files', (run.result.log, run.summary, 'png'), d)\n"  # write_run's job
               "print(w._process.pid, flush=True)\n"
               "os.kill(os.getpid(), signal.SIGKILL)\n")
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
-    assert done.returncode == -signal.SIGKILL, done.stderr
-    child = int(done.stdout.split()[0])
-    end = time.monotonic() + 5.0
+    said = tmp_path / "said.txt"  # a file, not a pipe: a pipe closed by the parent's death would end the child too
+    with said.open("w") as handle:
+        done = subprocess.run([sys.executable, "-c", script], stdout=handle, stderr=subprocess.STDOUT, timeout=120)
+    assert done.returncode == -signal.SIGKILL, said.read_text()
+    child = int(said.read_text().split()[0])
+    # the kernel ends it with its parent (PR_SET_PDEATHSIG): at once, not when it has drawn (about a second, which a
+    # surviving process would take before it exits on its own)
+    end = time.monotonic() + 0.5
     while time.monotonic() < end and _alive(child):
-        time.sleep(0.05)
+        time.sleep(0.02)
     assert not _alive(child)
     time.sleep(2.0)  # what a surviving process would have drawn by now (the five figures take about a second)
     assert sorted(p.name for p in out.iterdir() if p.suffix == ".png" or ".png." in p.name) == []
