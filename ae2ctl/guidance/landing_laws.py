@@ -231,7 +231,7 @@ class LandingGuidance:
         if aero is None:
             aero = aero_at(self.model, s)
         across = -s.x_dot * math.sin(psi_track) + s.y_dot * math.cos(psi_track)  # ground velocity across the track
-        arg = (-self.gains.k_v * across - aero.Y / self.model.inertia.mass_kg) / (self.g * ctheta)
+        arg = (-self.gains.k_v * across - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)
         phi = math.asin(clamp(arg, -self._sin_decrab_bank, self._sin_decrab_bank))
         u_cmd, du_dx = self._speed(s.x)
         if self.gains.decrab_speed_along_nose:  # the slip's share of the airspeed is not asked of the throttle
@@ -356,13 +356,13 @@ class LandingGuidance:
         # Y without the surfaces' side force: fed back through (4.19), the deflections would close a fast
         # loop aileron -> phi* -> p* -> aileron that the guidance has no business in
         if not self._heavy:
-            arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y / self.model.inertia.mass_kg) / \
+            arg = (-gains.k_v * s.v_air + s.r * s.u_air - s.p * s.w_air - aero.Y0 / self.model.inertia.mass_kg) / \
                 (self.g * ctheta)
         else:  # the turn rate the heading loop asks for (3.16, with this guidance's k_psi), not the measured r
             rate = clamp(self._sp.psi_dot - gains.k_psi * wrap_rad(s.psi - psi), -self._max_turn_rate,
                          self._max_turn_rate)
             turn = self._turn_filter(rate * ctheta)
-            arg = (-gains.k_v * s.v_air + turn * s.u_air - aero.Y / self.model.inertia.mass_kg) / (self.g * ctheta)
+            arg = (-gains.k_v * s.v_air + turn * s.u_air - aero.Y0 / self.model.inertia.mass_kg) / (self.g * ctheta)
         limit = self._sin_bank
         return math.asin(limit if arg > limit else -limit if arg < -limit else arg)
 
