@@ -343,8 +343,8 @@ MUTATIONS = [
     ("a log column filled from another field", "ae2ctl/sim/log.py", '"q_cmd_dps": "q_cmd"', '"q_cmd_dps": "r_cmd"',
      False, ["tests/test_loop_parts.py"]),
     ("the start planned again after the trim", "ae2ctl/scenarios/landing.py",
-     "    trim = trim_jsbsim(fdm, scenario.airspeed_mps, scenario.h0_m)\n",
-     "    prepare(scenario, model, 1.225, 9.81, guidance_gains)\n    trim = trim_jsbsim(fdm, scenario.airspeed_mps, "
+     "    trim = start_trim(fdm, scenario.airspeed_mps, scenario.h0_m)\n",
+     "    prepare(scenario, model, 1.225, 9.81, guidance_gains)\n    trim = start_trim(fdm, scenario.airspeed_mps, "
      "scenario.h0_m)\n", False, ["tests/test_loop_parts.py"]),
     ("the markers' check passes a test without its marker", "tests/conftest.py", "    if missing:\n",
      "    if False:\n", False, ["tests/test_markers.py"]),
