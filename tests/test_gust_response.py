@@ -111,3 +111,10 @@ def test_turning_the_nose_into_the_vertical_gust_steadies_the_descent_near_the_g
     gust_sd, gust_sink = _climb_rate_near_touchdown(1.0)
     assert gust_sd < 0.85 * thesis_sd, (gust_sd, thesis_sd)
     assert gust_sink < thesis_sink - 0.2, (gust_sink, thesis_sink)
+
+
+def test_the_gust_gain_is_checked_like_every_flag(capsys, tmp_path):
+    """--gust-angle-gain (scenario key gust_angle_gain) out of its range: one line naming it, before anything runs."""
+    from test_cli_errors import _error
+    line = _error(capsys, "land", "--gust-angle-gain", "5", "--out", str(tmp_path / "o"))
+    assert "--gust-angle-gain: 5 is out of range; expected 0..2" in line and not (tmp_path / "o").exists()

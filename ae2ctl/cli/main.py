@@ -315,10 +315,12 @@ def _add_landing_flags(p: argparse.ArgumentParser) -> None:
                             ("--final-length-m", "its straight final before the glideslope, m (default 400)"),
                             ("--pattern-height-max-m", "the highest final it may choose, m (default 150)"),
                             ("--gate-height-m", "the stabilised-approach gate on the glideslope, m above the runway; "
-                                                "0: none (default 15)")):
+                                                "0: none (default 15)"),
+                            ("--gust-angle-gain", "the pitch law's answer to a vertical gust: 0 the thesis's law, 1 the "
+                                                  "nose turned down by the gust's angle of attack (default 0)")):
         key = flag[2:].replace("-", "_")
         lo, hi = SCENARIO_RANGES[key]
-        unit = flag.rsplit("-", 1)[1].replace("mps", "m/s").replace("hz", "Hz")
+        unit = "" if key == "gust_angle_gain" else flag.rsplit("-", 1)[1].replace("mps", "m/s").replace("hz", "Hz")
         if key in AIRCRAFT_RANGED:  # the aircraft's range, checked with the scenario (Scenario.validated)
             p.add_argument(flag, type=_number(flag), default=None,
                            help=f"{help_text}; the AE-2's {lo:g}..{hi:g}, another aircraft's from its stall speed")
@@ -342,7 +344,8 @@ def _cmd_land(args: argparse.Namespace) -> int:
                                                         "touchdown_x_m", "touchdown_sink_mps", "glideslope_deg",
                                                         "aim_point_x_m", "touchdown_pitch_deg", "control_rate_hz",
                                                         "log_rate_hz", "approach_bank_deg", "final_length_m",
-                                                        "pattern_height_max_m", "gate_height_m", "seed", "estimator",
+                                                        "pattern_height_max_m", "gate_height_m", "gust_angle_gain",
+                                                        "seed", "estimator",
                                                         "sensor_file", "inner_loop", *WIND_FLAGS)
                  if getattr(args, name) is not None}
     flying, profile = _aircraft_defaults(args.aircraft)
