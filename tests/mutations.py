@@ -114,7 +114,7 @@ MUTATIONS = [
      "    if ground_effect is None:\n        return aero", "    if True:\n        return aero", False,
      ["tests/test_any_aircraft.py::test_the_identified_ground_effect_gives_jsbsims_lift_and_drag_near_the_ground"]),
     ("the identified lift's alpha spline left out", "ae2ctl/airframe/identified.py",
-     "        CZ = cz_alpha + z0", "        CZ = 0.0 * cz_alpha + z0", False,
+     "        CZ = cz_alpha + z4", "        CZ = 0.0 * cz_alpha + z4", False,
      ["tests/test_any_aircraft.py::test_the_identified_lift_follows_jsbsims_lift_curve_between_its_knots"]),
     # issue 21: the stock aircraft's box
     ("a floating flare keeps its power", "ae2ctl/guidance/landing_laws.py",

@@ -245,6 +245,18 @@ def test_the_identified_ground_effect_gives_jsbsims_lift_and_drag_near_the_groun
                 assert lift / lift_free > 1.03, (h_m, alpha)
 
 
+def test_the_fit_s_alpha_hats_and_the_model_s_spline_are_the_same_function():
+    """The identification fits the lift on alpha_hats (arrays) and the model flies alpha_segment (one float): at
+    angles between, on and beyond the knots, the weighted hats are the segment's interpolation."""
+    from ae2ctl.airframe.identified import alpha_hats, alpha_knots_deg, alpha_segment
+    knots = alpha_knots_deg(math.radians(14.6))
+    values = np.cos(np.arange(len(knots)) * 0.7)  # any knot values
+    angles = np.radians([-7.0, -5.0, -4.3, 0.0, 2.5, 7.0, 13.99, 14.0, 14.6, 17.0])
+    for alpha, fitted in zip(angles, alpha_hats(angles, knots) @ values):
+        i, f = alpha_segment(float(alpha), len(knots))
+        assert fitted == pytest.approx(values[i] + f * (values[i + 1] - values[i]), abs=1e-12), math.degrees(alpha)
+
+
 def test_the_identified_lift_follows_jsbsims_lift_curve_between_its_knots(c172p):
     """The c172p's lift out of ground effect, at angles of attack between the alpha spline's knots (every degree) and
     over the range the approach and the flare fly (4-11 deg), at elevator deflections and a throttle the identification did not

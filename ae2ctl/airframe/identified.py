@@ -184,7 +184,7 @@ class IdentifiedAircraft:
         ph, qh, rh = half_b_v * p, self.chord_m / (2.0 * Vt) * q, half_b_v * r
         qS = 0.5 * rho * Vt * Vt * self.wing_area_m2
         T = thrust_N / qS  # the thrust coefficient
-        (x0, x1, x2, x3, x4, x5, x6, x7, _x8), (z0, z1, z2, z3, z4, z5, z6, z7, z8), \
+        (x0, x1, x2, x3, x4, x5, x6, x7, _x8), (_z0, _z1, _z2, _z3, z4, z5, z6, z7, z8), \
             (m0, m1, m2, m3, m4, m5, m6, m7, m8) = self._long
         (y0, y1, y2, y3, y4, y5, y6, y7, y8), (l0, l1, l2, l3, l4, l5, l6, l7, l8), \
             (n0, n1, n2, n3, n4, n5, n6, n7, n8) = self._lat
@@ -192,8 +192,7 @@ class IdentifiedAircraft:
         knots = self._cz_knots
         i, f = alpha_segment(a, len(knots))
         cz_alpha = knots[i] + f * (knots[i + 1] - knots[i])
-        # (z0..z3, the polynomial's alpha terms, are 0 beside the spline)
-        CZ = cz_alpha + z0 + z1 * a + z2 * a2 + z3 * a3 + z4 * b2 + z5 * qh + z6 * T + (z7 + z8 * T) * de
+        CZ = cz_alpha + z4 * b2 + z5 * qh + z6 * T + (z7 + z8 * T) * de  # the spline in place of the alpha terms
         Cm0 = m0 + m1 * a + m2 * a2 + m3 * a3 + m4 * b2 + m5 * qh + m6 * T
         CY0 = y0 + y1 * b + y2 * ab + y3 * ph + y4 * rh + y5 * T
         Cl0 = l0 + l1 * b + l2 * ab + l3 * ph + l4 * rh + l5 * T
